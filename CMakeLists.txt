@@ -1,0 +1,31 @@
+# hyfrac: hybrid mesh/meshfree fracture and debris clouds on deal.II.
+cmake_minimum_required(VERSION 3.13.4)
+
+find_package(deal.II 9.4.0 REQUIRED
+  HINTS ${deal.II_DIR} ${DEAL_II_DIR} $ENV{DEAL_II_DIR})
+deal_ii_initialize_cached_variables()
+
+# Release unless the user asks otherwise: explicit dynamics in a Debug build
+# of deal.II is some 20 times slower.
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Debug or Release" FORCE)
+endif()
+
+project(hyfrac CXX)
+
+file(GLOB_RECURSE HYFRAC_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/source/*.cc)
+list(REMOVE_ITEM HYFRAC_SOURCES ${CMAKE_SOURCE_DIR}/source/main.cc)
+
+add_library(hyfrac-core ${HYFRAC_SOURCES})
+target_include_directories(hyfrac-core PUBLIC ${CMAKE_SOURCE_DIR}/include)
+target_compile_options(hyfrac-core PRIVATE -Wall -Wextra)
+deal_ii_setup_target(hyfrac-core)
+
+add_executable(hyfrac ${CMAKE_SOURCE_DIR}/source/main.cc)
+target_link_libraries(hyfrac hyfrac-core)
+target_compile_options(hyfrac PRIVATE -Wall -Wextra)
+deal_ii_setup_target(hyfrac)
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,124 @@
+#ifndef hyfrac_base_small_matrix_h
+#define hyfrac_base_small_matrix_h
+
+/**
+ * @file
+ * Plain 3x3 matrix arithmetic on row-major arrays for the element kernels.
+ *
+ * The hot loops of the explicit solver run over flat arrays; deal.II's
+ * Tensor would do the same arithmetic, but these few inline functions keep
+ * the kernels free of any abstraction the compiler might fail to see
+ * through, and make the floating-point operation order explicit (so every
+ * thread and every rank computes bit-identical element results).
+ */
+
+#include <array>
+#include <cmath>
+
+namespace hyfrac
+{
+  /// A 3x3 matrix, row-major: m[3 * i + j] is the entry (i, j).
+  using Mat3 = std::array<double, 9>;
+
+  /// A symmetric 3x3 matrix in Voigt order (xx, yy, zz, xy, yz, xz).
+  using Sym3 = std::array<double, 6>;
+
+  namespace small_matrix
+  {
+    inline constexpr Mat3
+    identity()
+    {
+      return {{1, 0, 0, 0, 1, 0, 0, 0, 1}};
+    }
+
+    inline double
+    determinant(const Mat3 &a)
+    {
+      return a[0] * (a[4] * a[8] - a[5] * a[7]) -
+             a[1] * (a[3] * a[8] - a[5] * a[6]) +
+             a[2] * (a[3] * a[7] - a[4] * a[6]);
+    }
+
+    /// Inverse of @p a, with its determinant returned in @p det.
+    inline Mat3
+    inverse(const Mat3 &a, double &det)
+    {
+      const double c00 = a[4] * a[8] - a[5] * a[7];
+      const double c01 = a[5] * a[6] - a[3] * a[8];
+      const double c02 = a[3] * a[7] - a[4] * a[6];
+      det              = a[0] * c00 + a[1] * c01 + a[2] * c02;
+      const double s   = 1.0 / det;
+      return {{c00 * s,
+               (a[2] * a[7] - a[1] * a[8]) * s,
+               (a[1] * a[5] - a[2] * a[4]) * s,
+               c01 * s,
+               (a[0] * a[8] - a[2] * a[6]) * s,
+               (a[2] * a[3] - a[0] * a[5]) * s,
+               c02 * s,
+               (a[1] * a[6] - a[0] * a[7]) * s,
+               (a[0] * a[4] - a[1] * a[3]) * s}};
+    }
+
+    inline Mat3
+    multiply(const Mat3 &a, const Mat3 &b)
+    {
+      Mat3 c;
+      for (unsigned int i = 0; i < 3; ++i)
+        for (unsigned int j = 0; j < 3; ++j)
+          c[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] +
+                         a[3 * i + 2] * b[6 + j];
+      return c;
+    }
+
+    /// The symmetric matrix a s a^T, scaled by @p factor.
+    inline Sym3
+    push_forward(const Mat3 &a, const Sym3 &s, const double factor)
+    {
+      // t = a s, with s expanded from Voigt storage
+      const double s00 = s[0], s11 = s[1], s22 = s[2], s01 = s[3],
+                   s12 = s[4], s02 = s[5];
+      Mat3 t;
+      for (unsigned int i = 0; i < 3; ++i)
+        {
+          t[3 * i + 0] = a[3 * i] * s00 + a[3 * i + 1] * s01 + a[3 * i + 2] * s02;
+          t[3 * i + 1] = a[3 * i] * s01 + a[3 * i + 1] * s11 + a[3 * i + 2] * s12;
+          t[3 * i + 2] = a[3 * i] * s02 + a[3 * i + 1] * s12 + a[3 * i + 2] * s22;
+        }
+      const auto row_dot = [&](unsigned int i, unsigned int j) {
+        return t[3 * i] * a[3 * j] + t[3 * i + 1] * a[3 * j + 1] +
+               t[3 * i + 2] * a[3 * j + 2];
+      };
+      return {{factor * row_dot(0, 0),
+               factor * row_dot(1, 1),
+               factor * row_dot(2, 2),
+               factor * row_dot(0, 1),
+               factor * row_dot(1, 2),
+               factor * row_dot(0, 2)}};
+    }
+
+    /// The double contraction s : t of two symmetric matrices.
+    inline double
+    contract(const Sym3 &s, const Sym3 &t)
+    {
+      return s[0] * t[0] + s[1] * t[1] + s[2] * t[2] +
+             2.0 * (s[3] * t[3] + s[4] * t[4] + s[5] * t[5]);
+    }
+
+    inline double
+    trace(const Sym3 &s)
+    {
+      return s[0] + s[1] + s[2];
+    }
+
+    inline double
+    von_mises(const Sym3 &s)
+    {
+      const double d0 = s[0] - s[1], d1 = s[1] - s[2], d2 = s[2] - s[0];
+      return std::sqrt(
+        0.5 * (d0 * d0 + d1 * d1 + d2 * d2) +
+        3.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5]));
+    }
+  } // namespace small_matrix
+} // namespace hyfrac
+
+#endif

@@ -1,0 +1,94 @@
+#ifndef hyfrac_contact_ground_h
+#define hyfrac_contact_ground_h
+
+#include <hyfrac/base/parameter_file.h>
+
+#include <deal.II/base/point.h>
+
+#include <string>
+#include <vector>
+
+namespace hyfrac
+{
+  class SolidModel;
+
+  /**
+   * Rigid planes ("the ground"), any number, any orientation, against which
+   * the surface nodes of every body are kept by a penalty force with Coulomb
+   * friction (equation 4 of the paper).
+   *
+   * Normal force: a linear spring k g on a node at signed distance g < 0
+   * below the plane. The stiffness of node i is k_i = kappa m_i / dt0^2
+   * with the penalty factor kappa and the first time step dt0 (the
+   * mass-and-time-step penalty of explicit codes, LS-DYNA's SOFT=1 idea):
+   * the spring's frequency times the step is sqrt(kappa), well inside the
+   * leapfrog's stability limit of 2, whatever the mesh.
+   *
+   * Friction: the tangential force that would stop the node's tangential
+   * motion within this step, capped at mu |F_N| (stick or slip, with no
+   * regularisation velocity); it is computed last, from the node's total
+   * force, so that it never reverses the tangential velocity.
+   */
+  class Ground
+  {
+  public:
+    static void
+    declare_parameters(dealii::ParameterHandler       &prm,
+                       const std::vector<std::string> &plane_names);
+
+    /// Reads "Ground"; returns the plane names of the first pass.
+    static std::vector<std::string>
+    plane_names(dealii::ParameterHandler &prm);
+
+    void
+    parse_parameters(dealii::ParameterHandler &prm, const ParameterFile &file);
+
+    bool
+    empty() const
+    {
+      return planes.empty();
+    }
+
+    /// Sets the penalty stiffness of every surface node from the first step.
+    void
+    initialize(const SolidModel &solid, const double first_time_step);
+
+    /// Largest step the contact springs allow (s).
+    double
+    stable_time_step() const;
+
+    /// Adds the contact forces of step n to the nodes' forces; the other
+    /// forces must already be in. @p dt_average is the velocity update's step.
+    void
+    add_forces(SolidModel &solid, const double dt_average);
+
+    /// Sums over all ranks: work of normal and of friction forces (J), and
+    /// the deepest penetration of any node now (m).
+    struct Report
+    {
+      double normal_work     = 0;
+      double friction_work   = 0;
+      double max_penetration = 0;
+    };
+    Report
+    report(const SolidModel &solid) const;
+
+  private:
+    struct Plane
+    {
+      std::string          name;
+      dealii::Point<3>     point;
+      dealii::Tensor<1, 3> normal;
+      double               friction;
+    };
+    std::vector<Plane> planes;
+    double             penalty_factor = 0.1;
+    double             first_step     = 0;
+
+    std::vector<double> stiffness;     ///< per surface node, N/m
+    std::vector<double> normal_work;   ///< per surface node, J
+    std::vector<double> friction_work; ///< per surface node, J
+  };
+} // namespace hyfrac
+
+#endif

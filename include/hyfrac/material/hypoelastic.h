@@ -1,0 +1,72 @@
+#ifndef hyfrac_material_hypoelastic_h
+#define hyfrac_material_hypoelastic_h
+
+#include <hyfrac/base/small_matrix.h>
+#include <hyfrac/material/material_model.h>
+
+namespace hyfrac
+{
+  /**
+   * Isotropic linear hypoelasticity with the Truesdell stress rate,
+   * equation (5) of the paper without plasticity and damage:
+   *
+   *   Truesdell_rate(sigma) = lambda tr(D) I + 2 mu D.
+   *
+   * The objective part of the rate (the push-forward with the incremental
+   * deformation gradient) is done by the element kernel for every model;
+   * this law supplies only the material increment and its wave speed.
+   */
+  class Hypoelastic : public MaterialModel
+  {
+  public:
+    Hypoelastic(const double density,
+                const double youngs_modulus,
+                const double poisson_ratio);
+
+    double
+    reference_density() const override
+    {
+      return density;
+    }
+
+    double
+    reference_wave_speed() const override
+    {
+      return wave_speed;
+    }
+
+    double
+    update_elements(SolidModel        &solid,
+                    const unsigned int begin,
+                    const unsigned int end,
+                    const double       dt) const override;
+
+    double
+    elastic_energy_density(const Sym3 &stress) const override;
+
+    /// The material part of the stress increment over @p dt at the
+    /// rate of deformation @p d (both in the mid-step configuration).
+    Sym3
+    increment(const Sym3 &d, const double dt) const
+    {
+      const double l = lambda * dt * small_matrix::trace(d);
+      const double g = 2.0 * mu * dt;
+      return {{l + g * d[0], l + g * d[1], l + g * d[2], g * d[3], g * d[4],
+               g * d[5]}};
+    }
+
+    /// Current dilatational wave speed; the density follows the volume.
+    double
+    current_wave_speed(const double volume_ratio) const
+    {
+      return wave_speed * std::sqrt(volume_ratio);
+    }
+
+    const double density;
+    const double lambda;
+    const double mu;
+    const double wave_speed;
+  };
+} // namespace hyfrac
+
+#endif

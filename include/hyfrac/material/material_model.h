@@ -1,0 +1,72 @@
+#ifndef hyfrac_material_material_model_h
+#define hyfrac_material_material_model_h
+
+#include <hyfrac/base/parameter_file.h>
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hyfrac
+{
+  class SolidModel;
+
+  /**
+   * The interface every constitutive model of hyfrac implements.
+   *
+   * A model advances the stresses of a contiguous block of elements through
+   * one time step and writes their nodal internal forces; it is called once
+   * per block, so the per-element work inside is a plain loop the compiler
+   * inlines (see solid/element_kernel.h). Models are assembled from what a
+   * scene uses: a purely elastic body never touches plasticity, damage or
+   * equation-of-state code.
+   */
+  class MaterialModel
+  {
+  public:
+    virtual ~MaterialModel() = default;
+
+    /// Reference (initial) mass density, kg/m^3.
+    virtual double
+    reference_density() const = 0;
+
+    /// Dilatational wave speed sqrt((lambda + 2 mu) / rho) in the reference
+    /// state, m/s.
+    virtual double
+    reference_wave_speed() const = 0;
+
+    /**
+     * Advances the stress of the elements [@p begin, @p end) of @p solid from
+     * the previous step to the current configuration, over the step @p dt
+     * that brought the nodes there, and fills the elements' nodal forces.
+     * Returns the smallest stable time step of the block (without CFL
+     * factor), or a negative number if an element is inverted or not finite
+     * (the element is recorded in the solid's failure report).
+     */
+    virtual double
+    update_elements(SolidModel        &solid,
+                    const unsigned int begin,
+                    const unsigned int end,
+                    const double       dt) const = 0;
+
+    /// Complementary elastic energy density s : C^-1 : s / 2 of a stress
+    /// (J/m^3), used for reporting the stored energy of initial stresses.
+    virtual double
+    elastic_energy_density(const std::array<double, 6> &stress) const = 0;
+  };
+
+  /// Declares the entries of a "Material" subsection (all models).
+  void
+  declare_material_parameters(dealii::ParameterHandler &prm);
+
+  /// Builds the model selected in the "Material" subsection @p prm is in.
+  std::unique_ptr<MaterialModel>
+  create_material_model(dealii::ParameterHandler       &prm,
+                        const ParameterFile            &file,
+                        const std::vector<std::string> &path);
+} // namespace hyfrac
+
+#endif

@@ -1,0 +1,48 @@
+#ifndef hyfrac_output_statistics_h
+#define hyfrac_output_statistics_h
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace hyfrac
+{
+  /**
+   * The statistics file of a run, "<output directory>/statistics.txt": one
+   * row per frame, named columns announced in a header of '#' lines (the
+   * layout gnuplot, numpy.loadtxt and ParaView's CSV reader with '#'
+   * comments all read). The file is rewritten atomically at every row.
+   */
+  class Statistics
+  {
+  public:
+    explicit Statistics(const std::string &file_name = "");
+
+    /// Sets a column of the current row; the columns of the first row fix
+    /// the layout.
+    void
+    add(const std::string &column, const double value);
+
+    /// Ends the current row and, on the rank that writes, rewrites the file.
+    void
+    end_row(const bool write_file);
+
+    /// The value of @p column in the last completed row.
+    double
+    last(const std::string &column) const;
+
+    const std::vector<std::string> &
+    columns() const
+    {
+      return names;
+    }
+
+  private:
+    std::string                      file_name;
+    std::vector<std::string>         names;
+    std::vector<double>              current;
+    std::vector<std::vector<double>> rows;
+  };
+} // namespace hyfrac
+
+#endif

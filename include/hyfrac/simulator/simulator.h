@@ -1,0 +1,163 @@
+#ifndef hyfrac_simulator_simulator_h
+#define hyfrac_simulator_simulator_h
+
+#include <hyfrac/base/parameter_file.h>
+#include <hyfrac/contact/ground.h>
+#include <hyfrac/mesh/body.h>
+#include <hyfrac/output/statistics.h>
+#include <hyfrac/solid/solid_model.h>
+#include <hyfrac/solid/velocity_constraints.h>
+
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/tensor.h>
+#include <deal.II/base/conditional_ostream.h>
+#include <deal.II/base/timer.h>
+
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hyfrac
+{
+  class FrameOutput;
+
+  /**
+   * One run of hyfrac: the scene read from a parameter file, the explicit
+   * time loop, and its output.
+   *
+   * Each step is equation (1) of the paper with a lumped mass matrix,
+   *
+   *   M a_n = F_external - F_internal + F_body + F_contact,
+   *
+   * integrated by central differences (leapfrog): velocities live at half
+   * steps, positions and forces at whole steps, and the step size follows
+   * the stable time step of the current configuration.
+   */
+  class Simulator
+  {
+  public:
+    /// Reads and checks the scene in @p parameter_file; builds everything.
+    Simulator(const std::string &parameter_file,
+              const MPI_Comm     communicator = MPI_COMM_WORLD);
+    ~Simulator();
+
+    /// Declares every parameter, with one subsection per named body and
+    /// ground plane.
+    static void
+    declare_parameters(dealii::ParameterHandler       &prm,
+                       const std::vector<std::string> &body_names,
+                       const std::vector<std::string> &plane_names);
+
+    /// Every parameter with its documentation and default, as
+    /// --print-parameters shows it.
+    static void
+    print_parameters(std::ostream &out);
+
+    /// Runs to the end time (or the step limit), writing frames, statistics
+    /// and progress.
+    void
+    run();
+
+    /// Energies and momentum now, summed over all ranks.
+    struct Balance
+    {
+      double kinetic_energy  = 0;
+      double strain_energy   = 0;
+      double external_work   = 0;
+      double contact_work    = 0;
+      double friction_work   = 0;
+      double relative_error  = 0;
+      double max_penetration = 0;
+      dealii::Tensor<1, 3> momentum;
+    };
+    Balance
+    balance() const;
+
+    double
+    time() const
+    {
+      return current_time;
+    }
+    unsigned int
+    n_steps() const
+    {
+      return step_number;
+    }
+    const SolidModel &
+    solid() const
+    {
+      return *solid_model;
+    }
+    const Statistics &
+    statistics() const
+    {
+      return stats;
+    }
+    const std::vector<BodyParameters> &
+    bodies() const
+    {
+      return body_parameters;
+    }
+
+  private:
+    // The pieces of one step, in the order of equation (1).
+    double
+    compute_internal_forces();
+    void
+    add_body_forces();
+    void
+    add_contact_forces();
+    void
+    integrate();
+
+    double
+    next_time_step(const double stable_step) const;
+    void
+    write_frame();
+    void
+    set_initial_conditions(const std::vector<BodyMesh> &meshes);
+    void
+    report_element_failure() const;
+    void
+    print_progress(const bool last);
+
+    MPI_Comm            communicator;
+    ParameterFile       file;
+    dealii::ConditionalOStream pcout;
+
+    // Parameters of the "Simulation" and "Output" subsections.
+    double               end_time;
+    double               cfl_factor;
+    dealii::Tensor<1, 3> gravity;
+    unsigned int         max_steps;
+    std::string          output_directory;
+    double               frame_interval;
+    bool                 write_frames;
+    double               progress_interval;
+    bool                 test_summary;
+
+    std::vector<BodyParameters> body_parameters;
+    std::unique_ptr<SolidModel> solid_model;
+    Ground                      ground;
+    VelocityConstraints         constraints;
+    std::unique_ptr<FrameOutput> frames;
+    Statistics                  stats;
+
+    double       current_time = 0;
+    unsigned int step_number  = 0;
+    /// dt_{n-1/2}: the step that brought the nodes to the current time.
+    double previous_step = 0;
+    /// dt_{n+1/2}: the step about to be taken.
+    double next_step = 0;
+    /// Elastic energy of the initial stresses, J.
+    double initial_strain_energy = 0;
+    double initial_energy        = 0;
+    unsigned int next_frame = 0;
+
+    dealii::Timer wall_timer;
+    double        last_progress = 0;
+  };
+} // namespace hyfrac
+
+#endif

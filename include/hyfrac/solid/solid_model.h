@@ -1,0 +1,167 @@
+#ifndef hyfrac_solid_solid_model_h
+#define hyfrac_solid_solid_model_h
+
+#include <hyfrac/base/small_matrix.h>
+
+#include <deal.II/base/mpi.h>
+#include <deal.II/lac/la_parallel_vector.h>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace dealii
+{
+  template <int, int>
+  class DoFHandler;
+  namespace parallel
+  {
+    namespace shared
+    {
+      template <int, int>
+      class Triangulation;
+    }
+  } // namespace parallel
+} // namespace dealii
+
+namespace hyfrac
+{
+  class MaterialModel;
+  struct BodyMesh;
+
+  /**
+   * The state of all deformable bodies, as flat arrays for the explicit
+   * step.
+   *
+   * Nodes are numbered locally: the nodes this rank owns first, then the
+   * ghost nodes its elements share with other ranks. Nodal vectors hold the
+   * three components of a node contiguously and are deal.II distributed
+   * vectors, so ghost exchange and the summation of forces across ranks are
+   * deal.II's; the kernels read and write them through raw pointers.
+   * Elements are the locally owned tetrahedra; their nodal forces go into a
+   * per-element buffer and are summed per node through a precomputed
+   * node-to-element table, in a fixed order: the result does not depend on
+   * the number of threads.
+   */
+  class SolidModel
+  {
+  public:
+    using Vector = dealii::LinearAlgebra::distributed::Vector<double>;
+
+    /// A run of consecutive elements of one body (hence one material).
+    struct ElementBlock
+    {
+      unsigned int begin;
+      unsigned int end;
+      unsigned int body;
+    };
+
+    /// The first element a kernel found inverted or not finite.
+    struct ElementFailure
+    {
+      unsigned int element = dealii::numbers::invalid_unsigned_int;
+      double       volume  = 0;
+    };
+
+    SolidModel(const MPI_Comm communicator);
+    ~SolidModel();
+
+    /**
+     * Builds the partitioned mesh of all bodies, the node numbering, the
+     * connectivity, the lumped masses and the gather table. @p materials
+     * has one model per body.
+     */
+    void
+    build(const std::vector<BodyMesh>                         &bodies,
+          const std::vector<std::shared_ptr<MaterialModel>> &materials);
+
+    /// Sums the element force buffer into @p force (owned and ghost nodes),
+    /// then adds the contributions of other ranks to the owned entries.
+    void
+    gather_element_forces();
+
+    /// Makes the ghost entries of positions and velocities current.
+    void
+    update_ghosts();
+
+    /// Sum over all ranks of the complementary elastic energy of the current
+    /// stresses, J.
+    double
+    stored_elastic_energy() const;
+
+    unsigned int
+    n_owned_nodes() const
+    {
+      return owned_nodes;
+    }
+    unsigned int
+    n_local_nodes() const
+    {
+      return local_nodes;
+    }
+    unsigned int
+    n_elements() const
+    {
+      return connectivity.size();
+    }
+    dealii::types::global_dof_index
+    n_global_elements() const
+    {
+      return global_elements;
+    }
+    dealii::types::global_dof_index
+    n_global_nodes() const
+    {
+      return global_nodes;
+    }
+
+    MPI_Comm communicator;
+
+    // Nodes: 3 components per node, owned then ghost.
+    Vector position;
+    Vector velocity;
+    Vector force;
+    Vector mass; ///< The lumped mass, repeated in the three components.
+    std::vector<double> reference_position; ///< 3 per local node, m.
+    std::vector<unsigned int>  node_body;
+    std::vector<std::uint64_t> node_boundary_ids; ///< bit b: on boundary b
+    std::vector<dealii::types::global_dof_index> node_global_index;
+    /// Owned nodes on the boundary of their body: the candidates for contact.
+    std::vector<unsigned int> surface_nodes;
+
+    // Elements: the locally owned tetrahedra.
+    std::vector<std::array<unsigned int, 4>> connectivity;
+    std::vector<Sym3>                        stress; ///< Cauchy stress, Pa
+    std::vector<double>                      volume; ///< current, m^3
+    std::vector<double> reference_volume;            ///< m^3
+    /// Work of the stresses per element since the start, J.
+    std::vector<double> stress_work;
+    std::vector<double> element_force; ///< 12 per element, N
+    std::vector<unsigned int> element_body;
+    std::vector<unsigned int> element_index_in_body;
+    std::vector<ElementBlock> blocks;
+
+    std::vector<std::shared_ptr<MaterialModel>> materials; ///< per body
+
+    ElementFailure failure;
+
+  private:
+    unsigned int                    owned_nodes = 0;
+    unsigned int                    local_nodes = 0;
+    dealii::types::global_dof_index global_elements = 0;
+    dealii::types::global_dof_index global_nodes    = 0;
+
+    // Node n's forces are the sum of element_force[gather_entry[k]] over
+    // k in [gather_offset[n], gather_offset[n + 1]), each entry being
+    // 12 * element + 3 * local vertex.
+    std::vector<unsigned int> gather_offset;
+    std::vector<unsigned int> gather_entry;
+
+    std::unique_ptr<dealii::parallel::shared::Triangulation<3, 3>> tria;
+    std::unique_ptr<dealii::DoFHandler<3, 3>>                     dofs;
+  };
+} // namespace hyfrac
+
+#endif

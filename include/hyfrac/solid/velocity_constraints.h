@@ -1,0 +1,62 @@
+#ifndef hyfrac_solid_velocity_constraints_h
+#define hyfrac_solid_velocity_constraints_h
+
+#include <deal.II/base/function_parser.h>
+
+#include <array>
+#include <memory>
+#include <vector>
+
+namespace hyfrac
+{
+  class SolidModel;
+  struct BodyParameters;
+
+  /**
+   * Prescribed velocities (fixed nodes are the special case zero) on the
+   * nodes of chosen boundaries, for verification problems. After the
+   * velocity update the prescribed components are overwritten; the force
+   * that did it is the reaction, and its work goes to the external work.
+   */
+  class VelocityConstraints
+  {
+  public:
+    void
+    initialize(const SolidModel                  &solid,
+               const std::vector<BodyParameters> &bodies);
+
+    bool
+    empty() const
+    {
+      return nodes.empty();
+    }
+
+    /// Sets the prescribed components of the owned nodes at time @p time;
+    /// @p dt_average is the step of the velocity update that just happened,
+    /// @p old_velocity the velocities before it (3 per constrained node).
+    void
+    apply(SolidModel &solid, const double time);
+
+    /// Remembers the velocities before the update (for the reaction work).
+    void
+    store_old_velocities(const SolidModel &solid);
+
+    /// Sum over all ranks of the reactions' work since the start, J.
+    double
+    work(const SolidModel &solid) const;
+
+  private:
+    struct Node
+    {
+      unsigned int        node;
+      unsigned int        body;
+      std::array<bool, 3> components;
+    };
+    std::vector<Node>   nodes;
+    std::vector<double> old_velocity;
+    std::vector<double> reaction_work;
+    std::vector<std::unique_ptr<dealii::FunctionParser<3>>> functions;
+  };
+} // namespace hyfrac
+
+#endif

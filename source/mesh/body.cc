@@ -1,0 +1,265 @@
+#include <hyfrac/base/input_error.h>
+#include <hyfrac/material/material_model.h>
+#include <hyfrac/mesh/body.h>
+
+#include <deal.II/base/utilities.h>
+
+#include <cmath>
+#include <filesystem>
+
+namespace hyfrac
+{
+  using namespace dealii;
+
+  void
+  BodyParameters::declare_parameters(ParameterHandler &prm)
+  {
+    prm.declare_entry(
+      "Mesh",
+      "box",
+      Patterns::Anything(),
+      "Where the body's tetrahedra come from: 'box', 'cylinder' or 'sphere' "
+      "(built in), or the name of a gmsh file, '.msh' (ASCII, format 2.x or "
+      "4.1) or '.geo' (meshed by gmsh -3 at start-up). A relative file name "
+      "is looked up next to the parameter file first, then in the current "
+      "directory.");
+    prm.declare_entry("Box lower corner",
+                      "0, 0, 0",
+                      vector_pattern(),
+                      "Lower corner of a 'box' mesh, before placement (m).");
+    prm.declare_entry("Box upper corner",
+                      "1, 1, 1",
+                      vector_pattern(),
+                      "Upper corner of a 'box' mesh, before placement (m).");
+    prm.declare_entry(
+      "Box subdivisions",
+      "2, 2, 2",
+      Patterns::List(Patterns::Integer(1), 3, 3, ","),
+      "Number of hexahedral cells of a 'box' mesh in x, y and z; each is "
+      "split into 5 tetrahedra. Boundary ids: 0 and 1 at the lower and upper "
+      "x faces, 2 and 3 in y, 4 and 5 in z.");
+    prm.declare_entry(
+      "Radius",
+      "0.5",
+      Patterns::Double(0),
+      "Radius of a 'cylinder' or 'sphere' mesh (m). The cylinder's axis is "
+      "x, from -Length/2 to Length/2; the sphere is centred at the origin.");
+    prm.declare_entry("Length",
+                      "1",
+                      Patterns::Double(0),
+                      "Length of a 'cylinder' mesh (m).");
+    prm.declare_entry(
+      "Refinements",
+      "1",
+      Patterns::Integer(0, 6),
+      "Global refinements of the hexahedral 'cylinder' or 'sphere' mesh "
+      "before it is split into tetrahedra (24 per hexahedron). Boundary id of "
+      "the cylinder: 0 its mantle, 1 and 2 its ends; the sphere: 0.");
+    prm.declare_entry(
+      "Mesh scale",
+      "1",
+      Patterns::Double(0),
+      "Factor from the mesh file's length unit to metres (0.001 for a mesh in "
+      "millimetres). Applied before rotation and translation.");
+    prm.declare_entry("Translation",
+                      "0, 0, 0",
+                      vector_pattern(),
+                      "Translation of the body, applied after the rotation (m).");
+    prm.declare_entry("Rotation axis",
+                      "0, 0, 1",
+                      vector_pattern(),
+                      "Axis of the rotation of the body about the origin of its "
+                      "mesh (any length but zero).");
+    prm.declare_entry("Rotation angle",
+                      "0",
+                      Patterns::Double(),
+                      "Angle of the rotation about the rotation axis, right-hand "
+                      "rule (degrees).");
+    prm.declare_entry("Velocity",
+                      "0, 0, 0",
+                      vector_pattern(),
+                      "Initial velocity of the body's centre of mass (m/s).");
+    prm.declare_entry(
+      "Angular velocity",
+      "0, 0, 0",
+      vector_pattern(),
+      "Initial angular velocity about the body's centre of mass (rad/s).");
+    prm.declare_entry(
+      "Initial velocity function",
+      "",
+      Patterns::Anything(),
+      "If not empty: three expressions 'vx; vy; vz' of the placed reference "
+      "coordinates x, y, z giving the initial velocity of every node (m/s); "
+      "replaces Velocity and Angular velocity. For verification problems.");
+    prm.declare_entry(
+      "Initial stress",
+      "0, 0, 0, 0, 0, 0",
+      Patterns::List(Patterns::Double(), 6, 6, ","),
+      "Initial Cauchy stress, uniform over the body, in the order xx, yy, zz, "
+      "xy, yz, xz (Pa). Positive in tension.");
+
+    prm.enter_subsection("Boundary conditions");
+    {
+      prm.declare_entry(
+        "Prescribed velocity boundaries",
+        "",
+        Patterns::Anything(),
+        "Boundary ids (comma-separated, 0 to 63) whose nodes move with the "
+        "prescribed velocity, or 'all' for every node of the body. Empty: "
+        "none.");
+      prm.declare_entry("Prescribed velocity components",
+                        "x, y, z",
+                        Patterns::MultipleSelection("x|y|z"),
+                        "Which velocity components are prescribed.");
+      prm.declare_entry(
+        "Prescribed velocity",
+        "0; 0; 0",
+        Patterns::Anything(),
+        "Three expressions 'vx; vy; vz' of the reference coordinates x, y, z "
+        "and time t (m/s). '0; 0; 0' with all components clamps the nodes.");
+    }
+    prm.leave_subsection();
+
+    prm.enter_subsection("Material");
+    declare_material_parameters(prm);
+    prm.leave_subsection();
+  }
+
+  namespace
+  {
+    std::string
+    resolve_mesh_file(const std::string   &mesh,
+                      const ParameterFile &file,
+                      const std::vector<std::string> &path)
+    {
+      namespace fs = std::filesystem;
+      std::vector<fs::path> candidates;
+      if (fs::path(mesh).is_absolute())
+        candidates.emplace_back(mesh);
+      else
+        {
+          if (!file.name().empty())
+            candidates.push_back(fs::path(file.name()).parent_path() / mesh);
+          candidates.emplace_back(mesh);
+        }
+      for (const auto &c : candidates)
+        if (fs::is_regular_file(c))
+          return c.string();
+      file.error(path, "Mesh", "mesh file '" + mesh + "' not found");
+    }
+  } // namespace
+
+  void
+  BodyParameters::parse_parameters(ParameterHandler               &prm,
+                                   const ParameterFile            &file,
+                                   const std::vector<std::string> &path)
+  {
+    name = path.back();
+
+    mesh = Utilities::trim(prm.get("Mesh"));
+    if (mesh != "box" && mesh != "cylinder" && mesh != "sphere")
+      {
+        const std::string ext = std::filesystem::path(mesh).extension();
+        if (ext != ".msh" && ext != ".geo")
+          file.error(path,
+                     "Mesh",
+                     "'" + mesh +
+                       "' is neither box, cylinder, sphere nor a .msh or "
+                       ".geo file");
+        mesh = resolve_mesh_file(mesh, file, path);
+      }
+
+    box_lower = Point<3>(ParameterFile::get_vector(prm, "Box lower corner"));
+    box_upper = Point<3>(ParameterFile::get_vector(prm, "Box upper corner"));
+    for (unsigned int d = 0; d < 3; ++d)
+      if (!(box_upper[d] > box_lower[d]))
+        file.error(path,
+                   "Box upper corner",
+                   "must exceed the lower corner in every coordinate");
+    const auto subdivisions = Utilities::string_to_int(
+      Utilities::split_string_list(prm.get("Box subdivisions")));
+    for (unsigned int d = 0; d < 3; ++d)
+      box_subdivisions[d] = subdivisions[d];
+    radius      = prm.get_double("Radius");
+    length      = prm.get_double("Length");
+    refinements = prm.get_integer("Refinements");
+    mesh_scale  = prm.get_double("Mesh scale");
+    if (mesh == "cylinder" || mesh == "sphere")
+      if (!(radius > 0) || (mesh == "cylinder" && !(length > 0)))
+        file.error(path, "Radius", "radius and length must be positive");
+    if (!(mesh_scale > 0))
+      file.error(path, "Mesh scale", "must be positive");
+
+    translation   = ParameterFile::get_vector(prm, "Translation");
+    rotation_axis = ParameterFile::get_vector(prm, "Rotation axis");
+    if (rotation_axis.norm() == 0)
+      file.error(path, "Rotation axis", "must not be the zero vector");
+    rotation_angle = prm.get_double("Rotation angle") * M_PI / 180.0;
+    velocity       = ParameterFile::get_vector(prm, "Velocity");
+    angular_velocity = ParameterFile::get_vector(prm, "Angular velocity");
+    initial_velocity_function =
+      Utilities::trim(prm.get("Initial velocity function"));
+    {
+      const auto s =
+        Utilities::string_to_double(Utilities::split_string_list(
+          prm.get("Initial stress")));
+      for (unsigned int i = 0; i < 6; ++i)
+        initial_stress[i] = s[i];
+    }
+
+    prm.enter_subsection("Boundary conditions");
+    {
+      const std::vector<std::string> bc_path = [&] {
+        auto p = path;
+        p.push_back("Boundary conditions");
+        return p;
+      }();
+      const std::string ids =
+        Utilities::trim(prm.get("Prescribed velocity boundaries"));
+      if (ids == "all")
+        prescribed_on_all_nodes = true;
+      else if (!ids.empty())
+        for (const auto &id : Utilities::split_string_list(ids))
+          {
+            int value = -1;
+            try
+              {
+                value = Utilities::string_to_int(id);
+              }
+            catch (...)
+              {}
+            if (value < 0 || value > 63)
+              file.error(bc_path,
+                         "Prescribed velocity boundaries",
+                         "'" + id + "' is not 'all' or a boundary id 0..63");
+            prescribed_boundary_ids |= std::uint64_t(1) << value;
+          }
+      const std::string components =
+        prm.get("Prescribed velocity components");
+      for (unsigned int d = 0; d < 3; ++d)
+        prescribed_components[d] =
+          components.find("xyz"[d]) != std::string::npos;
+      prescribed_velocity_function = prm.get("Prescribed velocity");
+      if (Utilities::split_string_list(prescribed_velocity_function, ';')
+            .size() != 3)
+        file.error(bc_path,
+                   "Prescribed velocity",
+                   "needs three expressions separated by ';'");
+    }
+    prm.leave_subsection();
+    if (!initial_velocity_function.empty() &&
+        Utilities::split_string_list(initial_velocity_function, ';').size() !=
+          3)
+      file.error(path,
+                 "Initial velocity function",
+                 "needs three expressions separated by ';'");
+
+    prm.enter_subsection("Material");
+    {
+      auto material_path = path;
+      material_path.push_back("Material");
+      material = create_material_model(prm, file, material_path);
+    }
+    prm.leave_subsection();
+  }
+} // namespace hyfrac

@@ -1,0 +1,545 @@
+#include <hyfrac/base/atomic_file.h>
+#include <hyfrac/base/input_error.h>
+#include <hyfrac/material/material_model.h>
+#include <hyfrac/mesh/body_mesh.h>
+#include <hyfrac/output/frame_output.h>
+#include <hyfrac/simulator/simulator.h>
+
+#include <deal.II/base/function_parser.h>
+#include <deal.II/base/multithread_info.h>
+#include <deal.II/base/utilities.h>
+#include <deal.II/lac/vector.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <set>
+#include <sstream>
+
+namespace hyfrac
+{
+  using namespace dealii;
+
+  namespace
+  {
+    std::vector<std::string>
+    body_names(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Bodies");
+      const auto names = Utilities::split_string_list(prm.get("Names"));
+      prm.leave_subsection();
+      return names;
+    }
+
+    void
+    check_names(const std::vector<std::string> &names,
+                const ParameterFile            &file,
+                const std::vector<std::string> &path,
+                const std::string              &entry,
+                const bool                      at_least_one)
+    {
+      if (at_least_one && names.empty())
+        file.error(path, entry, "the scene needs at least one body");
+      std::set<std::string> seen;
+      for (const auto &n : names)
+        if (!seen.insert(n).second)
+          file.error(path, entry, "the name '" + n + "' appears twice");
+    }
+  } // namespace
+
+  void
+  Simulator::declare_parameters(ParameterHandler               &prm,
+                                const std::vector<std::string> &bodies,
+                                const std::vector<std::string> &planes)
+  {
+    prm.enter_subsection("Simulation");
+    {
+      prm.declare_entry("End time",
+                        "1e-3",
+                        Patterns::Double(0),
+                        "Simulated time at which the run ends (s).");
+      prm.declare_entry(
+        "CFL factor",
+        "0.9",
+        Patterns::Double(0, 1),
+        "Time step as a fraction of the stable step, the smallest over all "
+        "elements of (smallest altitude) / (dilatational wave speed) "
+        "(dimensionless, at most 1). Recomputed every step.");
+      prm.declare_entry("Gravity",
+                        "0, 0, -9.81",
+                        vector_pattern(),
+                        "Acceleration of gravity (m/s^2).");
+      prm.declare_entry("Maximum number of steps",
+                        "0",
+                        Patterns::Integer(0),
+                        "Stop after this many steps even before the end "
+                        "time; 0 for no limit.");
+      prm.declare_entry(
+        "Number of threads",
+        "0",
+        Patterns::Integer(0),
+        "Threads per MPI rank; 0 lets deal.II choose (all cores, or the "
+        "environment variable DEAL_II_NUM_THREADS). Results do not depend on "
+        "it.");
+    }
+    prm.leave_subsection();
+
+    prm.enter_subsection("Output");
+    {
+      prm.declare_entry(
+        "Directory",
+        "output",
+        Patterns::Anything(),
+        "Directory for frames, statistics and the parameters used (created "
+        "if missing; relative to the current directory).");
+      prm.declare_entry(
+        "Frame interval",
+        "1e-4",
+        Patterns::Double(0),
+        "Simulated time between frames (s); the steps land on frame times "
+        "exactly. 0: only the first and the last frame.");
+      prm.declare_entry("Write frames",
+                        "true",
+                        Patterns::Bool(),
+                        "Write VTU frames and the PVD series; if false, only "
+                        "the statistics are written.");
+      prm.declare_entry("Progress interval",
+                        "5",
+                        Patterns::Double(0),
+                        "Wall-clock time between progress lines on the "
+                        "terminal (s); 0 for none.");
+      prm.declare_entry(
+        "Test summary",
+        "false",
+        Patterns::Bool(),
+        "At the end, write the last statistics row rounded to 5 digits into "
+        "a file 'output' in the current directory (for ctest and numdiff).");
+    }
+    prm.leave_subsection();
+
+    prm.enter_subsection("Bodies");
+    {
+      prm.declare_entry(
+        "Names",
+        "body",
+        Patterns::Anything(),
+        "Names of the bodies, comma-separated; each is described in a "
+        "subsection of that name.");
+      for (const auto &name : bodies)
+        {
+          prm.enter_subsection(name);
+          BodyParameters::declare_parameters(prm);
+          prm.leave_subsection();
+        }
+    }
+    prm.leave_subsection();
+
+    Ground::declare_parameters(prm, planes);
+  }
+
+  void
+  Simulator::print_parameters(std::ostream &out)
+  {
+    ParameterHandler prm;
+    declare_parameters(prm, {"body"}, {"plane"});
+    prm.print_parameters(out, ParameterHandler::Text);
+  }
+
+  Simulator::Simulator(const std::string &parameter_file,
+                       const MPI_Comm     communicator)
+    : communicator(communicator)
+    , file(parameter_file)
+    , pcout(std::cout, Utilities::MPI::this_mpi_process(communicator) == 0)
+  {
+    // First pass: only the names of the bodies and planes, which decide
+    // what the second, strict pass declares.
+    ParameterHandler names_prm;
+    declare_parameters(names_prm, {}, {});
+    file.parse(names_prm, /*skip_undefined=*/true);
+    const auto bodies = body_names(names_prm);
+    const auto planes = Ground::plane_names(names_prm);
+    check_names(bodies, file, {"Bodies"}, "Names", true);
+    check_names(planes, file, {"Ground"}, "Planes", false);
+
+    ParameterHandler prm;
+    declare_parameters(prm, bodies, planes);
+    file.parse(prm, /*skip_undefined=*/false);
+
+    prm.enter_subsection("Simulation");
+    end_time   = prm.get_double("End time");
+    cfl_factor = prm.get_double("CFL factor");
+    if (!(cfl_factor > 0))
+      file.error({"Simulation"}, "CFL factor", "must be positive");
+    gravity   = ParameterFile::get_vector(prm, "Gravity");
+    max_steps = prm.get_integer("Maximum number of steps");
+    if (const unsigned int threads = prm.get_integer("Number of threads");
+        threads > 0)
+      MultithreadInfo::set_thread_limit(threads);
+    prm.leave_subsection();
+
+    prm.enter_subsection("Output");
+    output_directory  = prm.get("Directory");
+    frame_interval    = prm.get_double("Frame interval");
+    write_frames      = prm.get_bool("Write frames");
+    progress_interval = prm.get_double("Progress interval");
+    test_summary      = prm.get_bool("Test summary");
+    prm.leave_subsection();
+
+    prm.enter_subsection("Bodies");
+    for (const auto &name : bodies)
+      {
+        prm.enter_subsection(name);
+        body_parameters.emplace_back();
+        body_parameters.back().parse_parameters(prm, file, {"Bodies", name});
+        prm.leave_subsection();
+      }
+    prm.leave_subsection();
+    ground.parse_parameters(prm, file);
+
+    const unsigned int rank = Utilities::MPI::this_mpi_process(communicator);
+    if (rank == 0)
+      {
+        std::filesystem::create_directories(output_directory);
+        std::ostringstream prm_text, json_text;
+        prm.print_parameters(prm_text, ParameterHandler::ShortPRM);
+        prm.print_parameters(json_text, ParameterHandler::JSON);
+        write_file_atomically(output_directory + "/parameters.prm",
+                              prm_text.str());
+        write_file_atomically(output_directory + "/parameters.json",
+                              json_text.str());
+      }
+
+    std::vector<BodyMesh> meshes;
+    for (const auto &body : body_parameters)
+      meshes.push_back(make_body_mesh(
+        body,
+        output_directory + "/meshes" +
+          (rank == 0 ? std::string() : "." + std::to_string(rank))));
+
+    solid_model = std::make_unique<SolidModel>(communicator);
+    std::vector<std::shared_ptr<MaterialModel>> materials;
+    for (const auto &body : body_parameters)
+      materials.push_back(body.material);
+    solid_model->build(meshes, materials);
+    set_initial_conditions(meshes);
+    constraints.initialize(*solid_model, body_parameters);
+
+    stats = Statistics(output_directory + "/statistics.txt");
+    frames = std::make_unique<FrameOutput>(output_directory, communicator);
+
+    initial_strain_energy = solid_model->stored_elastic_energy();
+    const Balance start   = balance();
+    initial_energy      = start.kinetic_energy + start.strain_energy;
+
+    pcout << "hyfrac: " << parameter_file << ": " << body_parameters.size()
+          << " bod" << (body_parameters.size() == 1 ? "y" : "ies") << ", "
+          << solid_model->n_global_elements() << " tetrahedra, "
+          << solid_model->n_global_nodes() << " nodes, "
+          << Utilities::MPI::n_mpi_processes(communicator) << " MPI rank(s) x "
+          << MultithreadInfo::n_threads() << " thread(s); output in "
+          << output_directory << "/" << std::endl;
+  }
+
+  Simulator::~Simulator() = default;
+
+  void
+  Simulator::set_initial_conditions(const std::vector<BodyMesh> &meshes)
+  {
+    SolidModel &solid = *solid_model;
+    std::vector<Point<3>> centre(meshes.size());
+    for (unsigned int b = 0; b < meshes.size(); ++b)
+      {
+        double volume = 0;
+        for (const auto &c : meshes[b].cells)
+          {
+            const auto  &x = meshes[b].vertices;
+            const double v =
+              signed_volume(x[c[0]], x[c[1]], x[c[2]], x[c[3]]);
+            for (const unsigned int i : c)
+              centre[b] += 0.25 * v * x[i];
+            volume += v;
+          }
+        centre[b] /= volume;
+      }
+
+    std::vector<std::unique_ptr<FunctionParser<3>>> functions;
+    for (const auto &body : body_parameters)
+      {
+        functions.emplace_back();
+        if (!body.initial_velocity_function.empty())
+          {
+            functions.back() = std::make_unique<FunctionParser<3>>(3);
+            functions.back()->initialize("x,y,z",
+                                         body.initial_velocity_function,
+                                         {{"pi", M_PI}});
+          }
+      }
+
+    Vector<double> value(3);
+    for (unsigned int n = 0; n < solid.n_local_nodes(); ++n)
+      {
+        const unsigned int    b = solid.node_body[n];
+        const BodyParameters &body = body_parameters[b];
+        const double         *r    = &solid.reference_position[3 * n];
+        const Point<3>        x(r[0], r[1], r[2]);
+        Tensor<1, 3>          v;
+        if (functions[b])
+          {
+            functions[b]->vector_value(x, value);
+            for (unsigned int d = 0; d < 3; ++d)
+              v[d] = value[d];
+          }
+        else
+          v = body.velocity +
+              cross_product_3d(body.angular_velocity, x - centre[b]);
+        for (unsigned int d = 0; d < 3; ++d)
+          solid.velocity.local_element(3 * n + d) = v[d];
+      }
+    for (unsigned int e = 0; e < solid.n_elements(); ++e)
+      solid.stress[e] = body_parameters[solid.element_body[e]].initial_stress;
+  }
+
+  double
+  Simulator::compute_internal_forces()
+  {
+    SolidModel &solid  = *solid_model;
+    double      stable = std::numeric_limits<double>::max();
+    for (const auto &block : solid.blocks)
+      {
+        const double dt = solid.materials[block.body]->update_elements(
+          solid, block.begin, block.end, previous_step);
+        if (dt < 0)
+          {
+            stable = dt;
+            break;
+          }
+        stable = std::min(stable, dt);
+      }
+    stable = Utilities::MPI::min(stable, communicator);
+    if (stable < 0)
+      report_element_failure();
+    solid.gather_element_forces();
+    return stable;
+  }
+
+  void
+  Simulator::report_element_failure() const
+  {
+    const SolidModel  &solid = *solid_model;
+    std::ostringstream message;
+    const unsigned int e = solid.failure.element;
+    if (e != numbers::invalid_unsigned_int)
+      {
+        message << "at t = " << current_time << " s, step " << step_number
+                << ": body '" << body_parameters[solid.element_body[e]].name
+                << "', element " << solid.element_index_in_body[e] << ": ";
+        if (std::isfinite(solid.failure.volume) && solid.failure.volume <= 0)
+          message << "inverted (volume " << solid.failure.volume << " m^3)";
+        else
+          message << "field 'stress' or 'volume' is not finite";
+      }
+    throw RunError(message.str());
+  }
+
+  void
+  Simulator::add_body_forces()
+  {
+    if (gravity.norm() == 0)
+      return;
+    SolidModel &solid = *solid_model;
+    for (unsigned int i = 0; i < 3 * solid.n_owned_nodes(); ++i)
+      solid.force.local_element(i) +=
+        solid.mass.local_element(i) * gravity[i % 3];
+  }
+
+  void
+  Simulator::add_contact_forces()
+  {
+    ground.add_forces(*solid_model, 0.5 * (previous_step + next_step));
+  }
+
+  void
+  Simulator::integrate()
+  {
+    SolidModel  &solid      = *solid_model;
+    const double dt_average = 0.5 * (previous_step + next_step);
+    constraints.store_old_velocities(solid);
+    double *const       x = solid.position.begin();
+    double *const       v = solid.velocity.begin();
+    const double *const f = solid.force.begin();
+    const double *const m = solid.mass.begin();
+    const unsigned int  n = 3 * solid.n_owned_nodes();
+    for (unsigned int i = 0; i < n; ++i)
+      v[i] += dt_average * f[i] / m[i];
+    constraints.apply(solid, current_time + 0.5 * next_step);
+    for (unsigned int i = 0; i < n; ++i)
+      x[i] += next_step * v[i];
+    solid.update_ghosts();
+
+    current_time += next_step;
+    previous_step = next_step;
+    ++step_number;
+  }
+
+  double
+  Simulator::next_time_step(const double stable_step) const
+  {
+    double dt = cfl_factor * std::min(stable_step, ground.stable_time_step());
+    if (!(dt > 1e-300))
+      throw RunError("at t = " + std::to_string(current_time) + " s, step " +
+                     std::to_string(step_number) +
+                     ": the stable time step collapsed to " +
+                     std::to_string(dt) + " s");
+    // Land on the next frame (or the end) exactly, without a sliver step.
+    double target = end_time;
+    if (frame_interval > 0)
+      target = std::min(target, next_frame * frame_interval);
+    const double left = target - current_time;
+    if (left > 0)
+      {
+        if (left <= dt)
+          dt = left;
+        else if (left < 2 * dt)
+          dt = 0.5 * left;
+      }
+    return dt;
+  }
+
+  Simulator::Balance
+  Simulator::balance() const
+  {
+    const SolidModel &solid = *solid_model;
+    Balance           b;
+    // v_n from the half-step velocity and the current force.
+    const double half = 0.5 * previous_step;
+    double       kinetic = 0, gravity_work = 0;
+    for (unsigned int i = 0; i < 3 * solid.n_owned_nodes(); ++i)
+      {
+        const double m = solid.mass.local_element(i);
+        const double v =
+          solid.velocity.local_element(i) + half * solid.force.local_element(i) / m;
+        kinetic += 0.5 * m * v * v;
+        b.momentum[i % 3] += m * v;
+        gravity_work += m * gravity[i % 3] *
+                        (solid.position.local_element(i) -
+                         solid.reference_position[i]);
+      }
+    double work = 0;
+    for (const double w : solid.stress_work)
+      work += w;
+    b.kinetic_energy = Utilities::MPI::sum(kinetic, communicator);
+    for (unsigned int d = 0; d < 3; ++d)
+      b.momentum[d] = Utilities::MPI::sum(b.momentum[d], communicator);
+    b.strain_energy =
+      Utilities::MPI::sum(work, communicator) + initial_strain_energy;
+    b.external_work = Utilities::MPI::sum(gravity_work, communicator) +
+                      constraints.work(solid);
+    const Ground::Report contact = ground.report(solid);
+    b.contact_work               = contact.normal_work;
+    b.friction_work              = contact.friction_work;
+    b.max_penetration            = contact.max_penetration;
+
+    const double total = b.kinetic_energy + b.strain_energy;
+    const double error = total - initial_energy - b.external_work -
+                         b.contact_work - b.friction_work;
+    const double scale = std::max({std::abs(initial_energy),
+                                   std::abs(total),
+                                   std::abs(b.external_work),
+                                   1e-300});
+    b.relative_error = error / scale;
+    return b;
+  }
+
+  void
+  Simulator::write_frame()
+  {
+    const Balance b = balance();
+    stats.add("time (s)", current_time);
+    stats.add("steps", step_number);
+    stats.add("time step (s)", previous_step);
+    stats.add("kinetic energy (J)", b.kinetic_energy);
+    stats.add("strain energy (J)", b.strain_energy);
+    stats.add("external work (J)", b.external_work);
+    stats.add("contact work (J)", b.contact_work);
+    stats.add("friction work (J)", b.friction_work);
+    stats.add("energy balance error (relative)", b.relative_error);
+    stats.add("momentum x (kg m/s)", b.momentum[0]);
+    stats.add("momentum y (kg m/s)", b.momentum[1]);
+    stats.add("momentum z (kg m/s)", b.momentum[2]);
+    stats.add("max penetration (m)", b.max_penetration);
+    stats.end_row(Utilities::MPI::this_mpi_process(communicator) == 0);
+
+    if (write_frames)
+      {
+        const SolidModel &solid = *solid_model;
+        auto              v     = solid.velocity;
+        const double      half  = 0.5 * previous_step;
+        for (unsigned int i = 0; i < 3 * solid.n_owned_nodes(); ++i)
+          v.local_element(i) +=
+            half * solid.force.local_element(i) / solid.mass.local_element(i);
+        v.update_ghost_values();
+        frames->write(solid, v, current_time);
+      }
+    while (frame_interval > 0 &&
+           next_frame * frame_interval <= current_time * (1 + 1e-12))
+      ++next_frame;
+  }
+
+  void
+  Simulator::print_progress(const bool last)
+  {
+    const double wall = wall_timer.wall_time();
+    if (!last && (progress_interval <= 0 || wall - last_progress < progress_interval))
+      return;
+    last_progress = wall;
+    const double fraction = end_time > 0 ? current_time / end_time : 1;
+    std::ostringstream line;
+    line << std::setprecision(3) << std::scientific << "  t = " << current_time
+         << " s" << std::fixed << std::setprecision(1) << " (" << 100 * fraction
+         << " %), step " << step_number << ", " << std::setprecision(0)
+         << step_number / std::max(wall, 1e-9) << " steps/s, "
+         << std::setprecision(1)
+         << (fraction > 0 ? wall * (1 - fraction) / fraction : 0.0)
+         << " s left";
+    pcout << line.str() << std::endl;
+  }
+
+  void
+  Simulator::run()
+  {
+    wall_timer.restart();
+    while (true)
+      {
+        const double stable = compute_internal_forces();
+        if (step_number == 0)
+          ground.initialize(*solid_model, cfl_factor * stable);
+        next_step = next_time_step(stable);
+        add_body_forces();
+        add_contact_forces();
+
+        const bool at_end =
+          current_time >= end_time * (1 - 1e-12) ||
+          (max_steps > 0 && step_number >= max_steps);
+        const bool frame_due =
+          frame_interval > 0 &&
+          current_time >= next_frame * frame_interval * (1 - 1e-12);
+        if (frame_due || at_end || step_number == 0)
+          write_frame();
+        if (at_end)
+          break;
+        integrate();
+        print_progress(false);
+      }
+    print_progress(true);
+
+    if (test_summary && Utilities::MPI::this_mpi_process(communicator) == 0)
+      {
+        std::ostringstream out;
+        out << std::setprecision(5);
+        out << "frames = " << frames->n_frames() << '\n';
+        for (const auto &c : stats.columns())
+          out << c << " = " << stats.last(c) << '\n';
+        write_file_atomically("output", out.str());
+      }
+  }
+} // namespace hyfrac
