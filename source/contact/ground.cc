@@ -95,7 +95,6 @@ namespace hyfrac
     for (unsigned int i = 0; i < nodes.size(); ++i)
       stiffness[i] = penalty_factor * solid.mass.local_element(3 * nodes[i]) /
                      (first_step * first_step);
-    normal_work.assign(nodes.size(), 0);
     friction_work.assign(nodes.size(), 0);
   }
 
@@ -159,16 +158,13 @@ namespace hyfrac
                     for (double &c : ft)
                       c *= scale;
                   }
-                double wn = 0, wt = 0;
+                double wt = 0;
                 for (unsigned int d = 0; d < 3; ++d)
                   {
                     f[3 * n + d] += fn[d] + ft[d];
                     const double v_new  = v_old[d] + dt * f[3 * n + d] / mass;
-                    const double v_mean = 0.5 * (v_old[d] + v_new);
-                    wn += fn[d] * v_mean * dt;
-                    wt += ft[d] * v_mean * dt;
+                    wt += ft[d] * 0.5 * (v_old[d] + v_new) * dt;
                   }
-                normal_work[i] += wn;
                 friction_work[i] += wt;
               }
           }
@@ -181,9 +177,9 @@ namespace hyfrac
   {
     Report r;
     const double *const x = solid.position.begin();
-    for (unsigned int i = 0; i < solid.surface_nodes.size(); ++i)
+    // Before the first step (initialize()) there are no springs yet.
+    for (unsigned int i = 0; i < friction_work.size(); ++i)
       {
-        r.normal_work += normal_work[i];
         r.friction_work += friction_work[i];
         const unsigned int n = solid.surface_nodes[i];
         for (const Plane &plane : planes)
@@ -191,10 +187,12 @@ namespace hyfrac
             double gap = 0;
             for (unsigned int d = 0; d < 3; ++d)
               gap += plane.normal[d] * (x[3 * n + d] - plane.point[d]);
+            if (gap < 0)
+              r.spring_energy += 0.5 * stiffness[i] * gap * gap;
             r.max_penetration = std::max(r.max_penetration, -gap);
           }
       }
-    r.normal_work   = Utilities::MPI::sum(r.normal_work, solid.communicator);
+    r.spring_energy = Utilities::MPI::sum(r.spring_energy, solid.communicator);
     r.friction_work = Utilities::MPI::sum(r.friction_work, solid.communicator);
     r.max_penetration =
       Utilities::MPI::max(r.max_penetration, solid.communicator);

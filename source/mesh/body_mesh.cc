@@ -82,14 +82,31 @@ namespace hyfrac
               Triangulation<3>     &tria)
     {
       if (body.mesh == "box")
-        GridGenerator::subdivided_hyper_rectangle_with_simplices(
-          tria,
-          {body.box_subdivisions[0],
-           body.box_subdivisions[1],
-           body.box_subdivisions[2]},
-          body.box_lower,
-          body.box_upper,
-          /*colorize=*/true);
+        {
+          GridGenerator::subdivided_hyper_rectangle_with_simplices(
+            tria,
+            {body.box_subdivisions[0],
+             body.box_subdivisions[1],
+             body.box_subdivisions[2]},
+            body.box_lower,
+            body.box_upper);
+          // deal.II 9.4 cannot colorize this mesh: the ids 2 d and 2 d + 1
+          // of the lower and upper faces in direction d are set here.
+          for (const auto &cell : tria.active_cell_iterators())
+            for (const auto &face : cell->face_iterators())
+              if (face->at_boundary())
+                for (unsigned int d = 0; d < 3; ++d)
+                  {
+                    const double tolerance =
+                      1e-9 * (body.box_upper[d] - body.box_lower[d]);
+                    if (std::abs(face->center()[d] - body.box_lower[d]) <
+                        tolerance)
+                      face->set_boundary_id(2 * d);
+                    else if (std::abs(face->center()[d] - body.box_upper[d]) <
+                             tolerance)
+                      face->set_boundary_id(2 * d + 1);
+                  }
+        }
       else if (body.mesh == "cylinder" || body.mesh == "sphere")
         {
           Triangulation<3> hexes;

@@ -410,16 +410,20 @@ namespace hyfrac
   {
     const SolidModel &solid = *solid_model;
     Balance           b;
-    // v_n from the half-step velocity and the current force.
-    const double half = 0.5 * previous_step;
+    // The leapfrog conserves (for a linear system and a constant step)
+    // v_{n-1/2} M v_{n+1/2} / 2 + x_n K x_n / 2, not the kinetic energy of
+    // an interpolated v_n: the high-frequency modes near the stability limit
+    // would otherwise show as a spurious energy error. The update to
+    // v_{n+1/2} is predicted without the velocity constraints.
+    const double step = 0.5 * (previous_step + next_step);
     double       kinetic = 0, gravity_work = 0;
     for (unsigned int i = 0; i < 3 * solid.n_owned_nodes(); ++i)
       {
-        const double m = solid.mass.local_element(i);
-        const double v =
-          solid.velocity.local_element(i) + half * solid.force.local_element(i) / m;
-        kinetic += 0.5 * m * v * v;
-        b.momentum[i % 3] += m * v;
+        const double m      = solid.mass.local_element(i);
+        const double v_old  = solid.velocity.local_element(i);
+        const double v_new  = v_old + step * solid.force.local_element(i) / m;
+        kinetic += 0.5 * m * v_old * v_new;
+        b.momentum[i % 3] += 0.5 * m * (v_old + v_new);
         gravity_work += m * gravity[i % 3] *
                         (solid.position.local_element(i) -
                          solid.reference_position[i]);
@@ -435,13 +439,13 @@ namespace hyfrac
     b.external_work = Utilities::MPI::sum(gravity_work, communicator) +
                       constraints.work(solid);
     const Ground::Report contact = ground.report(solid);
-    b.contact_work               = contact.normal_work;
+    b.contact_energy             = contact.spring_energy;
     b.friction_work              = contact.friction_work;
     b.max_penetration            = contact.max_penetration;
 
     const double total = b.kinetic_energy + b.strain_energy;
-    const double error = total - initial_energy - b.external_work -
-                         b.contact_work - b.friction_work;
+    const double error = total + b.contact_energy - initial_energy -
+                         b.external_work - b.friction_work;
     const double scale = std::max({std::abs(initial_energy),
                                    std::abs(total),
                                    std::abs(b.external_work),
@@ -460,7 +464,7 @@ namespace hyfrac
     stats.add("kinetic energy (J)", b.kinetic_energy);
     stats.add("strain energy (J)", b.strain_energy);
     stats.add("external work (J)", b.external_work);
-    stats.add("contact work (J)", b.contact_work);
+    stats.add("contact energy (J)", b.contact_energy);
     stats.add("friction work (J)", b.friction_work);
     stats.add("energy balance error (relative)", b.relative_error);
     stats.add("momentum x (kg m/s)", b.momentum[0]);

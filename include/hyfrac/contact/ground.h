@@ -62,11 +62,12 @@ namespace hyfrac
     void
     add_forces(SolidModel &solid, const double dt_average);
 
-    /// Sums over all ranks: work of normal and of friction forces (J), and
-    /// the deepest penetration of any node now (m).
+    /// Sums over all ranks: the elastic energy now in the contact springs
+    /// (minus the work the normal forces did), the work of the friction
+    /// forces (J), and the deepest penetration of any node now (m).
     struct Report
     {
-      double normal_work     = 0;
+      double spring_energy   = 0;
       double friction_work   = 0;
       double max_penetration = 0;
     };
@@ -86,7 +87,6 @@ namespace hyfrac
     double             first_step     = 0;
 
     std::vector<double> stiffness;     ///< per surface node, N/m
-    std::vector<double> normal_work;   ///< per surface node, J
     std::vector<double> friction_work; ///< per surface node, J
   };
 } // namespace hyfrac

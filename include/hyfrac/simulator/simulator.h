@@ -65,7 +65,7 @@ namespace hyfrac
       double kinetic_energy  = 0;
       double strain_energy   = 0;
       double external_work   = 0;
-      double contact_work    = 0;
+      double contact_energy  = 0; ///< stored in the contact springs
       double friction_work   = 0;
       double relative_error  = 0;
       double max_penetration = 0;
