@@ -1,1 +1,18 @@
+# hyfrac's test suite (see doc/testing.md):
+#  - unit and verification tests: name.cc with name.output,
+#  - scene tests: name.prm with name.output (run by hyfrac; the scene's
+#    "Test summary" writes the compared file), variants .mpirun=N, .threads=N,
+#  - the bad-input corpus: bad_input/*.prm, each naming its expected message.
+set(TEST_TARGET hyfrac)
+set(TEST_LIBRARIES hyfrac-core)
+deal_ii_pickup_tests(hyfrac)
 
+file(GLOB _bad_inputs ${CMAKE_CURRENT_SOURCE_DIR}/bad_input/*.prm)
+foreach(_file ${_bad_inputs})
+  get_filename_component(_name ${_file} NAME_WE)
+  add_test(NAME hyfrac/bad_input/${_name}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input/check.sh
+            $<TARGET_FILE:hyfrac> ${_file}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(hyfrac/bad_input/${_name} PROPERTIES LABELS hyfrac)
+endforeach()

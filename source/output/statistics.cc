@@ -47,6 +47,18 @@ namespace hyfrac
     write_file_atomically(file_name, out.str());
   }
 
+  std::vector<double>
+  Statistics::column(const std::string &column) const
+  {
+    const auto it = std::find(names.begin(), names.end(), column);
+    if (it == names.end())
+      throw RunError("no statistics column '" + column + "'");
+    std::vector<double> values;
+    for (const auto &row : rows)
+      values.push_back(row[it - names.begin()]);
+    return values;
+  }
+
   double
   Statistics::last(const std::string &column) const
   {

@@ -31,6 +31,10 @@ namespace hyfrac
     double
     last(const std::string &column) const;
 
+    /// All completed values of @p column, one per row.
+    std::vector<double>
+    column(const std::string &column) const;
+
     const std::vector<std::string> &
     columns() const
     {

@@ -89,6 +89,12 @@ namespace hyfrac
     {
       return *solid_model;
     }
+    /// Write access to the state, for tests that drive the kernels directly.
+    SolidModel &
+    solid()
+    {
+      return *solid_model;
+    }
     const Statistics &
     statistics() const
     {

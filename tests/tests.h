@@ -1,0 +1,63 @@
+#ifndef hyfrac_tests_tests_h
+#define hyfrac_tests_tests_h
+
+// What every hyfrac unit test needs: a scene from a string, and checks that
+// write one stable line each into the file "output" (which numdiff compares
+// with the test's .output file), while the measured numbers go to stdout
+// (shown by ctest when a test fails).
+
+#include <hyfrac/simulator/simulator.h>
+
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <string>
+
+namespace hyfrac_test
+{
+  inline std::ofstream &
+  log()
+  {
+    static std::ofstream out("output");
+    return out;
+  }
+
+  /// Writes @p text to a file and returns its name.
+  inline std::string
+  write_prm(const std::string &name, const std::string &text)
+  {
+    const std::string file = name + ".prm";
+    std::ofstream(file) << text;
+    return file;
+  }
+
+  /// Checks |value - reference| <= tolerance * |reference| (or absolute, if
+  /// the reference is zero) and logs the outcome.
+  inline bool
+  check(const std::string &what,
+        const double       value,
+        const double       reference,
+        const double       tolerance)
+  {
+    const double scale = reference == 0 ? 1.0 : std::abs(reference);
+    const double error = std::abs(value - reference) / scale;
+    const bool   ok    = error <= tolerance;
+    std::cout << std::setprecision(10) << what << ": " << value
+              << " (reference " << reference << ", error " << error
+              << ", tolerance " << tolerance << ")" << std::endl;
+    log() << what << ": " << (ok ? "OK" : "FAILED") << std::endl;
+    return ok;
+  }
+
+  /// Logs whether @p condition holds.
+  inline bool
+  check_true(const std::string &what, const bool condition)
+  {
+    std::cout << what << ": " << condition << std::endl;
+    log() << what << ": " << (condition ? "OK" : "FAILED") << std::endl;
+    return condition;
+  }
+} // namespace hyfrac_test
+
+#endif
