@@ -11,6 +11,8 @@ namespace hyfrac
              ((1 + poisson_ratio) * (1 - 2 * poisson_ratio)))
     , mu(youngs_modulus / (2 * (1 + poisson_ratio)))
     , wave_speed(std::sqrt((lambda + 2 * mu) / density))
+    , step_speed(
+        std::max(wave_speed, 2 * std::sqrt((lambda + 2 * mu / 3) / density)))
   {}
 
   double

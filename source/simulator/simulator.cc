@@ -63,8 +63,9 @@ namespace hyfrac
         "0.9",
         Patterns::Double(0, 1),
         "Time step as a fraction of the stable step, the smallest over all "
-        "elements of (smallest altitude) / (dilatational wave speed) "
-        "(dimensionless, at most 1). Recomputed every step.");
+        "elements of (smallest altitude) / c, with c = max(c_d, 2 sqrt(K / "
+        "rho)), the exact critical step of a regular tetrahedron with lumped "
+        "mass (dimensionless, at most 1). Recomputed every step.");
       prm.declare_entry("Gravity",
                         "0, 0, -9.81",
                         vector_pattern(),
@@ -96,8 +97,9 @@ namespace hyfrac
         "Frame interval",
         "1e-4",
         Patterns::Double(0),
-        "Simulated time between frames (s); the steps land on frame times "
-        "exactly. 0: only the first and the last frame.");
+        "Simulated time between frames (s). A frame is written at the first "
+        "step at or past its time (the statistics give the exact time). 0: "
+        "only the first and the last frame.");
       prm.declare_entry("Write frames",
                         "true",
                         Patterns::Bool(),
@@ -390,18 +392,13 @@ namespace hyfrac
                      std::to_string(step_number) +
                      ": the stable time step collapsed to " +
                      std::to_string(dt) + " s");
-    // Land on the next frame (or the end) exactly, without a sliver step.
-    double target = end_time;
-    if (frame_interval > 0)
-      target = std::min(target, next_frame * frame_interval);
-    const double left = target - current_time;
-    if (left > 0)
-      {
-        if (left <= dt)
-          dt = left;
-        else if (left < 2 * dt)
-          dt = 0.5 * left;
-      }
+    // Only the end time is landed on. Shortening steps to hit every frame
+    // time modulates the step periodically, and that parametric forcing
+    // made an elastic drop test at a CFL factor of 0.9 blow up; frames are
+    // written at the first step at or past their time instead.
+    const double left = end_time - current_time;
+    if (left > 0 && left < dt)
+      dt = left;
     return dt;
   }
 

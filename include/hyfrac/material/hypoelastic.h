@@ -55,17 +55,29 @@ namespace hyfrac
                g * d[5]}};
     }
 
-    /// Current dilatational wave speed; the density follows the volume.
+    /// The speed that sets the element's stable step L / c (L the smallest
+    /// altitude), at the current density.
     double
     current_wave_speed(const double volume_ratio) const
     {
-      return wave_speed * std::sqrt(volume_ratio);
+      return step_speed * std::sqrt(volume_ratio);
     }
 
     const double density;
     const double lambda;
     const double mu;
+    /// Dilatational wave speed sqrt((lambda + 2 mu) / rho), m/s.
     const double wave_speed;
+    /**
+     * max(c_d, 2 sqrt(K / rho)), K the bulk modulus. L / (2 sqrt(K / rho)) is
+     * the exact critical step 2 / omega_max of a regular tetrahedron with
+     * lumped mass (its highest mode is volumetric): 0.87 L / c_d at nu = 0,
+     * 0.64 L / c_d at nu = 0.3, 0.53 L / c_d at nu = 0.45. The plain L / c_d
+     * is too long for any nu > 0, and a drop test at a CFL factor of 0.9
+     * blew up with it; other shapes measured (right-corner, flat) have
+     * larger critical steps than the regular tetrahedron.
+     */
+    const double step_speed;
   };
 } // namespace hyfrac
 

@@ -1,0 +1,250 @@
+// Explicit dynamics against independent references.
+//
+// 1. Dilatational wave in a bar (nu = 0, so the 1D wave is exact and its
+//    speed is c_d = sqrt(E / rho), REFERENCES.md "Elastic waves"): one end
+//    driven at v0; the half-amplitude point of the front must travel at c_d
+//    within 2 %, and the error must fall when the mesh is refined.
+// 2. An elastic cube dropped on the ground: total energy (kinetic + strain +
+//    contact springs - work of gravity) within 1 % at every frame through
+//    the bounce; deepest penetration below 2 % of the element size.
+// 3. A block sliding on the ground with Coulomb friction decelerates at
+//    mu g (within 2 %).
+// 4. One thread and two threads give bit-identical positions.
+
+#include "tests.h"
+
+#include <deal.II/base/multithread_info.h>
+
+#include <map>
+
+using namespace hyfrac;
+using namespace hyfrac_test;
+
+namespace
+{
+  std::string
+  output_block(const std::string &directory, const double frame_interval)
+  {
+    return R"(
+subsection Output
+  set Directory = )" + directory + R"(
+  set Write frames = false
+  set Frame interval = )" + std::to_string(frame_interval) + R"(
+  set Progress interval = 0
+end
+)";
+  }
+
+  // Position of the half-amplitude point of the front at @p end_time.
+  double
+  front_position(const unsigned int n, const double end_time)
+  {
+    const double      v0   = 1;
+    const std::string name = "wave" + std::to_string(n) + "_" +
+                             std::to_string(int(end_time * 1e6));
+    const std::string prm =
+      R"(
+subsection Simulation
+  set End time = )" + std::to_string(end_time) + R"(
+  set Gravity = 0, 0, 0
+end)" + output_block(name, 0) + R"(
+subsection Bodies
+  set Names = bar
+  subsection bar
+    set Box upper corner = 1, 0.05, 0.05
+    set Box subdivisions = )" + std::to_string(n) + R"(, 2, 2
+    subsection Boundary conditions
+      set Prescribed velocity boundaries = 0
+      set Prescribed velocity components = x
+      set Prescribed velocity = 1; 0; 0
+    end
+    subsection Material
+      set Density = 8000
+      set Young's modulus = 200e9
+      set Poisson's ratio = 0
+    end
+  end
+end)";
+    Simulator simulator(write_prm(name, prm));
+    simulator.run();
+    // Cross-section averages of v_x at each x of the mesh.
+    const SolidModel                &solid = simulator.solid();
+    std::map<double, std::pair<double, unsigned int>> profile;
+    for (unsigned int k = 0; k < solid.n_owned_nodes(); ++k)
+      {
+        auto &p = profile[std::round(solid.reference_position[3 * k] * 1e9) / 1e9];
+        p.first += solid.velocity.local_element(3 * k);
+        ++p.second;
+      }
+    double previous_x = 0, previous_v = v0, front = -1;
+    for (const auto &[x, sum] : profile)
+      {
+        const double v = sum.first / sum.second;
+        if (v < 0.5 * v0 && previous_v >= 0.5 * v0)
+          {
+            front = previous_x + (x - previous_x) * (previous_v - 0.5 * v0) /
+                                   (previous_v - v);
+            break;
+          }
+        previous_x = x;
+        previous_v = v;
+      }
+    return front;
+  }
+
+  // The front's speed between two times (which removes the start-up lag of
+  // the driven end) against c_d.
+  double
+  wave_speed_error(const unsigned int n)
+  {
+    const double c  = std::sqrt(200e9 / 8000);
+    const double t1 = 0.25 / c, t2 = 0.65 / c;
+    const double x1 = front_position(n, t1), x2 = front_position(n, t2);
+    const double speed = (x2 - x1) / (t2 - t1);
+    std::cout << "wave, " << n << " elements along the bar: front at " << x1
+              << " m and " << x2 << " m, speed " << speed << " m/s, c_d = " << c
+              << std::endl;
+    return std::abs(speed - c) / c;
+  }
+
+  void
+  wave()
+  {
+    const double coarse = wave_speed_error(60);
+    const double fine   = wave_speed_error(120);
+    check("wave front speed, coarse mesh", coarse, 0, 0.02);
+    check("wave front speed, fine mesh", fine, 0, 0.02);
+    check_true("wave front speed error falls with refinement", fine < coarse);
+  }
+
+  const std::string ground = R"(
+subsection Ground
+  set Planes = floor
+  subsection floor
+    set Friction coefficient = )";
+
+  void
+  drop()
+  {
+    const std::string prm = R"(
+subsection Simulation
+  set End time = 3e-3
+end)" + output_block("drop", 5e-5) + R"(
+subsection Bodies
+  set Names = cube
+  subsection cube
+    set Box upper corner = 0.1, 0.1, 0.1
+    set Box subdivisions = 4, 4, 4
+    set Translation = 0, 0, 0.0005
+    set Velocity = 0, 0, -2
+    subsection Material
+      set Density = 1000
+      set Young's modulus = 1e9
+      set Poisson's ratio = 0.3
+    end
+  end
+end)" + ground + R"(0
+  end
+end)";
+    Simulator simulator(write_prm("drop", prm));
+    simulator.run();
+    const auto errors = simulator.statistics().column("energy balance error (relative)");
+    const auto penetration = simulator.statistics().column("max penetration (m)");
+    const auto vz = simulator.statistics().column("momentum z (kg m/s)");
+    double     worst = 0, deepest = 0;
+    for (const double e : errors)
+      worst = std::max(worst, std::abs(e));
+    for (const double p : penetration)
+      deepest = std::max(deepest, p);
+    check("drop: largest energy balance error", worst, 0, 0.01);
+    check("drop: deepest penetration / element size", deepest / 0.025, 0, 0.02);
+    check_true("drop: the cube bounced (upward momentum at the end)",
+               vz.back() > 0);
+  }
+
+  void
+  slide()
+  {
+    const double      mu = 0.3, g = 9.81;
+    const std::string prm = R"(
+subsection Simulation
+  set End time = 0.04
+end)" + output_block("slide", 0.005) + R"(
+subsection Bodies
+  set Names = block
+  subsection block
+    set Box upper corner = 0.1, 0.1, 0.05
+    set Box subdivisions = 4, 4, 2
+    set Velocity = 2, 0, 0
+    subsection Material
+      set Density = 2000
+      set Young's modulus = 1e10
+      set Poisson's ratio = 0.25
+    end
+  end
+end)" + ground + std::to_string(mu) + R"(
+  end
+end)";
+    Simulator simulator(write_prm("slide", prm));
+    simulator.run();
+    const auto   t = simulator.statistics().column("time (s)");
+    const auto   p = simulator.statistics().column("momentum x (kg m/s)");
+    const double mass = 2000 * 0.1 * 0.1 * 0.05;
+    // Least-squares slope of the momentum after the first 10 ms of settling.
+    double st = 0, sp = 0, stt = 0, stp = 0, n = 0;
+    for (unsigned int i = 0; i < t.size(); ++i)
+      if (t[i] >= 0.01 - 1e-12)
+        {
+          st += t[i], sp += p[i], stt += t[i] * t[i], stp += t[i] * p[i], ++n;
+        }
+    const double slope = (n * stp - st * sp) / (n * stt - st * st);
+    check("slide: deceleration / (mu g)", -slope / mass, mu * g, 0.02);
+  }
+
+  void
+  threads()
+  {
+    std::vector<double> result[2];
+    for (unsigned int threads = 1; threads <= 2; ++threads)
+      {
+        const std::string prm = R"(
+subsection Simulation
+  set End time = 1e-3
+  set Number of threads = )" + std::to_string(threads) + R"(
+end)" + output_block("threads", 0) + R"(
+subsection Bodies
+  set Names = cube
+  subsection cube
+    set Box upper corner = 0.1, 0.1, 0.1
+    set Box subdivisions = 8, 8, 8
+    set Velocity = 1, 0, -2
+    set Angular velocity = 0, 30, 0
+    subsection Material
+      set Density = 1000
+      set Young's modulus = 1e9
+      set Poisson's ratio = 0.3
+    end
+  end
+end)" + ground + R"(0.4
+  end
+end)";
+        Simulator simulator(write_prm("threads", prm));
+        simulator.run();
+        for (unsigned int i = 0; i < 3 * simulator.solid().n_owned_nodes(); ++i)
+          result[threads - 1].push_back(
+            simulator.solid().position.local_element(i));
+      }
+    check_true("1 and 2 threads give bit-identical positions",
+               result[0] == result[1]);
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv);
+  wave();
+  drop();
+  slide();
+  threads();
+}
