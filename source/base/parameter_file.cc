@@ -5,6 +5,7 @@
 #include <deal.II/base/utilities.h>
 
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 namespace hyfrac
@@ -49,6 +50,17 @@ namespace hyfrac
       if (!probe)
         throw InputError(file_name + ": cannot open the parameter file");
     }
+    // deal.II says "Line <7> of file <a.prm>: ..." (sometimes without the
+    // closing '>'); hyfrac says "a.prm:7: ..." like a compiler.
+    const auto rephrase = [&](const std::string &text) {
+      const std::string message = one_line(text);
+      static const std::regex located(
+        R"(^Line <([0-9]+)> of file <[^:]*?>?: (.*)$)");
+      std::smatch match;
+      if (std::regex_match(message, match, located))
+        return file_name + ":" + match[1].str() + ": " + match[2].str();
+      return file_name + ": " + message;
+    };
     try
       {
         prm.parse_input(file_name, "", skip_undefined);
@@ -57,20 +69,11 @@ namespace hyfrac
       {
         std::ostringstream info;
         e.print_info(info);
-        std::string message = one_line(info.str());
-        // deal.II writes "Line <7> of file <a.prm>: ..."; say it the usual way.
-        const std::string tag = "Line <";
-        if (message.compare(0, tag.size(), tag) == 0)
-          {
-            const auto close = message.find('>');
-            const auto colon = message.find(">:", close + 1);
-            if (close != std::string::npos && colon != std::string::npos)
-              message = file_name + ":" + message.substr(6, close - 6) + ":" +
-                        message.substr(colon + 2);
-          }
-        else
-          message = file_name + ": " + message;
-        throw InputError(message);
+        throw InputError(rephrase(info.str()));
+      }
+    catch (const std::exception &e)
+      {
+        throw InputError(rephrase(e.what()));
       }
   }
 
