@@ -509,14 +509,22 @@ namespace hyfrac
   Simulator::run()
   {
     wall_timer.restart();
+    Timer      part;
+    const auto lap = [&](const char *name) {
+      part_time[name] += part.wall_time();
+      part.restart();
+    };
     while (true)
       {
+        part.restart();
         const double stable = compute_internal_forces();
+        lap("internal forces");
         if (step_number == 0)
           ground.initialize(*solid_model, cfl_factor * stable);
         next_step = next_time_step(stable);
         add_body_forces();
         add_contact_forces();
+        lap("body and contact forces");
 
         const bool at_end =
           current_time >= end_time * (1 - 1e-12) ||
@@ -526,12 +534,24 @@ namespace hyfrac
           current_time >= next_frame * frame_interval * (1 - 1e-12);
         if (frame_due || at_end || step_number == 0)
           write_frame();
+        lap("output");
         if (at_end)
           break;
         integrate();
+        lap("integration");
         print_progress(false);
       }
     print_progress(true);
+    const double wall = wall_timer.wall_time();
+    std::ostringstream summary;
+    summary << std::setprecision(3) << "hyfrac: " << step_number << " steps in "
+            << wall << " s: "
+            << double(solid_model->n_global_elements()) * step_number / wall
+            << " element-steps/s;";
+    for (const auto &[name, seconds] : part_time)
+      summary << " " << name << " " << std::setprecision(1) << std::fixed
+              << 100 * seconds / wall << " %" << std::defaultfloat;
+    pcout << summary.str() << std::endl;
 
     if (test_summary && Utilities::MPI::this_mpi_process(communicator) == 0)
       {

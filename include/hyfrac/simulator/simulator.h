@@ -13,6 +13,8 @@
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/timer.h>
 
+#include <map>
+
 #include <iosfwd>
 #include <memory>
 #include <string>
@@ -162,6 +164,8 @@ namespace hyfrac
     unsigned int next_frame = 0;
 
     dealii::Timer wall_timer;
+    /// Wall time per part of the step (s), summed over the run.
+    std::map<std::string, double> part_time;
     double        last_progress = 0;
   };
 } // namespace hyfrac
