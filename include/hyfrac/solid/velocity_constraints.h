@@ -31,9 +31,9 @@ namespace hyfrac
       return nodes.empty();
     }
 
-    /// Sets the prescribed components of the owned nodes at time @p time;
-    /// @p dt_average is the step of the velocity update that just happened,
-    /// @p old_velocity the velocities before it (3 per constrained node).
+    /// Sets the prescribed components of the owned nodes to their values at
+    /// @p time, after the free velocity update, and adds up the reactions'
+    /// work (with the velocities stored by store_old_velocities()).
     void
     apply(SolidModel &solid, const double time);
 
