@@ -22,19 +22,6 @@ using namespace hyfrac_test;
 
 namespace
 {
-  std::string
-  output_block(const std::string &directory, const double frame_interval)
-  {
-    return R"(
-subsection Output
-  set Directory = )" + directory + R"(
-  set Write frames = false
-  set Frame interval = )" + std::to_string(frame_interval) + R"(
-  set Progress interval = 0
-end
-)";
-  }
-
   // Position of the half-amplitude point of the front at @p end_time.
   double
   front_position(const unsigned int n, const double end_time)
@@ -47,7 +34,7 @@ end
 subsection Simulation
   set End time = )" + std::to_string(end_time) + R"(
   set Gravity = 0, 0, 0
-end)" + output_block(name, 0) + R"(
+end)" + output_section(name, 0) + R"(
 subsection Bodies
   set Names = bar
   subsection bar
@@ -57,12 +44,7 @@ subsection Bodies
       set Prescribed velocity boundaries = 0
       set Prescribed velocity components = x
       set Prescribed velocity = 1; 0; 0
-    end
-    subsection Material
-      set Density = 8000
-      set Young's modulus = 200e9
-      set Poisson's ratio = 0
-    end
+    end)" + material_section(8000, 200e9, 0) + R"(
   end
 end)";
     Simulator simulator(write_prm(name, prm));
@@ -129,19 +111,14 @@ subsection Ground
     const std::string prm = R"(
 subsection Simulation
   set End time = 3e-3
-end)" + output_block("drop", 5e-5) + R"(
+end)" + output_section("drop", 5e-5) + R"(
 subsection Bodies
   set Names = cube
   subsection cube
     set Box upper corner = 0.1, 0.1, 0.1
     set Box subdivisions = 4, 4, 4
     set Translation = 0, 0, 0.0005
-    set Velocity = 0, 0, -2
-    subsection Material
-      set Density = 1000
-      set Young's modulus = 1e9
-      set Poisson's ratio = 0.3
-    end
+    set Velocity = 0, 0, -2)" + material_section(1000, 1e9, 0.3) + R"(
   end
 end)" + ground + R"(0
   end
@@ -169,18 +146,13 @@ end)";
     const std::string prm = R"(
 subsection Simulation
   set End time = 0.04
-end)" + output_block("slide", 0.005) + R"(
+end)" + output_section("slide", 0.005) + R"(
 subsection Bodies
   set Names = block
   subsection block
     set Box upper corner = 0.1, 0.1, 0.05
     set Box subdivisions = 4, 4, 2
-    set Velocity = 2, 0, 0
-    subsection Material
-      set Density = 2000
-      set Young's modulus = 1e10
-      set Poisson's ratio = 0.25
-    end
+    set Velocity = 2, 0, 0)" + material_section(2000, 1e10, 0.25) + R"(
   end
 end)" + ground + std::to_string(mu) + R"(
   end
@@ -211,19 +183,14 @@ end)";
 subsection Simulation
   set End time = 1e-3
   set Number of threads = )" + std::to_string(threads) + R"(
-end)" + output_block("threads", 0) + R"(
+end)" + output_section("threads", 0) + R"(
 subsection Bodies
   set Names = cube
   subsection cube
     set Box upper corner = 0.1, 0.1, 0.1
     set Box subdivisions = 8, 8, 8
     set Velocity = 1, 0, -2
-    set Angular velocity = 0, 30, 0
-    subsection Material
-      set Density = 1000
-      set Young's modulus = 1e9
-      set Poisson's ratio = 0.3
-    end
+    set Angular velocity = 0, 30, 0)" + material_section(1000, 1e9, 0.3) + R"(
   end
 end)" + ground + R"(0.4
   end

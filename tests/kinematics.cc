@@ -22,12 +22,7 @@ using namespace hyfrac_test;
 
 namespace
 {
-  const std::string material = R"(
-    subsection Material
-      set Density = 7850
-      set Young's modulus = 200e9
-      set Poisson's ratio = 0.3
-    end)";
+  const std::string material = material_section(7850, 200e9, 0.3);
 
   void
   simple_shear()
@@ -38,12 +33,7 @@ subsection Simulation
   set End time = )" + std::to_string(end_time) + R"(
   set Gravity = 0, 0, 0
 end
-subsection Output
-  set Directory = shear
-  set Write frames = false
-  set Frame interval = 0
-  set Progress interval = 0
-end
+)" + output_section("shear") + R"(
 subsection Bodies
   set Names = block
   subsection block
@@ -91,11 +81,7 @@ end)";
 subsection Simulation
   set Gravity = 0, 0, 0
 end
-subsection Output
-  set Directory = rotation
-  set Write frames = false
-  set Progress interval = 0
-end
+)" + output_section("rotation") + R"(
 subsection Bodies
   set Names = block
   subsection block
@@ -178,12 +164,7 @@ subsection Simulation
   set End time = )" + std::to_string(end_time) + R"(
   set Gravity = 0, 0, 0
 end
-subsection Output
-  set Directory = patch
-  set Write frames = false
-  set Frame interval = 0
-  set Progress interval = 0
-end
+)" + output_section("patch") + R"(
 subsection Bodies
   set Names = ball
   subsection ball
@@ -194,12 +175,7 @@ subsection Bodies
     subsection Boundary conditions
       set Prescribed velocity boundaries = 0
       set Prescribed velocity = )" + velocity + R"(
-    end
-    subsection Material
-      set Density = 1000
-      set Young's modulus = 1e9
-      set Poisson's ratio = 0.25
-    end
+    end)" + material_section(1000, 1e9, 0.25) + R"(
   end
 end)";
     Simulator simulator(write_prm("patch", prm));

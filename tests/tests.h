@@ -32,6 +32,30 @@ namespace hyfrac_test
     return file;
   }
 
+  /// The "Output" subsection of a test scene: no frames, no progress lines,
+  /// statistics every @p frame_interval (0: first and last row only).
+  inline std::string
+  output_section(const std::string &directory, const double frame_interval = 0)
+  {
+    return "\nsubsection Output\n  set Directory = " + directory +
+           "\n  set Write frames = false\n  set Frame interval = " +
+           std::to_string(frame_interval) +
+           "\n  set Progress interval = 0\nend\n";
+  }
+
+  /// The "Material" subsection of a hypoelastic body.
+  inline std::string
+  material_section(const double density,
+                   const double youngs_modulus,
+                   const double poisson_ratio)
+  {
+    return "\n    subsection Material\n      set Density = " +
+           std::to_string(density) + "\n      set Young's modulus = " +
+           std::to_string(youngs_modulus) +
+           "\n      set Poisson's ratio = " + std::to_string(poisson_ratio) +
+           "\n    end\n";
+  }
+
   /// Checks |value - reference| <= tolerance * |reference| (or absolute, if
   /// the reference is zero) and logs the outcome.
   inline bool
