@@ -39,6 +39,24 @@ namespace hyfrac
              a[2] * (a[3] * a[7] - a[4] * a[6]);
     }
 
+    /// The adjugate (transposed cofactor matrix) of @p a, so that
+    /// a adj(a) = det(a) I, with the determinant returned in @p det.
+    inline Mat3
+    adjugate(const Mat3 &a, double &det)
+    {
+      const Mat3 c = {{a[4] * a[8] - a[5] * a[7],
+                       a[2] * a[7] - a[1] * a[8],
+                       a[1] * a[5] - a[2] * a[4],
+                       a[5] * a[6] - a[3] * a[8],
+                       a[0] * a[8] - a[2] * a[6],
+                       a[2] * a[3] - a[0] * a[5],
+                       a[3] * a[7] - a[4] * a[6],
+                       a[1] * a[6] - a[0] * a[7],
+                       a[0] * a[4] - a[1] * a[3]}};
+      det = a[0] * c[0] + a[1] * c[3] + a[2] * c[6];
+      return c;
+    }
+
     /// Inverse of @p a, with its determinant returned in @p det.
     inline Mat3
     inverse(const Mat3 &a, double &det)

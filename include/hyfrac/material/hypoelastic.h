@@ -55,12 +55,12 @@ namespace hyfrac
                g * d[5]}};
     }
 
-    /// The speed that sets the element's stable step L / c (L the smallest
-    /// altitude), at the current density.
+    /// The square of the speed that sets the element's stable step L / c
+    /// (L the smallest altitude), at the current density rho0 V0 / V.
     double
-    current_wave_speed(const double volume_ratio) const
+    wave_speed_squared(const double volume_ratio) const
     {
-      return step_speed * std::sqrt(volume_ratio);
+      return step_speed * step_speed * volume_ratio;
     }
 
     const double density;

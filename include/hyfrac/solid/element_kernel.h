@@ -27,13 +27,18 @@ namespace hyfrac
    * (second-order accurate, the midpoint rule on the material increment):
    *
    *   sigma_n = det(f)^-1 f sigma_{n-1} f^T + det(P)^-1 P Dsigma P^T,
+   *
+   * evaluated through adjugates so that the element needs four divisions
+   * and no square root;
    *   Dsigma  = the law's increment at D = sym(l) over dt.
    *
    * A rigid rotation gives f = R and a skew l (the Cayley transform of R),
    * so the stress rotates exactly; in simple shear the convected rate is
    * linear in time and the midpoint rule is exact.
    *
-   * Law must provide increment(D, dt) and current_wave_speed(V / V0).
+   * Law must provide increment(D, dt) and wave_speed_squared(V / V0), the
+   * square of the speed that sets the stable step L / c (L the smallest
+   * altitude).
    */
   template <class Law>
   double
@@ -56,7 +61,7 @@ namespace hyfrac
     const auto work = [&](const unsigned int c_begin, const unsigned int c_end) {
       for (unsigned int c = c_begin; c < c_end; ++c)
         {
-          double min_dt = std::numeric_limits<double>::max();
+          double max_rate2 = 0;
           const unsigned int e_end = std::min(end, begin + (c + 1) * chunk_size);
           for (unsigned int e = begin + c * chunk_size; e < e_end; ++e)
             {
@@ -75,39 +80,59 @@ namespace hyfrac
                       dv[3 * i + b]    = vb[i] - v0[i];
                     }
                 }
+              // adj(E) / det(E) = E^-1: row b of the adjugate is det(E)
+              // grad N_{b+1}, and |grad N_a| = 1 / (altitude from node a).
               double     det_edges;
-              const Mat3 grad = inverse(edges, det_edges); // row b: grad N_{b+1}
+              const Mat3 cof    = adjugate(edges, det_edges);
               const double volume = det_edges / 6.0;
               solid.volume[e]     = volume;
-              if (!(volume > 0) || !std::isfinite(volume))
+              const double inv_det = 1.0 / det_edges;
+              if (!(volume > 0) || !std::isfinite(inv_det))
                 {
                   chunk_failure[c] = std::min(chunk_failure[c], e);
                   continue;
                 }
 
-              const Mat3 h = multiply(dv, grad);
-              Mat3       a, b;
+              Mat3 h = multiply(dv, cof);
+              for (double &entry : h)
+                entry *= inv_det;
+
+              // (I - c h)^-1 = (I + c (h - t1 I) + c^2 adj(h)) / det(I - c h),
+              // det(I - c h) = 1 - c t1 + c^2 t2 - c^3 t3 with the invariants
+              // t1, t2, t3 of h: both incremental inverses from one adjugate.
+              double     t3;
+              const Mat3 adj_h = adjugate(h, t3);
+              const double t1  = h[0] + h[4] + h[8];
+              const double t2  = adj_h[0] + adj_h[4] + adj_h[8];
+              const double ca = dt, cb = 0.5 * dt;
+              Mat3         adj_a, adj_b;
               for (unsigned int k = 0; k < 9; ++k)
                 {
-                  a[k] = -dt * h[k];
-                  b[k] = -0.5 * dt * h[k];
+                  const double shifted = h[k] - (k % 4 == 0 ? t1 : 0.0);
+                  const double id      = k % 4 == 0 ? 1.0 : 0.0;
+                  adj_a[k] = id + ca * (shifted + ca * adj_h[k]);
+                  adj_b[k] = id + cb * (shifted + cb * adj_h[k]);
                 }
-              for (unsigned int k = 0; k < 9; k += 4)
-                {
-                  a[k] += 1.0;
-                  b[k] += 1.0;
-                }
-              double     det_a, det_b;
-              const Mat3 f = inverse(a, det_a);
-              const Mat3 p = inverse(b, det_b);
-              const Mat3 l = multiply(h, p);
-              const Sym3 d = {{l[0], l[4], l[8], 0.5 * (l[1] + l[3]),
-                               0.5 * (l[5] + l[7]), 0.5 * (l[2] + l[6])}};
+              const double det_a = 1 - ca * (t1 - ca * (t2 - ca * t3));
+              const double det_b = 1 - cb * (t1 - cb * (t2 - cb * t3));
+              const double inv_det_b = 1.0 / det_b;
+              // l = h P = (h + cb adj(h) + (cb^2 t3 - cb t2) I) / det_b, since
+              // h adj(h) = t3 I and h^2 - t1 h = adj(h) - t2 I.
+              const double diag = cb * (cb * t3 - t2);
+              Sym3         d;
+              d[0] = (h[0] + cb * adj_h[0] + diag) * inv_det_b;
+              d[1] = (h[4] + cb * adj_h[4] + diag) * inv_det_b;
+              d[2] = (h[8] + cb * adj_h[8] + diag) * inv_det_b;
+              d[3] = 0.5 * (h[1] + h[3] + cb * (adj_h[1] + adj_h[3])) * inv_det_b;
+              d[4] = 0.5 * (h[5] + h[7] + cb * (adj_h[5] + adj_h[7])) * inv_det_b;
+              d[5] = 0.5 * (h[2] + h[6] + cb * (adj_h[2] + adj_h[6])) * inv_det_b;
 
+              // f s f^T / det(f) = adj(A) s adj(A)^T / det(A), and
+              // P s P^T / det(P) = adj(B) s adj(B)^T / det(B).
               const Sym3 old_stress = solid.stress[e];
-              Sym3       stress     = push_forward(f, old_stress, det_a);
+              Sym3 stress = push_forward(adj_a, old_stress, 1.0 / det_a);
               const Sym3 inc =
-                push_forward(p, law.increment(d, dt), det_b);
+                push_forward(adj_b, law.increment(d, dt), inv_det_b);
               for (unsigned int k = 0; k < 6; ++k)
                 stress[k] += inc[k];
               solid.stress[e] = stress;
@@ -118,55 +143,48 @@ namespace hyfrac
               solid.stress_work[e] +=
                 dt * volume * det_b * contract(mid_stress, d);
 
-              // Nodal forces -V sigma grad N_a; grad N_0 = -sum of the others.
+              // Nodal forces -V sigma grad N_a = -sigma cof_a / 6 (row a - 1
+              // of the adjugate); node 0 balances the others.
               double *force = &solid.element_force[12 * e];
-              for (unsigned int i = 0; i < 3; ++i)
-                force[i] = 0;
+              double  f0[3] = {0, 0, 0};
+              double  max_cof2 = 0, c0[3] = {0, 0, 0};
               for (unsigned int a_ = 0; a_ < 3; ++a_)
                 {
-                  const double *g = &grad[3 * a_];
+                  const double *g = &cof[3 * a_];
                   const double  fx =
-                    -volume * (stress[0] * g[0] + stress[3] * g[1] + stress[5] * g[2]);
+                    (stress[0] * g[0] + stress[3] * g[1] + stress[5] * g[2]) * (-1.0 / 6);
                   const double fy =
-                    -volume * (stress[3] * g[0] + stress[1] * g[1] + stress[4] * g[2]);
+                    (stress[3] * g[0] + stress[1] * g[1] + stress[4] * g[2]) * (-1.0 / 6);
                   const double fz =
-                    -volume * (stress[5] * g[0] + stress[4] * g[1] + stress[2] * g[2]);
+                    (stress[5] * g[0] + stress[4] * g[1] + stress[2] * g[2]) * (-1.0 / 6);
                   force[3 * (a_ + 1) + 0] = fx;
                   force[3 * (a_ + 1) + 1] = fy;
                   force[3 * (a_ + 1) + 2] = fz;
-                  force[0] -= fx;
-                  force[1] -= fy;
-                  force[2] -= fz;
+                  f0[0] -= fx;
+                  f0[1] -= fy;
+                  f0[2] -= fz;
+                  max_cof2 = std::max(max_cof2,
+                                      g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+                  for (unsigned int i = 0; i < 3; ++i)
+                    c0[i] -= g[i];
                 }
+              force[0] = f0[0];
+              force[1] = f0[1];
+              force[2] = f0[2];
+              max_cof2 =
+                std::max(max_cof2, c0[0] * c0[0] + c0[1] * c0[1] + c0[2] * c0[2]);
 
-              // Smallest altitude 3 V / (largest face area); the face
-              // opposite node 0 uses the edges from node 1.
-              const auto area2 = [](const double *p, const double *q) {
-                const double cx = p[1] * q[2] - p[2] * q[1];
-                const double cy = p[2] * q[0] - p[0] * q[2];
-                const double cz = p[0] * q[1] - p[1] * q[0];
-                return cx * cx + cy * cy + cz * cz;
-              };
-              const double e1[3] = {edges[0], edges[3], edges[6]};
-              const double e2[3] = {edges[1], edges[4], edges[7]};
-              const double e3[3] = {edges[2], edges[5], edges[8]};
-              const double e12[3] = {e2[0] - e1[0], e2[1] - e1[1], e2[2] - e1[2]};
-              const double e13[3] = {e3[0] - e1[0], e3[1] - e1[1], e3[2] - e1[2]};
-              const double max_area2 =
-                std::max(std::max(area2(e1, e2), area2(e2, e3)),
-                         std::max(area2(e1, e3), area2(e12, e13)));
-              // altitude = 3 V / (|cross| / 2) = det / |cross|
-              const double altitude = det_edges / std::sqrt(max_area2);
-              const double speed =
-                law.current_wave_speed(volume / solid.reference_volume[e]);
-              const double element_dt = altitude / speed;
-              if (!(element_dt > 0) || !std::isfinite(stress[0] + stress[1] +
-                                                      stress[2] + stress[3] +
-                                                      stress[4] + stress[5]))
+              // (c / smallest altitude)^2 = c^2 max_a |grad N_a|^2.
+              const double rate2 = law.wave_speed_squared(
+                                     volume / solid.reference_volume[e]) *
+                                   max_cof2 * inv_det * inv_det;
+              if (!std::isfinite(rate2 + stress[0] + stress[1] + stress[2] +
+                                 stress[3] + stress[4] + stress[5]))
                 chunk_failure[c] = std::min(chunk_failure[c], e);
-              min_dt = std::min(min_dt, element_dt);
+              max_rate2 = std::max(max_rate2, rate2);
             }
-          chunk_dt[c] = min_dt;
+          chunk_dt[c] = max_rate2 > 0 ? 1.0 / std::sqrt(max_rate2) :
+                                         std::numeric_limits<double>::max();
         }
     };
     dealii::parallel::apply_to_subranges(0U, n_chunks, work, 1);
