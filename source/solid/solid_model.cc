@@ -138,6 +138,7 @@ namespace hyfrac
     element_force.assign(12 * n_elements, 0);
     volume.resize(n_elements);
     reference_volume.resize(n_elements);
+    inverse_reference_volume.resize(n_elements);
     for (unsigned int e = 0; e < n_elements; ++e)
       {
         const auto p = [&](unsigned int v) {
@@ -145,6 +146,7 @@ namespace hyfrac
           return Point<3>(r[0], r[1], r[2]);
         };
         volume[e] = reference_volume[e] = signed_volume(p(0), p(1), p(2), p(3));
+        inverse_reference_volume[e] = 1 / reference_volume[e];
         const double quarter =
           0.25 * models[element_body[e]]->reference_density() * volume[e];
         for (unsigned int v = 0; v < 4; ++v)

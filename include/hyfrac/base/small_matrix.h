@@ -15,6 +15,9 @@
 #include <array>
 #include <cmath>
 
+// The kernels need these inlined whatever the compiler's size heuristics say.
+#define HYFRAC_INLINE inline __attribute__((always_inline))
+
 namespace hyfrac
 {
   /// A 3x3 matrix, row-major: m[3 * i + j] is the entry (i, j).
@@ -25,13 +28,13 @@ namespace hyfrac
 
   namespace small_matrix
   {
-    inline constexpr Mat3
+    HYFRAC_INLINE constexpr Mat3
     identity()
     {
       return {{1, 0, 0, 0, 1, 0, 0, 0, 1}};
     }
 
-    inline double
+    HYFRAC_INLINE double
     determinant(const Mat3 &a)
     {
       return a[0] * (a[4] * a[8] - a[5] * a[7]) -
@@ -41,7 +44,7 @@ namespace hyfrac
 
     /// The adjugate (transposed cofactor matrix) of @p a, so that
     /// a adj(a) = det(a) I, with the determinant returned in @p det.
-    inline Mat3
+    HYFRAC_INLINE Mat3
     adjugate(const Mat3 &a, double &det)
     {
       const Mat3 c = {{a[4] * a[8] - a[5] * a[7],
@@ -58,7 +61,7 @@ namespace hyfrac
     }
 
     /// Inverse of @p a, with its determinant returned in @p det.
-    inline Mat3
+    HYFRAC_INLINE Mat3
     inverse(const Mat3 &a, double &det)
     {
       const double c00 = a[4] * a[8] - a[5] * a[7];
@@ -77,7 +80,7 @@ namespace hyfrac
                (a[0] * a[4] - a[1] * a[3]) * s}};
     }
 
-    inline Mat3
+    HYFRAC_INLINE Mat3
     multiply(const Mat3 &a, const Mat3 &b)
     {
       Mat3 c;
@@ -89,7 +92,7 @@ namespace hyfrac
     }
 
     /// The symmetric matrix a s a^T, scaled by @p factor.
-    inline Sym3
+    HYFRAC_INLINE Sym3
     push_forward(const Mat3 &a, const Sym3 &s, const double factor)
     {
       // t = a s, with s expanded from Voigt storage
@@ -115,20 +118,20 @@ namespace hyfrac
     }
 
     /// The double contraction s : t of two symmetric matrices.
-    inline double
+    HYFRAC_INLINE double
     contract(const Sym3 &s, const Sym3 &t)
     {
       return s[0] * t[0] + s[1] * t[1] + s[2] * t[2] +
              2.0 * (s[3] * t[3] + s[4] * t[4] + s[5] * t[5]);
     }
 
-    inline double
+    HYFRAC_INLINE double
     trace(const Sym3 &s)
     {
       return s[0] + s[1] + s[2];
     }
 
-    inline double
+    HYFRAC_INLINE double
     von_mises(const Sym3 &s)
     {
       const double d0 = s[0] - s[1], d1 = s[1] - s[2], d2 = s[2] - s[0];

@@ -28,7 +28,7 @@ namespace hyfrac
    *
    *   sigma_n = det(f)^-1 f sigma_{n-1} f^T + det(P)^-1 P Dsigma P^T,
    *
-   * evaluated through adjugates so that the element needs four divisions
+   * evaluated through adjugates so that the element needs two divisions
    * and no square root;
    *   Dsigma  = the law's increment at D = sym(l) over dt.
    *
@@ -93,44 +93,48 @@ namespace hyfrac
                   continue;
                 }
 
-              Mat3 h = multiply(dv, cof);
-              for (double &entry : h)
-                entry *= inv_det;
+              // h = H / det(E) with H = dv adj(E); the scale goes into the
+              // coefficients below, so the division overlaps the products.
+              const Mat3 hh = multiply(dv, cof);
 
               // (I - c h)^-1 = (I + c (h - t1 I) + c^2 adj(h)) / det(I - c h),
               // det(I - c h) = 1 - c t1 + c^2 t2 - c^3 t3 with the invariants
               // t1, t2, t3 of h: both incremental inverses from one adjugate.
+              // With h = H / det(E): c h = (c / det(E)) H, the same forms in H.
               double     t3;
-              const Mat3 adj_h = adjugate(h, t3);
-              const double t1  = h[0] + h[4] + h[8];
+              const Mat3 adj_h = adjugate(hh, t3);
+              const double t1  = hh[0] + hh[4] + hh[8];
               const double t2  = adj_h[0] + adj_h[4] + adj_h[8];
-              const double ca = dt, cb = 0.5 * dt;
+              const double ca = dt * inv_det, cb = 0.5 * dt * inv_det;
               Mat3         adj_a, adj_b;
               for (unsigned int k = 0; k < 9; ++k)
                 {
-                  const double shifted = h[k] - (k % 4 == 0 ? t1 : 0.0);
+                  const double shifted = hh[k] - (k % 4 == 0 ? t1 : 0.0);
                   const double id      = k % 4 == 0 ? 1.0 : 0.0;
                   adj_a[k] = id + ca * (shifted + ca * adj_h[k]);
                   adj_b[k] = id + cb * (shifted + cb * adj_h[k]);
                 }
               const double det_a = 1 - ca * (t1 - ca * (t2 - ca * t3));
               const double det_b = 1 - cb * (t1 - cb * (t2 - cb * t3));
-              const double inv_det_b = 1.0 / det_b;
+              const double inv_ab    = 1.0 / (det_a * det_b);
+              const double inv_det_a = det_b * inv_ab;
+              const double inv_det_b = det_a * inv_ab;
               // l = h P = (h + cb adj(h) + (cb^2 t3 - cb t2) I) / det_b, since
               // h adj(h) = t3 I and h^2 - t1 h = adj(h) - t2 I.
               const double diag = cb * (cb * t3 - t2);
+              const double sl   = inv_det * inv_det_b;
               Sym3         d;
-              d[0] = (h[0] + cb * adj_h[0] + diag) * inv_det_b;
-              d[1] = (h[4] + cb * adj_h[4] + diag) * inv_det_b;
-              d[2] = (h[8] + cb * adj_h[8] + diag) * inv_det_b;
-              d[3] = 0.5 * (h[1] + h[3] + cb * (adj_h[1] + adj_h[3])) * inv_det_b;
-              d[4] = 0.5 * (h[5] + h[7] + cb * (adj_h[5] + adj_h[7])) * inv_det_b;
-              d[5] = 0.5 * (h[2] + h[6] + cb * (adj_h[2] + adj_h[6])) * inv_det_b;
+              d[0] = (hh[0] + cb * adj_h[0] + diag) * sl;
+              d[1] = (hh[4] + cb * adj_h[4] + diag) * sl;
+              d[2] = (hh[8] + cb * adj_h[8] + diag) * sl;
+              d[3] = 0.5 * (hh[1] + hh[3] + cb * (adj_h[1] + adj_h[3])) * sl;
+              d[4] = 0.5 * (hh[5] + hh[7] + cb * (adj_h[5] + adj_h[7])) * sl;
+              d[5] = 0.5 * (hh[2] + hh[6] + cb * (adj_h[2] + adj_h[6])) * sl;
 
               // f s f^T / det(f) = adj(A) s adj(A)^T / det(A), and
               // P s P^T / det(P) = adj(B) s adj(B)^T / det(B).
               const Sym3 old_stress = solid.stress[e];
-              Sym3 stress = push_forward(adj_a, old_stress, 1.0 / det_a);
+              Sym3 stress = push_forward(adj_a, old_stress, inv_det_a);
               const Sym3 inc =
                 push_forward(adj_b, law.increment(d, dt), inv_det_b);
               for (unsigned int k = 0; k < 6; ++k)
@@ -176,7 +180,7 @@ namespace hyfrac
 
               // (c / smallest altitude)^2 = c^2 max_a |grad N_a|^2.
               const double rate2 = law.wave_speed_squared(
-                                     volume / solid.reference_volume[e]) *
+                                     volume * solid.inverse_reference_volume[e]) *
                                    max_cof2 * inv_det * inv_det;
               if (!std::isfinite(rate2 + stress[0] + stress[1] + stress[2] +
                                  stress[3] + stress[4] + stress[5]))

@@ -136,6 +136,7 @@ namespace hyfrac
     std::vector<Sym3>                        stress; ///< Cauchy stress, Pa
     std::vector<double>                      volume; ///< current, m^3
     std::vector<double> reference_volume;            ///< m^3
+    std::vector<double> inverse_reference_volume;    ///< 1/m^3
     /// Work of the stresses per element since the start, J.
     std::vector<double> stress_work;
     std::vector<double> element_force; ///< 12 per element, N
