@@ -7,6 +7,7 @@
 
 #include <deal.II/base/function_parser.h>
 #include <deal.II/base/multithread_info.h>
+#include <deal.II/base/parallel.h>
 #include <deal.II/base/utilities.h>
 #include <deal.II/lac/vector.h>
 
@@ -371,11 +372,19 @@ namespace hyfrac
     const double *const f = solid.force.begin();
     const double *const m = solid.mass.begin();
     const unsigned int  n = 3 * solid.n_owned_nodes();
-    for (unsigned int i = 0; i < n; ++i)
-      v[i] += dt_average * f[i] / m[i];
+    const auto          update = [&](const auto &operation) {
+      parallel::apply_to_subranges(
+        0U,
+        n,
+        [&](const unsigned int begin, const unsigned int end) {
+          for (unsigned int i = begin; i < end; ++i)
+            operation(i);
+        },
+        4096);
+    };
+    update([&](const unsigned int i) { v[i] += dt_average * f[i] / m[i]; });
     constraints.apply(solid, current_time + 0.5 * next_step);
-    for (unsigned int i = 0; i < n; ++i)
-      x[i] += next_step * v[i];
+    update([&](const unsigned int i) { x[i] += next_step * v[i]; });
     solid.update_ghosts();
 
     current_time += next_step;

@@ -152,15 +152,15 @@ namespace hyfrac
               double *force = &solid.element_force[12 * e];
               double  f0[3] = {0, 0, 0};
               double  max_cof2 = 0, c0[3] = {0, 0, 0};
+              Sym3    s6;
+              for (unsigned int k = 0; k < 6; ++k)
+                s6[k] = stress[k] * (-1.0 / 6);
               for (unsigned int a_ = 0; a_ < 3; ++a_)
                 {
-                  const double *g = &cof[3 * a_];
-                  const double  fx =
-                    (stress[0] * g[0] + stress[3] * g[1] + stress[5] * g[2]) * (-1.0 / 6);
-                  const double fy =
-                    (stress[3] * g[0] + stress[1] * g[1] + stress[4] * g[2]) * (-1.0 / 6);
-                  const double fz =
-                    (stress[5] * g[0] + stress[4] * g[1] + stress[2] * g[2]) * (-1.0 / 6);
+                  const double *g  = &cof[3 * a_];
+                  const double  fx = s6[0] * g[0] + s6[3] * g[1] + s6[5] * g[2];
+                  const double  fy = s6[3] * g[0] + s6[1] * g[1] + s6[4] * g[2];
+                  const double  fz = s6[5] * g[0] + s6[4] * g[1] + s6[2] * g[2];
                   force[3 * (a_ + 1) + 0] = fx;
                   force[3 * (a_ + 1) + 1] = fy;
                   force[3 * (a_ + 1) + 2] = fz;
