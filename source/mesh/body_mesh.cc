@@ -1,6 +1,7 @@
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/mesh/body.h>
 #include <hyfrac/mesh/body_mesh.h>
+#include <hyfrac/mesh/msh_orientation.h>
 
 #include <deal.II/base/exceptions.h>
 #include <deal.II/grid/grid_generator.h>
@@ -123,6 +124,7 @@ namespace hyfrac
             std::filesystem::path(body.mesh).extension() == ".geo" ?
               mesh_geo_file(body, scratch) :
               body.mesh;
+          check_msh_orientation(msh, body.name);
           read_gmsh_file(msh, tria);
         }
     }
