@@ -1,9 +1,10 @@
 // Explicit dynamics against independent references.
 //
-// 1. Dilatational wave in a bar (nu = 0, so the 1D wave is exact and its
-//    speed is c_d = sqrt(E / rho), REFERENCES.md "Elastic waves"): one end
-//    driven at v0; the half-amplitude point of the front must travel at c_d
-//    within 2 %, and the error must fall when the mesh is refined.
+// 1. Dilatational wave in a bar whose lateral faces are on rollers (uniaxial
+//    strain, nu = 0.3, so the wave speed is c_d = sqrt((lambda + 2 mu) /
+//    rho), REFERENCES.md "Elastic waves"): one end driven at v0; the
+//    half-amplitude point of the front must travel at c_d within 2 %, and
+//    the error must fall when the mesh is refined.
 // 2. An elastic cube dropped on the ground: total energy (kinetic + strain +
 //    contact springs - work of gravity) within 1 % at every frame through
 //    the bounce; deepest penetration below 2 % of the element size.
@@ -44,7 +45,8 @@ subsection Bodies
       set Prescribed velocity boundaries = 0
       set Prescribed velocity components = x
       set Prescribed velocity = 1; 0; 0
-    end)" + material_section(8000, 200e9, 0) + R"(
+      set Fixed velocity components = 2: y, 3: y, 4: z, 5: z
+    end)" + material_section(8000, 200e9, 0.3) + R"(
   end
 end)";
     Simulator simulator(write_prm(name, prm));
@@ -79,7 +81,10 @@ end)";
   double
   wave_speed_error(const unsigned int n)
   {
-    const double c  = std::sqrt(200e9 / 8000);
+    // Lateral rollers: uniaxial strain, the front moves at
+    // c_d = sqrt((lambda + 2 mu) / rho) = sqrt(E (1 - nu) / ((1 + nu)
+    // (1 - 2 nu) rho)).
+    const double c  = std::sqrt(200e9 * 0.7 / (1.3 * 0.4 * 8000));
     const double t1 = 0.25 / c, t2 = 0.65 / c;
     const double x1 = front_position(n, t1), x2 = front_position(n, t2);
     const double speed = (x2 - x1) / (t2 - t1);

@@ -112,6 +112,14 @@ namespace hyfrac
                         Patterns::MultipleSelection("x|y|z"),
                         "Which velocity components are prescribed.");
       prm.declare_entry(
+        "Fixed velocity components",
+        "",
+        Patterns::Anything(),
+        "Velocity components held at zero on the nodes of boundaries, as "
+        "'id: components' pairs, e.g. '2: y, 3: y, 4: z, 5: z' for roller "
+        "(symmetry) planes, '0: xyz' to clamp. Where a node also has a "
+        "prescribed velocity, the prescribed velocity wins.");
+      prm.declare_entry(
         "Prescribed velocity",
         "0; 0; 0",
         Patterns::Anything(),
@@ -234,6 +242,30 @@ namespace hyfrac
                          "'" + id + "' is not 'all' or a boundary id 0..63");
             prescribed_boundary_ids |= std::uint64_t(1) << value;
           }
+      fixed_boundary_ids = {{0, 0, 0}};
+      for (const auto &pair :
+           Utilities::split_string_list(prm.get("Fixed velocity components")))
+        {
+          const auto parts = Utilities::split_string_list(pair, ':');
+          int        id    = -1;
+          try
+            {
+              if (parts.size() == 2)
+                id = Utilities::string_to_int(parts[0]);
+            }
+          catch (...)
+            {}
+          if (id < 0 || id > 63 || parts[1].empty() ||
+              parts[1].find_first_not_of("xyz") != std::string::npos)
+            file.error(bc_path,
+                       "Fixed velocity components",
+                       "'" + pair +
+                         "' is not 'id: components' with an id 0..63 and "
+                         "components from x, y, z");
+          for (unsigned int d = 0; d < 3; ++d)
+            if (parts[1].find("xyz"[d]) != std::string::npos)
+              fixed_boundary_ids[d] |= std::uint64_t(1) << id;
+        }
       const std::string components =
         prm.get("Prescribed velocity components");
       for (unsigned int d = 0; d < 3; ++d)

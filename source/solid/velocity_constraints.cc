@@ -27,9 +27,19 @@ namespace hyfrac
     for (unsigned int n = 0; n < solid.n_owned_nodes(); ++n)
       {
         const BodyParameters &body = bodies[solid.node_body[n]];
+        const std::uint64_t   ids  = solid.node_boundary_ids[n];
+        Node node{n, solid.node_body[n], {{false, false, false}}, {}};
         if (body.prescribed_on_all_nodes ||
-            (body.prescribed_boundary_ids & solid.node_boundary_ids[n]) != 0)
-          nodes.push_back({n, solid.node_body[n], body.prescribed_components});
+            (body.prescribed_boundary_ids & ids) != 0)
+          node.prescribed = body.prescribed_components;
+        bool any = false;
+        for (unsigned int d = 0; d < 3; ++d)
+          {
+            node.fixed[d] = (body.fixed_boundary_ids[d] & ids) != 0;
+            any           = any || node.fixed[d] || node.prescribed[d];
+          }
+        if (any)
+          nodes.push_back(node);
       }
     old_velocity.assign(3 * nodes.size(), 0);
     reaction_work.assign(nodes.size(), 0);
@@ -52,19 +62,25 @@ namespace hyfrac
       {
         const unsigned int n = nodes[i].node;
         const double      *r = &solid.reference_position[3 * n];
-        functions[nodes[i].body]->set_time(time);
-        functions[nodes[i].body]->vector_value(Point<3>(r[0], r[1], r[2]),
+        const Node &node = nodes[i];
+        value           = 0;
+        if (node.prescribed[0] || node.prescribed[1] || node.prescribed[2])
+          {
+            functions[node.body]->set_time(time);
+            functions[node.body]->vector_value(Point<3>(r[0], r[1], r[2]),
                                                value);
+          }
         for (unsigned int d = 0; d < 3; ++d)
-          if (nodes[i].components[d])
+          if (node.prescribed[d] || node.fixed[d])
             {
               double &v = solid.velocity.local_element(3 * n + d);
               // The reaction changed the momentum by m (v_new - v_free); its
               // work is that times the mean velocity of the step.
               const double v_old  = old_velocity[3 * i + d];
               const double m      = solid.mass.local_element(3 * n + d);
-              reaction_work[i] += m * (value[d] - v) * 0.5 * (v_old + value[d]);
-              v = value[d];
+              const double target = node.prescribed[d] ? value[d] : 0.0;
+              reaction_work[i] += m * (target - v) * 0.5 * (v_old + target);
+              v = target;
             }
       }
   }

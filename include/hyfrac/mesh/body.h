@@ -61,6 +61,8 @@ namespace hyfrac
     std::uint64_t       prescribed_boundary_ids = 0;
     std::array<bool, 3> prescribed_components   = {{false, false, false}};
     std::string         prescribed_velocity_function;
+    /// Per component, the boundary ids on which it is held at zero.
+    std::array<std::uint64_t, 3> fixed_boundary_ids = {{0, 0, 0}};
 
     std::shared_ptr<MaterialModel> material;
   };

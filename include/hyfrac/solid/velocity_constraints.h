@@ -13,8 +13,10 @@ namespace hyfrac
   struct BodyParameters;
 
   /**
-   * Prescribed velocities (fixed nodes are the special case zero) on the
-   * nodes of chosen boundaries, for verification problems. After the
+   * Prescribed velocities on the nodes of chosen boundaries, and velocity
+   * components held at zero (roller and symmetry planes, clamps), for
+   * verification problems; a prescribed component wins over a fixed one.
+   * After the
    * velocity update the prescribed components are overwritten; the force
    * that did it is the reaction, and its work goes to the external work.
    */
@@ -50,7 +52,8 @@ namespace hyfrac
     {
       unsigned int        node;
       unsigned int        body;
-      std::array<bool, 3> components;
+      std::array<bool, 3> prescribed; ///< set from the body's function
+      std::array<bool, 3> fixed;      ///< held at zero
     };
     std::vector<Node>   nodes;
     std::vector<double> old_velocity;
