@@ -16,3 +16,8 @@ foreach(_file ${_bad_inputs})
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(hyfrac/bad_input/${_name} PROPERTIES LABELS hyfrac)
 endforeach()
+
+add_test(NAME hyfrac/parameters_doc
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/parameters_doc.sh
+          $<TARGET_FILE:hyfrac> ${CMAKE_SOURCE_DIR}/doc/parameters.md)
+set_tests_properties(hyfrac/parameters_doc PROPERTIES LABELS hyfrac)
