@@ -21,3 +21,9 @@ add_test(NAME hyfrac/parameters_doc
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/parameters_doc.sh
           $<TARGET_FILE:hyfrac> ${CMAKE_SOURCE_DIR}/doc/parameters.md)
 set_tests_properties(hyfrac/parameters_doc PROPERTIES LABELS hyfrac)
+
+# A parameter file that does not exist: one line naming it, exit status 1.
+add_test(NAME hyfrac/bad_input/missing_parameter_file
+  COMMAND bash -c "! $<TARGET_FILE:hyfrac> no/such/scene.prm 2> stderr && [ $(wc -l < stderr) -eq 1 ] && grep -q 'hyfrac: error: no/such/scene.prm: cannot open the parameter file' stderr"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(hyfrac/bad_input/missing_parameter_file PROPERTIES LABELS hyfrac)
