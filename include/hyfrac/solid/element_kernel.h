@@ -57,6 +57,15 @@ namespace hyfrac
 
     const double *const x = solid.position.begin();
     const double *const v = solid.velocity.begin();
+    // Raw pointers: the element loop must not re-read the vectors' members.
+    const std::array<unsigned int, 4> *const connectivity =
+      solid.connectivity.data();
+    Sym3 *const         stresses     = solid.stress.data();
+    double *const       volumes      = solid.volume.data();
+    double *const       stress_work  = solid.stress_work.data();
+    double *const       forces       = solid.element_force.data();
+    const double *const inverse_reference_volume =
+      solid.inverse_reference_volume.data();
 
     const auto work = [&](const unsigned int c_begin, const unsigned int c_end) {
       for (unsigned int c = c_begin; c < c_end; ++c)
@@ -65,7 +74,7 @@ namespace hyfrac
           const unsigned int e_end = std::min(end, begin + (c + 1) * chunk_size);
           for (unsigned int e = begin + c * chunk_size; e < e_end; ++e)
             {
-              const auto  &node = solid.connectivity[e];
+              const auto  &node = connectivity[e];
               const double *x0  = x + 3 * node[0];
               const double *v0  = v + 3 * node[0];
               // Edge matrix (columns x_b - x_0) and velocity differences.
@@ -85,7 +94,7 @@ namespace hyfrac
               double     det_edges;
               const Mat3 cof    = adjugate(edges, det_edges);
               const double volume = det_edges / 6.0;
-              solid.volume[e]     = volume;
+              volumes[e]          = volume;
               const double inv_det = 1.0 / det_edges;
               if (!(volume > 0) || !std::isfinite(inv_det))
                 {
@@ -133,23 +142,23 @@ namespace hyfrac
 
               // f s f^T / det(f) = adj(A) s adj(A)^T / det(A), and
               // P s P^T / det(P) = adj(B) s adj(B)^T / det(B).
-              const Sym3 old_stress = solid.stress[e];
+              const Sym3 old_stress = stresses[e];
               Sym3 stress = push_forward(adj_a, old_stress, inv_det_a);
               const Sym3 inc =
                 push_forward(adj_b, law.increment(d, dt), inv_det_b);
               for (unsigned int k = 0; k < 6; ++k)
                 stress[k] += inc[k];
-              solid.stress[e] = stress;
+              stresses[e] = stress;
 
               Sym3 mid_stress;
               for (unsigned int k = 0; k < 6; ++k)
                 mid_stress[k] = 0.5 * (old_stress[k] + stress[k]);
-              solid.stress_work[e] +=
+              stress_work[e] +=
                 dt * volume * det_b * contract(mid_stress, d);
 
               // Nodal forces -V sigma grad N_a = -sigma cof_a / 6 (row a - 1
               // of the adjugate); node 0 balances the others.
-              double *force = &solid.element_force[12 * e];
+              double *force = forces + 12 * e;
               double  f0[3] = {0, 0, 0};
               double  max_cof2 = 0, c0[3] = {0, 0, 0};
               Sym3    s6;
@@ -180,7 +189,7 @@ namespace hyfrac
 
               // (c / smallest altitude)^2 = c^2 max_a |grad N_a|^2.
               const double rate2 = law.wave_speed_squared(
-                                     volume * solid.inverse_reference_volume[e]) *
+                                     volume * inverse_reference_volume[e]) *
                                    max_cof2 * inv_det * inv_det;
               if (!std::isfinite(rate2 + stress[0] + stress[1] + stress[2] +
                                  stress[3] + stress[4] + stress[5]))
