@@ -116,7 +116,6 @@ namespace hyfrac
     reference_position.assign(3 * local_nodes, 0);
     node_body.assign(local_nodes, 0);
     node_boundary_ids.assign(local_nodes, 0);
-    node_global_index.assign(local_nodes, 0);
     surface_nodes.clear();
     for (unsigned int vertex = 0; vertex < vertices.size(); ++vertex)
       if (const unsigned int n = vertex_node[vertex];
@@ -126,7 +125,6 @@ namespace hyfrac
             reference_position[3 * n + d] = vertices[vertex][d];
           node_body[n]         = vertex_body[vertex];
           node_boundary_ids[n] = vertex_ids[vertex];
-          node_global_index[n] = partitioner->local_to_global(3 * n) / 3;
           if (n < owned_nodes && vertex_on_boundary[vertex])
             surface_nodes.push_back(n);
         }

@@ -28,20 +28,6 @@ namespace hyfrac
 
   namespace small_matrix
   {
-    HYFRAC_INLINE constexpr Mat3
-    identity()
-    {
-      return {{1, 0, 0, 0, 1, 0, 0, 0, 1}};
-    }
-
-    HYFRAC_INLINE double
-    determinant(const Mat3 &a)
-    {
-      return a[0] * (a[4] * a[8] - a[5] * a[7]) -
-             a[1] * (a[3] * a[8] - a[5] * a[6]) +
-             a[2] * (a[3] * a[7] - a[4] * a[6]);
-    }
-
     /// The adjugate (transposed cofactor matrix) of @p a, so that
     /// a adj(a) = det(a) I, with the determinant returned in @p det.
     HYFRAC_INLINE Mat3
@@ -58,26 +44,6 @@ namespace hyfrac
                        a[0] * a[4] - a[1] * a[3]}};
       det = a[0] * c[0] + a[1] * c[3] + a[2] * c[6];
       return c;
-    }
-
-    /// Inverse of @p a, with its determinant returned in @p det.
-    HYFRAC_INLINE Mat3
-    inverse(const Mat3 &a, double &det)
-    {
-      const double c00 = a[4] * a[8] - a[5] * a[7];
-      const double c01 = a[5] * a[6] - a[3] * a[8];
-      const double c02 = a[3] * a[7] - a[4] * a[6];
-      det              = a[0] * c00 + a[1] * c01 + a[2] * c02;
-      const double s   = 1.0 / det;
-      return {{c00 * s,
-               (a[2] * a[7] - a[1] * a[8]) * s,
-               (a[1] * a[5] - a[2] * a[4]) * s,
-               c01 * s,
-               (a[0] * a[8] - a[2] * a[6]) * s,
-               (a[2] * a[3] - a[0] * a[5]) * s,
-               c02 * s,
-               (a[1] * a[6] - a[0] * a[7]) * s,
-               (a[0] * a[4] - a[1] * a[3]) * s}};
     }
 
     HYFRAC_INLINE Mat3

@@ -30,12 +30,6 @@ namespace hyfrac
     }
 
     double
-    reference_wave_speed() const override
-    {
-      return wave_speed;
-    }
-
-    double
     update_elements(SolidModel        &solid,
                     const unsigned int begin,
                     const unsigned int end,

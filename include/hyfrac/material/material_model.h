@@ -33,11 +33,6 @@ namespace hyfrac
     virtual double
     reference_density() const = 0;
 
-    /// Dilatational wave speed sqrt((lambda + 2 mu) / rho) in the reference
-    /// state, m/s.
-    virtual double
-    reference_wave_speed() const = 0;
-
     /**
      * Advances the stress of the elements [@p begin, @p end) of @p solid from
      * the previous step to the current configuration, over the step @p dt

@@ -102,11 +102,6 @@ namespace hyfrac
     {
       return stats;
     }
-    const std::vector<BodyParameters> &
-    bodies() const
-    {
-      return body_parameters;
-    }
 
   private:
     // The pieces of one step, in the order of equation (1).

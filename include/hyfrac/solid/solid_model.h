@@ -127,7 +127,6 @@ namespace hyfrac
     std::vector<double> reference_position; ///< 3 per local node, m.
     std::vector<unsigned int>  node_body;
     std::vector<std::uint64_t> node_boundary_ids; ///< bit b: on boundary b
-    std::vector<dealii::types::global_dof_index> node_global_index;
     /// Owned nodes on the boundary of their body: the candidates for contact.
     std::vector<unsigned int> surface_nodes;
 
