@@ -10,7 +10,9 @@
 //    the bounce; deepest penetration below 2 % of the element size.
 // 3. A block sliding on the ground with Coulomb friction decelerates at
 //    mu g (within 2 %).
-// 4. One thread and two threads give bit-identical positions.
+// 4. Two ground planes at once (floor and tilted wall): energy within 1 %
+//    through both impacts.
+// 5. One thread and two threads give bit-identical positions.
 
 #include "tests.h"
 
@@ -178,6 +180,56 @@ end)";
     check("slide: deceleration / (mu g)", -slope / mass, mu * g, 0.02);
   }
 
+  // Two planes at once: a cube thrown into the corner between the floor and
+  // a wall tilted by 10 degrees; energy through both impacts within 1 %,
+  // the wall takes most of the x-momentum and the floor sends the cube up.
+  void
+  corner()
+  {
+    const std::string prm = R"(
+subsection Simulation
+  set End time = 4e-3
+  set Gravity = 0, 0, -9.81
+end)" + output_section("corner", 5e-5) + R"(
+subsection Bodies
+  set Names = cube
+  subsection cube
+    set Box upper corner = 0.1, 0.1, 0.1
+    set Box subdivisions = 4, 4, 4
+    set Translation = -0.1016, 0, 0.0005
+    set Velocity = 3, 0, -2)" + material_section(1000, 1e9, 0.3) + R"(
+  end
+end
+subsection Ground
+  set Planes = floor, wall
+  subsection floor
+    set Normal = 0, 0, 1
+  end
+  subsection wall
+    set Normal = -0.98480775, 0, 0.17364818
+  end
+end)";
+    Simulator simulator(write_prm("corner", prm));
+    simulator.run();
+    const auto errors =
+      simulator.statistics().column("energy balance error (relative)");
+    const auto contact = simulator.statistics().column("contact energy (J)");
+    const auto px = simulator.statistics().column("momentum x (kg m/s)");
+    const auto pz = simulator.statistics().column("momentum z (kg m/s)");
+    double     worst = 0, most_contact = 0;
+    for (const double e : errors)
+      worst = std::max(worst, std::abs(e));
+    for (const double c : contact)
+      most_contact = std::max(most_contact, c);
+    check("corner: largest energy balance error", worst, 0, 0.01);
+    check_true("corner: the contact springs were loaded", most_contact > 0);
+    // 1 kg at 3 m/s into the wall: the wall takes most of the x-momentum
+    // (the impact on the bottom edge also sets the cube spinning).
+    check_true("corner: the wall stopped most of the x-momentum, the floor "
+               "sent the cube up",
+               px.back() < 1.5 && pz.back() > 0);
+  }
+
   void
   threads()
   {
@@ -218,5 +270,6 @@ main(int argc, char **argv)
   wave();
   drop();
   slide();
+  corner();
   threads();
 }
