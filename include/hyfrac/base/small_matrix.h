@@ -20,36 +20,45 @@
 
 namespace hyfrac
 {
-  /// A 3x3 matrix, row-major: m[3 * i + j] is the entry (i, j).
-  using Mat3 = std::array<double, 9>;
+  /// A 3x3 matrix, row-major: m[3 * i + j] is the entry (i, j). The entry
+  /// type is double, or a vector of doubles when a kernel works on several
+  /// elements at once (one element per lane).
+  template <typename T>
+  using Mat3T = std::array<T, 9>;
 
   /// A symmetric 3x3 matrix in Voigt order (xx, yy, zz, xy, yz, xz).
-  using Sym3 = std::array<double, 6>;
+  template <typename T>
+  using Sym3T = std::array<T, 6>;
+
+  using Mat3 = Mat3T<double>;
+  using Sym3 = Sym3T<double>;
 
   namespace small_matrix
   {
     /// The adjugate (transposed cofactor matrix) of @p a, so that
     /// a adj(a) = det(a) I, with the determinant returned in @p det.
-    HYFRAC_INLINE Mat3
-    adjugate(const Mat3 &a, double &det)
+    template <typename T>
+    HYFRAC_INLINE Mat3T<T>
+    adjugate(const Mat3T<T> &a, T &det)
     {
-      const Mat3 c = {{a[4] * a[8] - a[5] * a[7],
-                       a[2] * a[7] - a[1] * a[8],
-                       a[1] * a[5] - a[2] * a[4],
-                       a[5] * a[6] - a[3] * a[8],
-                       a[0] * a[8] - a[2] * a[6],
-                       a[2] * a[3] - a[0] * a[5],
-                       a[3] * a[7] - a[4] * a[6],
-                       a[1] * a[6] - a[0] * a[7],
-                       a[0] * a[4] - a[1] * a[3]}};
+      const Mat3T<T> c = {{a[4] * a[8] - a[5] * a[7],
+                           a[2] * a[7] - a[1] * a[8],
+                           a[1] * a[5] - a[2] * a[4],
+                           a[5] * a[6] - a[3] * a[8],
+                           a[0] * a[8] - a[2] * a[6],
+                           a[2] * a[3] - a[0] * a[5],
+                           a[3] * a[7] - a[4] * a[6],
+                           a[1] * a[6] - a[0] * a[7],
+                           a[0] * a[4] - a[1] * a[3]}};
       det = a[0] * c[0] + a[1] * c[3] + a[2] * c[6];
       return c;
     }
 
-    HYFRAC_INLINE Mat3
-    multiply(const Mat3 &a, const Mat3 &b)
+    template <typename T>
+    HYFRAC_INLINE Mat3T<T>
+    multiply(const Mat3T<T> &a, const Mat3T<T> &b)
     {
-      Mat3 c;
+      Mat3T<T> c;
       for (unsigned int i = 0; i < 3; ++i)
         for (unsigned int j = 0; j < 3; ++j)
           c[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] +
@@ -58,13 +67,14 @@ namespace hyfrac
     }
 
     /// The symmetric matrix a s a^T, scaled by @p factor.
-    HYFRAC_INLINE Sym3
-    push_forward(const Mat3 &a, const Sym3 &s, const double factor)
+    template <typename T>
+    HYFRAC_INLINE Sym3T<T>
+    push_forward(const Mat3T<T> &a, const Sym3T<T> &s, const T factor)
     {
       // t = a s, with s expanded from Voigt storage
-      const double s00 = s[0], s11 = s[1], s22 = s[2], s01 = s[3],
-                   s12 = s[4], s02 = s[5];
-      Mat3 t;
+      const T s00 = s[0], s11 = s[1], s22 = s[2], s01 = s[3], s12 = s[4],
+              s02 = s[5];
+      Mat3T<T> t;
       for (unsigned int i = 0; i < 3; ++i)
         {
           t[3 * i + 0] = a[3 * i] * s00 + a[3 * i + 1] * s01 + a[3 * i + 2] * s02;
@@ -84,20 +94,30 @@ namespace hyfrac
     }
 
     /// The double contraction s : t of two symmetric matrices.
-    HYFRAC_INLINE double
-    contract(const Sym3 &s, const Sym3 &t)
+    template <typename T>
+    HYFRAC_INLINE T
+    contract(const Sym3T<T> &s, const Sym3T<T> &t)
     {
       return s[0] * t[0] + s[1] * t[1] + s[2] * t[2] +
              2.0 * (s[3] * t[3] + s[4] * t[4] + s[5] * t[5]);
     }
 
-    HYFRAC_INLINE double
-    trace(const Sym3 &s)
+    template <typename T>
+    HYFRAC_INLINE T
+    trace(const Sym3T<T> &s)
     {
       return s[0] + s[1] + s[2];
     }
 
-    HYFRAC_INLINE double
+    /// max(a, b), lane by lane for vectors.
+    template <typename T>
+    HYFRAC_INLINE T
+    maximum(const T a, const T b)
+    {
+      return a > b ? a : b;
+    }
+
+    inline double
     von_mises(const Sym3 &s)
     {
       const double d0 = s[0] - s[1], d1 = s[1] - s[2], d2 = s[2] - s[0];

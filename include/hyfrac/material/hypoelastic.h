@@ -40,10 +40,11 @@ namespace hyfrac
 
     /// The material part of the stress increment over @p dt at the
     /// rate of deformation @p d (both in the mid-step configuration).
-    Sym3
-    increment(const Sym3 &d, const double dt) const
+    template <typename T>
+    Sym3T<T>
+    increment(const Sym3T<T> &d, const double dt) const
     {
-      const double l = lambda * dt * small_matrix::trace(d);
+      const T      l = lambda * dt * small_matrix::trace(d);
       const double g = 2.0 * mu * dt;
       return {{l + g * d[0], l + g * d[1], l + g * d[2], g * d[3], g * d[4],
                g * d[5]}};
@@ -51,8 +52,9 @@ namespace hyfrac
 
     /// The square of the speed that sets the element's stable step L / c
     /// (L the smallest altitude), at the current density rho0 V0 / V.
-    double
-    wave_speed_squared(const double volume_ratio) const
+    template <typename T>
+    T
+    wave_speed_squared(const T volume_ratio) const
     {
       return step_speed * step_speed * volume_ratio;
     }

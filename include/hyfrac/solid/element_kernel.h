@@ -29,7 +29,7 @@ namespace hyfrac
    *   sigma_n = det(f)^-1 f sigma_{n-1} f^T + det(P)^-1 P Dsigma P^T,
    *
    * evaluated through adjugates so that the element needs two divisions
-   * and no square root;
+   * and no square root; four elements at a time, one per vector lane;
    *   Dsigma  = the law's increment at D = sym(l) over dt.
    *
    * A rigid rotation gives f = R and a skew l (the Cayley transform of R),
@@ -40,6 +40,131 @@ namespace hyfrac
    * square of the speed that sets the stable step L / c (L the smallest
    * altitude).
    */
+  namespace internal
+  {
+    /// Four doubles, one element per lane (AVX2 with -march=native; pairs of
+    /// SSE2 registers otherwise).
+    typedef double Lanes __attribute__((vector_size(4 * sizeof(double))));
+    constexpr unsigned int n_lanes = 4;
+
+    /**
+     * The arithmetic of one element (T = double) or of one element per lane
+     * (T = Lanes): from the edge matrix and velocity differences to the new
+     * stress, its work, the nodal forces, the volume and (c / smallest
+     * altitude)^2. The same code for both, so a lane computes what the
+     * scalar path would.
+     */
+    template <typename T, class Law>
+    HYFRAC_INLINE void
+    element_update(const Law      &law,
+                   const double    dt,
+                   const Mat3T<T> &edges,
+                   const Mat3T<T> &dv,
+                   const T         inverse_reference_volume,
+                   Sym3T<T>       &stress,
+                   T              &work,
+                   T (&force)[12],
+                   T &volume,
+                   T &rate2)
+    {
+      using namespace small_matrix;
+      // adj(E) / det(E) = E^-1: row b of the adjugate is det(E) grad N_{b+1},
+      // and |grad N_a| = 1 / (altitude from node a).
+      T              det_edges;
+      const Mat3T<T> cof = adjugate(edges, det_edges);
+      volume             = det_edges * (1.0 / 6);
+      const T inv_det    = 1.0 / det_edges;
+
+      // h = H / det(E) with H = dv adj(E); the scale goes into the
+      // coefficients below, so the division overlaps the products.
+      const Mat3T<T> hh = multiply(dv, cof);
+
+      // (I - c h)^-1 = (I + c (h - t1 I) + c^2 adj(h)) / det(I - c h),
+      // det(I - c h) = 1 - c t1 + c^2 t2 - c^3 t3 with the invariants t1, t2,
+      // t3 of h: both incremental inverses from one adjugate. With
+      // h = H / det(E): c h = (c / det(E)) H, the same forms in H.
+      T              t3;
+      const Mat3T<T> adj_h = adjugate(hh, t3);
+      const T        t1    = hh[0] + hh[4] + hh[8];
+      const T        t2    = adj_h[0] + adj_h[4] + adj_h[8];
+      const T        ca = dt * inv_det, cb = (0.5 * dt) * inv_det;
+      Mat3T<T>       adj_a, adj_b;
+      for (unsigned int k = 0; k < 9; ++k)
+        {
+          const bool   on_diagonal = k % 4 == 0;
+          const T      shifted     = on_diagonal ? hh[k] - t1 : hh[k];
+          const double id          = on_diagonal ? 1.0 : 0.0;
+          adj_a[k]                 = id + ca * (shifted + ca * adj_h[k]);
+          adj_b[k]                 = id + cb * (shifted + cb * adj_h[k]);
+        }
+      const T det_a     = 1.0 - ca * (t1 - ca * (t2 - ca * t3));
+      const T det_b     = 1.0 - cb * (t1 - cb * (t2 - cb * t3));
+      const T inv_ab    = 1.0 / (det_a * det_b);
+      const T inv_det_a = det_b * inv_ab;
+      const T inv_det_b = det_a * inv_ab;
+      // l = h P = (h + cb adj(h) + (cb^2 t3 - cb t2) I) / det_b, since
+      // h adj(h) = t3 I and h^2 - t1 h = adj(h) - t2 I.
+      const T  diag = cb * (cb * t3 - t2);
+      const T  sl   = inv_det * inv_det_b;
+      Sym3T<T> d;
+      d[0] = (hh[0] + cb * adj_h[0] + diag) * sl;
+      d[1] = (hh[4] + cb * adj_h[4] + diag) * sl;
+      d[2] = (hh[8] + cb * adj_h[8] + diag) * sl;
+      d[3] = 0.5 * (hh[1] + hh[3] + cb * (adj_h[1] + adj_h[3])) * sl;
+      d[4] = 0.5 * (hh[5] + hh[7] + cb * (adj_h[5] + adj_h[7])) * sl;
+      d[5] = 0.5 * (hh[2] + hh[6] + cb * (adj_h[2] + adj_h[6])) * sl;
+
+      // f s f^T / det(f) = adj(A) s adj(A)^T / det(A), and
+      // P s P^T / det(P) = adj(B) s adj(B)^T / det(B).
+      const Sym3T<T> old_stress = stress;
+      stress                    = push_forward(adj_a, old_stress, inv_det_a);
+      const Sym3T<T> inc =
+        push_forward(adj_b, law.template increment<T>(d, dt), inv_det_b);
+      Sym3T<T> mid_stress;
+      for (unsigned int k = 0; k < 6; ++k)
+        {
+          stress[k] += inc[k];
+          mid_stress[k] = 0.5 * (old_stress[k] + stress[k]);
+        }
+      work += dt * volume * det_b * contract(mid_stress, d);
+
+      // Nodal forces -V sigma grad N_a = -sigma cof_a / 6 (row a - 1 of the
+      // adjugate); node 0 balances the others.
+      Sym3T<T> s6;
+      for (unsigned int k = 0; k < 6; ++k)
+        s6[k] = stress[k] * (-1.0 / 6);
+      T f0[3]    = {T{}, T{}, T{}};
+      T c0[3]    = {T{}, T{}, T{}};
+      T max_cof2 = T{};
+      for (unsigned int a = 0; a < 3; ++a)
+        {
+          const T *g  = &cof[3 * a];
+          const T  fx = s6[0] * g[0] + s6[3] * g[1] + s6[5] * g[2];
+          const T  fy = s6[3] * g[0] + s6[1] * g[1] + s6[4] * g[2];
+          const T  fz = s6[5] * g[0] + s6[4] * g[1] + s6[2] * g[2];
+          force[3 * (a + 1) + 0] = fx;
+          force[3 * (a + 1) + 1] = fy;
+          force[3 * (a + 1) + 2] = fz;
+          f0[0] -= fx;
+          f0[1] -= fy;
+          f0[2] -= fz;
+          max_cof2 =
+            maximum(max_cof2, g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+          for (unsigned int i = 0; i < 3; ++i)
+            c0[i] -= g[i];
+        }
+      for (unsigned int i = 0; i < 3; ++i)
+        force[i] = f0[i];
+      max_cof2 =
+        maximum(max_cof2, c0[0] * c0[0] + c0[1] * c0[1] + c0[2] * c0[2]);
+
+      // (c / smallest altitude)^2 = c^2 max_a |grad N_a|^2.
+      rate2 = law.template wave_speed_squared<T>(volume *
+                                                 inverse_reference_volume) *
+              max_cof2 * inv_det * inv_det;
+    }
+  } // namespace internal
+
   template <class Law>
   double
   update_element_block(const Law         &law,
@@ -48,156 +173,128 @@ namespace hyfrac
                        const unsigned int end,
                        const double       dt)
   {
-    using namespace small_matrix;
-    constexpr unsigned int chunk_size = 512;
-    const unsigned int     n_chunks   = (end - begin + chunk_size - 1) / chunk_size;
+    using internal::Lanes;
+    using internal::n_lanes;
+    constexpr unsigned int chunk_size = 512; // a multiple of n_lanes
+    const unsigned int n_chunks = (end - begin + chunk_size - 1) / chunk_size;
     std::vector<double>       chunk_dt(n_chunks);
-    std::vector<unsigned int> chunk_failure(n_chunks,
-                                            dealii::numbers::invalid_unsigned_int);
+    std::vector<unsigned int> chunk_failure(
+      n_chunks, dealii::numbers::invalid_unsigned_int);
 
     const double *const x = solid.position.begin();
     const double *const v = solid.velocity.begin();
     // Raw pointers: the element loop must not re-read the vectors' members.
     const std::array<unsigned int, 4> *const connectivity =
       solid.connectivity.data();
-    Sym3 *const         stresses     = solid.stress.data();
-    double *const       volumes      = solid.volume.data();
-    double *const       stress_work  = solid.stress_work.data();
-    double *const       forces       = solid.element_force.data();
+    Sym3 *const         stresses    = solid.stress.data();
+    double *const       volumes     = solid.volume.data();
+    double *const       stress_work = solid.stress_work.data();
+    double *const       forces      = solid.element_force.data();
     const double *const inverse_reference_volume =
       solid.inverse_reference_volume.data();
 
-    const auto work = [&](const unsigned int c_begin, const unsigned int c_end) {
+    // Element e's edge matrix (columns x_b - x_0) and velocity differences,
+    // each entry handed to store(destination, value).
+    const auto gather =
+      [&](const unsigned int e, auto &edges, auto &dv, const auto store) {
+        const auto   &node = connectivity[e];
+        const double *x0   = x + 3 * node[0];
+        const double *v0   = v + 3 * node[0];
+        for (unsigned int b = 0; b < 3; ++b)
+          {
+            const double *xb = x + 3 * node[b + 1];
+            const double *vb = v + 3 * node[b + 1];
+            for (unsigned int i = 0; i < 3; ++i)
+              {
+                store(edges[3 * i + b], xb[i] - x0[i]);
+                store(dv[3 * i + b], vb[i] - v0[i]);
+              }
+          }
+      };
+
+    const auto work = [&](const unsigned int c_begin,
+                          const unsigned int c_end) {
       for (unsigned int c = c_begin; c < c_end; ++c)
         {
-          double max_rate2 = 0;
-          const unsigned int e_end = std::min(end, begin + (c + 1) * chunk_size);
-          for (unsigned int e = begin + c * chunk_size; e < e_end; ++e)
-            {
-              const auto  &node = connectivity[e];
-              const double *x0  = x + 3 * node[0];
-              const double *v0  = v + 3 * node[0];
-              // Edge matrix (columns x_b - x_0) and velocity differences.
-              Mat3 edges, dv;
-              for (unsigned int b = 0; b < 3; ++b)
-                {
-                  const double *xb = x + 3 * node[b + 1];
-                  const double *vb = v + 3 * node[b + 1];
-                  for (unsigned int i = 0; i < 3; ++i)
-                    {
-                      edges[3 * i + b] = xb[i] - x0[i];
-                      dv[3 * i + b]    = vb[i] - v0[i];
-                    }
-                }
-              // adj(E) / det(E) = E^-1: row b of the adjugate is det(E)
-              // grad N_{b+1}, and |grad N_a| = 1 / (altitude from node a).
-              double     det_edges;
-              const Mat3 cof    = adjugate(edges, det_edges);
-              const double volume = det_edges / 6.0;
-              volumes[e]          = volume;
-              const double inv_det = 1.0 / det_edges;
-              if (!(volume > 0) || !std::isfinite(inv_det))
-                {
-                  chunk_failure[c] = std::min(chunk_failure[c], e);
-                  continue;
-                }
-
-              // h = H / det(E) with H = dv adj(E); the scale goes into the
-              // coefficients below, so the division overlaps the products.
-              const Mat3 hh = multiply(dv, cof);
-
-              // (I - c h)^-1 = (I + c (h - t1 I) + c^2 adj(h)) / det(I - c h),
-              // det(I - c h) = 1 - c t1 + c^2 t2 - c^3 t3 with the invariants
-              // t1, t2, t3 of h: both incremental inverses from one adjugate.
-              // With h = H / det(E): c h = (c / det(E)) H, the same forms in H.
-              double     t3;
-              const Mat3 adj_h = adjugate(hh, t3);
-              const double t1  = hh[0] + hh[4] + hh[8];
-              const double t2  = adj_h[0] + adj_h[4] + adj_h[8];
-              const double ca = dt * inv_det, cb = 0.5 * dt * inv_det;
-              Mat3         adj_a, adj_b;
-              for (unsigned int k = 0; k < 9; ++k)
-                {
-                  const double shifted = hh[k] - (k % 4 == 0 ? t1 : 0.0);
-                  const double id      = k % 4 == 0 ? 1.0 : 0.0;
-                  adj_a[k] = id + ca * (shifted + ca * adj_h[k]);
-                  adj_b[k] = id + cb * (shifted + cb * adj_h[k]);
-                }
-              const double det_a = 1 - ca * (t1 - ca * (t2 - ca * t3));
-              const double det_b = 1 - cb * (t1 - cb * (t2 - cb * t3));
-              const double inv_ab    = 1.0 / (det_a * det_b);
-              const double inv_det_a = det_b * inv_ab;
-              const double inv_det_b = det_a * inv_ab;
-              // l = h P = (h + cb adj(h) + (cb^2 t3 - cb t2) I) / det_b, since
-              // h adj(h) = t3 I and h^2 - t1 h = adj(h) - t2 I.
-              const double diag = cb * (cb * t3 - t2);
-              const double sl   = inv_det * inv_det_b;
-              Sym3         d;
-              d[0] = (hh[0] + cb * adj_h[0] + diag) * sl;
-              d[1] = (hh[4] + cb * adj_h[4] + diag) * sl;
-              d[2] = (hh[8] + cb * adj_h[8] + diag) * sl;
-              d[3] = 0.5 * (hh[1] + hh[3] + cb * (adj_h[1] + adj_h[3])) * sl;
-              d[4] = 0.5 * (hh[5] + hh[7] + cb * (adj_h[5] + adj_h[7])) * sl;
-              d[5] = 0.5 * (hh[2] + hh[6] + cb * (adj_h[2] + adj_h[6])) * sl;
-
-              // f s f^T / det(f) = adj(A) s adj(A)^T / det(A), and
-              // P s P^T / det(P) = adj(B) s adj(B)^T / det(B).
-              const Sym3 old_stress = stresses[e];
-              Sym3 stress = push_forward(adj_a, old_stress, inv_det_a);
-              const Sym3 inc =
-                push_forward(adj_b, law.increment(d, dt), inv_det_b);
-              for (unsigned int k = 0; k < 6; ++k)
-                stress[k] += inc[k];
-              stresses[e] = stress;
-
-              Sym3 mid_stress;
-              for (unsigned int k = 0; k < 6; ++k)
-                mid_stress[k] = 0.5 * (old_stress[k] + stress[k]);
-              stress_work[e] +=
-                dt * volume * det_b * contract(mid_stress, d);
-
-              // Nodal forces -V sigma grad N_a = -sigma cof_a / 6 (row a - 1
-              // of the adjugate); node 0 balances the others.
-              double *force = forces + 12 * e;
-              double  f0[3] = {0, 0, 0};
-              double  max_cof2 = 0, c0[3] = {0, 0, 0};
-              Sym3    s6;
-              for (unsigned int k = 0; k < 6; ++k)
-                s6[k] = stress[k] * (-1.0 / 6);
-              for (unsigned int a_ = 0; a_ < 3; ++a_)
-                {
-                  const double *g  = &cof[3 * a_];
-                  const double  fx = s6[0] * g[0] + s6[3] * g[1] + s6[5] * g[2];
-                  const double  fy = s6[3] * g[0] + s6[1] * g[1] + s6[4] * g[2];
-                  const double  fz = s6[5] * g[0] + s6[4] * g[1] + s6[2] * g[2];
-                  force[3 * (a_ + 1) + 0] = fx;
-                  force[3 * (a_ + 1) + 1] = fy;
-                  force[3 * (a_ + 1) + 2] = fz;
-                  f0[0] -= fx;
-                  f0[1] -= fy;
-                  f0[2] -= fz;
-                  max_cof2 = std::max(max_cof2,
-                                      g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-                  for (unsigned int i = 0; i < 3; ++i)
-                    c0[i] -= g[i];
-                }
-              force[0] = f0[0];
-              force[1] = f0[1];
-              force[2] = f0[2];
-              max_cof2 =
-                std::max(max_cof2, c0[0] * c0[0] + c0[1] * c0[1] + c0[2] * c0[2]);
-
-              // (c / smallest altitude)^2 = c^2 max_a |grad N_a|^2.
-              const double rate2 = law.wave_speed_squared(
-                                     volume * inverse_reference_volume[e]) *
-                                   max_cof2 * inv_det * inv_det;
-              if (!std::isfinite(rate2 + stress[0] + stress[1] + stress[2] +
-                                 stress[3] + stress[4] + stress[5]))
-                chunk_failure[c] = std::min(chunk_failure[c], e);
+          double             max_rate2 = 0;
+          const unsigned int e_begin   = begin + c * chunk_size;
+          const unsigned int e_end     = std::min(end, e_begin + chunk_size);
+          // An element that is inverted or not finite is reported; its rate
+          // does not count.
+          const auto accept = [&](const unsigned int e,
+                                  const double       volume,
+                                  const double       rate2) {
+            const Sym3 &s = stresses[e];
+            if (!(volume > 0) ||
+                !std::isfinite(rate2 + s[0] + s[1] + s[2] + s[3] + s[4] +
+                               s[5]))
+              chunk_failure[c] = std::min(chunk_failure[c], e);
+            else
               max_rate2 = std::max(max_rate2, rate2);
+          };
+
+          unsigned int e = e_begin;
+          for (; e + n_lanes <= e_end; e += n_lanes)
+            {
+              Mat3T<Lanes> edges, dv;
+              Sym3T<Lanes> stress;
+              Lanes        work_done, inverse_volume, volume, rate2;
+              Lanes        force[12];
+              for (unsigned int l = 0; l < n_lanes; ++l)
+                {
+                  gather(e + l, edges, dv, [l](Lanes &to, const double value) {
+                    to[l] = value;
+                  });
+                  for (unsigned int k = 0; k < 6; ++k)
+                    stress[k][l] = stresses[e + l][k];
+                  work_done[l]      = stress_work[e + l];
+                  inverse_volume[l] = inverse_reference_volume[e + l];
+                }
+              internal::element_update<Lanes>(law,
+                                              dt,
+                                              edges,
+                                              dv,
+                                              inverse_volume,
+                                              stress,
+                                              work_done,
+                                              force,
+                                              volume,
+                                              rate2);
+              for (unsigned int l = 0; l < n_lanes; ++l)
+                {
+                  for (unsigned int k = 0; k < 6; ++k)
+                    stresses[e + l][k] = stress[k][l];
+                  stress_work[e + l] = work_done[l];
+                  volumes[e + l]     = volume[l];
+                  double *f          = forces + 12 * (e + l);
+                  for (unsigned int k = 0; k < 12; ++k)
+                    f[k] = force[k][l];
+                  accept(e + l, volume[l], rate2[l]);
+                }
+            }
+          for (; e < e_end; ++e)
+            {
+              Mat3   edges, dv;
+              double force[12], volume, rate2;
+              gather(e, edges, dv, [](double &to, const double value) {
+                to = value;
+              });
+              internal::element_update<double>(law,
+                                               dt,
+                                               edges,
+                                               dv,
+                                               inverse_reference_volume[e],
+                                               stresses[e],
+                                               stress_work[e],
+                                               force,
+                                               volume,
+                                               rate2);
+              volumes[e] = volume;
+              std::copy(force, force + 12, forces + 12 * e);
+              accept(e, volume, rate2);
             }
           chunk_dt[c] = max_rate2 > 0 ? 1.0 / std::sqrt(max_rate2) :
-                                         std::numeric_limits<double>::max();
+                                        std::numeric_limits<double>::max();
         }
     };
     dealii::parallel::apply_to_subranges(0U, n_chunks, work, 1);
