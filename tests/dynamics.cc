@@ -152,8 +152,8 @@ end)";
     const double      mu = 0.3, g = 9.81;
     const std::string prm = R"(
 subsection Simulation
-  set End time = 0.04
-end)" + output_section("slide", 0.005) + R"(
+  set End time = 0.1
+end)" + output_section("slide", 0.004) + R"(
 subsection Bodies
   set Names = block
   subsection block
@@ -169,10 +169,11 @@ end)";
     const auto   t = simulator.statistics().column("time (s)");
     const auto   p = simulator.statistics().column("momentum x (kg m/s)");
     const double mass = 2000 * 0.1 * 0.1 * 0.05;
-    // Least-squares slope of the momentum after the first 10 ms of settling.
+    // Least-squares slope of the momentum after the first 20 ms of settling
+    // (the block stops only at v / (mu g) = 0.68 s).
     double st = 0, sp = 0, stt = 0, stp = 0, n = 0;
     for (unsigned int i = 0; i < t.size(); ++i)
-      if (t[i] >= 0.01 - 1e-12)
+      if (t[i] >= 0.02)
         {
           st += t[i], sp += p[i], stt += t[i] * t[i], stp += t[i] * p[i], ++n;
         }
