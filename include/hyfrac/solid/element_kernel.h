@@ -10,36 +10,35 @@
 #include <limits>
 #include <vector>
 
+/**
+ * @file
+ * The element loop of the explicit step, shared by every material law:
+ * kinematics of the linear tetrahedron, the objective (Truesdell) stress
+ * transport, the law's material increment, the stress work, the nodal forces
+ * and the element's stable time step.
+ *
+ * Notation: the nodes are at x_n (current), they came from
+ * x_{n-1} = x_n - dt v with the mid-step velocity v; h = grad_{x_n} v is
+ * constant over the tetrahedron. The incremental deformation gradient is
+ * f = dx_n/dx_{n-1} = (I - dt h)^-1, and the velocity gradient in the
+ * mid-step configuration is l = h P with P = (I - dt/2 h)^-1. The Truesdell
+ * rate integrates as a push-forward of the convected stress (second-order
+ * accurate, the midpoint rule on the material increment):
+ *
+ *   sigma_n = det(f)^-1 f sigma_{n-1} f^T + det(P)^-1 P Dsigma P^T,
+ *   Dsigma  = the law's increment at D = sym(l) over dt.
+ *
+ * A rigid rotation gives f = R and a skew l (the Cayley transform of R), so
+ * the stress rotates exactly; in simple shear the convected rate is linear
+ * in time and the midpoint rule is exact.
+ *
+ * Everything is evaluated through adjugates, so an element needs two
+ * divisions and no square root, and four elements go through the loop at
+ * a time, one per vector lane.
+ */
+
 namespace hyfrac
 {
-  /**
-   * The element loop of the explicit step, shared by every material law:
-   * kinematics of the linear tetrahedron, the objective (Truesdell) stress
-   * transport, the law's material increment, the stress work, the nodal
-   * forces and the element's stable time step.
-   *
-   * Notation: the nodes are at x_n (current), they came from
-   * x_{n-1} = x_n - dt v with the mid-step velocity v; h = grad_{x_n} v is
-   * constant over the tetrahedron. The incremental deformation gradient is
-   * f = dx_n/dx_{n-1} = (I - dt h)^-1, and the velocity gradient in the
-   * mid-step configuration is l = h P with P = (I - dt/2 h)^-1. The
-   * Truesdell rate integrates as a push-forward of the convected stress
-   * (second-order accurate, the midpoint rule on the material increment):
-   *
-   *   sigma_n = det(f)^-1 f sigma_{n-1} f^T + det(P)^-1 P Dsigma P^T,
-   *
-   * evaluated through adjugates so that the element needs two divisions
-   * and no square root; four elements at a time, one per vector lane;
-   *   Dsigma  = the law's increment at D = sym(l) over dt.
-   *
-   * A rigid rotation gives f = R and a skew l (the Cayley transform of R),
-   * so the stress rotates exactly; in simple shear the convected rate is
-   * linear in time and the midpoint rule is exact.
-   *
-   * Law must provide increment(D, dt) and wave_speed_squared(V / V0), the
-   * square of the speed that sets the stable step L / c (L the smallest
-   * altitude).
-   */
   namespace internal
   {
     /// Four doubles, one element per lane (AVX2 with -march=native; pairs of
@@ -165,6 +164,13 @@ namespace hyfrac
     }
   } // namespace internal
 
+  /**
+   * Advances the elements [@p begin, @p end) of @p solid over @p dt with
+   * @p Law, which provides increment<T>(D, dt) and wave_speed_squared<T>(V /
+   * V0) (the square of the speed that sets the stable step L / c, L the
+   * smallest altitude). Returns the smallest stable step of the block, or -1
+   * with solid.failure set if an element is inverted or not finite.
+   */
   template <class Law>
   double
   update_element_block(const Law         &law,
