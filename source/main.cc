@@ -7,12 +7,10 @@
 // parameter or element, and a non-zero exit status: 1 for bad input, 2 for a
 // run that failed, 3 for anything else.
 
-#include <hyfrac/base/input_error.h>
-#include <hyfrac/simulator/simulator.h>
-
 #include <deal.II/base/exceptions.h>
 #include <deal.II/base/mpi.h>
-
+#include <hyfrac/base/input_error.h>
+#include <hyfrac/simulator/simulator.h>
 #include <iostream>
 #include <sstream>
 
@@ -40,54 +38,53 @@ main(int argc, char **argv)
 
   const std::vector<std::string> args(argv + 1, argv + argc);
   if (args.size() != 1)
-    {
-      if (root)
-        print_usage(std::cerr);
-      return 1;
-    }
+  {
+    if (root)
+      print_usage(std::cerr);
+    return 1;
+  }
   if (args[0] == "--help" || args[0] == "-h")
-    {
-      if (root)
-        print_usage(std::cout);
-      return 0;
-    }
+  {
+    if (root)
+      print_usage(std::cout);
+    return 0;
+  }
   if (args[0] == "--print-parameters")
-    {
-      if (root)
-        hyfrac::Simulator::print_parameters(std::cout);
-      return 0;
-    }
+  {
+    if (root)
+      hyfrac::Simulator::print_parameters(std::cout);
+    return 0;
+  }
 
   try
-    {
-      hyfrac::Simulator simulator(args[0]);
-      simulator.run();
-    }
+  {
+    hyfrac::Simulator simulator(args[0]);
+    simulator.run();
+  }
   catch (const hyfrac::InputError &e)
-    {
-      if (root)
-        std::cerr << "hyfrac: error: " << e.what() << std::endl;
-      return 1;
-    }
-  catch (const hyfrac::RunError &e)
-    {
-      // Every rank stops; the one that saw the failure says what it was.
-      if (std::string(e.what()).size() > 0)
-        std::cerr << "hyfrac: run failed: " << e.what() << std::endl;
-      return 2;
-    }
-  catch (const dealii::ExceptionBase &e)
-    {
-      std::ostringstream info;
-      e.print_info(info);
-      std::cerr << "hyfrac: error: " << hyfrac::one_line(info.str())
-                << std::endl;
-      return 3;
-    }
-  catch (const std::exception &e)
-    {
+  {
+    if (root)
       std::cerr << "hyfrac: error: " << e.what() << std::endl;
-      return 3;
-    }
+    return 1;
+  }
+  catch (const hyfrac::RunError &e)
+  {
+    // Every rank stops; the one that saw the failure says what it was.
+    if (std::string(e.what()).size() > 0)
+      std::cerr << "hyfrac: run failed: " << e.what() << std::endl;
+    return 2;
+  }
+  catch (const dealii::ExceptionBase &e)
+  {
+    std::ostringstream info;
+    e.print_info(info);
+    std::cerr << "hyfrac: error: " << hyfrac::one_line(info.str()) << std::endl;
+    return 3;
+  }
+  catch (const std::exception &e)
+  {
+    std::cerr << "hyfrac: error: " << e.what() << std::endl;
+    return 3;
+  }
   return 0;
 }

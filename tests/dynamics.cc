@@ -17,7 +17,6 @@
 #include "tests.h"
 
 #include <deal.II/base/multithread_info.h>
-
 #include <map>
 
 using namespace hyfrac;
@@ -29,52 +28,57 @@ namespace
   double
   front_position(const unsigned int n, const double end_time)
   {
-    const double      v0   = 1;
-    const std::string name = "wave" + std::to_string(n) + "_" +
-                             std::to_string(int(end_time * 1e6));
+    const double      v0 = 1;
+    const std::string name
+      = "wave" + std::to_string(n) + "_" + std::to_string(int(end_time * 1e6));
     const std::string prm =
       R"(
 subsection Simulation
-  set End time = )" + std::to_string(end_time) + R"(
+  set End time = )"
+      + std::to_string(end_time) + R"(
   set Gravity = 0, 0, 0
-end)" + output_section(name, 0) + R"(
+end)" + output_section(name, 0)
+      + R"(
 subsection Bodies
   set Names = bar
   subsection bar
     set Box upper corner = 1, 0.05, 0.05
-    set Box subdivisions = )" + std::to_string(n) + R"(, 2, 2
+    set Box subdivisions = )"
+      + std::to_string(n) + R"(, 2, 2
     subsection Boundary conditions
       set Prescribed velocity boundaries = 0
       set Prescribed velocity components = x
       set Prescribed velocity = 1; 0; 0
       set Fixed velocity components = 2: y, 3: y, 4: z, 5: z
-    end)" + material_section(8000, 200e9, 0.3) + R"(
+    end)"
+      + material_section(8000, 200e9, 0.3) + R"(
   end
 end)";
     Simulator simulator(write_prm(name, prm));
     simulator.run();
     // Cross-section averages of v_x at each x of the mesh.
-    const SolidModel                &solid = simulator.solid();
+    const SolidModel                                 &solid = simulator.solid();
     std::map<double, std::pair<double, unsigned int>> profile;
     for (unsigned int k = 0; k < solid.n_owned_nodes(); ++k)
-      {
-        auto &p = profile[std::round(solid.reference_position[3 * k] * 1e9) / 1e9];
-        p.first += solid.velocity.local_element(3 * k);
-        ++p.second;
-      }
+    {
+      auto &p
+        = profile[std::round(solid.reference_position[3 * k] * 1e9) / 1e9];
+      p.first += solid.velocity.local_element(3 * k);
+      ++p.second;
+    }
     double previous_x = 0, previous_v = v0, front = -1;
     for (const auto &[x, sum] : profile)
+    {
+      const double v = sum.first / sum.second;
+      if (v < 0.5 * v0 && previous_v >= 0.5 * v0)
       {
-        const double v = sum.first / sum.second;
-        if (v < 0.5 * v0 && previous_v >= 0.5 * v0)
-          {
-            front = previous_x + (x - previous_x) * (previous_v - 0.5 * v0) /
-                                   (previous_v - v);
-            break;
-          }
-        previous_x = x;
-        previous_v = v;
+        front = previous_x
+                + (x - previous_x) * (previous_v - 0.5 * v0) / (previous_v - v);
+        break;
       }
+      previous_x = x;
+      previous_v = v;
+    }
     return front;
   }
 
@@ -118,23 +122,27 @@ subsection Ground
     const std::string prm = R"(
 subsection Simulation
   set End time = 3e-3
-end)" + output_section("drop", 5e-5) + R"(
+end)" + output_section("drop", 5e-5)
+                            + R"(
 subsection Bodies
   set Names = cube
   subsection cube
     set Box upper corner = 0.1, 0.1, 0.1
     set Box subdivisions = 4, 4, 4
     set Translation = 0, 0, 0.0005
-    set Velocity = 0, 0, -2)" + material_section(1000, 1e9, 0.3) + R"(
+    set Velocity = 0, 0, -2)"
+                            + material_section(1000, 1e9, 0.3) + R"(
   end
 end)" + ground + R"(0
   end
 end)";
     Simulator simulator(write_prm("drop", prm));
     simulator.run();
-    const auto errors = simulator.statistics().column("energy balance error (relative)");
-    const auto penetration = simulator.statistics().column("max penetration (m)");
-    const auto vz = simulator.statistics().column("momentum z (kg m/s)");
+    const auto errors
+      = simulator.statistics().column("energy balance error (relative)");
+    const auto penetration
+      = simulator.statistics().column("max penetration (m)");
+    const auto vz    = simulator.statistics().column("momentum z (kg m/s)");
     double     worst = 0, deepest = 0;
     for (const double e : errors)
       worst = std::max(worst, std::abs(e));
@@ -153,30 +161,33 @@ end)";
     const std::string prm = R"(
 subsection Simulation
   set End time = 0.1
-end)" + output_section("slide", 0.004) + R"(
+end)" + output_section("slide", 0.004)
+                            + R"(
 subsection Bodies
   set Names = block
   subsection block
     set Box upper corner = 0.1, 0.1, 0.05
     set Box subdivisions = 4, 4, 2
-    set Velocity = 2, 0, 0)" + material_section(2000, 1e10, 0.25) + R"(
+    set Velocity = 2, 0, 0)" + material_section(2000, 1e10, 0.25)
+                            + R"(
   end
-end)" + ground + std::to_string(mu) + R"(
+end)" + ground + std::to_string(mu)
+                            + R"(
   end
 end)";
     Simulator simulator(write_prm("slide", prm));
     simulator.run();
-    const auto   t = simulator.statistics().column("time (s)");
-    const auto   p = simulator.statistics().column("momentum x (kg m/s)");
+    const auto   t    = simulator.statistics().column("time (s)");
+    const auto   p    = simulator.statistics().column("momentum x (kg m/s)");
     const double mass = 2000 * 0.1 * 0.1 * 0.05;
     // Least-squares slope of the momentum after the first 20 ms of settling
     // (the block stops only at v / (mu g) = 0.68 s).
     double st = 0, sp = 0, stt = 0, stp = 0, n = 0;
     for (unsigned int i = 0; i < t.size(); ++i)
       if (t[i] >= 0.02)
-        {
-          st += t[i], sp += p[i], stt += t[i] * t[i], stp += t[i] * p[i], ++n;
-        }
+      {
+        st += t[i], sp += p[i], stt += t[i] * t[i], stp += t[i] * p[i], ++n;
+      }
     const double slope = (n * stp - st * sp) / (n * stt - st * st);
     check("slide: deceleration / (mu g)", -slope / mass, mu * g, 0.02);
   }
@@ -191,14 +202,16 @@ end)";
 subsection Simulation
   set End time = 4e-3
   set Gravity = 0, 0, -9.81
-end)" + output_section("corner", 5e-5) + R"(
+end)" + output_section("corner", 5e-5)
+                            + R"(
 subsection Bodies
   set Names = cube
   subsection cube
     set Box upper corner = 0.1, 0.1, 0.1
     set Box subdivisions = 4, 4, 4
     set Translation = -0.1016, 0, 0.0005
-    set Velocity = 3, 0, -2)" + material_section(1000, 1e9, 0.3) + R"(
+    set Velocity = 3, 0, -2)"
+                            + material_section(1000, 1e9, 0.3) + R"(
   end
 end
 subsection Ground
@@ -212,11 +225,11 @@ subsection Ground
 end)";
     Simulator simulator(write_prm("corner", prm));
     simulator.run();
-    const auto errors =
-      simulator.statistics().column("energy balance error (relative)");
+    const auto errors
+      = simulator.statistics().column("energy balance error (relative)");
     const auto contact = simulator.statistics().column("contact energy (J)");
-    const auto px = simulator.statistics().column("momentum x (kg m/s)");
-    const auto pz = simulator.statistics().column("momentum z (kg m/s)");
+    const auto px      = simulator.statistics().column("momentum x (kg m/s)");
+    const auto pz      = simulator.statistics().column("momentum z (kg m/s)");
     double     worst = 0, most_contact = 0;
     for (const double e : errors)
       worst = std::max(worst, std::abs(e));
@@ -236,29 +249,32 @@ end)";
   {
     std::vector<double> result[2];
     for (unsigned int threads = 1; threads <= 2; ++threads)
-      {
-        const std::string prm = R"(
+    {
+      const std::string prm = R"(
 subsection Simulation
   set End time = 1e-3
-  set Number of threads = )" + std::to_string(threads) + R"(
-end)" + output_section("threads", 0) + R"(
+  set Number of threads = )" + std::to_string(threads)
+                              + R"(
+end)" + output_section("threads", 0)
+                              + R"(
 subsection Bodies
   set Names = cube
   subsection cube
     set Box upper corner = 0.1, 0.1, 0.1
     set Box subdivisions = 8, 8, 8
     set Velocity = 1, 0, -2
-    set Angular velocity = 0, 30, 0)" + material_section(1000, 1e9, 0.3) + R"(
+    set Angular velocity = 0, 30, 0)"
+                              + material_section(1000, 1e9, 0.3) + R"(
   end
 end)" + ground + R"(0.4
   end
 end)";
-        Simulator simulator(write_prm("threads", prm));
-        simulator.run();
-        for (unsigned int i = 0; i < 3 * simulator.solid().n_owned_nodes(); ++i)
-          result[threads - 1].push_back(
-            simulator.solid().position.local_element(i));
-      }
+      Simulator simulator(write_prm("threads", prm));
+      simulator.run();
+      for (unsigned int i = 0; i < 3 * simulator.solid().n_owned_nodes(); ++i)
+        result[threads - 1].push_back(
+          simulator.solid().position.local_element(i));
+    }
     check_true("1 and 2 threads give bit-identical positions",
                result[0] == result[1]);
   }

@@ -13,9 +13,8 @@
 
 #include "tests.h"
 
-#include <hyfrac/material/material_model.h>
-
 #include <deal.II/base/tensor.h>
+#include <hyfrac/material/material_model.h>
 
 using namespace hyfrac;
 using namespace hyfrac_test;
@@ -27,10 +26,11 @@ namespace
   void
   simple_shear()
   {
-    const double g = 2, end_time = 0.05, rate = g / end_time;
+    const double      g = 2, end_time = 0.05, rate = g / end_time;
     const std::string prm = R"(
 subsection Simulation
-  set End time = )" + std::to_string(end_time) + R"(
+  set End time = )" + std::to_string(end_time)
+                            + R"(
   set Gravity = 0, 0, 0
 end
 )" + output_section("shear") + R"(
@@ -40,25 +40,28 @@ subsection Bodies
     set Box subdivisions = 2, 2, 2
     subsection Boundary conditions
       set Prescribed velocity boundaries = all
-      set Prescribed velocity = )" + std::to_string(rate) + R"( * y; 0; 0
+      set Prescribed velocity = )"
+                            + std::to_string(rate) + R"( * y; 0; 0
     end)" + material + R"(
   end
 end)";
     Simulator simulator(write_prm("shear", prm));
     simulator.run();
-    const double G = 200e9 / (2 * 1.3);
+    const double G         = 200e9 / (2 * 1.3);
     double       max_error = 0;
     for (const auto &s : simulator.solid().stress)
-      {
-        const double expected[6] = {G * g * g, 0, 0, G * g, 0, 0};
-        for (unsigned int k = 0; k < 6; ++k)
-          max_error = std::max(max_error, std::abs(s[k] - expected[k]));
-      }
-    std::cout << "simple shear: " << simulator.n_steps() << " steps, sigma_11 = "
-              << simulator.solid().stress[0][0] << ", sigma_12 = "
-              << simulator.solid().stress[0][3] << std::endl;
+    {
+      const double expected[6] = {G * g * g, 0, 0, G * g, 0, 0};
+      for (unsigned int k = 0; k < 6; ++k)
+        max_error = std::max(max_error, std::abs(s[k] - expected[k]));
+    }
+    std::cout << "simple shear: " << simulator.n_steps()
+              << " steps, sigma_11 = " << simulator.solid().stress[0][0]
+              << ", sigma_12 = " << simulator.solid().stress[0][3] << std::endl;
     check("simple shear, max stress error / (G g^2)",
-          max_error / (G * g * g), 0, 1e-6);
+          max_error / (G * g * g),
+          0,
+          1e-6);
   }
 
   // Principal invariants of a symmetric stress.
@@ -66,11 +69,11 @@ end)";
   invariants(const Sym3 &s)
   {
     const double i1 = s[0] + s[1] + s[2];
-    const double i2 = s[0] * s[1] + s[1] * s[2] + s[2] * s[0] - s[3] * s[3] -
-                      s[4] * s[4] - s[5] * s[5];
-    const double i3 = s[0] * s[1] * s[2] + 2 * s[3] * s[4] * s[5] -
-                      s[0] * s[4] * s[4] - s[1] * s[5] * s[5] -
-                      s[2] * s[3] * s[3];
+    const double i2 = s[0] * s[1] + s[1] * s[2] + s[2] * s[0] - s[3] * s[3]
+                      - s[4] * s[4] - s[5] * s[5];
+    const double i3 = s[0] * s[1] * s[2] + 2 * s[3] * s[4] * s[5]
+                      - s[0] * s[4] * s[4] - s[1] * s[5] * s[5]
+                      - s[2] * s[3] * s[3];
     return {{i1, i2, i3}};
   }
 
@@ -81,68 +84,76 @@ end)";
 subsection Simulation
   set Gravity = 0, 0, 0
 end
-)" + output_section("rotation") + R"(
+)" + output_section("rotation")
+                            + R"(
 subsection Bodies
   set Names = block
   subsection block
     set Box subdivisions = 2, 2, 2
-    set Initial stress = 1e8, -2e8, 5e7, 3e7, -1e7, 2e7)" +
-                            material + R"(
+    set Initial stress = 1e8, -2e8, 5e7, 3e7, -1e7, 2e7)"
+                            + material + R"(
   end
 end)";
     Simulator   simulator(write_prm("rotation", prm));
-    SolidModel &solid = simulator.solid();
+    SolidModel &solid   = simulator.solid();
     const Sym3  initial = solid.stress[0];
 
     // Rotation about a skew axis through a point off the body.
-    const dealii::Tensor<1, 3> axis = [] {
+    const dealii::Tensor<1, 3> axis = []
+    {
       dealii::Tensor<1, 3> a;
       a[0] = 1, a[1] = 2, a[2] = 3;
       return a / a.norm();
     }();
-    const dealii::Tensor<1, 3> centre = [] {
+    const dealii::Tensor<1, 3> centre = []
+    {
       dealii::Tensor<1, 3> c;
       c[0] = 0.3, c[1] = -0.2, c[2] = 0.1;
       return c;
     }();
     const unsigned int n_steps = 500;
     const double       dt      = 1e-6;
-    const auto         place   = [&](const double angle) {
+    const auto         place   = [&](const double angle)
+    {
       const double c = std::cos(angle), s = std::sin(angle);
       for (unsigned int n = 0; n < solid.n_local_nodes(); ++n)
+      {
+        dealii::Tensor<1, 3> p;
+        for (unsigned int d = 0; d < 3; ++d)
+          p[d] = solid.reference_position[3 * n + d] - centre[d];
+        const dealii::Tensor<1, 3> r
+          = c * p + s * cross_product_3d(axis, p) + (1 - c) * (axis * p) * axis;
+        for (unsigned int d = 0; d < 3; ++d)
         {
-          dealii::Tensor<1, 3> p;
-          for (unsigned int d = 0; d < 3; ++d)
-            p[d] = solid.reference_position[3 * n + d] - centre[d];
-          const dealii::Tensor<1, 3> r =
-            c * p + s * cross_product_3d(axis, p) + (1 - c) * (axis * p) * axis;
-          for (unsigned int d = 0; d < 3; ++d)
-            {
-              const double old = solid.position.local_element(3 * n + d);
-              solid.position.local_element(3 * n + d) = r[d] + centre[d];
-              solid.velocity.local_element(3 * n + d) =
-                (r[d] + centre[d] - old) / dt;
-            }
+          const double old = solid.position.local_element(3 * n + d);
+          solid.position.local_element(3 * n + d) = r[d] + centre[d];
+          solid.velocity.local_element(3 * n + d)
+            = (r[d] + centre[d] - old) / dt;
         }
+      }
     };
     for (unsigned int k = 1; k <= n_steps; ++k)
-      {
-        place(2 * M_PI * k / n_steps);
-        solid.materials[0]->update_elements(solid, 0, solid.n_elements(), dt);
-      }
-    const auto before = invariants(initial);
+    {
+      place(2 * M_PI * k / n_steps);
+      solid.materials[0]->update_elements(solid, 0, solid.n_elements(), dt);
+    }
+    const auto before          = invariants(initial);
     double     invariant_error = 0, stress_error = 0;
     for (const auto &s : solid.stress)
-      {
-        const auto after = invariants(s);
-        for (unsigned int i = 0; i < 3; ++i)
-          invariant_error =
-            std::max(invariant_error,
+    {
+      const auto after = invariants(s);
+      for (unsigned int i = 0; i < 3; ++i)
+        invariant_error
+          = std::max(invariant_error,
                      std::abs(after[i] - before[i]) / std::abs(before[i]));
-        for (unsigned int k = 0; k < 6; ++k)
-          stress_error = std::max(stress_error, std::abs(s[k] - initial[k]) / 2e8);
-      }
-    check("full turn, invariants, max relative change", invariant_error, 0, 1e-6);
+      for (unsigned int k = 0; k < 6; ++k)
+        stress_error
+          = std::max(stress_error, std::abs(s[k] - initial[k]) / 2e8);
+    }
+    check("full turn, invariants, max relative change",
+          invariant_error,
+          0,
+          1e-6);
     check("full turn, stress back to initial / |sigma|", stress_error, 0, 1e-6);
   }
 
@@ -150,18 +161,20 @@ end)";
   patch_test()
   {
     // v = A X, a general (non-symmetric) rate, 1/s.
-    const double A[3][3] = {{2.0, 1.0, -0.5}, {0.3, -1.5, 0.8}, {-0.7, 0.4, 1.0}};
-    std::string  velocity;
+    const double A[3][3]
+      = {{2.0, 1.0, -0.5}, {0.3, -1.5, 0.8}, {-0.7, 0.4, 1.0}};
+    std::string velocity;
     for (unsigned int i = 0; i < 3; ++i)
-      {
-        velocity += (i ? "; " : "") + std::to_string(A[i][0]) + "*x + " +
-                    std::to_string(A[i][1]) + "*y + " +
-                    std::to_string(A[i][2]) + "*z";
-      }
+    {
+      velocity += (i ? "; " : "") + std::to_string(A[i][0]) + "*x + "
+                  + std::to_string(A[i][1]) + "*y + " + std::to_string(A[i][2])
+                  + "*z";
+    }
     const double      end_time = 0.01;
     const std::string prm      = R"(
 subsection Simulation
-  set End time = )" + std::to_string(end_time) + R"(
+  set End time = )" + std::to_string(end_time)
+                            + R"(
   set Gravity = 0, 0, 0
 end
 )" + output_section("patch") + R"(
@@ -171,35 +184,38 @@ subsection Bodies
     set Mesh = sphere
     set Radius = 1
     set Refinements = 0
-    set Initial velocity function = )" + velocity + R"(
+    set Initial velocity function = )"
+                            + velocity + R"(
     subsection Boundary conditions
       set Prescribed velocity boundaries = 0
-      set Prescribed velocity = )" + velocity + R"(
-    end)" + material_section(1000, 1e9, 0.25) + R"(
+      set Prescribed velocity = )"
+                            + velocity + R"(
+    end)" + material_section(1000, 1e9, 0.25)
+                            + R"(
   end
 end)";
     Simulator simulator(write_prm("patch", prm));
     simulator.run();
     const SolidModel &solid = simulator.solid();
 
-    unsigned int interior = 0;
+    unsigned int interior       = 0;
     double       position_error = 0;
     for (unsigned int n = 0; n < solid.n_owned_nodes(); ++n)
       if (solid.node_boundary_ids[n] == 0)
+      {
+        ++interior;
+        for (unsigned int i = 0; i < 3; ++i)
         {
-          ++interior;
-          for (unsigned int i = 0; i < 3; ++i)
-            {
-              double expected = solid.reference_position[3 * n + i];
-              for (unsigned int j = 0; j < 3; ++j)
-                expected +=
-                  end_time * A[i][j] * solid.reference_position[3 * n + j];
-              position_error =
-                std::max(position_error,
-                         std::abs(solid.position.local_element(3 * n + i) -
-                                  expected));
-            }
+          double expected = solid.reference_position[3 * n + i];
+          for (unsigned int j = 0; j < 3; ++j)
+            expected
+              += end_time * A[i][j] * solid.reference_position[3 * n + j];
+          position_error
+            = std::max(position_error,
+                       std::abs(solid.position.local_element(3 * n + i)
+                                - expected));
         }
+      }
     Sym3 mean{};
     for (const auto &s : solid.stress)
       for (unsigned int k = 0; k < 6; ++k)
@@ -215,7 +231,9 @@ end)";
               << " steps" << std::endl;
     check_true("patch test has interior nodes", interior > 0);
     check("patch test, interior node off the linear field (m)",
-          position_error, 0, 1e-10);
+          position_error,
+          0,
+          1e-10);
     check("patch test, element stress spread / |sigma|", deviation, 0, 1e-9);
   }
 } // namespace

@@ -6,10 +6,9 @@
 // with the test's .output file), while the measured numbers go to stdout
 // (shown by ctest when a test fails).
 
-#include <hyfrac/simulator/simulator.h>
-
 #include <cmath>
 #include <fstream>
+#include <hyfrac/simulator/simulator.h>
 #include <iomanip>
 #include <iostream>
 #include <string>
@@ -37,10 +36,10 @@ namespace hyfrac_test
   inline std::string
   output_section(const std::string &directory, const double frame_interval = 0)
   {
-    return "\nsubsection Output\n  set Directory = " + directory +
-           "\n  set Write frames = false\n  set Frame interval = " +
-           std::to_string(frame_interval) +
-           "\n  set Progress interval = 0\nend\n";
+    return "\nsubsection Output\n  set Directory = " + directory
+           + "\n  set Write frames = false\n  set Frame interval = "
+           + std::to_string(frame_interval)
+           + "\n  set Progress interval = 0\nend\n";
   }
 
   /// The "Material" subsection of a hypoelastic body.
@@ -49,11 +48,10 @@ namespace hyfrac_test
                    const double youngs_modulus,
                    const double poisson_ratio)
   {
-    return "\n    subsection Material\n      set Density = " +
-           std::to_string(density) + "\n      set Young's modulus = " +
-           std::to_string(youngs_modulus) +
-           "\n      set Poisson's ratio = " + std::to_string(poisson_ratio) +
-           "\n    end\n";
+    return "\n    subsection Material\n      set Density = "
+           + std::to_string(density) + "\n      set Young's modulus = "
+           + std::to_string(youngs_modulus) + "\n      set Poisson's ratio = "
+           + std::to_string(poisson_ratio) + "\n    end\n";
   }
 
   /// Checks |value - reference| <= tolerance * |reference| (or absolute, if

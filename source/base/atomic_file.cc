@@ -1,8 +1,7 @@
-#include <hyfrac/base/atomic_file.h>
-#include <hyfrac/base/input_error.h>
-
 #include <cstdio>
 #include <fstream>
+#include <hyfrac/base/atomic_file.h>
+#include <hyfrac/base/input_error.h>
 
 namespace hyfrac
 {
@@ -19,7 +18,7 @@ namespace hyfrac
         throw RunError("cannot write '" + temporary + "'");
     }
     if (std::rename(temporary.c_str(), file_name.c_str()) != 0)
-      throw RunError("cannot rename '" + temporary + "' to '" + file_name +
-                     "'");
+      throw RunError("cannot rename '" + temporary + "' to '" + file_name
+                     + "'");
   }
 } // namespace hyfrac

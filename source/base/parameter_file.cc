@@ -1,10 +1,8 @@
-#include <hyfrac/base/input_error.h>
-#include <hyfrac/base/parameter_file.h>
-
 #include <deal.II/base/exceptions.h>
 #include <deal.II/base/utilities.h>
-
 #include <fstream>
+#include <hyfrac/base/input_error.h>
+#include <hyfrac/base/parameter_file.h>
 #include <regex>
 #include <sstream>
 
@@ -21,12 +19,12 @@ namespace hyfrac
       if (std::isspace(static_cast<unsigned char>(c)))
         in_space = !result.empty();
       else
-        {
-          if (in_space)
-            result += ' ';
-          result += c;
-          in_space = false;
-        }
+      {
+        if (in_space)
+          result += ' ';
+        result += c;
+        in_space = false;
+      }
     return result;
   }
 
@@ -37,8 +35,9 @@ namespace hyfrac
   }
 
   ParameterFile::ParameterFile(const std::string &file_name)
-    : file_name(file_name)
-  {}
+      : file_name(file_name)
+  {
+  }
 
   void
   ParameterFile::parse(ParameterHandler &prm, const bool skip_undefined) const
@@ -52,8 +51,9 @@ namespace hyfrac
     }
     // deal.II says "Line <7> of file <a.prm>: ..." (sometimes without the
     // closing '>'); hyfrac says "a.prm:7: ..." like a compiler.
-    const auto rephrase = [&](const std::string &text) {
-      const std::string message = one_line(text);
+    const auto rephrase = [&](const std::string &text)
+    {
+      const std::string       message = one_line(text);
       static const std::regex located(
         R"(^Line <([0-9]+)> of file <[^:]*?>?: (.*)$)");
       std::smatch match;
@@ -62,19 +62,19 @@ namespace hyfrac
       return file_name + ": " + message;
     };
     try
-      {
-        prm.parse_input(file_name, "", skip_undefined);
-      }
+    {
+      prm.parse_input(file_name, "", skip_undefined);
+    }
     catch (const ExceptionBase &e)
-      {
-        std::ostringstream info;
-        e.print_info(info);
-        throw InputError(rephrase(info.str()));
-      }
+    {
+      std::ostringstream info;
+      e.print_info(info);
+      throw InputError(rephrase(info.str()));
+    }
     catch (const std::exception &e)
-      {
-        throw InputError(rephrase(e.what()));
-      }
+    {
+      throw InputError(rephrase(e.what()));
+    }
   }
 
   unsigned int
@@ -87,20 +87,20 @@ namespace hyfrac
     std::vector<std::string> current;
     std::string              line;
     for (unsigned int number = 1; std::getline(in, line); ++number)
+    {
+      line = Utilities::trim(line.substr(0, line.find('#')));
+      if (line.compare(0, 11, "subsection ") == 0)
+        current.push_back(Utilities::trim(line.substr(11)));
+      else if (line == "end" && !current.empty())
+        current.pop_back();
+      else if (line.compare(0, 4, "set ") == 0 && current == path)
       {
-        line = Utilities::trim(line.substr(0, line.find('#')));
-        if (line.compare(0, 11, "subsection ") == 0)
-          current.push_back(Utilities::trim(line.substr(11)));
-        else if (line == "end" && !current.empty())
-          current.pop_back();
-        else if (line.compare(0, 4, "set ") == 0 && current == path)
-          {
-            const std::string name =
-              Utilities::trim(line.substr(4, line.find('=') - 4));
-            if (name == entry)
-              return number;
-          }
+        const std::string name
+          = Utilities::trim(line.substr(4, line.find('=') - 4));
+        if (name == entry)
+          return number;
       }
+    }
     return 0;
   }
 
@@ -115,8 +115,8 @@ namespace hyfrac
     std::string full_name;
     for (const auto &s : path)
       full_name += s + "/";
-    throw InputError(where + ": parameter '" + full_name + entry + "': " +
-                     what);
+    throw InputError(where + ": parameter '" + full_name + entry
+                     + "': " + what);
   }
 
   Tensor<1, 3>

@@ -1,10 +1,9 @@
-#include <hyfrac/base/input_error.h>
-#include <hyfrac/contact/ground.h>
-#include <hyfrac/solid/solid_model.h>
-
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/parallel.h>
 #include <deal.II/base/utilities.h>
+#include <hyfrac/base/input_error.h>
+#include <hyfrac/contact/ground.h>
+#include <hyfrac/solid/solid_model.h>
 
 namespace hyfrac
 {
@@ -30,24 +29,24 @@ namespace hyfrac
       "Larger is stiffer (less penetration); 1 is the most the step allows "
       "together with the elements.");
     for (const auto &name : names)
-      {
-        prm.enter_subsection(name);
-        prm.declare_entry("Point",
-                          "0, 0, 0",
-                          vector_pattern(),
-                          "A point of the plane (m).");
-        prm.declare_entry("Normal",
-                          "0, 0, 1",
-                          vector_pattern(),
-                          "Normal of the plane, pointing to the side where "
-                          "the bodies are (any length but zero).");
-        prm.declare_entry("Friction coefficient",
-                          "0",
-                          Patterns::Double(0),
-                          "Coulomb friction coefficient mu between the "
-                          "plane and any body (dimensionless).");
-        prm.leave_subsection();
-      }
+    {
+      prm.enter_subsection(name);
+      prm.declare_entry("Point",
+                        "0, 0, 0",
+                        vector_pattern(),
+                        "A point of the plane (m).");
+      prm.declare_entry("Normal",
+                        "0, 0, 1",
+                        vector_pattern(),
+                        "Normal of the plane, pointing to the side where "
+                        "the bodies are (any length but zero).");
+      prm.declare_entry("Friction coefficient",
+                        "0",
+                        Patterns::Double(0),
+                        "Coulomb friction coefficient mu between the "
+                        "plane and any body (dimensionless).");
+      prm.leave_subsection();
+    }
     prm.leave_subsection();
   }
 
@@ -70,31 +69,31 @@ namespace hyfrac
       file.error({"Ground"}, "Penalty factor", "must be positive");
     planes.clear();
     for (const auto &name : names)
-      {
-        prm.enter_subsection(name);
-        Plane plane;
-        plane.name     = name;
-        plane.point    = Point<3>(ParameterFile::get_vector(prm, "Point"));
-        plane.normal   = ParameterFile::get_vector(prm, "Normal");
-        plane.friction = prm.get_double("Friction coefficient");
-        if (plane.normal.norm() == 0)
-          file.error({"Ground", name}, "Normal", "must not be the zero vector");
-        plane.normal /= plane.normal.norm();
-        planes.push_back(plane);
-        prm.leave_subsection();
-      }
+    {
+      prm.enter_subsection(name);
+      Plane plane;
+      plane.name     = name;
+      plane.point    = Point<3>(ParameterFile::get_vector(prm, "Point"));
+      plane.normal   = ParameterFile::get_vector(prm, "Normal");
+      plane.friction = prm.get_double("Friction coefficient");
+      if (plane.normal.norm() == 0)
+        file.error({"Ground", name}, "Normal", "must not be the zero vector");
+      plane.normal /= plane.normal.norm();
+      planes.push_back(plane);
+      prm.leave_subsection();
+    }
     prm.leave_subsection();
   }
 
   void
   Ground::initialize(const SolidModel &solid, const double first_time_step)
   {
-    first_step = first_time_step;
+    first_step        = first_time_step;
     const auto &nodes = solid.surface_nodes;
     stiffness.resize(nodes.size());
     for (unsigned int i = 0; i < nodes.size(); ++i)
-      stiffness[i] = penalty_factor * solid.mass.local_element(3 * nodes[i]) /
-                     (first_step * first_step);
+      stiffness[i] = penalty_factor * solid.mass.local_element(3 * nodes[i])
+                     / (first_step * first_step);
     friction_work.assign(nodes.size(), 0);
   }
 
@@ -103,8 +102,8 @@ namespace hyfrac
   {
     // A lone spring-mass is stable below 2 / omega = 2 dt0 / sqrt(kappa); half
     // of that leaves room for the element stiffness acting on the same node.
-    return empty() ? std::numeric_limits<double>::max() :
-                     first_step / std::sqrt(penalty_factor);
+    return empty() ? std::numeric_limits<double>::max()
+                   : first_step / std::sqrt(penalty_factor);
   }
 
   void
@@ -112,62 +111,63 @@ namespace hyfrac
   {
     if (empty())
       return;
-    const double *const x = solid.position.begin();
-    const double *const v = solid.velocity.begin();
-    const double *const m = solid.mass.begin();
-    double *const       f = solid.force.begin();
+    const double *const x     = solid.position.begin();
+    const double *const v     = solid.velocity.begin();
+    const double *const m     = solid.mass.begin();
+    double *const       f     = solid.force.begin();
     const auto         &nodes = solid.surface_nodes;
 
     parallel::apply_to_subranges(
       0U,
       static_cast<unsigned int>(nodes.size()),
-      [&](const unsigned int begin, const unsigned int end) {
+      [&](const unsigned int begin, const unsigned int end)
+      {
         for (unsigned int i = begin; i < end; ++i)
+        {
+          const unsigned int n    = nodes[i];
+          const double       mass = m[3 * n];
+          for (const Plane &plane : planes)
           {
-            const unsigned int n    = nodes[i];
-            const double       mass = m[3 * n];
-            for (const Plane &plane : planes)
-              {
-                const Tensor<1, 3> &normal = plane.normal;
-                double              gap    = 0;
-                for (unsigned int d = 0; d < 3; ++d)
-                  gap += normal[d] * (x[3 * n + d] - plane.point[d]);
-                if (gap >= 0)
-                  continue;
+            const Tensor<1, 3> &normal = plane.normal;
+            double              gap    = 0;
+            for (unsigned int d = 0; d < 3; ++d)
+              gap += normal[d] * (x[3 * n + d] - plane.point[d]);
+            if (gap >= 0)
+              continue;
 
-                const double normal_force = -stiffness[i] * gap;
-                double       fn[3], ft[3], v_old[3], v_pred[3];
-                double       vn = 0;
-                for (unsigned int d = 0; d < 3; ++d)
-                  {
-                    fn[d]     = normal_force * normal[d];
-                    v_old[d]  = v[3 * n + d];
-                    v_pred[d] = v_old[d] + dt * (f[3 * n + d] + fn[d]) / mass;
-                    vn += v_pred[d] * normal[d];
-                  }
-                double stick2 = 0;
-                for (unsigned int d = 0; d < 3; ++d)
-                  {
-                    ft[d] = -mass * (v_pred[d] - vn * normal[d]) / dt;
-                    stick2 += ft[d] * ft[d];
-                  }
-                const double limit = plane.friction * normal_force;
-                if (stick2 > limit * limit)
-                  {
-                    const double scale = limit / std::sqrt(stick2);
-                    for (double &c : ft)
-                      c *= scale;
-                  }
-                double wt = 0;
-                for (unsigned int d = 0; d < 3; ++d)
-                  {
-                    f[3 * n + d] += fn[d] + ft[d];
-                    const double v_new  = v_old[d] + dt * f[3 * n + d] / mass;
-                    wt += ft[d] * 0.5 * (v_old[d] + v_new) * dt;
-                  }
-                friction_work[i] += wt;
-              }
+            const double normal_force = -stiffness[i] * gap;
+            double       fn[3], ft[3], v_old[3], v_pred[3];
+            double       vn = 0;
+            for (unsigned int d = 0; d < 3; ++d)
+            {
+              fn[d]     = normal_force * normal[d];
+              v_old[d]  = v[3 * n + d];
+              v_pred[d] = v_old[d] + dt * (f[3 * n + d] + fn[d]) / mass;
+              vn += v_pred[d] * normal[d];
+            }
+            double stick2 = 0;
+            for (unsigned int d = 0; d < 3; ++d)
+            {
+              ft[d] = -mass * (v_pred[d] - vn * normal[d]) / dt;
+              stick2 += ft[d] * ft[d];
+            }
+            const double limit = plane.friction * normal_force;
+            if (stick2 > limit * limit)
+            {
+              const double scale = limit / std::sqrt(stick2);
+              for (double &c : ft)
+                c *= scale;
+            }
+            double wt = 0;
+            for (unsigned int d = 0; d < 3; ++d)
+            {
+              f[3 * n + d] += fn[d] + ft[d];
+              const double v_new = v_old[d] + dt * f[3 * n + d] / mass;
+              wt += ft[d] * 0.5 * (v_old[d] + v_new) * dt;
+            }
+            friction_work[i] += wt;
           }
+        }
       },
       256);
   }
@@ -175,27 +175,27 @@ namespace hyfrac
   Ground::Report
   Ground::report(const SolidModel &solid) const
   {
-    Report r;
+    Report              r;
     const double *const x = solid.position.begin();
     // Before the first step (initialize()) there are no springs yet.
     for (unsigned int i = 0; i < friction_work.size(); ++i)
+    {
+      r.friction_work += friction_work[i];
+      const unsigned int n = solid.surface_nodes[i];
+      for (const Plane &plane : planes)
       {
-        r.friction_work += friction_work[i];
-        const unsigned int n = solid.surface_nodes[i];
-        for (const Plane &plane : planes)
-          {
-            double gap = 0;
-            for (unsigned int d = 0; d < 3; ++d)
-              gap += plane.normal[d] * (x[3 * n + d] - plane.point[d]);
-            if (gap < 0)
-              r.spring_energy += 0.5 * stiffness[i] * gap * gap;
-            r.max_penetration = std::max(r.max_penetration, -gap);
-          }
+        double gap = 0;
+        for (unsigned int d = 0; d < 3; ++d)
+          gap += plane.normal[d] * (x[3 * n + d] - plane.point[d]);
+        if (gap < 0)
+          r.spring_energy += 0.5 * stiffness[i] * gap * gap;
+        r.max_penetration = std::max(r.max_penetration, -gap);
       }
+    }
     r.spring_energy = Utilities::MPI::sum(r.spring_energy, solid.communicator);
     r.friction_work = Utilities::MPI::sum(r.friction_work, solid.communicator);
-    r.max_penetration =
-      Utilities::MPI::max(r.max_penetration, solid.communicator);
+    r.max_penetration
+      = Utilities::MPI::max(r.max_penetration, solid.communicator);
     return r;
   }
 } // namespace hyfrac

@@ -1,7 +1,6 @@
+#include <deal.II/base/utilities.h>
 #include <hyfrac/material/hypoelastic.h>
 #include <hyfrac/material/material_model.h>
-
-#include <deal.II/base/utilities.h>
 
 namespace hyfrac
 {

@@ -1,11 +1,9 @@
+#include <cmath>
+#include <deal.II/base/utilities.h>
+#include <filesystem>
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/mesh/body.h>
-
-#include <deal.II/base/utilities.h>
-
-#include <cmath>
-#include <filesystem>
 
 namespace hyfrac
 {
@@ -61,20 +59,23 @@ namespace hyfrac
       Patterns::Double(0),
       "Factor from the mesh file's length unit to metres (0.001 for a mesh in "
       "millimetres). Applied before rotation and translation.");
-    prm.declare_entry("Translation",
-                      "0, 0, 0",
-                      vector_pattern(),
-                      "Translation of the body, applied after the rotation (m).");
-    prm.declare_entry("Rotation axis",
-                      "0, 0, 1",
-                      vector_pattern(),
-                      "Axis of the rotation of the body about the origin of its "
-                      "mesh (any length but zero).");
-    prm.declare_entry("Rotation angle",
-                      "0",
-                      Patterns::Double(),
-                      "Angle of the rotation about the rotation axis, right-hand "
-                      "rule (degrees).");
+    prm.declare_entry(
+      "Translation",
+      "0, 0, 0",
+      vector_pattern(),
+      "Translation of the body, applied after the rotation (m).");
+    prm.declare_entry(
+      "Rotation axis",
+      "0, 0, 1",
+      vector_pattern(),
+      "Axis of the rotation of the body about the origin of its "
+      "mesh (any length but zero).");
+    prm.declare_entry(
+      "Rotation angle",
+      "0",
+      Patterns::Double(),
+      "Angle of the rotation about the rotation axis, right-hand "
+      "rule (degrees).");
     prm.declare_entry("Velocity",
                       "0, 0, 0",
                       vector_pattern(),
@@ -136,8 +137,8 @@ namespace hyfrac
   namespace
   {
     std::string
-    resolve_mesh_file(const std::string   &mesh,
-                      const ParameterFile &file,
+    resolve_mesh_file(const std::string              &mesh,
+                      const ParameterFile            &file,
                       const std::vector<std::string> &path)
     {
       namespace fs = std::filesystem;
@@ -145,11 +146,11 @@ namespace hyfrac
       if (fs::path(mesh).is_absolute())
         candidates.emplace_back(mesh);
       else
-        {
-          if (!file.name().empty())
-            candidates.push_back(fs::path(file.name()).parent_path() / mesh);
-          candidates.emplace_back(mesh);
-        }
+      {
+        if (!file.name().empty())
+          candidates.push_back(fs::path(file.name()).parent_path() / mesh);
+        candidates.emplace_back(mesh);
+      }
       for (const auto &c : candidates)
         if (fs::is_regular_file(c))
           return c.string();
@@ -166,16 +167,16 @@ namespace hyfrac
 
     mesh = Utilities::trim(prm.get("Mesh"));
     if (mesh != "box" && mesh != "cylinder" && mesh != "sphere")
-      {
-        const std::string ext = std::filesystem::path(mesh).extension();
-        if (ext != ".msh" && ext != ".geo")
-          file.error(path,
-                     "Mesh",
-                     "'" + mesh +
-                       "' is neither box, cylinder, sphere nor a .msh or "
+    {
+      const std::string ext = std::filesystem::path(mesh).extension();
+      if (ext != ".msh" && ext != ".geo")
+        file.error(path,
+                   "Mesh",
+                   "'" + mesh
+                     + "' is neither box, cylinder, sphere nor a .msh or "
                        ".geo file");
-        mesh = resolve_mesh_file(mesh, file, path);
-      }
+      mesh = resolve_mesh_file(mesh, file, path);
+    }
 
     box_lower = Point<3>(ParameterFile::get_vector(prm, "Box lower corner"));
     box_upper = Point<3>(ParameterFile::get_vector(prm, "Box upper corner"));
@@ -202,86 +203,87 @@ namespace hyfrac
     rotation_axis = ParameterFile::get_vector(prm, "Rotation axis");
     if (rotation_axis.norm() == 0)
       file.error(path, "Rotation axis", "must not be the zero vector");
-    rotation_angle = prm.get_double("Rotation angle") * M_PI / 180.0;
-    velocity       = ParameterFile::get_vector(prm, "Velocity");
+    rotation_angle   = prm.get_double("Rotation angle") * M_PI / 180.0;
+    velocity         = ParameterFile::get_vector(prm, "Velocity");
     angular_velocity = ParameterFile::get_vector(prm, "Angular velocity");
-    initial_velocity_function =
-      Utilities::trim(prm.get("Initial velocity function"));
+    initial_velocity_function
+      = Utilities::trim(prm.get("Initial velocity function"));
     {
-      const auto s =
-        Utilities::string_to_double(Utilities::split_string_list(
-          prm.get("Initial stress")));
+      const auto s = Utilities::string_to_double(
+        Utilities::split_string_list(prm.get("Initial stress")));
       for (unsigned int i = 0; i < 6; ++i)
         initial_stress[i] = s[i];
     }
 
     prm.enter_subsection("Boundary conditions");
     {
-      const std::vector<std::string> bc_path = [&] {
+      const std::vector<std::string> bc_path = [&]
+      {
         auto p = path;
         p.push_back("Boundary conditions");
         return p;
       }();
-      const std::string ids =
-        Utilities::trim(prm.get("Prescribed velocity boundaries"));
+      const std::string ids
+        = Utilities::trim(prm.get("Prescribed velocity boundaries"));
       if (ids == "all")
         prescribed_on_all_nodes = true;
       else if (!ids.empty())
         for (const auto &id : Utilities::split_string_list(ids))
+        {
+          int value = -1;
+          try
           {
-            int value = -1;
-            try
-              {
-                value = Utilities::string_to_int(id);
-              }
-            catch (...)
-              {}
-            if (value < 0 || value > 63)
-              file.error(bc_path,
-                         "Prescribed velocity boundaries",
-                         "'" + id + "' is not 'all' or a boundary id 0..63");
-            prescribed_boundary_ids |= std::uint64_t(1) << value;
+            value = Utilities::string_to_int(id);
           }
+          catch (...)
+          {
+          }
+          if (value < 0 || value > 63)
+            file.error(bc_path,
+                       "Prescribed velocity boundaries",
+                       "'" + id + "' is not 'all' or a boundary id 0..63");
+          prescribed_boundary_ids |= std::uint64_t(1) << value;
+        }
       fixed_boundary_ids = {{0, 0, 0}};
       for (const auto &pair :
            Utilities::split_string_list(prm.get("Fixed velocity components")))
+      {
+        const auto parts = Utilities::split_string_list(pair, ':');
+        int        id    = -1;
+        try
         {
-          const auto parts = Utilities::split_string_list(pair, ':');
-          int        id    = -1;
-          try
-            {
-              if (parts.size() == 2)
-                id = Utilities::string_to_int(parts[0]);
-            }
-          catch (...)
-            {}
-          if (id < 0 || id > 63 || parts[1].empty() ||
-              parts[1].find_first_not_of("xyz") != std::string::npos)
-            file.error(bc_path,
-                       "Fixed velocity components",
-                       "'" + pair +
-                         "' is not 'id: components' with an id 0..63 and "
-                         "components from x, y, z");
-          for (unsigned int d = 0; d < 3; ++d)
-            if (parts[1].find("xyz"[d]) != std::string::npos)
-              fixed_boundary_ids[d] |= std::uint64_t(1) << id;
+          if (parts.size() == 2)
+            id = Utilities::string_to_int(parts[0]);
         }
-      const std::string components =
-        prm.get("Prescribed velocity components");
+        catch (...)
+        {
+        }
+        if (id < 0 || id > 63 || parts[1].empty()
+            || parts[1].find_first_not_of("xyz") != std::string::npos)
+          file.error(bc_path,
+                     "Fixed velocity components",
+                     "'" + pair
+                       + "' is not 'id: components' with an id 0..63 and "
+                         "components from x, y, z");
+        for (unsigned int d = 0; d < 3; ++d)
+          if (parts[1].find("xyz"[d]) != std::string::npos)
+            fixed_boundary_ids[d] |= std::uint64_t(1) << id;
+      }
+      const std::string components = prm.get("Prescribed velocity components");
       for (unsigned int d = 0; d < 3; ++d)
-        prescribed_components[d] =
-          components.find("xyz"[d]) != std::string::npos;
+        prescribed_components[d]
+          = components.find("xyz"[d]) != std::string::npos;
       prescribed_velocity_function = prm.get("Prescribed velocity");
-      if (Utilities::split_string_list(prescribed_velocity_function, ';')
-            .size() != 3)
+      if (Utilities::split_string_list(prescribed_velocity_function, ';').size()
+          != 3)
         file.error(bc_path,
                    "Prescribed velocity",
                    "needs three expressions separated by ';'");
     }
     prm.leave_subsection();
-    if (!initial_velocity_function.empty() &&
-        Utilities::split_string_list(initial_velocity_function, ';').size() !=
-          3)
+    if (!initial_velocity_function.empty()
+        && Utilities::split_string_list(initial_velocity_function, ';').size()
+             != 3)
       file.error(path,
                  "Initial velocity function",
                  "needs three expressions separated by ';'");

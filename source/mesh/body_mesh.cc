@@ -1,16 +1,14 @@
-#include <hyfrac/base/input_error.h>
-#include <hyfrac/mesh/body.h>
-#include <hyfrac/mesh/body_mesh.h>
-#include <hyfrac/mesh/msh_orientation.h>
-
+#include <cstdlib>
 #include <deal.II/base/exceptions.h>
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_in.h>
 #include <deal.II/grid/tria.h>
-
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <hyfrac/base/input_error.h>
+#include <hyfrac/mesh/body.h>
+#include <hyfrac/mesh/body_mesh.h>
+#include <hyfrac/mesh/msh_orientation.h>
 #include <sstream>
 
 namespace hyfrac
@@ -34,14 +32,14 @@ namespace hyfrac
     mesh_geo_file(const BodyParameters &body, const std::string &scratch)
     {
       std::filesystem::create_directories(scratch);
-      const std::string msh = scratch + "/" + body.name + ".msh";
-      const std::string log = scratch + "/" + body.name + ".gmsh.log";
-      const std::string command = "gmsh -3 -format msh41 -o '" + msh + "' '" +
-                                  body.mesh + "' > '" + log + "' 2>&1";
-      if (std::system(command.c_str()) != 0 ||
-          !std::filesystem::is_regular_file(msh))
-        throw InputError(body.mesh + ": gmsh could not mesh this file (see " +
-                         log + ")");
+      const std::string msh     = scratch + "/" + body.name + ".msh";
+      const std::string log     = scratch + "/" + body.name + ".gmsh.log";
+      const std::string command = "gmsh -3 -format msh41 -o '" + msh + "' '"
+                                  + body.mesh + "' > '" + log + "' 2>&1";
+      if (std::system(command.c_str()) != 0
+          || !std::filesystem::is_regular_file(msh))
+        throw InputError(body.mesh + ": gmsh could not mesh this file (see "
+                         + log + ")");
       return msh;
     }
 
@@ -54,27 +52,27 @@ namespace hyfrac
       GridIn<3> grid_in;
       grid_in.attach_triangulation(tria);
       try
-        {
-          grid_in.read_msh(in);
-        }
+      {
+        grid_in.read_msh(in);
+      }
       catch (const ExceptionBase &e)
-        {
-          std::ostringstream info;
-          e.print_info(info);
-          throw InputError(file_name + ": cannot read the mesh: " +
-                           one_line(info.str()));
-        }
+      {
+        std::ostringstream info;
+        e.print_info(info);
+        throw InputError(file_name
+                         + ": cannot read the mesh: " + one_line(info.str()));
+      }
       catch (const std::exception &e)
-        {
-          throw InputError(file_name + ": cannot read the mesh: " +
-                           one_line(e.what()));
-        }
+      {
+        throw InputError(file_name
+                         + ": cannot read the mesh: " + one_line(e.what()));
+      }
       if (tria.n_active_cells() == 0)
         throw InputError(file_name + ": the mesh has no cells");
       for (const auto &cell : tria.active_cell_iterators())
         if (!cell->reference_cell().is_simplex())
-          throw InputError(file_name +
-                           ": the mesh has cells that are not tetrahedra");
+          throw InputError(file_name
+                           + ": the mesh has cells that are not tetrahedra");
     }
 
     void
@@ -83,50 +81,49 @@ namespace hyfrac
               Triangulation<3>     &tria)
     {
       if (body.mesh == "box")
-        {
-          GridGenerator::subdivided_hyper_rectangle_with_simplices(
-            tria,
-            {body.box_subdivisions[0],
-             body.box_subdivisions[1],
-             body.box_subdivisions[2]},
-            body.box_lower,
-            body.box_upper);
-          // deal.II 9.4 cannot colorize this mesh: the ids 2 d and 2 d + 1
-          // of the lower and upper faces in direction d are set here.
-          for (const auto &cell : tria.active_cell_iterators())
-            for (const auto &face : cell->face_iterators())
-              if (face->at_boundary())
-                for (unsigned int d = 0; d < 3; ++d)
-                  {
-                    const double tolerance =
-                      1e-9 * (body.box_upper[d] - body.box_lower[d]);
-                    if (std::abs(face->center()[d] - body.box_lower[d]) <
-                        tolerance)
-                      face->set_boundary_id(2 * d);
-                    else if (std::abs(face->center()[d] - body.box_upper[d]) <
-                             tolerance)
-                      face->set_boundary_id(2 * d + 1);
-                  }
-        }
+      {
+        GridGenerator::subdivided_hyper_rectangle_with_simplices(
+          tria,
+          {body.box_subdivisions[0],
+           body.box_subdivisions[1],
+           body.box_subdivisions[2]},
+          body.box_lower,
+          body.box_upper);
+        // deal.II 9.4 cannot colorize this mesh: the ids 2 d and 2 d + 1
+        // of the lower and upper faces in direction d are set here.
+        for (const auto &cell : tria.active_cell_iterators())
+          for (const auto &face : cell->face_iterators())
+            if (face->at_boundary())
+              for (unsigned int d = 0; d < 3; ++d)
+              {
+                const double tolerance
+                  = 1e-9 * (body.box_upper[d] - body.box_lower[d]);
+                if (std::abs(face->center()[d] - body.box_lower[d]) < tolerance)
+                  face->set_boundary_id(2 * d);
+                else if (std::abs(face->center()[d] - body.box_upper[d])
+                         < tolerance)
+                  face->set_boundary_id(2 * d + 1);
+              }
+      }
       else if (body.mesh == "cylinder" || body.mesh == "sphere")
-        {
-          Triangulation<3> hexes;
-          if (body.mesh == "cylinder")
-            GridGenerator::cylinder(hexes, body.radius, body.length / 2);
-          else
-            GridGenerator::hyper_ball(hexes, Point<3>(), body.radius);
-          hexes.refine_global(body.refinements);
-          GridGenerator::convert_hypercube_to_simplex_mesh(hexes, tria);
-        }
+      {
+        Triangulation<3> hexes;
+        if (body.mesh == "cylinder")
+          GridGenerator::cylinder(hexes, body.radius, body.length / 2);
+        else
+          GridGenerator::hyper_ball(hexes, Point<3>(), body.radius);
+        hexes.refine_global(body.refinements);
+        GridGenerator::convert_hypercube_to_simplex_mesh(hexes, tria);
+      }
       else
-        {
-          const std::string msh =
-            std::filesystem::path(body.mesh).extension() == ".geo" ?
-              mesh_geo_file(body, scratch) :
-              body.mesh;
-          check_msh_orientation(msh, body.name);
-          read_gmsh_file(msh, tria);
-        }
+      {
+        const std::string msh
+          = std::filesystem::path(body.mesh).extension() == ".geo"
+              ? mesh_geo_file(body, scratch)
+              : body.mesh;
+        check_msh_orientation(msh, body.name);
+        read_gmsh_file(msh, tria);
+      }
     }
   } // namespace
 
@@ -137,75 +134,75 @@ namespace hyfrac
     make_tria(body, scratch, tria);
 
     // Rodrigues' rotation about the normalised axis.
-    const Tensor<1, 3> k = body.rotation_axis / body.rotation_axis.norm();
-    const double       c = std::cos(body.rotation_angle);
-    const double       s = std::sin(body.rotation_angle);
-    const auto place = [&](const Point<3> &p0) {
+    const Tensor<1, 3> k     = body.rotation_axis / body.rotation_axis.norm();
+    const double       c     = std::cos(body.rotation_angle);
+    const double       s     = std::sin(body.rotation_angle);
+    const auto         place = [&](const Point<3> &p0)
+    {
       const Tensor<1, 3> p = body.mesh_scale * p0;
-      const Tensor<1, 3> r =
-        c * p + s * cross_product_3d(k, p) + (1 - c) * (k * p) * k;
+      const Tensor<1, 3> r
+        = c * p + s * cross_product_3d(k, p) + (1 - c) * (k * p) * k;
       return Point<3>(r + body.translation);
     };
 
-    BodyMesh mesh;
+    BodyMesh                  mesh;
     std::vector<unsigned int> new_index(tria.n_vertices(),
                                         numbers::invalid_unsigned_int);
-    const auto &used = tria.get_used_vertices();
+    const auto               &used = tria.get_used_vertices();
     for (unsigned int v = 0; v < tria.n_vertices(); ++v)
       if (used[v])
-        {
-          new_index[v] = mesh.vertices.size();
-          mesh.vertices.push_back(place(tria.get_vertices()[v]));
-        }
+      {
+        new_index[v] = mesh.vertices.size();
+        mesh.vertices.push_back(place(tria.get_vertices()[v]));
+      }
     mesh.vertex_boundary_ids.assign(mesh.vertices.size(), 0);
     mesh.vertex_on_boundary.assign(mesh.vertices.size(), false);
 
     unsigned int element = 0;
     for (const auto &cell : tria.active_cell_iterators())
+    {
+      std::array<unsigned int, 4> vertices;
+      for (unsigned int v = 0; v < 4; ++v)
+        vertices[v] = new_index[cell->vertex_index(v)];
+      const auto  &x       = mesh.vertices;
+      const double volume  = signed_volume(x[vertices[0]],
+                                          x[vertices[1]],
+                                          x[vertices[2]],
+                                          x[vertices[3]]);
+      double       longest = 0;
+      for (unsigned int a = 0; a < 4; ++a)
+        for (unsigned int b = a + 1; b < 4; ++b)
+          longest = std::max(longest, x[vertices[a]].distance(x[vertices[b]]));
+      // 6 sqrt(2) V / l^3 is 1 for the regular tetrahedron.
+      const double quality = 6 * std::sqrt(2.0) * volume / std::pow(longest, 3);
+      std::ostringstream where;
+      where << "body '" << body.name << "' (" << body.mesh << "): element "
+            << element;
+      if (quality < -1e-6)
+        throw InputError(where.str() + " is inverted (signed volume "
+                         + std::to_string(volume) + " m^3)");
+      if (!(quality > 1e-6))
       {
-        std::array<unsigned int, 4> vertices;
-        for (unsigned int v = 0; v < 4; ++v)
-          vertices[v] = new_index[cell->vertex_index(v)];
-        const auto  &x = mesh.vertices;
-        const double volume =
-          signed_volume(x[vertices[0]], x[vertices[1]], x[vertices[2]],
-                        x[vertices[3]]);
-        double longest = 0;
-        for (unsigned int a = 0; a < 4; ++a)
-          for (unsigned int b = a + 1; b < 4; ++b)
-            longest =
-              std::max(longest, x[vertices[a]].distance(x[vertices[b]]));
-        // 6 sqrt(2) V / l^3 is 1 for the regular tetrahedron.
-        const double quality =
-          6 * std::sqrt(2.0) * volume / std::pow(longest, 3);
-        std::ostringstream where;
-        where << "body '" << body.name << "' (" << body.mesh << "): element "
-              << element;
-        if (quality < -1e-6)
-          throw InputError(where.str() + " is inverted (signed volume " +
-                           std::to_string(volume) + " m^3)");
-        if (!(quality > 1e-6))
-          {
-            where << " is degenerate (quality " << quality
-                  << ", 1 for a regular tetrahedron)";
-            throw InputError(where.str());
-          }
-        mesh.cells.push_back(vertices);
-
-        for (unsigned int f = 0; f < 4; ++f)
-          if (cell->face(f)->at_boundary())
-            {
-              const auto id = cell->face(f)->boundary_id();
-              for (unsigned int v = 0; v < 3; ++v)
-                {
-                  const unsigned int i = new_index[cell->face(f)->vertex_index(v)];
-                  mesh.vertex_on_boundary[i] = true;
-                  if (id < 64)
-                    mesh.vertex_boundary_ids[i] |= std::uint64_t(1) << id;
-                }
-            }
-        ++element;
+        where << " is degenerate (quality " << quality
+              << ", 1 for a regular tetrahedron)";
+        throw InputError(where.str());
       }
+      mesh.cells.push_back(vertices);
+
+      for (unsigned int f = 0; f < 4; ++f)
+        if (cell->face(f)->at_boundary())
+        {
+          const auto id = cell->face(f)->boundary_id();
+          for (unsigned int v = 0; v < 3; ++v)
+          {
+            const unsigned int i = new_index[cell->face(f)->vertex_index(v)];
+            mesh.vertex_on_boundary[i] = true;
+            if (id < 64)
+              mesh.vertex_boundary_ids[i] |= std::uint64_t(1) << id;
+          }
+        }
+      ++element;
+    }
     return mesh;
   }
 } // namespace hyfrac

@@ -1,12 +1,10 @@
+#include <deal.II/base/data_out_base.h>
+#include <deal.II/base/utilities.h>
+#include <filesystem>
 #include <hyfrac/base/atomic_file.h>
 #include <hyfrac/output/frame_output.h>
 #include <hyfrac/output/vtu_writer.h>
 #include <hyfrac/solid/solid_model.h>
-
-#include <deal.II/base/data_out_base.h>
-#include <deal.II/base/utilities.h>
-
-#include <filesystem>
 #include <sstream>
 
 namespace hyfrac
@@ -15,8 +13,8 @@ namespace hyfrac
 
   FrameOutput::FrameOutput(const std::string &directory,
                            const MPI_Comm     communicator)
-    : directory(directory)
-    , communicator(communicator)
+      : directory(directory)
+      , communicator(communicator)
   {
     if (Utilities::MPI::this_mpi_process(communicator) == 0)
       std::filesystem::create_directories(directory + "/frames");
@@ -24,77 +22,79 @@ namespace hyfrac
   }
 
   void
-  FrameOutput::write(const SolidModel                               &solid,
+  FrameOutput::write(const SolidModel                                 &solid,
                      const LinearAlgebra::distributed::Vector<double> &velocity,
                      const double                                      time)
   {
-    const unsigned int n_nodes = solid.n_local_nodes();
+    const unsigned int  n_nodes = solid.n_local_nodes();
     std::vector<double> points(3 * n_nodes);
     VtuField displacement{"displacement", 3, std::vector<double>(3 * n_nodes)};
     VtuField node_velocity{"velocity", 3, std::vector<double>(3 * n_nodes)};
     for (unsigned int i = 0; i < 3 * n_nodes; ++i)
-      {
-        points[i]                 = solid.position.local_element(i);
-        displacement.values[i]    = points[i] - solid.reference_position[i];
-        node_velocity.values[i]   = velocity.local_element(i);
-      }
+    {
+      points[i]               = solid.position.local_element(i);
+      displacement.values[i]  = points[i] - solid.reference_position[i];
+      node_velocity.values[i] = velocity.local_element(i);
+    }
 
     const unsigned int n_cells = solid.n_elements();
     VtuField           stress{"stress", 6, std::vector<double>(6 * n_cells)};
     VtuField           pressure{"pressure", 1, std::vector<double>(n_cells)};
-    VtuField           von_mises{"von Mises stress", 1, std::vector<double>(n_cells)};
-    VtuField           work{"stress work density", 1, std::vector<double>(n_cells)};
-    VtuField           body{"body", 1, std::vector<double>(n_cells)};
-    VtuField           element{"element", 1, std::vector<double>(n_cells)};
+    VtuField von_mises{"von Mises stress", 1, std::vector<double>(n_cells)};
+    VtuField work{"stress work density", 1, std::vector<double>(n_cells)};
+    VtuField body{"body", 1, std::vector<double>(n_cells)};
+    VtuField element{"element", 1, std::vector<double>(n_cells)};
     for (unsigned int e = 0; e < n_cells; ++e)
-      {
-        const Sym3 &s = solid.stress[e];
-        for (unsigned int k = 0; k < 6; ++k)
-          stress.values[6 * e + k] = s[k];
-        pressure.values[e]  = -small_matrix::trace(s) / 3;
-        von_mises.values[e] = small_matrix::von_mises(s);
-        work.values[e]      = solid.stress_work[e] / solid.reference_volume[e];
-        body.values[e]      = solid.element_body[e];
-        element.values[e]   = solid.element_index_in_body[e];
-      }
+    {
+      const Sym3 &s = solid.stress[e];
+      for (unsigned int k = 0; k < 6; ++k)
+        stress.values[6 * e + k] = s[k];
+      pressure.values[e]  = -small_matrix::trace(s) / 3;
+      von_mises.values[e] = small_matrix::von_mises(s);
+      work.values[e]      = solid.stress_work[e] / solid.reference_volume[e];
+      body.values[e]      = solid.element_body[e];
+      element.values[e]   = solid.element_index_in_body[e];
+    }
     const std::vector<VtuField> point_data = {displacement, node_velocity};
-    const std::vector<VtuField> cell_data  = {
-      stress, pressure, von_mises, work, body, element};
+    const std::vector<VtuField> cell_data
+      = {stress, pressure, von_mises, work, body, element};
 
     const unsigned int rank    = Utilities::MPI::this_mpi_process(communicator);
     const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(communicator);
-    const std::string  frame =
-      "solution-" + Utilities::int_to_string(records.size(), 5);
-    const auto piece = [&](unsigned int r) {
-      return n_ranks == 1 ? frame + ".vtu" :
-                            frame + "." + Utilities::int_to_string(r, 4) + ".vtu";
+    const std::string  frame
+      = "solution-" + Utilities::int_to_string(records.size(), 5);
+    const auto piece = [&](unsigned int r)
+    {
+      return n_ranks == 1
+               ? frame + ".vtu"
+               : frame + "." + Utilities::int_to_string(r, 4) + ".vtu";
     };
-    write_file_atomically(directory + "/frames/" + piece(rank),
-                          vtu_contents(points, solid.connectivity, point_data,
-                                       cell_data));
+    write_file_atomically(
+      directory + "/frames/" + piece(rank),
+      vtu_contents(points, solid.connectivity, point_data, cell_data));
     std::string record = "frames/" + piece(0);
     if (n_ranks > 1)
+    {
+      record = "frames/" + frame + ".pvtu";
+      if (rank == 0)
       {
-        record = "frames/" + frame + ".pvtu";
-        if (rank == 0)
-          {
-            std::vector<std::string> pieces;
-            for (unsigned int r = 0; r < n_ranks; ++r)
-              pieces.push_back(piece(r));
-            // Every piece must be complete before the record names it.
-            MPI_Barrier(communicator);
-            write_file_atomically(directory + "/" + record,
-                                  pvtu_contents(pieces, point_data, cell_data));
-          }
-        else
-          MPI_Barrier(communicator);
+        std::vector<std::string> pieces;
+        for (unsigned int r = 0; r < n_ranks; ++r)
+          pieces.push_back(piece(r));
+        // Every piece must be complete before the record names it.
+        MPI_Barrier(communicator);
+        write_file_atomically(directory + "/" + record,
+                              pvtu_contents(pieces, point_data, cell_data));
       }
+      else
+        MPI_Barrier(communicator);
+    }
     records.emplace_back(time, record);
     if (rank == 0)
-      {
-        std::ostringstream pvd;
-        DataOutBase::write_pvd_record(pvd, records);
-        write_file_atomically(directory + "/solution.pvd", pvd.str());
-      }
+    {
+      std::ostringstream pvd;
+      DataOutBase::write_pvd_record(pvd, records);
+      write_file_atomically(directory + "/solution.pvd", pvd.str());
+    }
   }
 } // namespace hyfrac

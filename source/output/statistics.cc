@@ -1,29 +1,29 @@
+#include <algorithm>
 #include <hyfrac/base/atomic_file.h>
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/output/statistics.h>
-
-#include <algorithm>
 #include <iomanip>
 #include <sstream>
 
 namespace hyfrac
 {
   Statistics::Statistics(const std::string &file_name)
-    : file_name(file_name)
-  {}
+      : file_name(file_name)
+  {
+  }
 
   void
   Statistics::add(const std::string &column, const double value)
   {
     const auto it = std::find(names.begin(), names.end(), column);
     if (it == names.end())
-      {
-        if (!rows.empty())
-          throw RunError("statistics column '" + column +
-                         "' appeared after the first row");
-        names.push_back(column);
-        current.push_back(value);
-      }
+    {
+      if (!rows.empty())
+        throw RunError("statistics column '" + column
+                       + "' appeared after the first row");
+      names.push_back(column);
+      current.push_back(value);
+    }
     else
       current[it - names.begin()] = value;
   }
@@ -39,11 +39,11 @@ namespace hyfrac
       out << "# " << c + 1 << ": " << names[c] << '\n';
     out << std::setprecision(10);
     for (const auto &row : rows)
-      {
-        for (unsigned int c = 0; c < row.size(); ++c)
-          out << (c == 0 ? "" : " ") << row[c];
-        out << '\n';
-      }
+    {
+      for (unsigned int c = 0; c < row.size(); ++c)
+        out << (c == 0 ? "" : " ") << row[c];
+      out << '\n';
+    }
     write_file_atomically(file_name, out.str());
   }
 

@@ -1,16 +1,14 @@
-#include <hyfrac/output/vtu_writer.h>
-
 #include <cstdint>
 #include <cstring>
+#include <hyfrac/output/vtu_writer.h>
 #include <sstream>
 
 namespace hyfrac
 {
   namespace
   {
-    const char *header =
-      "<?xml version=\"1.0\"?>\n"
-      "<!-- written by hyfrac -->\n";
+    const char *header = "<?xml version=\"1.0\"?>\n"
+                         "<!-- written by hyfrac -->\n";
 
     std::string
     component_names(const unsigned int components)
@@ -62,10 +60,10 @@ namespace hyfrac
     connectivity.reserve(4 * cells.size());
     offsets.reserve(cells.size());
     for (const auto &c : cells)
-      {
-        connectivity.insert(connectivity.end(), c.begin(), c.end());
-        offsets.push_back(connectivity.size());
-      }
+    {
+      connectivity.insert(connectivity.end(), c.begin(), c.end());
+      offsets.push_back(connectivity.size());
+    }
     const std::vector<std::uint8_t> types(cells.size(), 10); // VTK_TETRA
     xml << "<Cells>\n"
         << "<DataArray type=\"Int64\" Name=\"connectivity\" "
@@ -78,8 +76,9 @@ namespace hyfrac
            "offset=\""
         << appended.add(types) << "\"/>\n</Cells>\n";
 
-    const auto write_fields = [&](const char                  *tag,
-                                  const std::vector<VtuField> &fields) {
+    const auto write_fields
+      = [&](const char *tag, const std::vector<VtuField> &fields)
+    {
       xml << "<" << tag << ">\n";
       for (const auto &f : fields)
         xml << "<DataArray type=\"Float64\" Name=\"" << f.name
@@ -109,8 +108,9 @@ namespace hyfrac
         << "<PUnstructuredGrid GhostLevel=\"0\">\n"
         << "<PPoints><PDataArray type=\"Float64\" NumberOfComponents=\"3\"/>"
            "</PPoints>\n";
-    const auto write_fields = [&](const char                  *tag,
-                                  const std::vector<VtuField> &fields) {
+    const auto write_fields
+      = [&](const char *tag, const std::vector<VtuField> &fields)
+    {
       xml << "<" << tag << ">\n";
       for (const auto &f : fields)
         xml << "<PDataArray type=\"Float64\" Name=\"" << f.name

@@ -1,18 +1,16 @@
+#include <deal.II/base/function_parser.h>
+#include <deal.II/base/multithread_info.h>
+#include <deal.II/base/parallel.h>
+#include <deal.II/base/utilities.h>
+#include <deal.II/lac/vector.h>
+#include <filesystem>
+#include <fstream>
 #include <hyfrac/base/atomic_file.h>
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/mesh/body_mesh.h>
 #include <hyfrac/output/frame_output.h>
 #include <hyfrac/simulator/simulator.h>
-
-#include <deal.II/base/function_parser.h>
-#include <deal.II/base/multithread_info.h>
-#include <deal.II/base/parallel.h>
-#include <deal.II/base/utilities.h>
-#include <deal.II/lac/vector.h>
-
-#include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <set>
 #include <sstream>
@@ -129,11 +127,11 @@ namespace hyfrac
         "Names of the bodies, comma-separated; each is described in a "
         "subsection of that name.");
       for (const auto &name : bodies)
-        {
-          prm.enter_subsection(name);
-          BodyParameters::declare_parameters(prm);
-          prm.leave_subsection();
-        }
+      {
+        prm.enter_subsection(name);
+        BodyParameters::declare_parameters(prm);
+        prm.leave_subsection();
+      }
     }
     prm.leave_subsection();
 
@@ -150,9 +148,9 @@ namespace hyfrac
 
   Simulator::Simulator(const std::string &parameter_file,
                        const MPI_Comm     communicator)
-    : communicator(communicator)
-    , file(parameter_file)
-    , pcout(std::cout, Utilities::MPI::this_mpi_process(communicator) == 0)
+      : communicator(communicator)
+      , file(parameter_file)
+      , pcout(std::cout, Utilities::MPI::this_mpi_process(communicator) == 0)
   {
     // First pass: only the names of the bodies and planes, which decide
     // what the second, strict pass declares.
@@ -190,34 +188,34 @@ namespace hyfrac
 
     prm.enter_subsection("Bodies");
     for (const auto &name : bodies)
-      {
-        prm.enter_subsection(name);
-        body_parameters.emplace_back();
-        body_parameters.back().parse_parameters(prm, file, {"Bodies", name});
-        prm.leave_subsection();
-      }
+    {
+      prm.enter_subsection(name);
+      body_parameters.emplace_back();
+      body_parameters.back().parse_parameters(prm, file, {"Bodies", name});
+      prm.leave_subsection();
+    }
     prm.leave_subsection();
     ground.parse_parameters(prm, file);
 
     const unsigned int rank = Utilities::MPI::this_mpi_process(communicator);
     if (rank == 0)
-      {
-        std::filesystem::create_directories(output_directory);
-        std::ostringstream prm_text, json_text;
-        prm.print_parameters(prm_text, ParameterHandler::ShortPRM);
-        prm.print_parameters(json_text, ParameterHandler::JSON);
-        write_file_atomically(output_directory + "/parameters.prm",
-                              prm_text.str());
-        write_file_atomically(output_directory + "/parameters.json",
-                              json_text.str());
-      }
+    {
+      std::filesystem::create_directories(output_directory);
+      std::ostringstream prm_text, json_text;
+      prm.print_parameters(prm_text, ParameterHandler::ShortPRM);
+      prm.print_parameters(json_text, ParameterHandler::JSON);
+      write_file_atomically(output_directory + "/parameters.prm",
+                            prm_text.str());
+      write_file_atomically(output_directory + "/parameters.json",
+                            json_text.str());
+    }
 
     std::vector<BodyMesh> meshes;
     for (const auto &body : body_parameters)
       meshes.push_back(make_body_mesh(
         body,
-        output_directory + "/meshes" +
-          (rank == 0 ? std::string() : "." + std::to_string(rank))));
+        output_directory + "/meshes"
+          + (rank == 0 ? std::string() : "." + std::to_string(rank))));
 
     solid_model = std::make_unique<SolidModel>(communicator);
     std::vector<std::shared_ptr<MaterialModel>> materials;
@@ -227,12 +225,12 @@ namespace hyfrac
     set_initial_conditions(meshes);
     constraints.initialize(*solid_model, body_parameters);
 
-    stats = Statistics(output_directory + "/statistics.txt");
+    stats  = Statistics(output_directory + "/statistics.txt");
     frames = std::make_unique<FrameOutput>(output_directory, communicator);
 
     initial_strain_energy = solid_model->stored_elastic_energy();
     const Balance start   = balance();
-    initial_energy      = start.kinetic_energy + start.strain_energy;
+    initial_energy        = start.kinetic_energy + start.strain_energy;
 
     pcout << "hyfrac: " << parameter_file << ": " << body_parameters.size()
           << " bod" << (body_parameters.size() == 1 ? "y" : "ies") << ", "
@@ -248,56 +246,55 @@ namespace hyfrac
   void
   Simulator::set_initial_conditions(const std::vector<BodyMesh> &meshes)
   {
-    SolidModel &solid = *solid_model;
+    SolidModel           &solid = *solid_model;
     std::vector<Point<3>> centre(meshes.size());
     for (unsigned int b = 0; b < meshes.size(); ++b)
+    {
+      double volume = 0;
+      for (const auto &c : meshes[b].cells)
       {
-        double volume = 0;
-        for (const auto &c : meshes[b].cells)
-          {
-            const auto  &x = meshes[b].vertices;
-            const double v =
-              signed_volume(x[c[0]], x[c[1]], x[c[2]], x[c[3]]);
-            for (const unsigned int i : c)
-              centre[b] += 0.25 * v * x[i];
-            volume += v;
-          }
-        centre[b] /= volume;
+        const auto  &x = meshes[b].vertices;
+        const double v = signed_volume(x[c[0]], x[c[1]], x[c[2]], x[c[3]]);
+        for (const unsigned int i : c)
+          centre[b] += 0.25 * v * x[i];
+        volume += v;
       }
+      centre[b] /= volume;
+    }
 
     std::vector<std::unique_ptr<FunctionParser<3>>> functions;
     for (const auto &body : body_parameters)
+    {
+      functions.emplace_back();
+      if (!body.initial_velocity_function.empty())
       {
-        functions.emplace_back();
-        if (!body.initial_velocity_function.empty())
-          {
-            functions.back() = std::make_unique<FunctionParser<3>>(3);
-            functions.back()->initialize("x,y,z",
-                                         body.initial_velocity_function,
-                                         {{"pi", M_PI}});
-          }
+        functions.back() = std::make_unique<FunctionParser<3>>(3);
+        functions.back()->initialize("x,y,z",
+                                     body.initial_velocity_function,
+                                     {{"pi", M_PI}});
       }
+    }
 
     Vector<double> value(3);
     for (unsigned int n = 0; n < solid.n_local_nodes(); ++n)
+    {
+      const unsigned int    b    = solid.node_body[n];
+      const BodyParameters &body = body_parameters[b];
+      const double         *r    = &solid.reference_position[3 * n];
+      const Point<3>        x(r[0], r[1], r[2]);
+      Tensor<1, 3>          v;
+      if (functions[b])
       {
-        const unsigned int    b = solid.node_body[n];
-        const BodyParameters &body = body_parameters[b];
-        const double         *r    = &solid.reference_position[3 * n];
-        const Point<3>        x(r[0], r[1], r[2]);
-        Tensor<1, 3>          v;
-        if (functions[b])
-          {
-            functions[b]->vector_value(x, value);
-            for (unsigned int d = 0; d < 3; ++d)
-              v[d] = value[d];
-          }
-        else
-          v = body.velocity +
-              cross_product_3d(body.angular_velocity, x - centre[b]);
+        functions[b]->vector_value(x, value);
         for (unsigned int d = 0; d < 3; ++d)
-          solid.velocity.local_element(3 * n + d) = v[d];
+          v[d] = value[d];
       }
+      else
+        v = body.velocity
+            + cross_product_3d(body.angular_velocity, x - centre[b]);
+      for (unsigned int d = 0; d < 3; ++d)
+        solid.velocity.local_element(3 * n + d) = v[d];
+    }
     for (unsigned int e = 0; e < solid.n_elements(); ++e)
       solid.stress[e] = body_parameters[solid.element_body[e]].initial_stress;
   }
@@ -308,16 +305,16 @@ namespace hyfrac
     SolidModel &solid  = *solid_model;
     double      stable = std::numeric_limits<double>::max();
     for (const auto &block : solid.blocks)
+    {
+      const double dt = solid.materials[block.body]->update_elements(
+        solid, block.begin, block.end, previous_step);
+      if (dt < 0)
       {
-        const double dt = solid.materials[block.body]->update_elements(
-          solid, block.begin, block.end, previous_step);
-        if (dt < 0)
-          {
-            stable = dt;
-            break;
-          }
-        stable = std::min(stable, dt);
+        stable = dt;
+        break;
       }
+      stable = std::min(stable, dt);
+    }
     stable = Utilities::MPI::min(stable, communicator);
     if (stable < 0)
       report_element_failure();
@@ -332,15 +329,15 @@ namespace hyfrac
     std::ostringstream message;
     const unsigned int e = solid.failure.element;
     if (e != numbers::invalid_unsigned_int)
-      {
-        message << "at t = " << current_time << " s, step " << step_number
-                << ": body '" << body_parameters[solid.element_body[e]].name
-                << "', element " << solid.element_index_in_body[e] << ": ";
-        if (std::isfinite(solid.failure.volume) && solid.failure.volume <= 0)
-          message << "inverted (volume " << solid.failure.volume << " m^3)";
-        else
-          message << "field 'stress' or 'volume' is not finite";
-      }
+    {
+      message << "at t = " << current_time << " s, step " << step_number
+              << ": body '" << body_parameters[solid.element_body[e]].name
+              << "', element " << solid.element_index_in_body[e] << ": ";
+      if (std::isfinite(solid.failure.volume) && solid.failure.volume <= 0)
+        message << "inverted (volume " << solid.failure.volume << " m^3)";
+      else
+        message << "field 'stress' or 'volume' is not finite";
+    }
     throw RunError(message.str());
   }
 
@@ -351,8 +348,8 @@ namespace hyfrac
       return;
     SolidModel &solid = *solid_model;
     for (unsigned int i = 0; i < 3 * solid.n_owned_nodes(); ++i)
-      solid.force.local_element(i) +=
-        solid.mass.local_element(i) * gravity[i % 3];
+      solid.force.local_element(i)
+        += solid.mass.local_element(i) * gravity[i % 3];
   }
 
   void
@@ -367,16 +364,18 @@ namespace hyfrac
     SolidModel  &solid      = *solid_model;
     const double dt_average = 0.5 * (previous_step + next_step);
     constraints.store_old_velocities(solid);
-    double *const       x = solid.position.begin();
-    double *const       v = solid.velocity.begin();
-    const double *const f = solid.force.begin();
-    const double *const m = solid.mass.begin();
-    const unsigned int  n = 3 * solid.n_owned_nodes();
-    const auto          update = [&](const auto &operation) {
+    double *const       x      = solid.position.begin();
+    double *const       v      = solid.velocity.begin();
+    const double *const f      = solid.force.begin();
+    const double *const m      = solid.mass.begin();
+    const unsigned int  n      = 3 * solid.n_owned_nodes();
+    const auto          update = [&](const auto &operation)
+    {
       parallel::apply_to_subranges(
         0U,
         n,
-        [&](const unsigned int begin, const unsigned int end) {
+        [&](const unsigned int begin, const unsigned int end)
+        {
           for (unsigned int i = begin; i < end; ++i)
             operation(i);
         },
@@ -397,10 +396,10 @@ namespace hyfrac
   {
     double dt = cfl_factor * std::min(stable_step, ground.stable_time_step());
     if (!(dt > 1e-300))
-      throw RunError("at t = " + std::to_string(current_time) + " s, step " +
-                     std::to_string(step_number) +
-                     ": the stable time step collapsed to " +
-                     std::to_string(dt) + " s");
+      throw RunError("at t = " + std::to_string(current_time) + " s, step "
+                     + std::to_string(step_number)
+                     + ": the stable time step collapsed to "
+                     + std::to_string(dt) + " s");
     // Only the end time is landed on. Shortening steps to hit every frame
     // time modulates the step periodically, and that parametric forcing
     // made an elastic drop test at a CFL factor of 0.9 blow up; frames are
@@ -421,42 +420,42 @@ namespace hyfrac
     // an interpolated v_n: the high-frequency modes near the stability limit
     // would otherwise show as a spurious energy error. The update to
     // v_{n+1/2} is predicted without the velocity constraints.
-    const double step = 0.5 * (previous_step + next_step);
+    const double step    = 0.5 * (previous_step + next_step);
     double       kinetic = 0, gravity_work = 0;
     for (unsigned int i = 0; i < 3 * solid.n_owned_nodes(); ++i)
-      {
-        const double m      = solid.mass.local_element(i);
-        const double v_old  = solid.velocity.local_element(i);
-        const double v_new  = v_old + step * solid.force.local_element(i) / m;
-        kinetic += 0.5 * m * v_old * v_new;
-        b.momentum[i % 3] += 0.5 * m * (v_old + v_new);
-        gravity_work += m * gravity[i % 3] *
-                        (solid.position.local_element(i) -
-                         solid.reference_position[i]);
-      }
+    {
+      const double m     = solid.mass.local_element(i);
+      const double v_old = solid.velocity.local_element(i);
+      const double v_new = v_old + step * solid.force.local_element(i) / m;
+      kinetic += 0.5 * m * v_old * v_new;
+      b.momentum[i % 3] += 0.5 * m * (v_old + v_new);
+      gravity_work
+        += m * gravity[i % 3]
+           * (solid.position.local_element(i) - solid.reference_position[i]);
+    }
     double work = 0;
     for (const double w : solid.stress_work)
       work += w;
     b.kinetic_energy = Utilities::MPI::sum(kinetic, communicator);
     for (unsigned int d = 0; d < 3; ++d)
       b.momentum[d] = Utilities::MPI::sum(b.momentum[d], communicator);
-    b.strain_energy =
-      Utilities::MPI::sum(work, communicator) + initial_strain_energy;
-    b.external_work = Utilities::MPI::sum(gravity_work, communicator) +
-                      constraints.work(solid);
+    b.strain_energy
+      = Utilities::MPI::sum(work, communicator) + initial_strain_energy;
+    b.external_work = Utilities::MPI::sum(gravity_work, communicator)
+                      + constraints.work(solid);
     const Ground::Report contact = ground.report(solid);
     b.contact_energy             = contact.spring_energy;
     b.friction_work              = contact.friction_work;
     b.max_penetration            = contact.max_penetration;
 
     const double total = b.kinetic_energy + b.strain_energy;
-    const double error = total + b.contact_energy - initial_energy -
-                         b.external_work - b.friction_work;
+    const double error = total + b.contact_energy - initial_energy
+                         - b.external_work - b.friction_work;
     const double scale = std::max({std::abs(initial_energy),
                                    std::abs(total),
                                    std::abs(b.external_work),
                                    1e-300});
-    b.relative_error = error / scale;
+    b.relative_error   = error / scale;
     return b;
   }
 
@@ -480,18 +479,18 @@ namespace hyfrac
     stats.end_row(Utilities::MPI::this_mpi_process(communicator) == 0);
 
     if (write_frames)
-      {
-        const SolidModel &solid = *solid_model;
-        auto              v     = solid.velocity;
-        const double      half  = 0.5 * previous_step;
-        for (unsigned int i = 0; i < 3 * solid.n_owned_nodes(); ++i)
-          v.local_element(i) +=
-            half * solid.force.local_element(i) / solid.mass.local_element(i);
-        v.update_ghost_values();
-        frames->write(solid, v, current_time);
-      }
-    while (frame_interval > 0 &&
-           next_frame * frame_interval <= current_time * (1 + 1e-12))
+    {
+      const SolidModel &solid = *solid_model;
+      auto              v     = solid.velocity;
+      const double      half  = 0.5 * previous_step;
+      for (unsigned int i = 0; i < 3 * solid.n_owned_nodes(); ++i)
+        v.local_element(i)
+          += half * solid.force.local_element(i) / solid.mass.local_element(i);
+      v.update_ghost_values();
+      frames->write(solid, v, current_time);
+    }
+    while (frame_interval > 0
+           && next_frame * frame_interval <= current_time * (1 + 1e-12))
       ++next_frame;
   }
 
@@ -499,10 +498,11 @@ namespace hyfrac
   Simulator::print_progress(const bool last)
   {
     const double wall = wall_timer.wall_time();
-    if (!last && (progress_interval <= 0 || wall - last_progress < progress_interval))
+    if (!last
+        && (progress_interval <= 0 || wall - last_progress < progress_interval))
       return;
-    last_progress = wall;
-    const double fraction = end_time > 0 ? current_time / end_time : 1;
+    last_progress               = wall;
+    const double       fraction = end_time > 0 ? current_time / end_time : 1;
     std::ostringstream line;
     line << std::setprecision(3) << std::scientific << "  t = " << current_time
          << " s" << std::fixed << std::setprecision(1) << " (" << 100 * fraction
@@ -519,39 +519,39 @@ namespace hyfrac
   {
     wall_timer.restart();
     Timer      part;
-    const auto lap = [&](const char *name) {
+    const auto lap = [&](const char *name)
+    {
       part_time[name] += part.wall_time();
       part.restart();
     };
     while (true)
-      {
-        part.restart();
-        const double stable = compute_internal_forces();
-        lap("internal forces");
-        if (step_number == 0)
-          ground.initialize(*solid_model, cfl_factor * stable);
-        next_step = next_time_step(stable);
-        add_body_forces();
-        add_contact_forces();
-        lap("body and contact forces");
+    {
+      part.restart();
+      const double stable = compute_internal_forces();
+      lap("internal forces");
+      if (step_number == 0)
+        ground.initialize(*solid_model, cfl_factor * stable);
+      next_step = next_time_step(stable);
+      add_body_forces();
+      add_contact_forces();
+      lap("body and contact forces");
 
-        const bool at_end =
-          current_time >= end_time * (1 - 1e-12) ||
-          (max_steps > 0 && step_number >= max_steps);
-        const bool frame_due =
-          frame_interval > 0 &&
-          current_time >= next_frame * frame_interval * (1 - 1e-12);
-        if (frame_due || at_end || step_number == 0)
-          write_frame();
-        lap("output");
-        if (at_end)
-          break;
-        integrate();
-        lap("integration");
-        print_progress(false);
-      }
+      const bool at_end = current_time >= end_time * (1 - 1e-12)
+                          || (max_steps > 0 && step_number >= max_steps);
+      const bool frame_due
+        = frame_interval > 0
+          && current_time >= next_frame * frame_interval * (1 - 1e-12);
+      if (frame_due || at_end || step_number == 0)
+        write_frame();
+      lap("output");
+      if (at_end)
+        break;
+      integrate();
+      lap("integration");
+      print_progress(false);
+    }
     print_progress(true);
-    const double wall = wall_timer.wall_time();
+    const double       wall = wall_timer.wall_time();
     std::ostringstream summary;
     summary << std::setprecision(3) << "hyfrac: " << step_number << " steps in "
             << wall << " s: "
@@ -563,13 +563,13 @@ namespace hyfrac
     pcout << summary.str() << std::endl;
 
     if (test_summary && Utilities::MPI::this_mpi_process(communicator) == 0)
-      {
-        std::ostringstream out;
-        out << std::setprecision(5);
-        out << "frames = " << frames->n_frames() << '\n';
-        for (const auto &c : stats.columns())
-          out << c << " = " << stats.last(c) << '\n';
-        write_file_atomically("output", out.str());
-      }
+    {
+      std::ostringstream out;
+      out << std::setprecision(5);
+      out << "frames = " << frames->n_frames() << '\n';
+      for (const auto &c : stats.columns())
+        out << c << " = " << stats.last(c) << '\n';
+      write_file_atomically("output", out.str());
+    }
   }
 } // namespace hyfrac

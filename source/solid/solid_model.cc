@@ -1,7 +1,3 @@
-#include <hyfrac/material/material_model.h>
-#include <hyfrac/mesh/body_mesh.h>
-#include <hyfrac/solid/solid_model.h>
-
 #include <deal.II/base/parallel.h>
 #include <deal.II/distributed/shared_tria.h>
 #include <deal.II/dofs/dof_handler.h>
@@ -9,14 +5,18 @@
 #include <deal.II/fe/fe_simplex_p.h>
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/grid/tria.h>
+#include <hyfrac/material/material_model.h>
+#include <hyfrac/mesh/body_mesh.h>
+#include <hyfrac/solid/solid_model.h>
 
 namespace hyfrac
 {
   using namespace dealii;
 
   SolidModel::SolidModel(const MPI_Comm communicator)
-    : communicator(communicator)
-  {}
+      : communicator(communicator)
+  {
+  }
 
   SolidModel::~SolidModel() = default;
 
@@ -28,35 +28,35 @@ namespace hyfrac
 
     // All bodies go into one triangulation, vertices not merged (bodies that
     // touch stay separate), the body index as material id.
-    std::vector<Point<3>>     vertices;
-    std::vector<CellData<3>>  cells;
-    std::vector<unsigned int> vertex_body;
-    std::vector<unsigned int> cell_index_in_body;
+    std::vector<Point<3>>      vertices;
+    std::vector<CellData<3>>   cells;
+    std::vector<unsigned int>  vertex_body;
+    std::vector<unsigned int>  cell_index_in_body;
     std::vector<std::uint64_t> vertex_ids;
     std::vector<bool>          vertex_on_boundary;
     for (unsigned int b = 0; b < bodies.size(); ++b)
+    {
+      const unsigned int offset = vertices.size();
+      vertices.insert(vertices.end(),
+                      bodies[b].vertices.begin(),
+                      bodies[b].vertices.end());
+      vertex_body.insert(vertex_body.end(), bodies[b].vertices.size(), b);
+      vertex_ids.insert(vertex_ids.end(),
+                        bodies[b].vertex_boundary_ids.begin(),
+                        bodies[b].vertex_boundary_ids.end());
+      vertex_on_boundary.insert(vertex_on_boundary.end(),
+                                bodies[b].vertex_on_boundary.begin(),
+                                bodies[b].vertex_on_boundary.end());
+      for (unsigned int c = 0; c < bodies[b].cells.size(); ++c)
       {
-        const unsigned int offset = vertices.size();
-        vertices.insert(vertices.end(),
-                        bodies[b].vertices.begin(),
-                        bodies[b].vertices.end());
-        vertex_body.insert(vertex_body.end(), bodies[b].vertices.size(), b);
-        vertex_ids.insert(vertex_ids.end(),
-                          bodies[b].vertex_boundary_ids.begin(),
-                          bodies[b].vertex_boundary_ids.end());
-        vertex_on_boundary.insert(vertex_on_boundary.end(),
-                                  bodies[b].vertex_on_boundary.begin(),
-                                  bodies[b].vertex_on_boundary.end());
-        for (unsigned int c = 0; c < bodies[b].cells.size(); ++c)
-          {
-            CellData<3> cell(4);
-            for (unsigned int v = 0; v < 4; ++v)
-              cell.vertices[v] = bodies[b].cells[c][v] + offset;
-            cell.material_id = b;
-            cells.push_back(cell);
-            cell_index_in_body.push_back(c);
-          }
+        CellData<3> cell(4);
+        for (unsigned int v = 0; v < 4; ++v)
+          cell.vertices[v] = bodies[b].cells[c][v] + offset;
+        cell.material_id = b;
+        cells.push_back(cell);
+        cell_index_in_body.push_back(c);
       }
+    }
 
     tria = std::make_unique<parallel::shared::Triangulation<3>>(
       communicator,
@@ -72,8 +72,10 @@ namespace hyfrac
     const IndexSet active = DoFTools::extract_locally_active_dofs(*dofs);
     IndexSet       ghosts = active;
     ghosts.subtract_set(owned);
-    auto partitioner =
-      std::make_shared<Utilities::MPI::Partitioner>(owned, ghosts, communicator);
+    auto partitioner
+      = std::make_shared<Utilities::MPI::Partitioner>(owned,
+                                                      ghosts,
+                                                      communicator);
     position.reinit(partitioner);
     velocity.reinit(partitioner);
     force.reinit(partitioner);
@@ -93,25 +95,26 @@ namespace hyfrac
     element_index_in_body.clear();
     for (const auto &cell : dofs->active_cell_iterators())
       if (cell->is_locally_owned())
+      {
+        const unsigned int          index = cell->active_cell_index();
+        std::array<unsigned int, 4> nodes;
+        for (unsigned int v = 0; v < 4; ++v)
         {
-          const unsigned int index = cell->active_cell_index();
-          std::array<unsigned int, 4> nodes;
-          for (unsigned int v = 0; v < 4; ++v)
-            {
-              const unsigned int local = partitioner->global_to_local(
-                cell->vertex_dof_index(v, 0));
-              AssertThrow(local % 3 == 0 &&
-                            partitioner->global_to_local(
-                              cell->vertex_dof_index(v, 2)) == local + 2,
-                          ExcInternalError());
-              vertex_node[cell->vertex_index(v)] = local / 3;
-            }
-          for (unsigned int v = 0; v < 4; ++v)
-            nodes[v] = vertex_node[cells[index].vertices[v]];
-          connectivity.push_back(nodes);
-          element_body.push_back(cells[index].material_id);
-          element_index_in_body.push_back(cell_index_in_body[index]);
+          const unsigned int local
+            = partitioner->global_to_local(cell->vertex_dof_index(v, 0));
+          AssertThrow(local % 3 == 0
+                        && partitioner->global_to_local(
+                             cell->vertex_dof_index(v, 2))
+                             == local + 2,
+                      ExcInternalError());
+          vertex_node[cell->vertex_index(v)] = local / 3;
         }
+        for (unsigned int v = 0; v < 4; ++v)
+          nodes[v] = vertex_node[cells[index].vertices[v]];
+        connectivity.push_back(nodes);
+        element_body.push_back(cells[index].material_id);
+        element_index_in_body.push_back(cell_index_in_body[index]);
+      }
 
     reference_position.assign(3 * local_nodes, 0);
     node_body.assign(local_nodes, 0);
@@ -120,14 +123,14 @@ namespace hyfrac
     for (unsigned int vertex = 0; vertex < vertices.size(); ++vertex)
       if (const unsigned int n = vertex_node[vertex];
           n != numbers::invalid_unsigned_int)
-        {
-          for (unsigned int d = 0; d < 3; ++d)
-            reference_position[3 * n + d] = vertices[vertex][d];
-          node_body[n]         = vertex_body[vertex];
-          node_boundary_ids[n] = vertex_ids[vertex];
-          if (n < owned_nodes && vertex_on_boundary[vertex])
-            surface_nodes.push_back(n);
-        }
+      {
+        for (unsigned int d = 0; d < 3; ++d)
+          reference_position[3 * n + d] = vertices[vertex][d];
+        node_body[n]         = vertex_body[vertex];
+        node_boundary_ids[n] = vertex_ids[vertex];
+        if (n < owned_nodes && vertex_on_boundary[vertex])
+          surface_nodes.push_back(n);
+      }
     std::sort(surface_nodes.begin(), surface_nodes.end());
 
     const unsigned int n_elements = connectivity.size();
@@ -138,19 +141,20 @@ namespace hyfrac
     reference_volume.resize(n_elements);
     inverse_reference_volume.resize(n_elements);
     for (unsigned int e = 0; e < n_elements; ++e)
+    {
+      const auto p = [&](unsigned int v)
       {
-        const auto p = [&](unsigned int v) {
-          const double *r = &reference_position[3 * connectivity[e][v]];
-          return Point<3>(r[0], r[1], r[2]);
-        };
-        volume[e] = reference_volume[e] = signed_volume(p(0), p(1), p(2), p(3));
-        inverse_reference_volume[e] = 1 / reference_volume[e];
-        const double quarter =
-          0.25 * models[element_body[e]]->reference_density() * volume[e];
-        for (unsigned int v = 0; v < 4; ++v)
-          for (unsigned int d = 0; d < 3; ++d)
-            mass.local_element(3 * connectivity[e][v] + d) += quarter;
-      }
+        const double *r = &reference_position[3 * connectivity[e][v]];
+        return Point<3>(r[0], r[1], r[2]);
+      };
+      volume[e] = reference_volume[e] = signed_volume(p(0), p(1), p(2), p(3));
+      inverse_reference_volume[e]     = 1 / reference_volume[e];
+      const double quarter
+        = 0.25 * models[element_body[e]]->reference_density() * volume[e];
+      for (unsigned int v = 0; v < 4; ++v)
+        for (unsigned int d = 0; d < 3; ++d)
+          mass.local_element(3 * connectivity[e][v] + d) += quarter;
+    }
     mass.compress(VectorOperation::add);
 
     blocks.clear();
@@ -168,7 +172,8 @@ namespace hyfrac
     for (unsigned int n = 0; n < local_nodes; ++n)
       gather_offset[n + 1] += gather_offset[n];
     gather_entry.resize(gather_offset.back());
-    std::vector<unsigned int> fill(gather_offset.begin(), gather_offset.end() - 1);
+    std::vector<unsigned int> fill(gather_offset.begin(),
+                                   gather_offset.end() - 1);
     for (unsigned int e = 0; e < n_elements; ++e)
       for (unsigned int v = 0; v < 4; ++v)
         gather_entry[fill[connectivity[e][v]]++] = 12 * e + 3 * v;
@@ -180,27 +185,27 @@ namespace hyfrac
   void
   SolidModel::gather_element_forces()
   {
-    double *const       f = force.begin();
+    double *const       f  = force.begin();
     const double *const ef = element_force.data();
     parallel::apply_to_subranges(
       0U,
       local_nodes,
-      [&](const unsigned int begin, const unsigned int end) {
+      [&](const unsigned int begin, const unsigned int end)
+      {
         for (unsigned int n = begin; n < end; ++n)
+        {
+          double fx = 0, fy = 0, fz = 0;
+          for (unsigned int k = gather_offset[n]; k < gather_offset[n + 1]; ++k)
           {
-            double fx = 0, fy = 0, fz = 0;
-            for (unsigned int k = gather_offset[n]; k < gather_offset[n + 1];
-                 ++k)
-              {
-                const double *e = ef + gather_entry[k];
-                fx += e[0];
-                fy += e[1];
-                fz += e[2];
-              }
-            f[3 * n]     = fx;
-            f[3 * n + 1] = fy;
-            f[3 * n + 2] = fz;
+            const double *e = ef + gather_entry[k];
+            fx += e[0];
+            fy += e[1];
+            fz += e[2];
           }
+          f[3 * n]     = fx;
+          f[3 * n + 1] = fy;
+          f[3 * n + 2] = fz;
+        }
       },
       2048);
     force.compress(VectorOperation::add);
@@ -218,8 +223,8 @@ namespace hyfrac
   {
     double energy = 0;
     for (unsigned int e = 0; e < connectivity.size(); ++e)
-      energy += volume[e] *
-                materials[element_body[e]]->elastic_energy_density(stress[e]);
+      energy += volume[e]
+                * materials[element_body[e]]->elastic_energy_density(stress[e]);
     return Utilities::MPI::sum(energy, communicator);
   }
 } // namespace hyfrac

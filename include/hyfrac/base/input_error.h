@@ -16,8 +16,9 @@ namespace hyfrac
   {
   public:
     explicit InputError(const std::string &message)
-      : std::runtime_error(message)
-    {}
+        : std::runtime_error(message)
+    {
+    }
   };
 
   /**
@@ -29,8 +30,9 @@ namespace hyfrac
   {
   public:
     explicit RunError(const std::string &message)
-      : std::runtime_error(message)
-    {}
+        : std::runtime_error(message)
+    {
+    }
   };
 } // namespace hyfrac
 

@@ -4,7 +4,6 @@
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/point.h>
 #include <deal.II/base/tensor.h>
-
 #include <string>
 #include <vector>
 

@@ -39,7 +39,7 @@ namespace hyfrac
     /// a adj(a) = det(a) I, with the determinant returned in @p det.
     template <typename T>
     HYFRAC_INLINE Mat3T<T>
-    adjugate(const Mat3T<T> &a, T &det)
+                  adjugate(const Mat3T<T> &a, T &det)
     {
       const Mat3T<T> c = {{a[4] * a[8] - a[5] * a[7],
                            a[2] * a[7] - a[1] * a[8],
@@ -50,19 +50,19 @@ namespace hyfrac
                            a[3] * a[7] - a[4] * a[6],
                            a[1] * a[6] - a[0] * a[7],
                            a[0] * a[4] - a[1] * a[3]}};
-      det = a[0] * c[0] + a[1] * c[3] + a[2] * c[6];
+      det              = a[0] * c[0] + a[1] * c[3] + a[2] * c[6];
       return c;
     }
 
     template <typename T>
     HYFRAC_INLINE Mat3T<T>
-    multiply(const Mat3T<T> &a, const Mat3T<T> &b)
+                  multiply(const Mat3T<T> &a, const Mat3T<T> &b)
     {
       Mat3T<T> c;
       for (unsigned int i = 0; i < 3; ++i)
         for (unsigned int j = 0; j < 3; ++j)
-          c[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] +
-                         a[3 * i + 2] * b[6 + j];
+          c[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j]
+                         + a[3 * i + 2] * b[6 + j];
       return c;
     }
 
@@ -76,14 +76,15 @@ namespace hyfrac
               s02 = s[5];
       Mat3T<T> t;
       for (unsigned int i = 0; i < 3; ++i)
-        {
-          t[3 * i + 0] = a[3 * i] * s00 + a[3 * i + 1] * s01 + a[3 * i + 2] * s02;
-          t[3 * i + 1] = a[3 * i] * s01 + a[3 * i + 1] * s11 + a[3 * i + 2] * s12;
-          t[3 * i + 2] = a[3 * i] * s02 + a[3 * i + 1] * s12 + a[3 * i + 2] * s22;
-        }
-      const auto row_dot = [&](unsigned int i, unsigned int j) {
-        return t[3 * i] * a[3 * j] + t[3 * i + 1] * a[3 * j + 1] +
-               t[3 * i + 2] * a[3 * j + 2];
+      {
+        t[3 * i + 0] = a[3 * i] * s00 + a[3 * i + 1] * s01 + a[3 * i + 2] * s02;
+        t[3 * i + 1] = a[3 * i] * s01 + a[3 * i + 1] * s11 + a[3 * i + 2] * s12;
+        t[3 * i + 2] = a[3 * i] * s02 + a[3 * i + 1] * s12 + a[3 * i + 2] * s22;
+      }
+      const auto row_dot = [&](unsigned int i, unsigned int j)
+      {
+        return t[3 * i] * a[3 * j] + t[3 * i + 1] * a[3 * j + 1]
+               + t[3 * i + 2] * a[3 * j + 2];
       };
       return {{factor * row_dot(0, 0),
                factor * row_dot(1, 1),
@@ -98,8 +99,8 @@ namespace hyfrac
     HYFRAC_INLINE T
     contract(const Sym3T<T> &s, const Sym3T<T> &t)
     {
-      return s[0] * t[0] + s[1] * t[1] + s[2] * t[2] +
-             2.0 * (s[3] * t[3] + s[4] * t[4] + s[5] * t[5]);
+      return s[0] * t[0] + s[1] * t[1] + s[2] * t[2]
+             + 2.0 * (s[3] * t[3] + s[4] * t[4] + s[5] * t[5]);
     }
 
     template <typename T>
@@ -121,9 +122,8 @@ namespace hyfrac
     von_mises(const Sym3 &s)
     {
       const double d0 = s[0] - s[1], d1 = s[1] - s[2], d2 = s[2] - s[0];
-      return std::sqrt(
-        0.5 * (d0 * d0 + d1 * d1 + d2 * d2) +
-        3.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5]));
+      return std::sqrt(0.5 * (d0 * d0 + d1 * d1 + d2 * d2)
+                       + 3.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5]));
     }
   } // namespace small_matrix
 } // namespace hyfrac

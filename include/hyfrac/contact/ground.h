@@ -1,10 +1,8 @@
 #ifndef hyfrac_contact_ground_h
 #define hyfrac_contact_ground_h
 
-#include <hyfrac/base/parameter_file.h>
-
 #include <deal.II/base/point.h>
-
+#include <hyfrac/base/parameter_file.h>
 #include <string>
 #include <vector>
 

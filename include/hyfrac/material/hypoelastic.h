@@ -46,7 +46,11 @@ namespace hyfrac
     {
       const T      l = lambda * dt * small_matrix::trace(d);
       const double g = 2.0 * mu * dt;
-      return {{l + g * d[0], l + g * d[1], l + g * d[2], g * d[3], g * d[4],
+      return {{l + g * d[0],
+               l + g * d[1],
+               l + g * d[2],
+               g * d[3],
+               g * d[4],
                g * d[5]}};
     }
 

@@ -1,11 +1,9 @@
 #ifndef hyfrac_material_material_model_h
 #define hyfrac_material_material_model_h
 
-#include <hyfrac/base/parameter_file.h>
-
-#include <deal.II/base/parameter_handler.h>
-
 #include <array>
+#include <deal.II/base/parameter_handler.h>
+#include <hyfrac/base/parameter_file.h>
 #include <memory>
 #include <string>
 #include <vector>

@@ -1,14 +1,12 @@
 #ifndef hyfrac_mesh_body_h
 #define hyfrac_mesh_body_h
 
-#include <hyfrac/base/parameter_file.h>
-#include <hyfrac/base/small_matrix.h>
-
-#include <deal.II/base/point.h>
-#include <deal.II/base/tensor.h>
-
 #include <array>
 #include <cstdint>
+#include <deal.II/base/point.h>
+#include <deal.II/base/tensor.h>
+#include <hyfrac/base/parameter_file.h>
+#include <hyfrac/base/small_matrix.h>
 #include <memory>
 #include <string>
 #include <vector>
@@ -37,7 +35,7 @@ namespace hyfrac
     std::string name;
 
     /// "box", "cylinder", "sphere", or a .msh / .geo file name (resolved).
-    std::string mesh;
+    std::string                 mesh;
     dealii::Point<3>            box_lower;
     dealii::Point<3>            box_upper;
     std::array<unsigned int, 3> box_subdivisions;

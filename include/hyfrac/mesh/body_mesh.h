@@ -1,10 +1,9 @@
 #ifndef hyfrac_mesh_body_mesh_h
 #define hyfrac_mesh_body_mesh_h
 
-#include <deal.II/base/point.h>
-
 #include <array>
 #include <cstdint>
+#include <deal.II/base/point.h>
 #include <string>
 #include <vector>
 

@@ -3,7 +3,6 @@
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/lac/la_parallel_vector.h>
-
 #include <string>
 #include <utility>
 #include <vector>
@@ -31,7 +30,7 @@ namespace hyfrac
     /// Writes the frame at @p time; @p velocity holds the nodal velocities
     /// at that time, ghost entries included.
     void
-    write(const SolidModel                                       &solid,
+    write(const SolidModel                                         &solid,
           const dealii::LinearAlgebra::distributed::Vector<double> &velocity,
           const double                                              time);
 
@@ -42,8 +41,8 @@ namespace hyfrac
     }
 
   private:
-    std::string                               directory;
-    MPI_Comm                                  communicator;
+    std::string                                 directory;
+    MPI_Comm                                    communicator;
     std::vector<std::pair<double, std::string>> records;
   };
 } // namespace hyfrac

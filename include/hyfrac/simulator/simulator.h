@@ -1,21 +1,18 @@
 #ifndef hyfrac_simulator_simulator_h
 #define hyfrac_simulator_simulator_h
 
+#include <deal.II/base/conditional_ostream.h>
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/tensor.h>
+#include <deal.II/base/timer.h>
 #include <hyfrac/base/parameter_file.h>
 #include <hyfrac/contact/ground.h>
 #include <hyfrac/mesh/body.h>
 #include <hyfrac/output/statistics.h>
 #include <hyfrac/solid/solid_model.h>
 #include <hyfrac/solid/velocity_constraints.h>
-
-#include <deal.II/base/mpi.h>
-#include <deal.II/base/tensor.h>
-#include <deal.II/base/conditional_ostream.h>
-#include <deal.II/base/timer.h>
-
-#include <map>
-
 #include <iosfwd>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -125,8 +122,8 @@ namespace hyfrac
     void
     print_progress(const bool last);
 
-    MPI_Comm            communicator;
-    ParameterFile       file;
+    MPI_Comm                   communicator;
+    ParameterFile              file;
     dealii::ConditionalOStream pcout;
 
     // Parameters of the "Simulation" and "Output" subsections.
@@ -140,12 +137,12 @@ namespace hyfrac
     double               progress_interval;
     bool                 test_summary;
 
-    std::vector<BodyParameters> body_parameters;
-    std::unique_ptr<SolidModel> solid_model;
-    Ground                      ground;
-    VelocityConstraints         constraints;
+    std::vector<BodyParameters>  body_parameters;
+    std::unique_ptr<SolidModel>  solid_model;
+    Ground                       ground;
+    VelocityConstraints          constraints;
     std::unique_ptr<FrameOutput> frames;
-    Statistics                  stats;
+    Statistics                   stats;
 
     double       current_time = 0;
     unsigned int step_number  = 0;
@@ -154,14 +151,14 @@ namespace hyfrac
     /// dt_{n+1/2}: the step about to be taken.
     double next_step = 0;
     /// Elastic energy of the initial stresses, J.
-    double initial_strain_energy = 0;
-    double initial_energy        = 0;
-    unsigned int next_frame = 0;
+    double       initial_strain_energy = 0;
+    double       initial_energy        = 0;
+    unsigned int next_frame            = 0;
 
     dealii::Timer wall_timer;
     /// Wall time per part of the step (s), summed over the run.
     std::map<std::string, double> part_time;
-    double        last_progress = 0;
+    double                        last_progress = 0;
   };
 } // namespace hyfrac
 

@@ -1,12 +1,10 @@
 #ifndef hyfrac_solid_element_kernel_h
 #define hyfrac_solid_element_kernel_h
 
+#include <algorithm>
+#include <deal.II/base/parallel.h>
 #include <hyfrac/base/small_matrix.h>
 #include <hyfrac/solid/solid_model.h>
-
-#include <deal.II/base/parallel.h>
-
-#include <algorithm>
 #include <limits>
 #include <vector>
 
@@ -89,13 +87,13 @@ namespace hyfrac
       const T        ca = dt * inv_det, cb = (0.5 * dt) * inv_det;
       Mat3T<T>       adj_a, adj_b;
       for (unsigned int k = 0; k < 9; ++k)
-        {
-          const bool   on_diagonal = k % 4 == 0;
-          const T      shifted     = on_diagonal ? hh[k] - t1 : hh[k];
-          const double id          = on_diagonal ? 1.0 : 0.0;
-          adj_a[k]                 = id + ca * (shifted + ca * adj_h[k]);
-          adj_b[k]                 = id + cb * (shifted + cb * adj_h[k]);
-        }
+      {
+        const bool   on_diagonal = k % 4 == 0;
+        const T      shifted     = on_diagonal ? hh[k] - t1 : hh[k];
+        const double id          = on_diagonal ? 1.0 : 0.0;
+        adj_a[k]                 = id + ca * (shifted + ca * adj_h[k]);
+        adj_b[k]                 = id + cb * (shifted + cb * adj_h[k]);
+      }
       const T det_a     = 1.0 - ca * (t1 - ca * (t2 - ca * t3));
       const T det_b     = 1.0 - cb * (t1 - cb * (t2 - cb * t3));
       const T inv_ab    = 1.0 / (det_a * det_b);
@@ -117,14 +115,14 @@ namespace hyfrac
       // P s P^T / det(P) = adj(B) s adj(B)^T / det(B).
       const Sym3T<T> old_stress = stress;
       stress                    = push_forward(adj_a, old_stress, inv_det_a);
-      const Sym3T<T> inc =
-        push_forward(adj_b, law.template increment<T>(d, dt), inv_det_b);
+      const Sym3T<T> inc
+        = push_forward(adj_b, law.template increment<T>(d, dt), inv_det_b);
       Sym3T<T> mid_stress;
       for (unsigned int k = 0; k < 6; ++k)
-        {
-          stress[k] += inc[k];
-          mid_stress[k] = 0.5 * (old_stress[k] + stress[k]);
-        }
+      {
+        stress[k] += inc[k];
+        mid_stress[k] = 0.5 * (old_stress[k] + stress[k]);
+      }
       work += dt * volume * det_b * contract(mid_stress, d);
 
       // Nodal forces -V sigma grad N_a = -sigma cof_a / 6 (row a - 1 of the
@@ -136,31 +134,30 @@ namespace hyfrac
       T c0[3]    = {T{}, T{}, T{}};
       T max_cof2 = T{};
       for (unsigned int a = 0; a < 3; ++a)
-        {
-          const T *g  = &cof[3 * a];
-          const T  fx = s6[0] * g[0] + s6[3] * g[1] + s6[5] * g[2];
-          const T  fy = s6[3] * g[0] + s6[1] * g[1] + s6[4] * g[2];
-          const T  fz = s6[5] * g[0] + s6[4] * g[1] + s6[2] * g[2];
-          force[3 * (a + 1) + 0] = fx;
-          force[3 * (a + 1) + 1] = fy;
-          force[3 * (a + 1) + 2] = fz;
-          f0[0] -= fx;
-          f0[1] -= fy;
-          f0[2] -= fz;
-          max_cof2 =
-            maximum(max_cof2, g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-          for (unsigned int i = 0; i < 3; ++i)
-            c0[i] -= g[i];
-        }
+      {
+        const T *g             = &cof[3 * a];
+        const T  fx            = s6[0] * g[0] + s6[3] * g[1] + s6[5] * g[2];
+        const T  fy            = s6[3] * g[0] + s6[1] * g[1] + s6[4] * g[2];
+        const T  fz            = s6[5] * g[0] + s6[4] * g[1] + s6[2] * g[2];
+        force[3 * (a + 1) + 0] = fx;
+        force[3 * (a + 1) + 1] = fy;
+        force[3 * (a + 1) + 2] = fz;
+        f0[0] -= fx;
+        f0[1] -= fy;
+        f0[2] -= fz;
+        max_cof2 = maximum(max_cof2, g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+        for (unsigned int i = 0; i < 3; ++i)
+          c0[i] -= g[i];
+      }
       for (unsigned int i = 0; i < 3; ++i)
         force[i] = f0[i];
-      max_cof2 =
-        maximum(max_cof2, c0[0] * c0[0] + c0[1] * c0[1] + c0[2] * c0[2]);
+      max_cof2
+        = maximum(max_cof2, c0[0] * c0[0] + c0[1] * c0[1] + c0[2] * c0[2]);
 
       // (c / smallest altitude)^2 = c^2 max_a |grad N_a|^2.
-      rate2 = law.template wave_speed_squared<T>(volume *
-                                                 inverse_reference_volume) *
-              max_cof2 * inv_det * inv_det;
+      rate2
+        = law.template wave_speed_squared<T>(volume * inverse_reference_volume)
+          * max_cof2 * inv_det * inv_det;
     }
   } // namespace internal
 
@@ -182,141 +179,143 @@ namespace hyfrac
     using internal::Lanes;
     using internal::n_lanes;
     constexpr unsigned int chunk_size = 512; // a multiple of n_lanes
-    const unsigned int n_chunks = (end - begin + chunk_size - 1) / chunk_size;
-    std::vector<double>       chunk_dt(n_chunks);
+    const unsigned int  n_chunks = (end - begin + chunk_size - 1) / chunk_size;
+    std::vector<double> chunk_dt(n_chunks);
     std::vector<unsigned int> chunk_failure(
       n_chunks, dealii::numbers::invalid_unsigned_int);
 
     const double *const x = solid.position.begin();
     const double *const v = solid.velocity.begin();
     // Raw pointers: the element loop must not re-read the vectors' members.
-    const std::array<unsigned int, 4> *const connectivity =
-      solid.connectivity.data();
+    const std::array<unsigned int, 4> *const connectivity
+      = solid.connectivity.data();
     Sym3 *const         stresses    = solid.stress.data();
     double *const       volumes     = solid.volume.data();
     double *const       stress_work = solid.stress_work.data();
     double *const       forces      = solid.element_force.data();
-    const double *const inverse_reference_volume =
-      solid.inverse_reference_volume.data();
+    const double *const inverse_reference_volume
+      = solid.inverse_reference_volume.data();
 
     // Element e's edge matrix (columns x_b - x_0) and velocity differences,
     // each entry handed to store(destination, value).
-    const auto gather =
-      [&](const unsigned int e, auto &edges, auto &dv, const auto store) {
-        const auto   &node = connectivity[e];
-        const double *x0   = x + 3 * node[0];
-        const double *v0   = v + 3 * node[0];
-        for (unsigned int b = 0; b < 3; ++b)
-          {
-            const double *xb = x + 3 * node[b + 1];
-            const double *vb = v + 3 * node[b + 1];
-            for (unsigned int i = 0; i < 3; ++i)
-              {
-                store(edges[3 * i + b], xb[i] - x0[i]);
-                store(dv[3 * i + b], vb[i] - v0[i]);
-              }
-          }
-      };
-
-    const auto work = [&](const unsigned int c_begin,
-                          const unsigned int c_end) {
-      for (unsigned int c = c_begin; c < c_end; ++c)
+    const auto gather
+      = [&](const unsigned int e, auto &edges, auto &dv, const auto store)
+    {
+      const auto   &node = connectivity[e];
+      const double *x0   = x + 3 * node[0];
+      const double *v0   = v + 3 * node[0];
+      for (unsigned int b = 0; b < 3; ++b)
+      {
+        const double *xb = x + 3 * node[b + 1];
+        const double *vb = v + 3 * node[b + 1];
+        for (unsigned int i = 0; i < 3; ++i)
         {
-          double             max_rate2 = 0;
-          const unsigned int e_begin   = begin + c * chunk_size;
-          const unsigned int e_end     = std::min(end, e_begin + chunk_size);
-          // An element that is inverted or not finite is reported; its rate
-          // does not count.
-          const auto accept = [&](const unsigned int e,
-                                  const double       volume,
-                                  const double       rate2) {
-            const Sym3 &s = stresses[e];
-            if (!(volume > 0) ||
-                !std::isfinite(rate2 + s[0] + s[1] + s[2] + s[3] + s[4] +
-                               s[5]))
-              chunk_failure[c] = std::min(chunk_failure[c], e);
-            else
-              max_rate2 = std::max(max_rate2, rate2);
-          };
-
-          unsigned int e = e_begin;
-          for (; e + n_lanes <= e_end; e += n_lanes)
-            {
-              Mat3T<Lanes> edges, dv;
-              Sym3T<Lanes> stress;
-              Lanes        work_done, inverse_volume, volume, rate2;
-              Lanes        force[12];
-              for (unsigned int l = 0; l < n_lanes; ++l)
-                {
-                  gather(e + l, edges, dv, [l](Lanes &to, const double value) {
-                    to[l] = value;
-                  });
-                  for (unsigned int k = 0; k < 6; ++k)
-                    stress[k][l] = stresses[e + l][k];
-                  work_done[l]      = stress_work[e + l];
-                  inverse_volume[l] = inverse_reference_volume[e + l];
-                }
-              internal::element_update<Lanes>(law,
-                                              dt,
-                                              edges,
-                                              dv,
-                                              inverse_volume,
-                                              stress,
-                                              work_done,
-                                              force,
-                                              volume,
-                                              rate2);
-              for (unsigned int l = 0; l < n_lanes; ++l)
-                {
-                  for (unsigned int k = 0; k < 6; ++k)
-                    stresses[e + l][k] = stress[k][l];
-                  stress_work[e + l] = work_done[l];
-                  volumes[e + l]     = volume[l];
-                  double *f          = forces + 12 * (e + l);
-                  for (unsigned int k = 0; k < 12; ++k)
-                    f[k] = force[k][l];
-                  accept(e + l, volume[l], rate2[l]);
-                }
-            }
-          for (; e < e_end; ++e)
-            {
-              Mat3   edges, dv;
-              double force[12], volume, rate2;
-              gather(e, edges, dv, [](double &to, const double value) {
-                to = value;
-              });
-              internal::element_update<double>(law,
-                                               dt,
-                                               edges,
-                                               dv,
-                                               inverse_reference_volume[e],
-                                               stresses[e],
-                                               stress_work[e],
-                                               force,
-                                               volume,
-                                               rate2);
-              volumes[e] = volume;
-              std::copy(force, force + 12, forces + 12 * e);
-              accept(e, volume, rate2);
-            }
-          chunk_dt[c] = max_rate2 > 0 ? 1.0 / std::sqrt(max_rate2) :
-                                        std::numeric_limits<double>::max();
+          store(edges[3 * i + b], xb[i] - x0[i]);
+          store(dv[3 * i + b], vb[i] - v0[i]);
         }
+      }
+    };
+
+    const auto work = [&](const unsigned int c_begin, const unsigned int c_end)
+    {
+      for (unsigned int c = c_begin; c < c_end; ++c)
+      {
+        double             max_rate2 = 0;
+        const unsigned int e_begin   = begin + c * chunk_size;
+        const unsigned int e_end     = std::min(end, e_begin + chunk_size);
+        // An element that is inverted or not finite is reported; its rate
+        // does not count.
+        const auto accept
+          = [&](const unsigned int e, const double volume, const double rate2)
+        {
+          const Sym3 &s = stresses[e];
+          if (!(volume > 0)
+              || !std::isfinite(rate2 + s[0] + s[1] + s[2] + s[3] + s[4]
+                                + s[5]))
+            chunk_failure[c] = std::min(chunk_failure[c], e);
+          else
+            max_rate2 = std::max(max_rate2, rate2);
+        };
+
+        unsigned int e = e_begin;
+        for (; e + n_lanes <= e_end; e += n_lanes)
+        {
+          Mat3T<Lanes> edges, dv;
+          Sym3T<Lanes> stress;
+          Lanes        work_done, inverse_volume, volume, rate2;
+          Lanes        force[12];
+          for (unsigned int l = 0; l < n_lanes; ++l)
+          {
+            gather(e + l,
+                   edges,
+                   dv,
+                   [l](Lanes &to, const double value) { to[l] = value; });
+            for (unsigned int k = 0; k < 6; ++k)
+              stress[k][l] = stresses[e + l][k];
+            work_done[l]      = stress_work[e + l];
+            inverse_volume[l] = inverse_reference_volume[e + l];
+          }
+          internal::element_update<Lanes>(law,
+                                          dt,
+                                          edges,
+                                          dv,
+                                          inverse_volume,
+                                          stress,
+                                          work_done,
+                                          force,
+                                          volume,
+                                          rate2);
+          for (unsigned int l = 0; l < n_lanes; ++l)
+          {
+            for (unsigned int k = 0; k < 6; ++k)
+              stresses[e + l][k] = stress[k][l];
+            stress_work[e + l] = work_done[l];
+            volumes[e + l]     = volume[l];
+            double *f          = forces + 12 * (e + l);
+            for (unsigned int k = 0; k < 12; ++k)
+              f[k] = force[k][l];
+            accept(e + l, volume[l], rate2[l]);
+          }
+        }
+        for (; e < e_end; ++e)
+        {
+          Mat3   edges, dv;
+          double force[12], volume, rate2;
+          gather(e,
+                 edges,
+                 dv,
+                 [](double &to, const double value) { to = value; });
+          internal::element_update<double>(law,
+                                           dt,
+                                           edges,
+                                           dv,
+                                           inverse_reference_volume[e],
+                                           stresses[e],
+                                           stress_work[e],
+                                           force,
+                                           volume,
+                                           rate2);
+          volumes[e] = volume;
+          std::copy(force, force + 12, forces + 12 * e);
+          accept(e, volume, rate2);
+        }
+        chunk_dt[c] = max_rate2 > 0 ? 1.0 / std::sqrt(max_rate2)
+                                    : std::numeric_limits<double>::max();
+      }
     };
     dealii::parallel::apply_to_subranges(0U, n_chunks, work, 1);
 
-    const auto failed =
-      std::min_element(chunk_failure.begin(), chunk_failure.end());
-    if (failed != chunk_failure.end() &&
-        *failed != dealii::numbers::invalid_unsigned_int)
-      {
-        solid.failure.element = *failed;
-        solid.failure.volume  = solid.volume[*failed];
-        return -1;
-      }
-    return n_chunks == 0 ?
-             std::numeric_limits<double>::max() :
-             *std::min_element(chunk_dt.begin(), chunk_dt.end());
+    const auto failed
+      = std::min_element(chunk_failure.begin(), chunk_failure.end());
+    if (failed != chunk_failure.end()
+        && *failed != dealii::numbers::invalid_unsigned_int)
+    {
+      solid.failure.element = *failed;
+      solid.failure.volume  = solid.volume[*failed];
+      return -1;
+    }
+    return n_chunks == 0 ? std::numeric_limits<double>::max()
+                         : *std::min_element(chunk_dt.begin(), chunk_dt.end());
   }
 } // namespace hyfrac
 

@@ -1,13 +1,11 @@
 #ifndef hyfrac_solid_solid_model_h
 #define hyfrac_solid_solid_model_h
 
-#include <hyfrac/base/small_matrix.h>
-
-#include <deal.II/base/mpi.h>
-#include <deal.II/lac/la_parallel_vector.h>
-
 #include <array>
 #include <cstdint>
+#include <deal.II/base/mpi.h>
+#include <deal.II/lac/la_parallel_vector.h>
+#include <hyfrac/base/small_matrix.h>
 #include <memory>
 #include <string>
 #include <vector>
@@ -74,7 +72,7 @@ namespace hyfrac
      * has one model per body.
      */
     void
-    build(const std::vector<BodyMesh>                         &bodies,
+    build(const std::vector<BodyMesh>                       &bodies,
           const std::vector<std::shared_ptr<MaterialModel>> &materials);
 
     /// Sums the element force buffer into @p force (owned and ghost nodes),
@@ -124,7 +122,7 @@ namespace hyfrac
     Vector velocity;
     Vector force;
     Vector mass; ///< The lumped mass, repeated in the three components.
-    std::vector<double> reference_position; ///< 3 per local node, m.
+    std::vector<double>        reference_position; ///< 3 per local node, m.
     std::vector<unsigned int>  node_body;
     std::vector<std::uint64_t> node_boundary_ids; ///< bit b: on boundary b
     /// Owned nodes on the boundary of their body: the candidates for contact.
@@ -134,11 +132,11 @@ namespace hyfrac
     std::vector<std::array<unsigned int, 4>> connectivity;
     std::vector<Sym3>                        stress; ///< Cauchy stress, Pa
     std::vector<double>                      volume; ///< current, m^3
-    std::vector<double> reference_volume;            ///< m^3
-    std::vector<double> inverse_reference_volume;    ///< 1/m^3
+    std::vector<double>                      reference_volume; ///< m^3
+    std::vector<double> inverse_reference_volume;              ///< 1/m^3
     /// Work of the stresses per element since the start, J.
-    std::vector<double> stress_work;
-    std::vector<double> element_force; ///< 12 per element, N
+    std::vector<double>       stress_work;
+    std::vector<double>       element_force; ///< 12 per element, N
     std::vector<unsigned int> element_body;
     std::vector<unsigned int> element_index_in_body;
     std::vector<ElementBlock> blocks;
@@ -148,8 +146,8 @@ namespace hyfrac
     ElementFailure failure;
 
   private:
-    unsigned int                    owned_nodes = 0;
-    unsigned int                    local_nodes = 0;
+    unsigned int                    owned_nodes     = 0;
+    unsigned int                    local_nodes     = 0;
     dealii::types::global_dof_index global_elements = 0;
     dealii::types::global_dof_index global_nodes    = 0;
 
@@ -160,7 +158,7 @@ namespace hyfrac
     std::vector<unsigned int> gather_entry;
 
     std::unique_ptr<dealii::parallel::shared::Triangulation<3, 3>> tria;
-    std::unique_ptr<dealii::DoFHandler<3, 3>>                     dofs;
+    std::unique_ptr<dealii::DoFHandler<3, 3>>                      dofs;
   };
 } // namespace hyfrac
 

@@ -1,9 +1,8 @@
 #ifndef hyfrac_solid_velocity_constraints_h
 #define hyfrac_solid_velocity_constraints_h
 
-#include <deal.II/base/function_parser.h>
-
 #include <array>
+#include <deal.II/base/function_parser.h>
 #include <memory>
 #include <vector>
 
@@ -55,9 +54,9 @@ namespace hyfrac
       std::array<bool, 3> prescribed; ///< set from the body's function
       std::array<bool, 3> fixed;      ///< held at zero
     };
-    std::vector<Node>   nodes;
-    std::vector<double> old_velocity;
-    std::vector<double> reaction_work;
+    std::vector<Node>                                       nodes;
+    std::vector<double>                                     old_velocity;
+    std::vector<double>                                     reaction_work;
     std::vector<std::unique_ptr<dealii::FunctionParser<3>>> functions;
   };
 } // namespace hyfrac
