@@ -1,0 +1,104 @@
+#ifndef hyfrac_material_johnson_cook_h
+#define hyfrac_material_johnson_cook_h
+
+#include <hyfrac/base/small_matrix.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace hyfrac
+{
+  /**
+   * The Johnson-Cook flow stress (Johnson and Cook 1983),
+   *
+   *   sigma_y = (A + B eps_p^n) (1 + C ln(epsdot*)) (1 - T*^m),
+   *   epsdot* = max(epsdot_p / epsdot_0, 1), T* = (T - T_room) / (T_melt -
+   *   T_room) clipped to [0, 1],
+   *
+   * the rate factor held at 1 below the reference rate as in most codes
+   * (LS-DYNA *MAT_015, Abaqus), so that quasi-static loading gives the
+   * quasi-static curve.
+   */
+  struct JohnsonCookFlow
+  {
+    double A;              ///< Pa
+    double B;              ///< Pa
+    double n;              ///< dimensionless
+    double C;              ///< dimensionless
+    double reference_rate; ///< 1/s
+    double m;              ///< dimensionless
+    double room_temperature; ///< K
+    double melting_temperature; ///< K
+
+    double
+    strain_hardening(const double eps_p) const
+    {
+      return A + (eps_p > 0 ? B * std::pow(eps_p, n) : 0.0);
+    }
+
+    /// d(A + B eps^n)/d eps; a large finite slope at eps = 0 for n < 1.
+    double
+    strain_hardening_slope(const double eps_p) const
+    {
+      const double e = std::max(eps_p, 1e-12);
+      return B * n * std::pow(e, n - 1);
+    }
+
+    double
+    rate_factor(const double rate) const
+    {
+      const double r = rate / reference_rate;
+      return r > 1 ? 1 + C * std::log(r) : 1.0;
+    }
+
+    double
+    thermal_factor(const double temperature) const
+    {
+      const double t = std::clamp((temperature - room_temperature) /
+                                    (melting_temperature - room_temperature),
+                                  0.0,
+                                  1.0);
+      return t > 0 ? 1 - std::pow(t, m) : 1.0;
+    }
+
+    double
+    stress(const double eps_p, const double rate, const double temperature) const
+    {
+      return strain_hardening(eps_p) * rate_factor(rate) *
+             thermal_factor(temperature);
+    }
+  };
+
+  /// Per-point state of a plastic material.
+  struct PlasticState
+  {
+    double plastic_strain = 0; ///< equivalent plastic strain
+    double temperature    = 0; ///< K
+    double plastic_work   = 0; ///< specific, J/kg
+  };
+
+  /**
+   * J2 radial return (Wilkins; Simo and Hughes 1998, box 3.1) of the trial
+   * stress @p stress over the step @p dt, with the Johnson-Cook flow stress
+   * at the state's temperature (the temperature of the step's start: the
+   * usual staggered explicit update). The increment d eps_p solves
+   *
+   *   q_trial - 3 G d eps_p = sigma_y(eps_p + d eps_p, d eps_p / dt, T)
+   *
+   * by a Newton iteration safeguarded by bisection (the rate term makes the
+   * right-hand side steep near zero). Only the deviator changes. The plastic
+   * work sigma_y d eps_p / rho heats the point by eta / c of it (equation 6
+   * of the paper with the efficiency ratio eta). Returns d eps_p.
+   */
+  double
+  radial_return(const JohnsonCookFlow &flow,
+                const double           shear_modulus,
+                const double           dt,
+                const double           density,
+                const double           specific_heat,
+                const double           efficiency,
+                Sym3                  &stress,
+                PlasticState          &state);
+} // namespace hyfrac
+
+#endif
