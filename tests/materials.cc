@@ -41,22 +41,24 @@ namespace
     const double step = 1e-5, dt = 1e-3;
     double       gamma = 0, surface = 0, curve = 0;
     for (unsigned int i = 0; i < 20000; ++i) // to gamma = 0.2
-      {
-        stress[3] += G * step;
-        gamma += step;
-        // Isothermal (efficiency 0): the hardening curve alone.
-        radial_return(flow, G, dt, rho, c, 0, stress, state);
-        const double tau = stress[3];
-        if (state.plastic_strain > 0)
-          surface = std::max(surface,
-                             std::abs(std::sqrt(3.0) * tau -
-                                      flow.strain_hardening(state.plastic_strain)) /
-                               flow.A);
-        curve = std::max(curve,
-                         std::abs(gamma - (tau / G + std::sqrt(3.0) *
-                                                       state.plastic_strain)) /
-                           gamma);
-      }
+    {
+      stress[3] += G * step;
+      gamma += step;
+      // Isothermal (efficiency 0): the hardening curve alone.
+      radial_return(flow, G, dt, rho, c, 0, stress, state);
+      const double tau = stress[3];
+      if (state.plastic_strain > 0)
+        surface
+          = std::max(surface,
+                     std::abs(std::sqrt(3.0) * tau
+                              - flow.strain_hardening(state.plastic_strain))
+                       / flow.A);
+      curve
+        = std::max(curve,
+                   std::abs(gamma
+                            - (tau / G + std::sqrt(3.0) * state.plastic_strain))
+                     / gamma);
+    }
     std::cout << label << ": eps_p = " << state.plastic_strain
               << ", tau = " << stress[3] << std::endl;
     check(label + ": on the yield surface", surface, 0, 1e-6);
@@ -73,21 +75,21 @@ namespace
     const double lambda = K - 2 * G / 3, step = 1e-5;
     double       eps = 0, curve = 0, mean = 0;
     for (unsigned int i = 0; i < 10000; ++i)
-      {
-        stress[0] += (lambda + 2 * G) * step;
-        stress[1] += lambda * step;
-        stress[2] += lambda * step;
-        eps += step;
-        radial_return(flow, G, 1e-3, rho, c, 0.9, stress, state);
-        const double q = stress[0] - stress[1];
-        curve = std::max(curve,
-                         std::abs(eps - (q + 3 * G * state.plastic_strain) /
-                                          (2 * G)) /
-                           eps);
-        mean = std::max(mean,
-                        std::abs(small_matrix::trace(stress) / 3 - K * eps) /
-                          (K * eps));
-      }
+    {
+      stress[0] += (lambda + 2 * G) * step;
+      stress[1] += lambda * step;
+      stress[2] += lambda * step;
+      eps += step;
+      radial_return(flow, G, 1e-3, rho, c, 0.9, stress, state);
+      const double q = stress[0] - stress[1];
+      curve
+        = std::max(curve,
+                   std::abs(eps - (q + 3 * G * state.plastic_strain) / (2 * G))
+                     / eps);
+      mean = std::max(mean,
+                      std::abs(small_matrix::trace(stress) / 3 - K * eps)
+                        / (K * eps));
+    }
     check("uniaxial strain: eps = (q + 3 G eps_p) / (2 G)", curve, 0, 1e-6);
     check("uniaxial strain: mean stress = K eps", mean, 0, 1e-6);
   }
@@ -102,15 +104,19 @@ namespace
     Sym3         stress{};
     const double gamma_rate = 1e4, dt = 1e-8; // 1/s, s
     for (unsigned int i = 0; i < 200000; ++i)
-      {
-        stress[3] += G * gamma_rate * dt;
-        radial_return(flow, G, dt, rho, c, 0, stress, state);
-      }
-    const double expected =
-      flow.A *
-      (1 + flow.C * std::log(gamma_rate / (std::sqrt(3.0) * flow.reference_rate)));
-    check("rate factor: steady flow stress", std::sqrt(3.0) * stress[3],
-          expected, 1e-6);
+    {
+      stress[3] += G * gamma_rate * dt;
+      radial_return(flow, G, dt, rho, c, 0, stress, state);
+    }
+    const double expected
+      = flow.A
+        * (1
+           + flow.C
+               * std::log(gamma_rate / (std::sqrt(3.0) * flow.reference_rate)));
+    check("rate factor: steady flow stress",
+          std::sqrt(3.0) * stress[3],
+          expected,
+          1e-6);
   }
 
   void
@@ -123,15 +129,17 @@ namespace
     // Load in small steps until the first plastic step, then compare the
     // flow stress there with A (1 - T*^m), no hardening yet to speak of.
     while (state.plastic_strain == 0)
-      {
-        stress[3] += G * 1e-7;
-        radial_return(flow, G, 1, rho, c, 0, stress, state);
-      }
-    const double t_star = (800.0 - 298) / (1356 - 298);
-    const double expected =
-      flow.strain_hardening(state.plastic_strain) * (1 - std::pow(t_star, 1.09));
-    check("thermal factor: flow stress at 800 K", std::sqrt(3.0) * stress[3],
-          expected, 1e-10);
+    {
+      stress[3] += G * 1e-7;
+      radial_return(flow, G, 1, rho, c, 0, stress, state);
+    }
+    const double t_star   = (800.0 - 298) / (1356 - 298);
+    const double expected = flow.strain_hardening(state.plastic_strain)
+                            * (1 - std::pow(t_star, 1.09));
+    check("thermal factor: flow stress at 800 K",
+          std::sqrt(3.0) * stress[3],
+          expected,
+          1e-10);
   }
 
   void
@@ -144,15 +152,17 @@ namespace
     state.temperature = 298;
     Sym3 stress{};
     for (unsigned int i = 0; i < 10000; ++i)
-      {
-        stress[3] += G * 1e-4;
-        radial_return(flow, G, 1e-3, rho, c, 0.9, stress, state);
-      }
+    {
+      stress[3] += G * 1e-4;
+      radial_return(flow, G, 1e-3, rho, c, 0.9, stress, state);
+    }
     const double rise = 0.9 * flow.A * state.plastic_strain / (rho * c);
     std::cout << "adiabatic heating: eps_p = " << state.plastic_strain
               << ", dT = " << state.temperature - 298 << " K" << std::endl;
     check("adiabatic heating: dT = eta A eps_p / (rho c)",
-          state.temperature - 298, rise, 1e-8);
+          state.temperature - 298,
+          rise,
+          1e-8);
   }
 } // namespace
 

@@ -2,6 +2,84 @@
 
 namespace hyfrac
 {
+  using namespace dealii;
+
+  void
+  JohnsonCookFlow::declare_parameters(ParameterHandler &prm)
+  {
+    // Defaults: OFHC copper (Johnson and Cook 1983, as in the Abaqus example
+    // "oblique impact of a copper rod" and Uintah's material library).
+    prm.declare_entry("A",
+                      "90e6",
+                      Patterns::Double(),
+                      "Yield stress at zero plastic strain, room temperature "
+                      "and the reference rate (Pa).");
+    prm.declare_entry("B",
+                      "292e6",
+                      Patterns::Double(),
+                      "Strain-hardening modulus (Pa).");
+    prm.declare_entry("n",
+                      "0.31",
+                      Patterns::Double(),
+                      "Strain-hardening exponent (dimensionless).");
+    prm.declare_entry("C",
+                      "0.025",
+                      Patterns::Double(),
+                      "Strain-rate sensitivity (dimensionless).");
+    prm.declare_entry("Reference strain rate",
+                      "1",
+                      Patterns::Double(),
+                      "epsdot_0 of the rate term (1/s).");
+    prm.declare_entry("m",
+                      "1.09",
+                      Patterns::Double(),
+                      "Thermal-softening exponent (dimensionless).");
+    prm.declare_entry("Melting temperature",
+                      "1356",
+                      Patterns::Double(),
+                      "T_melt (K).");
+    prm.declare_entry("Room temperature",
+                      "298",
+                      Patterns::Double(),
+                      "T_room, below which there is no thermal softening (K).");
+  }
+
+  JohnsonCookFlow
+  JohnsonCookFlow::parse_parameters(const ParameterHandler         &prm,
+                                    const ParameterFile            &file,
+                                    const std::vector<std::string> &path)
+  {
+    JohnsonCookFlow flow;
+    flow.A                   = prm.get_double("A");
+    flow.B                   = prm.get_double("B");
+    flow.n                   = prm.get_double("n");
+    flow.C                   = prm.get_double("C");
+    flow.reference_rate      = prm.get_double("Reference strain rate");
+    flow.m                   = prm.get_double("m");
+    flow.melting_temperature = prm.get_double("Melting temperature");
+    flow.room_temperature    = prm.get_double("Room temperature");
+    const auto require = [&](const bool ok, const char *entry, const char *what)
+    {
+      if (!ok)
+        file.error(path, entry, what);
+    };
+    require(flow.A > 0, "A", "must be positive");
+    require(flow.B >= 0, "B", "must not be negative");
+    require(flow.n > 0, "n", "must be positive");
+    require(flow.C >= 0, "C", "must not be negative");
+    require(flow.reference_rate > 0,
+            "Reference strain rate",
+            "must be positive");
+    require(flow.m > 0, "m", "must be positive");
+    require(flow.room_temperature > 0,
+            "Room temperature",
+            "must be positive (K)");
+    require(flow.melting_temperature > flow.room_temperature,
+            "Melting temperature",
+            "must exceed the room temperature");
+    return flow;
+  }
+
   double
   radial_return(const JohnsonCookFlow &flow,
                 const double           shear_modulus,
@@ -16,13 +94,14 @@ namespace hyfrac
     Sym3         s = stress;
     for (unsigned int k = 0; k < 3; ++k)
       s[k] -= p;
-    const double q = std::sqrt(1.5 * small_matrix::contract(s, s));
-    const double thermal = flow.thermal_factor(state.temperature);
-    const auto   residual = [&](const double de) {
+    const double q        = std::sqrt(1.5 * small_matrix::contract(s, s));
+    const double thermal  = flow.thermal_factor(state.temperature);
+    const auto   residual = [&](const double de)
+    {
       const double rate = dt > 0 ? de / dt : 0.0;
-      return q - 3 * shear_modulus * de -
-             flow.strain_hardening(state.plastic_strain + de) *
-               flow.rate_factor(rate) * thermal;
+      return q - 3 * shear_modulus * de
+             - flow.strain_hardening(state.plastic_strain + de)
+                 * flow.rate_factor(rate) * thermal;
     };
     if (residual(0) <= 0)
       return 0;
@@ -30,35 +109,36 @@ namespace hyfrac
     // residual is decreasing in de; it is positive at 0 and negative at
     // q / (3 G), which brackets the root.
     double low = 0, high = q / (3 * shear_modulus);
-    double de = std::min(residual(0) / (3 * shear_modulus +
-                                        flow.strain_hardening_slope(
-                                          state.plastic_strain) *
-                                          thermal),
-                         high);
+    double de
+      = std::min(residual(0)
+                   / (3 * shear_modulus
+                      + flow.strain_hardening_slope(state.plastic_strain)
+                          * thermal),
+                 high);
     for (unsigned int iteration = 0; iteration < 60; ++iteration)
-      {
-        const double r = residual(de);
-        if (r > 0)
-          low = de;
-        else
-          high = de;
-        if (std::abs(r) <= 1e-13 * q || high - low <= 1e-16 * high)
-          break;
-        // Newton step with the derivative of the flow stress.
-        const double rate    = dt > 0 ? de / dt : 0.0;
-        const double hard    = flow.strain_hardening(state.plastic_strain + de);
-        const double dhard   = flow.strain_hardening_slope(state.plastic_strain + de);
-        const double factor  = flow.rate_factor(rate);
-        const double dfactor = rate / flow.reference_rate > 1 && de > 0 ?
-                                 flow.C / de :
-                                 0.0;
-        const double slope =
-          -3 * shear_modulus - (dhard * factor + hard * dfactor) * thermal;
-        double next = de - r / slope;
-        if (!(next > low && next < high))
-          next = 0.5 * (low + high);
-        de = next;
-      }
+    {
+      const double r = residual(de);
+      if (r > 0)
+        low = de;
+      else
+        high = de;
+      if (std::abs(r) <= 1e-13 * q || high - low <= 1e-16 * high)
+        break;
+      // Newton step with the derivative of the flow stress.
+      const double rate = dt > 0 ? de / dt : 0.0;
+      const double hard = flow.strain_hardening(state.plastic_strain + de);
+      const double dhard
+        = flow.strain_hardening_slope(state.plastic_strain + de);
+      const double factor = flow.rate_factor(rate);
+      const double dfactor
+        = rate / flow.reference_rate > 1 && de > 0 ? flow.C / de : 0.0;
+      const double slope
+        = -3 * shear_modulus - (dhard * factor + hard * dfactor) * thermal;
+      double next = de - r / slope;
+      if (!(next > low && next < high))
+        next = 0.5 * (low + high);
+      de = next;
+    }
 
     const double sigma_y = q - 3 * shear_modulus * de;
     const double scale   = sigma_y / q;

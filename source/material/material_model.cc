@@ -1,5 +1,6 @@
 #include <deal.II/base/utilities.h>
 #include <hyfrac/material/hypoelastic.h>
+#include <hyfrac/material/johnson_cook_plasticity.h>
 #include <hyfrac/material/material_model.h>
 
 namespace hyfrac
@@ -12,10 +13,12 @@ namespace hyfrac
     prm.declare_entry(
       "Model",
       "hypoelastic",
-      Patterns::Selection("hypoelastic"),
+      Patterns::Selection("hypoelastic|johnson-cook"),
       "Constitutive model. 'hypoelastic': isotropic linear hypoelasticity "
       "with the Truesdell stress rate (equation 5 of the paper without "
-      "plasticity and damage).");
+      "plasticity and damage). 'johnson-cook': the same elastic trial, "
+      "returned to a J2 yield surface with the Johnson-Cook flow stress "
+      "(subsection Johnson-Cook), with adiabatic heating (equation 6).");
     prm.declare_entry("Density",
                       "7850",
                       Patterns::Double(),
@@ -28,6 +31,23 @@ namespace hyfrac
                       "0.3",
                       Patterns::Double(),
                       "Poisson's ratio nu, -1 < nu < 0.5 (dimensionless).");
+    prm.declare_entry("Specific heat",
+                      "383",
+                      Patterns::Double(),
+                      "Specific heat capacity c (J/(kg K)); plastic models.");
+    prm.declare_entry("Inelastic heat fraction",
+                      "0.9",
+                      Patterns::Double(),
+                      "Efficiency ratio eta of equation (6): the share of the "
+                      "plastic work that heats the material (dimensionless, "
+                      "0 to 1).");
+    prm.declare_entry("Initial temperature",
+                      "298",
+                      Patterns::Double(),
+                      "Temperature at the start (K); plastic models.");
+    prm.enter_subsection("Johnson-Cook");
+    JohnsonCookFlow::declare_parameters(prm);
+    prm.leave_subsection();
   }
 
   std::unique_ptr<MaterialModel>
@@ -47,6 +67,25 @@ namespace hyfrac
                  "Poisson's ratio",
                  "must lie in (-1, 0.5); 0.5 would be incompressible, "
                  "with an infinite wave speed");
-    return std::make_unique<Hypoelastic>(density, young, nu);
+    const Hypoelastic elastic(density, young, nu);
+    if (prm.get("Model") == "hypoelastic")
+      return std::make_unique<Hypoelastic>(elastic);
+
+    const double c   = prm.get_double("Specific heat");
+    const double eta = prm.get_double("Inelastic heat fraction");
+    const double T0  = prm.get_double("Initial temperature");
+    if (!(c > 0))
+      file.error(path, "Specific heat", "must be positive");
+    if (!(eta >= 0 && eta <= 1))
+      file.error(path, "Inelastic heat fraction", "must lie in [0, 1]");
+    if (!(T0 > 0))
+      file.error(path, "Initial temperature", "must be positive (K)");
+    prm.enter_subsection("Johnson-Cook");
+    auto flow_path = path;
+    flow_path.push_back("Johnson-Cook");
+    const JohnsonCookFlow flow
+      = JohnsonCookFlow::parse_parameters(prm, file, flow_path);
+    prm.leave_subsection();
+    return std::make_unique<JohnsonCookPlasticity>(elastic, flow, c, eta, T0);
   }
 } // namespace hyfrac

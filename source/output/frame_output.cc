@@ -56,8 +56,20 @@ namespace hyfrac
       element.values[e]   = solid.element_index_in_body[e];
     }
     const std::vector<VtuField> point_data = {displacement, node_velocity};
-    const std::vector<VtuField> cell_data
+    std::vector<VtuField>       cell_data
       = {stress, pressure, von_mises, work, body, element};
+    if (!solid.plastic_state.empty())
+    {
+      VtuField plastic{"equivalent plastic strain", 1, {}};
+      VtuField temperature{"temperature", 1, {}};
+      for (const auto &state : solid.plastic_state)
+      {
+        plastic.values.push_back(state.plastic_strain);
+        temperature.values.push_back(state.temperature);
+      }
+      cell_data.push_back(plastic);
+      cell_data.push_back(temperature);
+    }
 
     const unsigned int rank    = Utilities::MPI::this_mpi_process(communicator);
     const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(communicator);

@@ -476,6 +476,8 @@ namespace hyfrac
     stats.add("momentum y (kg m/s)", b.momentum[1]);
     stats.add("momentum z (kg m/s)", b.momentum[2]);
     stats.add("max penetration (m)", b.max_penetration);
+    if (!solid_model->plastic_state.empty())
+      stats.add("plastic work (J)", solid_model->plastic_work());
     stats.end_row(Utilities::MPI::this_mpi_process(communicator) == 0);
 
     if (write_frames)

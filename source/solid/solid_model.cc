@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <deal.II/base/parallel.h>
 #include <deal.II/distributed/shared_tria.h>
 #include <deal.II/dofs/dof_handler.h>
@@ -157,6 +158,17 @@ namespace hyfrac
     }
     mass.compress(VectorOperation::add);
 
+    plastic_state.clear();
+    if (std::any_of(models.begin(),
+                    models.end(),
+                    [](const auto &m) { return m->has_plastic_state(); }))
+    {
+      plastic_state.resize(n_elements);
+      for (unsigned int e = 0; e < n_elements; ++e)
+        plastic_state[e].temperature
+          = models[element_body[e]]->initial_temperature();
+    }
+
     blocks.clear();
     for (unsigned int e = 0; e < n_elements; ++e)
       if (blocks.empty() || blocks.back().body != element_body[e])
@@ -216,6 +228,17 @@ namespace hyfrac
   {
     position.update_ghost_values();
     velocity.update_ghost_values();
+  }
+
+  double
+  SolidModel::plastic_work() const
+  {
+    double work = 0;
+    for (unsigned int e = 0; e < plastic_state.size(); ++e)
+      work += plastic_state[e].plastic_work
+              * materials[element_body[e]]->reference_density()
+              * reference_volume[e];
+    return Utilities::MPI::sum(work, communicator);
   }
 
   double

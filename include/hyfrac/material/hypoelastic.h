@@ -54,6 +54,13 @@ namespace hyfrac
                g * d[5]}};
     }
 
+    /// No correction of the trial stress: the elastic law is the trial.
+    template <typename T>
+    void
+    correct(Sym3T<T> &, const double, const unsigned int, const T) const
+    {
+    }
+
     /// The square of the speed that sets the element's stable step L / c
     /// (L the smallest altitude), at the current density rho0 V0 / V.
     template <typename T>

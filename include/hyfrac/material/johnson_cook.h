@@ -1,10 +1,10 @@
 #ifndef hyfrac_material_johnson_cook_h
 #define hyfrac_material_johnson_cook_h
 
-#include <hyfrac/base/small_matrix.h>
-
 #include <algorithm>
 #include <cmath>
+#include <hyfrac/base/parameter_file.h>
+#include <hyfrac/base/small_matrix.h>
 
 namespace hyfrac
 {
@@ -21,13 +21,23 @@ namespace hyfrac
    */
   struct JohnsonCookFlow
   {
-    double A;              ///< Pa
-    double B;              ///< Pa
-    double n;              ///< dimensionless
-    double C;              ///< dimensionless
-    double reference_rate; ///< 1/s
-    double m;              ///< dimensionless
-    double room_temperature; ///< K
+    /// Declares the entries of a "Johnson-Cook" subsection.
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+
+    /// Reads the subsection @p prm is in (at @p path of @p file).
+    static JohnsonCookFlow
+    parse_parameters(const dealii::ParameterHandler &prm,
+                     const ParameterFile            &file,
+                     const std::vector<std::string> &path);
+
+    double A;                   ///< Pa
+    double B;                   ///< Pa
+    double n;                   ///< dimensionless
+    double C;                   ///< dimensionless
+    double reference_rate;      ///< 1/s
+    double m;                   ///< dimensionless
+    double room_temperature;    ///< K
     double melting_temperature; ///< K
 
     double
@@ -54,18 +64,20 @@ namespace hyfrac
     double
     thermal_factor(const double temperature) const
     {
-      const double t = std::clamp((temperature - room_temperature) /
-                                    (melting_temperature - room_temperature),
+      const double t = std::clamp((temperature - room_temperature)
+                                    / (melting_temperature - room_temperature),
                                   0.0,
                                   1.0);
       return t > 0 ? 1 - std::pow(t, m) : 1.0;
     }
 
     double
-    stress(const double eps_p, const double rate, const double temperature) const
+    stress(const double eps_p,
+           const double rate,
+           const double temperature) const
     {
-      return strain_hardening(eps_p) * rate_factor(rate) *
-             thermal_factor(temperature);
+      return strain_hardening(eps_p) * rate_factor(rate)
+             * thermal_factor(temperature);
     }
   };
 

@@ -45,6 +45,20 @@ namespace hyfrac
                     const unsigned int end,
                     const double       dt) const = 0;
 
+    /// Whether the model keeps a PlasticState per element.
+    virtual bool
+    has_plastic_state() const
+    {
+      return false;
+    }
+
+    /// Temperature at the start, K (for models that track it).
+    virtual double
+    initial_temperature() const
+    {
+      return 0;
+    }
+
     /// Complementary elastic energy density s : C^-1 : s / 2 of a stress
     /// (J/m^3), used for reporting the stored energy of initial stresses.
     virtual double

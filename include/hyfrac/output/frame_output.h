@@ -20,7 +20,8 @@ namespace hyfrac
    *
    * Point data: displacement and velocity; cell data: Cauchy stress
    * (symmetric tensor), pressure (-tr(sigma)/3, positive in compression),
-   * von Mises stress, stress work density, body and element number.
+   * von Mises stress, stress work density, body and element number; for
+   * plastic materials also equivalent plastic strain and temperature.
    */
   class FrameOutput
   {

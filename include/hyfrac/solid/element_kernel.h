@@ -30,6 +30,9 @@
  * the stress rotates exactly; in simple shear the convected rate is linear
  * in time and the midpoint rule is exact.
  *
+ * A plastic law corrects the trial stress (Law::correct) before the work
+ * and the forces are taken from it.
+ *
  * Everything is evaluated through adjugates, so an element needs two
  * divisions and no square root, and four elements go through the loop at
  * a time, one per vector lane.
@@ -53,13 +56,14 @@ namespace hyfrac
      */
     template <typename T, class Law>
     HYFRAC_INLINE void
-    element_update(const Law      &law,
-                   const double    dt,
-                   const Mat3T<T> &edges,
-                   const Mat3T<T> &dv,
-                   const T         inverse_reference_volume,
-                   Sym3T<T>       &stress,
-                   T              &work,
+    element_update(const Law         &law,
+                   const double       dt,
+                   const Mat3T<T>    &edges,
+                   const Mat3T<T>    &dv,
+                   const T            inverse_reference_volume,
+                   const unsigned int first_element,
+                   Sym3T<T>          &stress,
+                   T                 &work,
                    T (&force)[12],
                    T &volume,
                    T &rate2)
@@ -117,12 +121,15 @@ namespace hyfrac
       stress                    = push_forward(adj_a, old_stress, inv_det_a);
       const Sym3T<T> inc
         = push_forward(adj_b, law.template increment<T>(d, dt), inv_det_b);
+      for (unsigned int k = 0; k < 6; ++k)
+        stress[k] += inc[k];
+      law.template correct<T>(stress,
+                              dt,
+                              first_element,
+                              volume * inverse_reference_volume);
       Sym3T<T> mid_stress;
       for (unsigned int k = 0; k < 6; ++k)
-      {
-        stress[k] += inc[k];
         mid_stress[k] = 0.5 * (old_stress[k] + stress[k]);
-      }
       work += dt * volume * det_b * contract(mid_stress, d);
 
       // Nodal forces -V sigma grad N_a = -sigma cof_a / 6 (row a - 1 of the
@@ -260,6 +267,7 @@ namespace hyfrac
                                           edges,
                                           dv,
                                           inverse_volume,
+                                          e,
                                           stress,
                                           work_done,
                                           force,
@@ -290,6 +298,7 @@ namespace hyfrac
                                            edges,
                                            dv,
                                            inverse_reference_volume[e],
+                                           e,
                                            stresses[e],
                                            stress_work[e],
                                            force,

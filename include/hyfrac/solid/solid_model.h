@@ -6,6 +6,7 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/lac/la_parallel_vector.h>
 #include <hyfrac/base/small_matrix.h>
+#include <hyfrac/material/johnson_cook.h>
 #include <memory>
 #include <string>
 #include <vector>
@@ -84,6 +85,10 @@ namespace hyfrac
     void
     update_ghosts();
 
+    /// Sum over all ranks of the plastic work since the start, J.
+    double
+    plastic_work() const;
+
     /// Sum over all ranks of the complementary elastic energy of the current
     /// stresses, J.
     double
@@ -135,8 +140,11 @@ namespace hyfrac
     std::vector<double>                      reference_volume; ///< m^3
     std::vector<double> inverse_reference_volume;              ///< 1/m^3
     /// Work of the stresses per element since the start, J.
-    std::vector<double>       stress_work;
-    std::vector<double>       element_force; ///< 12 per element, N
+    std::vector<double> stress_work;
+    std::vector<double> element_force; ///< 12 per element, N
+    /// Plastic strain, temperature, plastic work per element; empty unless
+    /// some body's material is plastic.
+    std::vector<PlasticState> plastic_state;
     std::vector<unsigned int> element_body;
     std::vector<unsigned int> element_index_in_body;
     std::vector<ElementBlock> blocks;

@@ -1,0 +1,90 @@
+#include <hyfrac/material/johnson_cook_plasticity.h>
+#include <hyfrac/solid/element_kernel.h>
+
+namespace hyfrac
+{
+  namespace
+  {
+    // What the element kernel sees: the elastic law's increment and wave
+    // speed, and a plastic correction of the trial stress per element.
+    struct PlasticLaw
+    {
+      const JohnsonCookPlasticity &model;
+      PlasticState *const          state;
+
+      template <typename T>
+      Sym3T<T>
+      increment(const Sym3T<T> &d, const double dt) const
+      {
+        return model.elastic.increment<T>(d, dt);
+      }
+
+      template <typename T>
+      T
+      wave_speed_squared(const T volume_ratio) const
+      {
+        return model.elastic.wave_speed_squared<T>(volume_ratio);
+      }
+
+      void
+      correct_one(Sym3              &stress,
+                  const double       dt,
+                  const unsigned int element,
+                  const double       volume_ratio) const
+      {
+        radial_return(model.flow,
+                      model.elastic.mu,
+                      dt,
+                      model.elastic.density / volume_ratio,
+                      model.specific_heat,
+                      model.heat_fraction,
+                      stress,
+                      state[element]);
+      }
+
+      template <typename T>
+      void
+      correct(Sym3T<T>          &stress,
+              const double       dt,
+              const unsigned int first_element,
+              const T            volume_ratio) const
+      {
+        if constexpr (std::is_same_v<T, double>)
+          correct_one(stress, dt, first_element, volume_ratio);
+        else
+          for (unsigned int l = 0; l < internal::n_lanes; ++l)
+          {
+            Sym3 s;
+            for (unsigned int k = 0; k < 6; ++k)
+              s[k] = stress[k][l];
+            correct_one(s, dt, first_element + l, volume_ratio[l]);
+            for (unsigned int k = 0; k < 6; ++k)
+              stress[k][l] = s[k];
+          }
+      }
+    };
+  } // namespace
+
+  JohnsonCookPlasticity::JohnsonCookPlasticity(const Hypoelastic     &elastic,
+                                               const JohnsonCookFlow &flow,
+                                               const double specific_heat,
+                                               const double heat_fraction,
+                                               const double initial_temperature)
+      : elastic(elastic)
+      , flow(flow)
+      , specific_heat(specific_heat)
+      , heat_fraction(heat_fraction)
+      , start_temperature(initial_temperature)
+  {
+  }
+
+  double
+  JohnsonCookPlasticity::update_elements(SolidModel        &solid,
+                                         const unsigned int begin,
+                                         const unsigned int end,
+                                         const double       dt) const
+  {
+    const PlasticLaw law{*this, solid.plastic_state.data()};
+    return update_element_block(law, solid, begin, end, dt);
+  }
+} // namespace hyfrac

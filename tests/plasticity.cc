@@ -1,0 +1,103 @@
+// Johnson-Cook plasticity in the explicit solver: a coarse Taylor bar (OFHC
+// copper, 190 m/s onto a rigid wall, REFERENCES.md).
+//
+// Checked against conservation laws, not yet against the experiment (the
+// plain one-point tetrahedron locks: it ends about 7 % too long, as
+// OpenRadioss's TETRA4 does; the anti-locking element comes with issue 3):
+// 1. energy balance (kinetic + stress work + contact = initial) within 1 %
+//    at every frame, with nearly all of the kinetic energy turned into
+//    plastic work;
+// 2. in every element, the temperature rise is eta w_p / c (equation 6)
+//    to 1e-8, w_p the specific plastic work;
+// 3. the bar got shorter and its impact end wider than at the start.
+
+#include "tests.h"
+
+#include <algorithm>
+
+using namespace hyfrac;
+using namespace hyfrac_test;
+
+int
+main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv);
+  const std::string prm = R"(
+subsection Simulation
+  set End time = 8e-5
+  set Gravity = 0, 0, 0
+end)" + output_section("taylor", 1e-5)
+                          + R"(
+subsection Bodies
+  set Names = bar
+  subsection bar
+    set Mesh = cylinder
+    set Radius = 0.00381
+    set Length = 0.0254
+    set Refinements = 1
+    set Rotation axis = 0, 1, 0
+    set Rotation angle = 90
+    set Translation = 0, 0, 0.01271
+    set Velocity = 0, 0, -190
+    subsection Material
+      set Model = johnson-cook
+      set Density = 8960
+      set Young's modulus = 124e9
+      set Poisson's ratio = 0.34
+      set Specific heat = 383
+      set Inelastic heat fraction = 0.9
+    end
+  end
+end
+subsection Ground
+  set Planes = wall
+end)";
+  Simulator simulator(write_prm("taylor", prm));
+  simulator.run();
+  const auto &stats  = simulator.statistics();
+  const auto  errors = stats.column("energy balance error (relative)");
+  double      worst  = 0;
+  for (const double e : errors)
+    worst = std::max(worst, std::abs(e));
+  // The mesh's own kinetic energy (a faceted cylinder is a little smaller
+  // than the real one).
+  const double initial = stats.column("kinetic energy (J)")[0];
+  const double plastic = stats.last("plastic work (J)");
+  std::cout << "plastic work " << plastic << " J of " << initial
+            << " J; stress work " << stats.last("strain energy (J)") << " J"
+            << std::endl;
+  check("Taylor bar: largest energy balance error", worst, 0, 0.01);
+  check_true("Taylor bar: over 90 % of the kinetic energy became plastic "
+             "work, and no more than the stress work",
+             plastic > 0.9 * initial
+               && plastic <= stats.last("strain energy (J)"));
+
+  const SolidModel &solid = simulator.solid();
+  double            heat  = 0;
+  for (const auto &state : solid.plastic_state)
+    heat = std::max(heat,
+                    std::abs(state.temperature - 298
+                             - 0.9 * state.plastic_work / 383)
+                      / std::max(1.0, state.temperature - 298));
+  check("Taylor bar: temperature rise = eta w_p / c in every element",
+        heat,
+        0,
+        1e-8);
+
+  double z_min = 1e9, z_max = -1e9, foot = 0;
+  for (unsigned int n = 0; n < solid.n_owned_nodes(); ++n)
+  {
+    z_min = std::min(z_min, solid.position.local_element(3 * n + 2));
+    z_max = std::max(z_max, solid.position.local_element(3 * n + 2));
+  }
+  for (unsigned int n = 0; n < solid.n_owned_nodes(); ++n)
+    if (solid.position.local_element(3 * n + 2) < z_min + 5e-4)
+      foot = std::max(foot,
+                      std::hypot(solid.position.local_element(3 * n),
+                                 solid.position.local_element(3 * n + 1)));
+  std::cout << "Taylor bar, plain tetrahedron: final length "
+            << 1e3 * (z_max - z_min) << " mm (experiment 16.2), footprint "
+            << 2e3 * foot << " mm (experiment 13.56)" << std::endl;
+  check_true("Taylor bar: shorter than 25.4 mm and wider than 7.62 mm",
+             z_max - z_min < 0.0254 && 2 * foot > 0.00762);
+}
