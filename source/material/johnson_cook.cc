@@ -94,7 +94,16 @@ namespace hyfrac
     Sym3         s = stress;
     for (unsigned int k = 0; k < 3; ++k)
       s[k] -= p;
-    const double q        = std::sqrt(1.5 * small_matrix::contract(s, s));
+    // The rate factor is at least 1, so q at or below the static flow stress
+    // is an elastic step.
+    const double q2 = 1.5 * small_matrix::contract(s, s);
+    if (state.static_yield_stress < 0)
+      state.static_yield_stress =
+        flow.strain_hardening(state.plastic_strain) *
+        flow.thermal_factor(state.temperature);
+    if (q2 <= state.static_yield_stress * state.static_yield_stress)
+      return 0;
+    const double q        = std::sqrt(q2);
     const double thermal  = flow.thermal_factor(state.temperature);
     const auto   residual = [&](const double de)
     {
@@ -150,6 +159,8 @@ namespace hyfrac
     state.plastic_strain += de;
     state.plastic_work += work;
     state.temperature += efficiency * work / specific_heat;
+    state.static_yield_stress = flow.strain_hardening(state.plastic_strain) *
+                                flow.thermal_factor(state.temperature);
     return de;
   }
 } // namespace hyfrac

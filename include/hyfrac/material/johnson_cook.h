@@ -87,6 +87,10 @@ namespace hyfrac
     double plastic_strain = 0; ///< equivalent plastic strain
     double temperature    = 0; ///< K
     double plastic_work   = 0; ///< specific, J/kg
+    /// (A + B eps_p^n)(1 - T*^m), the flow stress at the reference rate, Pa;
+    /// it changes only in plastic steps, so elastic steps need no pow().
+    /// Negative: not yet known.
+    double static_yield_stress = -1;
   };
 
   /**
