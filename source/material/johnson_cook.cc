@@ -103,51 +103,46 @@ namespace hyfrac
         flow.thermal_factor(state.temperature);
     if (q2 <= state.static_yield_stress * state.static_yield_stress)
       return 0;
-    const double q        = std::sqrt(q2);
-    const double thermal  = flow.thermal_factor(state.temperature);
-    const auto   residual = [&](const double de)
-    {
-      const double rate = dt > 0 ? de / dt : 0.0;
-      return q - 3 * shear_modulus * de
-             - flow.strain_hardening(state.plastic_strain + de)
-                 * flow.rate_factor(rate) * thermal;
-    };
-    if (residual(0) <= 0)
-      return 0;
+    const double q       = std::sqrt(q2);
+    const double thermal = flow.thermal_factor(state.temperature);
+    const double G3      = 3 * shear_modulus;
 
-    // residual is decreasing in de; it is positive at 0 and negative at
-    // q / (3 G), which brackets the root.
-    double low = 0, high = q / (3 * shear_modulus);
-    double de
-      = std::min(residual(0)
-                   / (3 * shear_modulus
-                      + flow.strain_hardening_slope(state.plastic_strain)
-                          * thermal),
-                 high);
+    // The residual r(de) = q - 3 G de - sigma_y(eps_p + de, de / dt, T)
+    // decreases in de; it is positive at 0 (checked above) and negative at
+    // q / (3 G), which brackets the root. One pow() and one log() per
+    // iteration give r and its slope.
+    double low = 0, high = q / G3;
+    double de  = std::min((q - state.static_yield_stress) /
+                           (G3 + flow.strain_hardening_slope(
+                                   state.plastic_strain) *
+                                   thermal),
+                         high);
     for (unsigned int iteration = 0; iteration < 60; ++iteration)
-    {
-      const double r = residual(de);
-      if (r > 0)
-        low = de;
-      else
-        high = de;
-      if (std::abs(r) <= 1e-13 * q || high - low <= 1e-16 * high)
-        break;
-      // Newton step with the derivative of the flow stress.
-      const double rate = dt > 0 ? de / dt : 0.0;
-      const double hard = flow.strain_hardening(state.plastic_strain + de);
-      const double dhard
-        = flow.strain_hardening_slope(state.plastic_strain + de);
-      const double factor = flow.rate_factor(rate);
-      const double dfactor
-        = rate / flow.reference_rate > 1 && de > 0 ? flow.C / de : 0.0;
-      const double slope
-        = -3 * shear_modulus - (dhard * factor + hard * dfactor) * thermal;
-      double next = de - r / slope;
-      if (!(next > low && next < high))
-        next = 0.5 * (low + high);
-      de = next;
-    }
+      {
+        const double eps   = state.plastic_strain + de;
+        const double power = eps > 0 ? flow.B * std::pow(eps, flow.n) : 0.0;
+        const double hard  = flow.A + power;
+        const double dhard = eps > 0 ? flow.n * power / eps : 0.0;
+        const double ratio = dt > 0 ? de / (dt * flow.reference_rate) : 0.0;
+        double       factor = 1, dfactor = 0;
+        if (ratio > 1)
+          {
+            factor  = 1 + flow.C * std::log(ratio);
+            dfactor = flow.C / de;
+          }
+        const double r = q - G3 * de - hard * factor * thermal;
+        if (r > 0)
+          low = de;
+        else
+          high = de;
+        if (std::abs(r) <= 1e-12 * q || high - low <= 1e-16 * high)
+          break;
+        const double slope = -G3 - (dhard * factor + hard * dfactor) * thermal;
+        double       next  = de - r / slope;
+        if (!(next > low && next < high))
+          next = 0.5 * (low + high);
+        de = next;
+      }
 
     const double sigma_y = q - 3 * shear_modulus * de;
     const double scale   = sigma_y / q;
