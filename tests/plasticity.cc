@@ -9,19 +9,56 @@
 //    plastic work;
 // 2. in every element, the temperature rise is eta w_p / c (equation 6)
 //    to 1e-8, w_p the specific plastic work;
-// 3. the bar got shorter and its impact end wider than at the start.
+// 3. the bar got shorter and its impact end wider than at the start;
+// 4. the library material "4340 steel" gives Johnson and Cook's (1983)
+//    constants, and an entry the file sets itself wins over the library.
 
 #include "tests.h"
 
 #include <algorithm>
+#include <hyfrac/material/johnson_cook_plasticity.h>
 
 using namespace hyfrac;
 using namespace hyfrac_test;
+
+namespace
+{
+  void
+  library_material()
+  {
+    const std::string prm = R"(
+subsection Simulation
+  set Gravity = 0, 0, 0
+end)" + output_section("library")
+                            + R"(
+subsection Bodies
+  set Names = bar
+  subsection bar
+    subsection Material
+      set Library material = 4340 steel
+      set Density = 7850
+    end
+  end
+end)";
+    Simulator  simulator(write_prm("library", prm));
+    const auto model = dynamic_cast<const JohnsonCookPlasticity *>(
+      simulator.solid().materials[0].get());
+    check_true("library: 4340 steel is Johnson-Cook with A = 792 MPa, "
+               "B = 510 MPa, n = 0.26, C = 0.014, m = 1.03, T_melt = 1793 K",
+               model != nullptr && model->flow.A == 792e6
+                 && model->flow.B == 510e6 && model->flow.n == 0.26
+                 && model->flow.C == 0.014 && model->flow.m == 1.03
+                 && model->flow.melting_temperature == 1793);
+    check_true("library: the file's own density wins",
+               model != nullptr && model->reference_density() == 7850);
+  }
+} // namespace
 
 int
 main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv);
+  library_material();
   const std::string prm = R"(
 subsection Simulation
   set End time = 8e-5

@@ -98,9 +98,8 @@ namespace hyfrac
     // is an elastic step.
     const double q2 = 1.5 * small_matrix::contract(s, s);
     if (state.static_yield_stress < 0)
-      state.static_yield_stress =
-        flow.strain_hardening(state.plastic_strain) *
-        flow.thermal_factor(state.temperature);
+      state.static_yield_stress = flow.strain_hardening(state.plastic_strain)
+                                  * flow.thermal_factor(state.temperature);
     if (q2 <= state.static_yield_stress * state.static_yield_stress)
       return 0;
     const double q       = std::sqrt(q2);
@@ -112,37 +111,36 @@ namespace hyfrac
     // q / (3 G), which brackets the root. One pow() and one log() per
     // iteration give r and its slope.
     double low = 0, high = q / G3;
-    double de  = std::min((q - state.static_yield_stress) /
-                           (G3 + flow.strain_hardening_slope(
-                                   state.plastic_strain) *
-                                   thermal),
-                         high);
+    double de = std::min(
+      (q - state.static_yield_stress)
+        / (G3 + flow.strain_hardening_slope(state.plastic_strain) * thermal),
+      high);
     for (unsigned int iteration = 0; iteration < 60; ++iteration)
+    {
+      const double eps    = state.plastic_strain + de;
+      const double power  = eps > 0 ? flow.B * std::pow(eps, flow.n) : 0.0;
+      const double hard   = flow.A + power;
+      const double dhard  = eps > 0 ? flow.n * power / eps : 0.0;
+      const double ratio  = dt > 0 ? de / (dt * flow.reference_rate) : 0.0;
+      double       factor = 1, dfactor = 0;
+      if (ratio > 1)
       {
-        const double eps   = state.plastic_strain + de;
-        const double power = eps > 0 ? flow.B * std::pow(eps, flow.n) : 0.0;
-        const double hard  = flow.A + power;
-        const double dhard = eps > 0 ? flow.n * power / eps : 0.0;
-        const double ratio = dt > 0 ? de / (dt * flow.reference_rate) : 0.0;
-        double       factor = 1, dfactor = 0;
-        if (ratio > 1)
-          {
-            factor  = 1 + flow.C * std::log(ratio);
-            dfactor = flow.C / de;
-          }
-        const double r = q - G3 * de - hard * factor * thermal;
-        if (r > 0)
-          low = de;
-        else
-          high = de;
-        if (std::abs(r) <= 1e-12 * q || high - low <= 1e-16 * high)
-          break;
-        const double slope = -G3 - (dhard * factor + hard * dfactor) * thermal;
-        double       next  = de - r / slope;
-        if (!(next > low && next < high))
-          next = 0.5 * (low + high);
-        de = next;
+        factor  = 1 + flow.C * std::log(ratio);
+        dfactor = flow.C / de;
       }
+      const double r = q - G3 * de - hard * factor * thermal;
+      if (r > 0)
+        low = de;
+      else
+        high = de;
+      if (std::abs(r) <= 1e-12 * q || high - low <= 1e-16 * high)
+        break;
+      const double slope = -G3 - (dhard * factor + hard * dfactor) * thermal;
+      double       next  = de - r / slope;
+      if (!(next > low && next < high))
+        next = 0.5 * (low + high);
+      de = next;
+    }
 
     const double sigma_y = q - 3 * shear_modulus * de;
     const double scale   = sigma_y / q;
@@ -154,8 +152,8 @@ namespace hyfrac
     state.plastic_strain += de;
     state.plastic_work += work;
     state.temperature += efficiency * work / specific_heat;
-    state.static_yield_stress = flow.strain_hardening(state.plastic_strain) *
-                                flow.thermal_factor(state.temperature);
+    state.static_yield_stress = flow.strain_hardening(state.plastic_strain)
+                                * flow.thermal_factor(state.temperature);
     return de;
   }
 } // namespace hyfrac

@@ -1,6 +1,7 @@
 #include <deal.II/base/utilities.h>
 #include <hyfrac/material/hypoelastic.h>
 #include <hyfrac/material/johnson_cook_plasticity.h>
+#include <hyfrac/material/material_library.h>
 #include <hyfrac/material/material_model.h>
 
 namespace hyfrac
@@ -10,6 +11,13 @@ namespace hyfrac
   void
   declare_material_parameters(ParameterHandler &prm)
   {
+    prm.declare_entry(
+      "Library material",
+      "none",
+      Patterns::Selection(library_material_names()),
+      "A named parameter set (doc/materials.md gives every value and its "
+      "source): each entry of this subsection that the file does not set "
+      "takes the library's value. 'none': the defaults below.");
     prm.declare_entry(
       "Model",
       "hypoelastic",
@@ -55,6 +63,7 @@ namespace hyfrac
                         const ParameterFile            &file,
                         const std::vector<std::string> &path)
   {
+    apply_library_material(prm.get("Library material"), prm, file, path);
     const double density = prm.get_double("Density");
     const double young   = prm.get_double("Young's modulus");
     const double nu      = prm.get_double("Poisson's ratio");

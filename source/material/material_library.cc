@@ -1,0 +1,91 @@
+#include <hyfrac/material/material_library.h>
+#include <map>
+#include <utility>
+
+namespace hyfrac
+{
+  namespace
+  {
+    struct Entry
+    {
+      std::string subsection; ///< below "Material"; empty: Material itself
+      std::string name;
+      std::string value;
+    };
+    using Entries = std::vector<Entry>;
+
+    const std::map<std::string, Entries> &
+    library()
+    {
+      static const std::map<std::string, Entries> materials
+        = {// REFERENCES.md: Johnson-Cook constants of the Abaqus example
+           // "oblique impact of a copper rod" (also Uintah's library); elastic
+           // constants and specific heat from the same source.
+           {"OFHC copper",
+            {{"", "Model", "johnson-cook"},
+             {"", "Density", "8960"},
+             {"", "Young's modulus", "124e9"},
+             {"", "Poisson's ratio", "0.34"},
+             {"", "Specific heat", "383"},
+             {"Johnson-Cook", "A", "90e6"},
+             {"Johnson-Cook", "B", "292e6"},
+             {"Johnson-Cook", "n", "0.31"},
+             {"Johnson-Cook", "C", "0.025"},
+             {"Johnson-Cook", "Reference strain rate", "1"},
+             {"Johnson-Cook", "m", "1.09"},
+             {"Johnson-Cook", "Melting temperature", "1356"},
+             {"Johnson-Cook", "Room temperature", "298"}}},
+           // Johnson and Cook (1983), table of constants for 4340 steel
+           // (Rockwell C30); elastic constants and specific heat are typical
+           // handbook values for the alloy.
+           {"4340 steel",
+            {{"", "Model", "johnson-cook"},
+             {"", "Density", "7830"},
+             {"", "Young's modulus", "200e9"},
+             {"", "Poisson's ratio", "0.29"},
+             {"", "Specific heat", "477"},
+             {"Johnson-Cook", "A", "792e6"},
+             {"Johnson-Cook", "B", "510e6"},
+             {"Johnson-Cook", "n", "0.26"},
+             {"Johnson-Cook", "C", "0.014"},
+             {"Johnson-Cook", "Reference strain rate", "1"},
+             {"Johnson-Cook", "m", "1.03"},
+             {"Johnson-Cook", "Melting temperature", "1793"},
+             {"Johnson-Cook", "Room temperature", "298"}}}};
+      return materials;
+    }
+  } // namespace
+
+  std::string
+  library_material_names()
+  {
+    std::string names = "none";
+    for (const auto &[name, entries] : library())
+      names += "|" + name;
+    return names;
+  }
+
+  void
+  apply_library_material(const std::string              &name,
+                         dealii::ParameterHandler       &prm,
+                         const ParameterFile            &file,
+                         const std::vector<std::string> &path)
+  {
+    const auto material = library().find(name);
+    if (material == library().end())
+      return;
+    for (const auto &[subsection, entry, value] : material->second)
+    {
+      auto entry_path = path;
+      if (!subsection.empty())
+        entry_path.push_back(subsection);
+      if (file.line_of(entry_path, entry) != 0)
+        continue; // the file's own value wins
+      if (!subsection.empty())
+        prm.enter_subsection(subsection);
+      prm.set(entry, value);
+      if (!subsection.empty())
+        prm.leave_subsection();
+    }
+  }
+} // namespace hyfrac
