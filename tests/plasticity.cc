@@ -10,7 +10,11 @@
 // 2. in every element, the temperature rise is eta w_p / c (equation 6)
 //    to 1e-8, w_p the specific plastic work;
 // 3. the bar got shorter and its impact end wider than at the start;
-// 4. the library material "4340 steel" gives Johnson and Cook's (1983)
+// 4. the averaged-nodal-pressure tetrahedron under a homogeneous
+//    deformation rate (patch test, irregular mesh, boundary prescribed,
+//    interior free): every nodal volume ratio is det F, so every element's
+//    mean stress is K ln det(I + t A), to round-off;
+// 5. the library material "4340 steel" gives Johnson and Cook's (1983)
 //    constants, and an entry the file sets itself wins over the library.
 
 #include "tests.h"
@@ -52,6 +56,63 @@ end)";
     check_true("library: the file's own density wins",
                model != nullptr && model->reference_density() == 7850);
   }
+
+  void
+  nodal_pressure_patch()
+  {
+    // v = A X, 1/s; small enough to stay elastic-plastic without inversion.
+    const double A[3][3]
+      = {{0.8, 0.3, -0.2}, {0.1, -0.5, 0.4}, {-0.3, 0.2, 0.6}};
+    std::string velocity;
+    for (unsigned int i = 0; i < 3; ++i)
+      velocity += (i ? "; " : "") + std::to_string(A[i][0]) + "*x + "
+                  + std::to_string(A[i][1]) + "*y + " + std::to_string(A[i][2])
+                  + "*z";
+    const double      end_time = 0.01;
+    const std::string prm      = R"(
+subsection Simulation
+  set End time = )" + std::to_string(end_time)
+                            + R"(
+  set Gravity = 0, 0, 0
+end)" + output_section("nodal_patch")
+                            + R"(
+subsection Bodies
+  set Names = ball
+  subsection ball
+    set Mesh = sphere
+    set Radius = 1
+    set Refinements = 0
+    set Initial velocity function = )"
+                            + velocity + R"(
+    subsection Boundary conditions
+      set Prescribed velocity boundaries = 0
+      set Prescribed velocity = )"
+                            + velocity + R"(
+    end
+    subsection Material
+      set Library material = OFHC copper
+      set Tetrahedron = averaged nodal pressure
+    end
+  end
+end)";
+    Simulator simulator(write_prm("nodal_patch", prm));
+    simulator.run();
+    dealii::Tensor<2, 3> F;
+    for (unsigned int i = 0; i < 3; ++i)
+      for (unsigned int j = 0; j < 3; ++j)
+        F[i][j] = (i == j) + end_time * A[i][j];
+    const double K     = 124e9 / (3 * (1 - 2 * 0.34));
+    const double mean  = K * std::log(determinant(F));
+    double       error = 0;
+    for (const auto &s : simulator.solid().stress)
+      error = std::max(error,
+                       std::abs(small_matrix::trace(s) / 3 - mean)
+                         / std::abs(mean));
+    check("nodal pressure patch test: mean stress = K ln det F",
+          error,
+          0,
+          1e-9);
+  }
 } // namespace
 
 int
@@ -59,6 +120,7 @@ main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv);
   library_material();
+  nodal_pressure_patch();
   const std::string prm = R"(
 subsection Simulation
   set End time = 8e-5

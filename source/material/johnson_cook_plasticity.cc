@@ -9,8 +9,10 @@ namespace hyfrac
     // speed, and a plastic correction of the trial stress per element.
     struct PlasticLaw
     {
-      const JohnsonCookPlasticity &model;
-      PlasticState *const          state;
+      const JohnsonCookPlasticity             &model;
+      PlasticState *const                      state;
+      const std::array<unsigned int, 4> *const connectivity;
+      const double *const nodal_ratio; ///< null: the element's own pressure
 
       template <typename T>
       Sym3T<T>
@@ -40,6 +42,21 @@ namespace hyfrac
                       model.heat_fraction,
                       stress,
                       state[element]);
+        if (nodal_ratio != nullptr)
+        {
+          // The deviator stays; the mean stress is K ln(J-bar), J-bar the
+          // mean of the element's nodal volume ratios.
+          const auto  &nodes = connectivity[element];
+          const double j_bar
+            = 0.25
+              * (nodal_ratio[nodes[0]] + nodal_ratio[nodes[1]]
+                 + nodal_ratio[nodes[2]] + nodal_ratio[nodes[3]]);
+          const double bulk = model.elastic.lambda + 2 * model.elastic.mu / 3;
+          const double shift
+            = bulk * std::log(j_bar) - small_matrix::trace(stress) / 3;
+          for (unsigned int k = 0; k < 3; ++k)
+            stress[k] += shift;
+        }
       }
 
       template <typename T>
@@ -69,12 +86,14 @@ namespace hyfrac
                                                const JohnsonCookFlow &flow,
                                                const double specific_heat,
                                                const double heat_fraction,
-                                               const double initial_temperature)
+                                               const double initial_temperature,
+                                               const bool   nodal_pressure)
       : elastic(elastic)
       , flow(flow)
       , specific_heat(specific_heat)
       , heat_fraction(heat_fraction)
       , start_temperature(initial_temperature)
+      , nodal_pressure(nodal_pressure)
   {
   }
 
@@ -84,7 +103,11 @@ namespace hyfrac
                                          const unsigned int end,
                                          const double       dt) const
   {
-    const PlasticLaw law{*this, solid.plastic_state.data()};
+    const PlasticLaw law{*this,
+                         solid.plastic_state.data(),
+                         solid.connectivity.data(),
+                         nodal_pressure ? solid.nodal_volume_ratio.data()
+                                        : nullptr};
     return update_element_block(law, solid, begin, end, dt);
   }
 } // namespace hyfrac

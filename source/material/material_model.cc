@@ -53,6 +53,16 @@ namespace hyfrac
                       "298",
                       Patterns::Double(),
                       "Temperature at the start (K); plastic models.");
+    prm.declare_entry(
+      "Tetrahedron",
+      "plain",
+      Patterns::Selection("plain|averaged nodal pressure"),
+      "Element formulation of plastic models. 'plain': the one-point "
+      "tetrahedron, which locks in nearly incompressible plastic flow (too "
+      "stiff). 'averaged nodal pressure': the pressure comes from the mean of "
+      "the element's nodal volume ratios, each node's ratio averaged over "
+      "its elements (Bonet and Burton 1998, the idea of LS-DYNA's "
+      "nodal-pressure tetrahedron).");
     prm.enter_subsection("Johnson-Cook");
     JohnsonCookFlow::declare_parameters(prm);
     prm.leave_subsection();
@@ -95,6 +105,7 @@ namespace hyfrac
     const JohnsonCookFlow flow
       = JohnsonCookFlow::parse_parameters(prm, file, flow_path);
     prm.leave_subsection();
-    return std::make_unique<JohnsonCookPlasticity>(elastic, flow, c, eta, T0);
+    return std::make_unique<JohnsonCookPlasticity>(
+      elastic, flow, c, eta, T0, prm.get("Tetrahedron") != "plain");
   }
 } // namespace hyfrac

@@ -304,6 +304,8 @@ namespace hyfrac
   {
     SolidModel &solid  = *solid_model;
     double      stable = std::numeric_limits<double>::max();
+    if (!solid.nodal_volume_ratio.empty())
+      solid.update_nodal_volume_ratios();
     for (const auto &block : solid.blocks)
     {
       const double dt = solid.materials[block.body]->update_elements(

@@ -169,6 +169,13 @@ namespace hyfrac
           = models[element_body[e]]->initial_temperature();
     }
 
+    nodal_volume_ratio.clear();
+    reference_nodal_volume.clear();
+    if (std::any_of(models.begin(),
+                    models.end(),
+                    [](const auto &m) { return m->uses_nodal_pressure(); }))
+      nodal_volume_ratio.assign(local_nodes, 1.0);
+
     blocks.clear();
     for (unsigned int e = 0; e < n_elements; ++e)
       if (blocks.empty() || blocks.back().body != element_body[e])
@@ -192,6 +199,69 @@ namespace hyfrac
 
     for (unsigned int i = 0; i < 3 * local_nodes; ++i)
       position.local_element(i) = reference_position[i];
+
+    if (!nodal_volume_ratio.empty())
+    {
+      nodal_scratch.reinit(partitioner);
+      sum_element_quarters_at_nodes(reference_volume, reference_nodal_volume);
+    }
+  }
+
+  void
+  SolidModel::sum_element_quarters_at_nodes(
+    const std::vector<double> &per_element,
+    std::vector<double>       &per_node)
+  {
+    nodal_scratch   = 0;
+    double *const s = nodal_scratch.begin();
+    parallel::apply_to_subranges(
+      0U,
+      local_nodes,
+      [&](const unsigned int begin, const unsigned int end)
+      {
+        for (unsigned int n = begin; n < end; ++n)
+        {
+          double sum = 0;
+          for (unsigned int k = gather_offset[n]; k < gather_offset[n + 1]; ++k)
+            sum += per_element[gather_entry[k] / 12];
+          s[3 * n] = 0.25 * sum;
+        }
+      },
+      2048);
+    nodal_scratch.compress(VectorOperation::add);
+    nodal_scratch.update_ghost_values();
+    per_node.resize(local_nodes);
+    for (unsigned int n = 0; n < local_nodes; ++n)
+      per_node[n] = nodal_scratch.local_element(3 * n);
+    nodal_scratch.zero_out_ghost_values();
+  }
+
+  void
+  SolidModel::update_nodal_volume_ratios()
+  {
+    const double *const x = position.begin();
+    parallel::apply_to_subranges(
+      0U,
+      static_cast<unsigned int>(connectivity.size()),
+      [&](const unsigned int begin, const unsigned int end)
+      {
+        for (unsigned int e = begin; e < end; ++e)
+        {
+          const auto   &c  = connectivity[e];
+          const double *x0 = x + 3 * c[0];
+          Mat3          edges;
+          for (unsigned int b = 0; b < 3; ++b)
+            for (unsigned int i = 0; i < 3; ++i)
+              edges[3 * i + b] = x[3 * c[b + 1] + i] - x0[i];
+          double det;
+          small_matrix::adjugate(edges, det);
+          volume[e] = det / 6;
+        }
+      },
+      1024);
+    sum_element_quarters_at_nodes(volume, nodal_volume_ratio);
+    for (unsigned int n = 0; n < local_nodes; ++n)
+      nodal_volume_ratio[n] /= reference_nodal_volume[n];
   }
 
   void

@@ -24,7 +24,8 @@ namespace hyfrac
                           const JohnsonCookFlow &flow,
                           const double           specific_heat,
                           const double           heat_fraction,
-                          const double           initial_temperature);
+                          const double           initial_temperature,
+                          const bool             nodal_pressure);
 
     double
     reference_density() const override
@@ -56,11 +57,21 @@ namespace hyfrac
       return start_temperature;
     }
 
+    bool
+    uses_nodal_pressure() const override
+    {
+      return nodal_pressure;
+    }
+
     const Hypoelastic     elastic;
     const JohnsonCookFlow flow;
     const double          specific_heat;     ///< J/(kg K)
     const double          heat_fraction;     ///< eta of equation (6)
     const double          start_temperature; ///< K
+    /// Pressure -K ln(J-bar) from the mean of the element's nodal volume
+    /// ratios (Bonet and Burton 1998) instead of the element's own
+    /// hypoelastic mean stress: no volumetric locking in plastic flow.
+    const bool nodal_pressure;
   };
 } // namespace hyfrac
 

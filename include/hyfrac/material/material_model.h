@@ -52,6 +52,14 @@ namespace hyfrac
       return false;
     }
 
+    /// Whether the model takes its pressure from the averaged nodal volume
+    /// ratio (SolidModel::nodal_volume_ratio) instead of the element's own.
+    virtual bool
+    uses_nodal_pressure() const
+    {
+      return false;
+    }
+
     /// Temperature at the start, K (for models that track it).
     virtual double
     initial_temperature() const

@@ -81,6 +81,13 @@ namespace hyfrac
     void
     gather_element_forces();
 
+    /// Fills nodal_volume_ratio from the current positions: for each node,
+    /// J_a = (sum of V_e / 4) / (sum of V0_e / 4) over its elements on all
+    /// ranks (the averaged-nodal-pressure tetrahedron, Bonet and Burton
+    /// 1998). Also sets the elements' current volumes.
+    void
+    update_nodal_volume_ratios();
+
     /// Makes the ghost entries of positions and velocities current.
     void
     update_ghosts();
@@ -132,6 +139,9 @@ namespace hyfrac
     std::vector<std::uint64_t> node_boundary_ids; ///< bit b: on boundary b
     /// Owned nodes on the boundary of their body: the candidates for contact.
     std::vector<unsigned int> surface_nodes;
+    /// J_a per local node (ghosts included); empty unless a material uses
+    /// the averaged nodal pressure.
+    std::vector<double> nodal_volume_ratio;
 
     // Elements: the locally owned tetrahedra.
     std::vector<std::array<unsigned int, 4>> connectivity;
@@ -154,6 +164,15 @@ namespace hyfrac
     ElementFailure failure;
 
   private:
+    /// Sums a quarter of @p per_element over the elements of each node, on
+    /// all ranks, into @p per_node (local nodes, ghosts included).
+    void
+    sum_element_quarters_at_nodes(const std::vector<double> &per_element,
+                                  std::vector<double>       &per_node);
+
+    std::vector<double> reference_nodal_volume; ///< sum of V0_e / 4, m^3
+    Vector              nodal_scratch;          ///< component 0 used
+
     unsigned int                    owned_nodes     = 0;
     unsigned int                    local_nodes     = 0;
     dealii::types::global_dof_index global_elements = 0;
