@@ -117,6 +117,22 @@ namespace
           std::sqrt(3.0) * stress[3],
           expected,
           1e-6);
+
+    // The total-rate form: the effective rate of pure shear is
+    // gammadot / sqrt(3), and steady flow gives the same stress.
+    PlasticState total;
+    total.temperature = 298;
+    Sym3 shear{};
+    for (unsigned int i = 0; i < 200000; ++i)
+    {
+      shear[3] += G * gamma_rate * dt;
+      radial_return(
+        flow, G, dt, rho, c, 0, shear, total, gamma_rate / std::sqrt(3.0));
+    }
+    check("rate factor, total-rate form: steady flow stress",
+          std::sqrt(3.0) * shear[3],
+          expected,
+          1e-6);
   }
 
   void

@@ -38,6 +38,14 @@ namespace hyfrac
                       "1356",
                       Patterns::Double(),
                       "T_melt (K).");
+    prm.declare_entry(
+      "Strain rate",
+      "plastic",
+      Patterns::Selection("plastic|total"),
+      "The rate in the rate factor: 'plastic', the step's plastic strain "
+      "rate (viscoplastic form, part of the return mapping); 'total', the "
+      "effective deviatoric strain rate sqrt(2/3 D':D') of the step (the form "
+      "of most explicit codes).");
     prm.declare_entry("Room temperature",
                       "298",
                       Patterns::Double(),
@@ -58,6 +66,7 @@ namespace hyfrac
     flow.m                   = prm.get_double("m");
     flow.melting_temperature = prm.get_double("Melting temperature");
     flow.room_temperature    = prm.get_double("Room temperature");
+    flow.total_strain_rate   = prm.get("Strain rate") == "total";
     const auto require = [&](const bool ok, const char *entry, const char *what)
     {
       if (!ok)
@@ -88,7 +97,8 @@ namespace hyfrac
                 const double           specific_heat,
                 const double           efficiency,
                 Sym3                  &stress,
-                PlasticState          &state)
+                PlasticState          &state,
+                const double           total_rate)
   {
     const double p = small_matrix::trace(stress) / 3;
     Sym3         s = stress;
@@ -105,6 +115,11 @@ namespace hyfrac
     const double q       = std::sqrt(q2);
     const double thermal = flow.thermal_factor(state.temperature);
     const double G3      = 3 * shear_modulus;
+    const double fixed_factor
+      = total_rate >= 0 ? flow.rate_factor(total_rate) : 1.0;
+    // With the total rate the step is elastic up to the rate-raised stress.
+    if (q <= state.static_yield_stress * fixed_factor)
+      return 0;
 
     // The residual r(de) = q - 3 G de - sigma_y(eps_p + de, de / dt, T)
     // decreases in de; it is positive at 0 (checked above) and negative at
@@ -122,8 +137,8 @@ namespace hyfrac
       const double hard   = flow.A + power;
       const double dhard  = eps > 0 ? flow.n * power / eps : 0.0;
       const double ratio  = dt > 0 ? de / (dt * flow.reference_rate) : 0.0;
-      double       factor = 1, dfactor = 0;
-      if (ratio > 1)
+      double       factor = fixed_factor, dfactor = 0;
+      if (total_rate < 0 && ratio > 1)
       {
         factor  = 1 + flow.C * std::log(ratio);
         dfactor = flow.C / de;

@@ -30,10 +30,20 @@ namespace hyfrac
 
       void
       correct_one(Sym3              &stress,
+                  const Sym3        &d,
                   const double       dt,
                   const unsigned int element,
                   const double       volume_ratio) const
       {
+        double total_rate = -1;
+        if (model.flow.total_strain_rate)
+        {
+          Sym3         dev  = d;
+          const double mean = small_matrix::trace(d) / 3;
+          for (unsigned int k = 0; k < 3; ++k)
+            dev[k] -= mean;
+          total_rate = std::sqrt(2.0 / 3 * small_matrix::contract(dev, dev));
+        }
         radial_return(model.flow,
                       model.elastic.mu,
                       dt,
@@ -41,7 +51,8 @@ namespace hyfrac
                       model.specific_heat,
                       model.heat_fraction,
                       stress,
-                      state[element]);
+                      state[element],
+                      total_rate);
         if (nodal_ratio != nullptr)
         {
           // The deviator stays; the mean stress is K ln(J-bar), J-bar the
@@ -62,19 +73,23 @@ namespace hyfrac
       template <typename T>
       void
       correct(Sym3T<T>          &stress,
+              const Sym3T<T>    &d,
               const double       dt,
               const unsigned int first_element,
               const T            volume_ratio) const
       {
         if constexpr (std::is_same_v<T, double>)
-          correct_one(stress, dt, first_element, volume_ratio);
+          correct_one(stress, d, dt, first_element, volume_ratio);
         else
           for (unsigned int l = 0; l < internal::n_lanes; ++l)
           {
-            Sym3 s;
+            Sym3 s, dl;
             for (unsigned int k = 0; k < 6; ++k)
-              s[k] = stress[k][l];
-            correct_one(s, dt, first_element + l, volume_ratio[l]);
+            {
+              s[k]  = stress[k][l];
+              dl[k] = d[k][l];
+            }
+            correct_one(s, dl, dt, first_element + l, volume_ratio[l]);
             for (unsigned int k = 0; k < 6; ++k)
               stress[k][l] = s[k];
           }

@@ -57,7 +57,11 @@ namespace hyfrac
     /// No correction of the trial stress: the elastic law is the trial.
     template <typename T>
     void
-    correct(Sym3T<T> &, const double, const unsigned int, const T) const
+    correct(Sym3T<T> &,
+            const Sym3T<T> &,
+            const double,
+            const unsigned int,
+            const T) const
     {
     }
 

@@ -39,6 +39,9 @@ namespace hyfrac
     double m;                   ///< dimensionless
     double room_temperature;    ///< K
     double melting_temperature; ///< K
+    /// Rate of the rate factor: the effective total strain rate (true) or
+    /// the plastic strain rate (false, viscoplastic form).
+    bool total_strain_rate = false;
 
     double
     strain_hardening(const double eps_p) const
@@ -105,6 +108,10 @@ namespace hyfrac
    * right-hand side steep near zero). Only the deviator changes. The plastic
    * work sigma_y d eps_p / rho heats the point by eta / c of it (equation 6
    * of the paper with the efficiency ratio eta). Returns d eps_p.
+   *
+   * With @p total_rate >= 0 the rate factor takes that strain rate (the
+   * effective total deviatoric rate of the step, the form most explicit
+   * codes use) instead of d eps_p / dt, and is fixed during the iteration.
    */
   double
   radial_return(const JohnsonCookFlow &flow,
@@ -114,7 +121,8 @@ namespace hyfrac
                 const double           specific_heat,
                 const double           efficiency,
                 Sym3                  &stress,
-                PlasticState          &state);
+                PlasticState          &state,
+                const double           total_rate = -1);
 } // namespace hyfrac
 
 #endif

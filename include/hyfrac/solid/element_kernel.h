@@ -123,10 +123,8 @@ namespace hyfrac
         = push_forward(adj_b, law.template increment<T>(d, dt), inv_det_b);
       for (unsigned int k = 0; k < 6; ++k)
         stress[k] += inc[k];
-      law.template correct<T>(stress,
-                              dt,
-                              first_element,
-                              volume * inverse_reference_volume);
+      law.template correct<T>(
+        stress, d, dt, first_element, volume * inverse_reference_volume);
       Sym3T<T> mid_stress;
       for (unsigned int k = 0; k < 6; ++k)
         mid_stress[k] = 0.5 * (old_stress[k] + stress[k]);
