@@ -163,37 +163,9 @@ end)";
     // v = A X, a general (non-symmetric) rate, 1/s.
     const double A[3][3]
       = {{2.0, 1.0, -0.5}, {0.3, -1.5, 0.8}, {-0.7, 0.4, 1.0}};
-    std::string velocity;
-    for (unsigned int i = 0; i < 3; ++i)
-    {
-      velocity += (i ? "; " : "") + std::to_string(A[i][0]) + "*x + "
-                  + std::to_string(A[i][1]) + "*y + " + std::to_string(A[i][2])
-                  + "*z";
-    }
     const double      end_time = 0.01;
-    const std::string prm      = R"(
-subsection Simulation
-  set End time = )" + std::to_string(end_time)
-                            + R"(
-  set Gravity = 0, 0, 0
-end
-)" + output_section("patch") + R"(
-subsection Bodies
-  set Names = ball
-  subsection ball
-    set Mesh = sphere
-    set Radius = 1
-    set Refinements = 0
-    set Initial velocity function = )"
-                            + velocity + R"(
-    subsection Boundary conditions
-      set Prescribed velocity boundaries = 0
-      set Prescribed velocity = )"
-                            + velocity + R"(
-    end)" + material_section(1000, 1e9, 0.25)
-                            + R"(
-  end
-end)";
+    const std::string prm
+      = patch_scene("patch", A, end_time, material_section(1000, 1e9, 0.25));
     Simulator simulator(write_prm("patch", prm));
     simulator.run();
     const SolidModel &solid = simulator.solid();

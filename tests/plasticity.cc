@@ -63,38 +63,15 @@ end)";
     // v = A X, 1/s; small enough to stay elastic-plastic without inversion.
     const double A[3][3]
       = {{0.8, 0.3, -0.2}, {0.1, -0.5, 0.4}, {-0.3, 0.2, 0.6}};
-    std::string velocity;
-    for (unsigned int i = 0; i < 3; ++i)
-      velocity += (i ? "; " : "") + std::to_string(A[i][0]) + "*x + "
-                  + std::to_string(A[i][1]) + "*y + " + std::to_string(A[i][2])
-                  + "*z";
     const double      end_time = 0.01;
-    const std::string prm      = R"(
-subsection Simulation
-  set End time = )" + std::to_string(end_time)
-                            + R"(
-  set Gravity = 0, 0, 0
-end)" + output_section("nodal_patch")
-                            + R"(
-subsection Bodies
-  set Names = ball
-  subsection ball
-    set Mesh = sphere
-    set Radius = 1
-    set Refinements = 0
-    set Initial velocity function = )"
-                            + velocity + R"(
-    subsection Boundary conditions
-      set Prescribed velocity boundaries = 0
-      set Prescribed velocity = )"
-                            + velocity + R"(
-    end
-    subsection Material
-      set Library material = OFHC copper
-      set Tetrahedron = averaged nodal pressure
-    end
-  end
-end)";
+    const std::string prm
+      = patch_scene("nodal_patch",
+                    A,
+                    end_time,
+                    "    subsection Material\n"
+                    "      set Library material = OFHC copper\n"
+                    "      set Tetrahedron = averaged nodal pressure\n"
+                    "    end\n");
     Simulator simulator(write_prm("nodal_patch", prm));
     simulator.run();
     dealii::Tensor<2, 3> F;

@@ -54,6 +54,34 @@ namespace hyfrac_test
            + std::to_string(poisson_ratio) + "\n    end\n";
   }
 
+  /// The patch-test scene: an irregular mesh (a sphere of radius 1, 168
+  /// tetrahedra) moving with v = A X (1/s, X the reference position): the
+  /// boundary nodes prescribed, the interior nodes starting on the field and
+  /// free, no gravity, until @p end_time. @p material is the body's
+  /// "Material" subsection.
+  inline std::string
+  patch_scene(const std::string &name,
+              const double (&A)[3][3],
+              const double       end_time,
+              const std::string &material)
+  {
+    std::string velocity;
+    for (unsigned int i = 0; i < 3; ++i)
+      velocity += (i ? "; " : "") + std::to_string(A[i][0]) + "*x + "
+                  + std::to_string(A[i][1]) + "*y + " + std::to_string(A[i][2])
+                  + "*z";
+    return "subsection Simulation\n  set End time = " + std::to_string(end_time)
+           + "\n  set Gravity = 0, 0, 0\nend\n" + output_section(name)
+           + "subsection Bodies\n  set Names = ball\n  subsection ball\n"
+             "    set Mesh = sphere\n    set Radius = 1\n"
+             "    set Refinements = 0\n    set Initial velocity function = "
+           + velocity
+           + "\n    subsection Boundary conditions\n"
+             "      set Prescribed velocity boundaries = 0\n"
+             "      set Prescribed velocity = "
+           + velocity + "\n    end\n" + material + "  end\nend\n";
+  }
+
   /// Checks |value - reference| <= tolerance * |reference| (or absolute, if
   /// the reference is zero) and logs the outcome.
   inline bool
