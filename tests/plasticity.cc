@@ -20,7 +20,7 @@
 #include "tests.h"
 
 #include <algorithm>
-#include <hyfrac/material/johnson_cook_plasticity.h>
+#include <hyfrac/material/inelastic_material.h>
 
 using namespace hyfrac;
 using namespace hyfrac_test;
@@ -45,14 +45,14 @@ subsection Bodies
   end
 end)";
     Simulator  simulator(write_prm("library", prm));
-    const auto model = dynamic_cast<const JohnsonCookPlasticity *>(
+    const auto model = dynamic_cast<const InelasticMaterial *>(
       simulator.solid().materials[0].get());
     check_true("library: 4340 steel is Johnson-Cook with A = 792 MPa, "
                "B = 510 MPa, n = 0.26, C = 0.014, m = 1.03, T_melt = 1793 K",
-               model != nullptr && model->flow.A == 792e6
-                 && model->flow.B == 510e6 && model->flow.n == 0.26
-                 && model->flow.C == 0.014 && model->flow.m == 1.03
-                 && model->flow.melting_temperature == 1793);
+               model != nullptr && model->flow && model->flow->A == 792e6
+                 && model->flow->B == 510e6 && model->flow->n == 0.26
+                 && model->flow->C == 0.014 && model->flow->m == 1.03
+                 && model->flow->melting_temperature == 1793);
     check_true("library: the file's own density wins",
                model != nullptr && model->reference_density() == 7850);
   }
@@ -78,14 +78,17 @@ end)";
     for (unsigned int i = 0; i < 3; ++i)
       for (unsigned int j = 0; j < 3; ++j)
         F[i][j] = (i == j) + end_time * A[i][j];
-    const double K     = 124e9 / (3 * (1 - 2 * 0.34));
-    const double mean  = K * std::log(determinant(F));
+    const double K = 124e9 / (3 * (1 - 2 * 0.34));
+    // The linear equation of state p = K (1 / J - 1) at J = det F.
+    const double mean  = K * (1 - 1 / determinant(F));
     double       error = 0;
-    for (const auto &s : simulator.solid().stress)
+    const auto  &solid = simulator.solid();
+    for (unsigned int e = 0; e < solid.n_elements(); ++e)
       error = std::max(error,
-                       std::abs(small_matrix::trace(s) / 3 - mean)
+                       std::abs(small_matrix::trace(solid.cauchy_stress(e)) / 3
+                                - mean)
                          / std::abs(mean));
-    check("nodal pressure patch test: mean stress = K ln det F",
+    check("nodal pressure patch test: mean stress = K (1 - 1 / det F)",
           error,
           0,
           1e-9);

@@ -11,6 +11,7 @@
 #include <hyfrac/simulator/simulator.h>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 #include <string>
 
 namespace hyfrac_test
@@ -36,10 +37,11 @@ namespace hyfrac_test
   inline std::string
   output_section(const std::string &directory, const double frame_interval = 0)
   {
+    std::ostringstream interval;
+    interval << std::setprecision(17) << frame_interval;
     return "\nsubsection Output\n  set Directory = " + directory
            + "\n  set Write frames = false\n  set Frame interval = "
-           + std::to_string(frame_interval)
-           + "\n  set Progress interval = 0\nend\n";
+           + interval.str() + "\n  set Progress interval = 0\nend\n";
   }
 
   /// The "Material" subsection of a hypoelastic body.

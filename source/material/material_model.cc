@@ -1,6 +1,6 @@
 #include <deal.II/base/utilities.h>
 #include <hyfrac/material/hypoelastic.h>
-#include <hyfrac/material/johnson_cook_plasticity.h>
+#include <hyfrac/material/inelastic_material.h>
 #include <hyfrac/material/material_library.h>
 #include <hyfrac/material/material_model.h>
 
@@ -57,14 +57,45 @@ namespace hyfrac
       "Tetrahedron",
       "plain",
       Patterns::Selection("plain|averaged nodal pressure"),
-      "Element formulation of plastic models. 'plain': the one-point "
+      "Element formulation. 'plain': the one-point "
       "tetrahedron, which locks in nearly incompressible plastic flow (too "
       "stiff). 'averaged nodal pressure': the pressure comes from the mean of "
       "the element's nodal volume ratios, each node's ratio averaged over "
       "its elements (Bonet and Burton 1998, the idea of LS-DYNA's "
-      "nodal-pressure tetrahedron).");
+      "nodal-pressure tetrahedron); it takes the pressure from an equation "
+      "of state (linear by default).");
+    prm.declare_entry(
+      "Equation of state",
+      "automatic",
+      Patterns::Selection("automatic|linear|Mie-Grueneisen"),
+      "The pressure of equation (5). 'linear': p = K mu, mu = rho / rho0 - 1, "
+      "K "
+      "the bulk modulus of the elastic constants. 'Mie-Grueneisen': equation "
+      "(8) with the Hugoniot of subsection Mie-Grueneisen and the internal "
+      "energy of equation (7). Either makes the pressure a function of the "
+      "state, with bulk viscosity (subsection Artificial viscosity). "
+      "'automatic': none for the hypoelastic model (its mean stress follows "
+      "the rate law, no bulk viscosity), linear otherwise.");
+    prm.declare_entry(
+      "Damage",
+      "none",
+      Patterns::Selection("none|Johnson-Cook"),
+      "Continuum damage and failure. 'Johnson-Cook': Lemaitre damage driven "
+      "by the plastic strain with the Johnson-Cook fracture strain, and an "
+      "optional spall strength (subsection Johnson-Cook damage; "
+      "doc/materials.md gives the law). A failed element keeps only "
+      "compressive pressure.");
     prm.enter_subsection("Johnson-Cook");
     JohnsonCookFlow::declare_parameters(prm);
+    prm.leave_subsection();
+    prm.enter_subsection("Mie-Grueneisen");
+    EquationOfState::declare_parameters(prm);
+    prm.leave_subsection();
+    prm.enter_subsection("Artificial viscosity");
+    ArtificialViscosity::declare_parameters(prm);
+    prm.leave_subsection();
+    prm.enter_subsection("Johnson-Cook damage");
+    JohnsonCookDamage::declare_parameters(prm);
     prm.leave_subsection();
   }
 
@@ -87,8 +118,47 @@ namespace hyfrac
                  "must lie in (-1, 0.5); 0.5 would be incompressible, "
                  "with an infinite wave speed");
     const Hypoelastic elastic(density, young, nu);
-    if (prm.get("Model") == "hypoelastic")
+    const std::string model   = prm.get("Model");
+    const std::string eos     = prm.get("Equation of state");
+    const bool        damaged = prm.get("Damage") != "none";
+    const bool        nodal   = prm.get("Tetrahedron") != "plain";
+    if (model == "hypoelastic" && eos == "automatic" && !damaged && !nodal)
       return std::make_unique<Hypoelastic>(elastic);
+
+    // Reads the subsection @p name with @p parse(prm, file, its path).
+    const auto in_subsection = [&](const std::string &name, const auto parse)
+    {
+      prm.enter_subsection(name);
+      auto sub_path = path;
+      sub_path.push_back(name);
+      const auto value = parse(prm, file, sub_path);
+      prm.leave_subsection();
+      return value;
+    };
+
+    auto material = std::make_unique<InelasticMaterial>(elastic);
+    material->eos
+      = in_subsection("Mie-Grueneisen",
+                      [&](const auto &p, const auto &f, const auto &sub_path)
+                      {
+                        return EquationOfState::parse_parameters(
+                          p,
+                          f,
+                          sub_path,
+                          eos == "Mie-Grueneisen"
+                            ? EquationOfState::Type::mie_grueneisen
+                            : EquationOfState::Type::linear,
+                          elastic.lambda + 2 * elastic.mu / 3,
+                          density);
+                      });
+    material->viscosity = in_subsection("Artificial viscosity",
+                                        ArtificialViscosity::parse_parameters);
+    if (damaged)
+      material->damage = in_subsection("Johnson-Cook damage",
+                                       JohnsonCookDamage::parse_parameters);
+    material->nodal_pressure = nodal;
+    if (model == "hypoelastic")
+      return material;
 
     const double c   = prm.get_double("Specific heat");
     const double eta = prm.get_double("Inelastic heat fraction");
@@ -99,13 +169,11 @@ namespace hyfrac
       file.error(path, "Inelastic heat fraction", "must lie in [0, 1]");
     if (!(T0 > 0))
       file.error(path, "Initial temperature", "must be positive (K)");
-    prm.enter_subsection("Johnson-Cook");
-    auto flow_path = path;
-    flow_path.push_back("Johnson-Cook");
-    const JohnsonCookFlow flow
-      = JohnsonCookFlow::parse_parameters(prm, file, flow_path);
-    prm.leave_subsection();
-    return std::make_unique<JohnsonCookPlasticity>(
-      elastic, flow, c, eta, T0, prm.get("Tetrahedron") != "plain");
+    material->flow
+      = in_subsection("Johnson-Cook", JohnsonCookFlow::parse_parameters);
+    material->specific_heat     = c;
+    material->heat_fraction     = eta;
+    material->start_temperature = T0;
+    return material;
   }
 } // namespace hyfrac

@@ -295,5 +295,14 @@ namespace hyfrac
       material = create_material_model(prm, file, material_path);
     }
     prm.leave_subsection();
+    if (material->has_hydro_state()
+        && std::abs(small_matrix::trace(initial_stress))
+             > 1e-12
+                 * std::sqrt(
+                   small_matrix::contract(initial_stress, initial_stress)))
+      file.error(path,
+                 "Initial stress",
+                 "must be deviatoric (zero trace) for a material with an "
+                 "equation of state, whose pressure follows from the density");
   }
 } // namespace hyfrac

@@ -2,6 +2,7 @@
 #include <deal.II/base/utilities.h>
 #include <filesystem>
 #include <hyfrac/base/atomic_file.h>
+#include <hyfrac/material/material_model.h>
 #include <hyfrac/output/frame_output.h>
 #include <hyfrac/output/vtu_writer.h>
 #include <hyfrac/solid/solid_model.h>
@@ -42,22 +43,26 @@ namespace hyfrac
     VtuField           pressure{"pressure", 1, std::vector<double>(n_cells)};
     VtuField von_mises{"von Mises stress", 1, std::vector<double>(n_cells)};
     VtuField work{"stress work density", 1, std::vector<double>(n_cells)};
+    VtuField density{"density", 1, std::vector<double>(n_cells)};
     VtuField body{"body", 1, std::vector<double>(n_cells)};
     VtuField element{"element", 1, std::vector<double>(n_cells)};
     for (unsigned int e = 0; e < n_cells; ++e)
     {
-      const Sym3 &s = solid.stress[e];
+      const Sym3 s = solid.cauchy_stress(e);
       for (unsigned int k = 0; k < 6; ++k)
         stress.values[6 * e + k] = s[k];
       pressure.values[e]  = -small_matrix::trace(s) / 3;
       von_mises.values[e] = small_matrix::von_mises(s);
       work.values[e]      = solid.stress_work[e] / solid.reference_volume[e];
-      body.values[e]      = solid.element_body[e];
-      element.values[e]   = solid.element_index_in_body[e];
+      density.values[e]
+        = solid.materials[solid.element_body[e]]->reference_density()
+          * solid.reference_volume[e] / solid.volume[e];
+      body.values[e]    = solid.element_body[e];
+      element.values[e] = solid.element_index_in_body[e];
     }
     const std::vector<VtuField> point_data = {displacement, node_velocity};
     std::vector<VtuField>       cell_data
-      = {stress, pressure, von_mises, work, body, element};
+      = {stress, pressure, von_mises, work, density, body, element};
     if (!solid.plastic_state.empty())
     {
       VtuField plastic{"equivalent plastic strain", 1, {}};
@@ -69,6 +74,24 @@ namespace hyfrac
       }
       cell_data.push_back(plastic);
       cell_data.push_back(temperature);
+    }
+    if (!solid.hydro_state.empty())
+    {
+      VtuField energy{"internal energy", 1, {}};
+      for (unsigned int e = 0; e < n_cells; ++e)
+        energy.values.push_back(
+          solid.hydro_state[e].energy
+          / solid.materials[solid.element_body[e]]->reference_density());
+      cell_data.push_back(energy);
+    }
+    if (!solid.damage.empty())
+    {
+      VtuField damage{"damage", 1, solid.damage};
+      VtuField failed{"failed", 1, {}};
+      for (const std::uint8_t f : solid.failed)
+        failed.values.push_back(f);
+      cell_data.push_back(damage);
+      cell_data.push_back(failed);
     }
 
     const unsigned int rank    = Utilities::MPI::this_mpi_process(communicator);

@@ -480,6 +480,13 @@ namespace hyfrac
     stats.add("max penetration (m)", b.max_penetration);
     if (!solid_model->plastic_state.empty())
       stats.add("plastic work (J)", solid_model->plastic_work());
+    if (!solid_model->hydro_state.empty())
+    {
+      stats.add("internal energy (J)", solid_model->internal_energy());
+      stats.add("viscous work (J)", solid_model->viscous_work());
+    }
+    if (!solid_model->failed.empty())
+      stats.add("failed elements", solid_model->n_failed_elements());
     stats.end_row(Utilities::MPI::this_mpi_process(communicator) == 0);
 
     if (write_frames)

@@ -169,6 +169,19 @@ namespace hyfrac
           = models[element_body[e]]->initial_temperature();
     }
 
+    const auto any = [&](const auto &wants)
+    { return std::any_of(models.begin(), models.end(), wants); };
+    hydro_state.clear();
+    if (any([](const auto &m) { return m->has_hydro_state(); }))
+      hydro_state.resize(n_elements);
+    damage.clear();
+    failed.clear();
+    if (any([](const auto &m) { return m->has_damage(); }))
+    {
+      damage.assign(n_elements, 0.0);
+      failed.assign(n_elements, 0);
+    }
+
     nodal_volume_ratio.clear();
     reference_nodal_volume.clear();
     if (std::any_of(models.begin(),
@@ -309,6 +322,33 @@ namespace hyfrac
               * materials[element_body[e]]->reference_density()
               * reference_volume[e];
     return Utilities::MPI::sum(work, communicator);
+  }
+
+  double
+  SolidModel::internal_energy() const
+  {
+    double energy = 0;
+    for (unsigned int e = 0; e < hydro_state.size(); ++e)
+      energy += hydro_state[e].energy * reference_volume[e];
+    return Utilities::MPI::sum(energy, communicator);
+  }
+
+  double
+  SolidModel::viscous_work() const
+  {
+    double work = 0;
+    for (unsigned int e = 0; e < hydro_state.size(); ++e)
+      work += hydro_state[e].viscous_work * reference_volume[e];
+    return Utilities::MPI::sum(work, communicator);
+  }
+
+  types::global_dof_index
+  SolidModel::n_failed_elements() const
+  {
+    types::global_dof_index n = 0;
+    for (const std::uint8_t f : failed)
+      n += f;
+    return Utilities::MPI::sum(n, communicator);
   }
 
   double

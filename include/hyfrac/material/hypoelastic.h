@@ -54,24 +54,29 @@ namespace hyfrac
                g * d[5]}};
     }
 
-    /// No correction of the trial stress: the elastic law is the trial.
-    template <typename T>
-    void
-    correct(Sym3T<T> &,
-            const Sym3T<T> &,
-            const double,
-            const unsigned int,
-            const T) const
-    {
-    }
-
-    /// The square of the speed that sets the element's stable step L / c
-    /// (L the smallest altitude), at the current density rho0 V0 / V.
+    /// The stored stress is the Cauchy stress: the transported stress plus
+    /// the increment; the stable-step rate is (step_speed / L)^2 at the
+    /// current density rho0 V0 / V.
     template <typename T>
     T
-    wave_speed_squared(const T volume_ratio) const
+    update(Sym3T<T>       &stress,
+           const Sym3T<T> &increment,
+           const Sym3T<T> &,
+           const double,
+           const unsigned int,
+           const T volume_ratio,
+           const T inverse_length2) const
     {
-      return step_speed * step_speed * volume_ratio;
+      for (unsigned int k = 0; k < 6; ++k)
+        stress[k] += increment[k];
+      return (step_speed * step_speed) * volume_ratio * inverse_length2;
+    }
+
+    template <typename T>
+    const Sym3T<T> &
+    cauchy(const Sym3T<T> &stress, const unsigned int) const
+    {
+      return stress;
     }
 
     const double density;

@@ -52,6 +52,22 @@ namespace hyfrac
       return false;
     }
 
+    /// Whether the model keeps a HydroState per element (an equation of
+    /// state, internal energy, bulk viscosity).
+    virtual bool
+    has_hydro_state() const
+    {
+      return false;
+    }
+
+    /// Whether the model keeps a damage value and a failure flag per
+    /// element.
+    virtual bool
+    has_damage() const
+    {
+      return false;
+    }
+
     /// Whether the model takes its pressure from the averaged nodal volume
     /// ratio (SolidModel::nodal_volume_ratio) instead of the element's own.
     virtual bool

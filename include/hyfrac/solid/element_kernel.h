@@ -30,8 +30,13 @@
  * the stress rotates exactly; in simple shear the convected rate is linear
  * in time and the midpoint rule is exact.
  *
- * A plastic law corrects the trial stress (Law::correct) before the work
- * and the forces are taken from it.
+ * The law decides what the stored stress is: the Cauchy stress for the
+ * hypoelastic law; the Cauchy deviator for the inelastic material, whose
+ * pressure comes from an equation of state and is not transported (equation
+ * 5 of the paper applies the Truesdell rate to the deviator only). Its
+ * update() finishes the stored stress from the transported one and the
+ * increment (return mapping, pressure, damage) and gives the element's
+ * squared stable-step rate; cauchy() gives the stress the forces use.
  *
  * Everything is evaluated through adjugates, so an element needs two
  * divisions and no square root, and four elements go through the loop at
@@ -115,29 +120,51 @@ namespace hyfrac
       d[4] = 0.5 * (hh[5] + hh[7] + cb * (adj_h[5] + adj_h[7])) * sl;
       d[5] = 0.5 * (hh[2] + hh[6] + cb * (adj_h[2] + adj_h[6])) * sl;
 
+      // (c / smallest altitude)^2 = c^2 max_a |grad N_a|^2, |grad N_a|^2
+      // the squared rows of the adjugate over det(E)^2; node 0's is minus
+      // their sum.
+      T max_cof2 = T{};
+      {
+        T c0[3] = {T{}, T{}, T{}};
+        for (unsigned int a = 0; a < 3; ++a)
+        {
+          const T *g = &cof[3 * a];
+          max_cof2 = maximum(max_cof2, g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+          for (unsigned int i = 0; i < 3; ++i)
+            c0[i] -= g[i];
+        }
+        max_cof2
+          = maximum(max_cof2, c0[0] * c0[0] + c0[1] * c0[1] + c0[2] * c0[2]);
+      }
+      const T inverse_length2 = max_cof2 * inv_det * inv_det;
+
       // f s f^T / det(f) = adj(A) s adj(A)^T / det(A), and
-      // P s P^T / det(P) = adj(B) s adj(B)^T / det(B).
-      const Sym3T<T> old_stress = stress;
-      stress                    = push_forward(adj_a, old_stress, inv_det_a);
+      // P s P^T / det(P) = adj(B) s adj(B)^T / det(B). The law turns the
+      // transported stored stress and the increment into the new stored
+      // stress; forces and work use the Cauchy stress it stands for.
+      const Sym3T<T> old_cauchy = law.template cauchy<T>(stress, first_element);
+      stress                    = push_forward(adj_a, stress, inv_det_a);
       const Sym3T<T> inc
         = push_forward(adj_b, law.template increment<T>(d, dt), inv_det_b);
+      rate2                     = law.template update<T>(stress,
+                                     inc,
+                                     d,
+                                     dt,
+                                     first_element,
+                                     volume * inverse_reference_volume,
+                                     inverse_length2);
+      const Sym3T<T> new_cauchy = law.template cauchy<T>(stress, first_element);
+      Sym3T<T>       mid_stress;
       for (unsigned int k = 0; k < 6; ++k)
-        stress[k] += inc[k];
-      law.template correct<T>(
-        stress, d, dt, first_element, volume * inverse_reference_volume);
-      Sym3T<T> mid_stress;
-      for (unsigned int k = 0; k < 6; ++k)
-        mid_stress[k] = 0.5 * (old_stress[k] + stress[k]);
+        mid_stress[k] = 0.5 * (old_cauchy[k] + new_cauchy[k]);
       work += dt * volume * det_b * contract(mid_stress, d);
 
       // Nodal forces -V sigma grad N_a = -sigma cof_a / 6 (row a - 1 of the
       // adjugate); node 0 balances the others.
       Sym3T<T> s6;
       for (unsigned int k = 0; k < 6; ++k)
-        s6[k] = stress[k] * (-1.0 / 6);
-      T f0[3]    = {T{}, T{}, T{}};
-      T c0[3]    = {T{}, T{}, T{}};
-      T max_cof2 = T{};
+        s6[k] = new_cauchy[k] * (-1.0 / 6);
+      T f0[3] = {T{}, T{}, T{}};
       for (unsigned int a = 0; a < 3; ++a)
       {
         const T *g             = &cof[3 * a];
@@ -150,28 +177,24 @@ namespace hyfrac
         f0[0] -= fx;
         f0[1] -= fy;
         f0[2] -= fz;
-        max_cof2 = maximum(max_cof2, g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-        for (unsigned int i = 0; i < 3; ++i)
-          c0[i] -= g[i];
       }
       for (unsigned int i = 0; i < 3; ++i)
         force[i] = f0[i];
-      max_cof2
-        = maximum(max_cof2, c0[0] * c0[0] + c0[1] * c0[1] + c0[2] * c0[2]);
-
-      // (c / smallest altitude)^2 = c^2 max_a |grad N_a|^2.
-      rate2
-        = law.template wave_speed_squared<T>(volume * inverse_reference_volume)
-          * max_cof2 * inv_det * inv_det;
     }
   } // namespace internal
 
   /**
    * Advances the elements [@p begin, @p end) of @p solid over @p dt with
-   * @p Law, which provides increment<T>(D, dt) and wave_speed_squared<T>(V /
-   * V0) (the square of the speed that sets the stable step L / c, L the
-   * smallest altitude). Returns the smallest stable step of the block, or -1
-   * with solid.failure set if an element is inverted or not finite.
+   * @p Law, which provides
+   *  - increment<T>(D, dt): the material stress increment at the rate of
+   *    deformation D,
+   *  - update<T>(stress, increment, D, dt, first element, V / V0, 1 / L^2):
+   *    the new stored stress from the transported one, returning
+   *    (c / L)^2, the element's squared inverse stable step (L the smallest
+   *    altitude),
+   *  - cauchy<T>(stored stress, first element): the Cauchy stress.
+   * Returns the smallest stable step of the block, or -1 with solid.failure
+   * set if an element is inverted or not finite.
    */
   template <class Law>
   double

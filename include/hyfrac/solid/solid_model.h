@@ -6,6 +6,7 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/lac/la_parallel_vector.h>
 #include <hyfrac/base/small_matrix.h>
+#include <hyfrac/material/equation_of_state.h>
 #include <hyfrac/material/johnson_cook.h>
 #include <memory>
 #include <string>
@@ -88,6 +89,19 @@ namespace hyfrac
     void
     update_nodal_volume_ratios();
 
+    /// The Cauchy stress of element @p e: the stored stress, less the
+    /// pressure of a material with an equation of state (which stores only
+    /// the deviator).
+    Sym3
+    cauchy_stress(const unsigned int e) const
+    {
+      Sym3 s = stress[e];
+      if (!hydro_state.empty())
+        for (unsigned int k = 0; k < 3; ++k)
+          s[k] -= hydro_state[e].total_pressure;
+      return s;
+    }
+
     /// Makes the ghost entries of positions and velocities current.
     void
     update_ghosts();
@@ -95,6 +109,17 @@ namespace hyfrac
     /// Sum over all ranks of the plastic work since the start, J.
     double
     plastic_work() const;
+
+    /// Sums over all ranks of the internal energy sum E V0 and of the work of
+    /// the bulk viscosity, J (zero without equations of state).
+    double
+    internal_energy() const;
+    double
+    viscous_work() const;
+
+    /// Number of failed elements on all ranks.
+    dealii::types::global_dof_index
+    n_failed_elements() const;
 
     /// Sum over all ranks of the complementary elastic energy of the current
     /// stresses, J.
@@ -145,16 +170,25 @@ namespace hyfrac
 
     // Elements: the locally owned tetrahedra.
     std::vector<std::array<unsigned int, 4>> connectivity;
-    std::vector<Sym3>                        stress; ///< Cauchy stress, Pa
-    std::vector<double>                      volume; ///< current, m^3
-    std::vector<double>                      reference_volume; ///< m^3
-    std::vector<double> inverse_reference_volume;              ///< 1/m^3
+    /// The stress the material stores, Pa: the Cauchy stress, or its
+    /// deviator (see cauchy_stress()).
+    std::vector<Sym3>   stress;
+    std::vector<double> volume;                   ///< current, m^3
+    std::vector<double> reference_volume;         ///< m^3
+    std::vector<double> inverse_reference_volume; ///< 1/m^3
     /// Work of the stresses per element since the start, J.
     std::vector<double> stress_work;
     std::vector<double> element_force; ///< 12 per element, N
     /// Plastic strain, temperature, plastic work per element; empty unless
     /// some body's material is plastic.
     std::vector<PlasticState> plastic_state;
+    /// Internal energy, pressure, bulk viscosity per element; empty unless
+    /// some body's material has an equation of state.
+    std::vector<HydroState> hydro_state;
+    /// Damage phi and failure flag per element; empty unless some body's
+    /// material has damage.
+    std::vector<double>       damage;
+    std::vector<std::uint8_t> failed;
     std::vector<unsigned int> element_body;
     std::vector<unsigned int> element_index_in_body;
     std::vector<ElementBlock> blocks;

@@ -1,0 +1,82 @@
+#ifndef hyfrac_material_damage_h
+#define hyfrac_material_damage_h
+
+#include <algorithm>
+#include <cmath>
+#include <hyfrac/base/parameter_file.h>
+
+namespace hyfrac
+{
+  /**
+   * Lemaitre continuum damage driven by the Johnson-Cook fracture strain.
+   *
+   * The damage phi (the micro-void fraction of equation 5) grows with the
+   * equivalent plastic strain eps_p once it passes the threshold eps_D:
+   *
+   *   d phi / d eps_p = phi_c / (eps_f - eps_D)   for eps_p > eps_D,
+   *   eps_f = [D1 + D2 exp(D3 sigma*)] [1 + D4 ln(epsdot*)] [1 + D5 T*],
+   *
+   * sigma* = -p / sigma_vm the triaxiality of the effective stress, epsdot*
+   * and T* those of the flow stress. This is Lemaitre's law (Lemaitre 1985,
+   * J. Eng. Mater. Technol. 107: phi = phi_c (p - p_D) / (p_R - p_D) in
+   * proportional loading, the rate phi_c pdot / (p_R - p_D)) with the
+   * Johnson-Cook fracture strain (Johnson and Cook 1985, Eng. Fract. Mech.
+   * 21) as the rupture strain p_R, which brings in the triaxiality, rate and
+   * temperature dependence Lemaitre's energy release rate would. With
+   * eps_D = 0 a point under constant conditions fails exactly at eps_f, so
+   * the Johnson-Cook failure criterion is recovered; phi_c is then only the
+   * softening before failure.
+   *
+   * A point fails when phi reaches phi_c or, with a spall strength, when
+   * the tensile pressure exceeds it. A failed element carries no shear and
+   * no tension, only compressive pressure (the fracture module removes it).
+   */
+  struct JohnsonCookDamage
+  {
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+
+    static JohnsonCookDamage
+    parse_parameters(const dealii::ParameterHandler &prm,
+                     const ParameterFile            &file,
+                     const std::vector<std::string> &path);
+
+    double D1, D2, D3, D4, D5;
+    double threshold;      ///< eps_D
+    double critical;       ///< phi_c
+    double spall_strength; ///< tensile pressure at failure, Pa; 0: none
+
+    /// eps_f at the triaxiality @p sigma_star, the rate ratio
+    /// epsdot / epsdot_0 and the homologous temperature T*; at least
+    /// 1e-6 above the threshold.
+    double
+    fracture_strain(const double sigma_star,
+                    const double rate_ratio,
+                    const double t_star) const
+    {
+      // Triaxialities beyond +-10 are numerical (vanishing shear), not
+      // physical.
+      const double triaxial
+        = D1 + D2 * std::exp(D3 * std::clamp(sigma_star, -10.0, 10.0));
+      const double rate = rate_ratio > 1 ? 1 + D4 * std::log(rate_ratio) : 1.0;
+      return std::max(triaxial * rate * (1 + D5 * t_star), threshold + 1e-6);
+    }
+
+    /// The damage after the plastic strain went from @p eps_old by @p de
+    /// under @p fracture_strain.
+    double
+    grow(const double phi,
+         const double eps_old,
+         const double de,
+         const double fracture_strain) const
+    {
+      const double past = std::min(de, eps_old + de - threshold);
+      if (!(past > 0))
+        return phi;
+      return std::min(critical,
+                      phi + critical * past / (fracture_strain - threshold));
+    }
+  };
+} // namespace hyfrac
+
+#endif
