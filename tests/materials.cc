@@ -11,9 +11,19 @@
 // 4. Temperature factor: yield at A (1 - T*^m) at a fixed temperature.
 // 5. Adiabatic heating, perfect plasticity: T - T0 = eta A eps_p / (rho c)
 //    (equation 6), within 1e-8.
+// 6. Damage (doc/materials.md): under constant triaxiality, rate and
+//    temperature, phi = phi_c (eps_p - eps_D) / (eps_f - eps_D) past the
+//    threshold, whatever the increments, so that phi_c is reached exactly at
+//    eps_p = eps_f, with eps_f = [D1 + D2 exp(D3 sigma*)][1 + D4 ln epsdot*]
+//    [1 + D5 T*] (copper's constants, Johnson and Cook 1985).
+// 7. Brittle limits: the largest principal stress of a rotated
+//    diag(3, -1, -2) MPa is 3 MPa; uniaxial tension fails just above the
+//    tensile strength and not just below it; the spall limit acts on the
+//    tensile pressure.
 
 #include "tests.h"
 
+#include <hyfrac/material/damage.h>
 #include <hyfrac/material/johnson_cook.h>
 
 using namespace hyfrac;
@@ -180,6 +190,93 @@ namespace
           rise,
           1e-8);
   }
+
+  void
+  damage_growth()
+  {
+    JohnsonCookDamage law;
+    law.D1 = 0.54, law.D2 = 4.89, law.D3 = -3.03, law.D4 = 0.014, law.D5 = 1.12,
+    law.critical            = 0.3;
+    const double sigma_star = 1.0 / 3, rate = 1e3, t_star = 0.2;
+    const double eps_f = (0.54 + 4.89 * std::exp(-3.03 / 3))
+                         * (1 + 0.014 * std::log(1e3)) * (1 + 1.12 * 0.2);
+    check("Johnson-Cook fracture strain at sigma* = 1/3, epsdot* = 1e3, "
+          "T* = 0.2",
+          law.fracture_strain(sigma_star, rate, t_star),
+          eps_f,
+          1e-14);
+    for (const double threshold : {0.0, 0.25})
+    {
+      law.threshold = threshold;
+      double phi = 0, eps = 0, worst = 0;
+      // Uneven increments: the threshold falls inside one.
+      for (unsigned int i = 0; eps < 0.9 * eps_f; ++i)
+      {
+        const double de = 1e-3 * (1 + (i % 7));
+        phi             = law.grow(phi,
+                       eps,
+                       de,
+                       law.fracture_strain(sigma_star, rate, t_star));
+        eps += de;
+        const double expected
+          = 0.3 * std::max(0.0, eps - threshold) / (eps_f - threshold);
+        worst = std::max(worst, std::abs(phi - expected));
+      }
+      check("damage law, threshold " + std::to_string(threshold)
+              + ": largest |phi - phi_c (eps - eps_D) / (eps_f - eps_D)|",
+            worst,
+            0,
+            1e-12);
+      const double last = law.grow(phi, eps, eps_f - eps, eps_f);
+      check("damage law, threshold " + std::to_string(threshold)
+              + ": phi = phi_c at eps_p = eps_f",
+            last,
+            0.3,
+            1e-12);
+    }
+  }
+
+  void
+  brittle_limits()
+  {
+    // R diag(3, -1, -2) R^T with R a rotation by 0.7 rad about (1, 2, 2) / 3.
+    const double a = 0.7, n[3] = {1.0 / 3, 2.0 / 3, 2.0 / 3};
+    double       R[3][3];
+    for (unsigned int i = 0; i < 3; ++i)
+      for (unsigned int j = 0; j < 3; ++j)
+        R[i][j] = (i == j) * std::cos(a) + (1 - std::cos(a)) * n[i] * n[j];
+    R[0][1] -= std::sin(a) * n[2], R[1][0] += std::sin(a) * n[2];
+    R[0][2] += std::sin(a) * n[1], R[2][0] -= std::sin(a) * n[1];
+    R[1][2] -= std::sin(a) * n[0], R[2][1] += std::sin(a) * n[0];
+    const double lambda[3] = {3e6, -1e6, -2e6};
+    double       S[3][3]   = {};
+    for (unsigned int i = 0; i < 3; ++i)
+      for (unsigned int j = 0; j < 3; ++j)
+        for (unsigned int k = 0; k < 3; ++k)
+          S[i][j] += R[i][k] * lambda[k] * R[j][k];
+    const Sym3 s = {{S[0][0], S[1][1], S[2][2], S[0][1], S[1][2], S[0][2]}};
+    check("largest principal stress of a rotated diag(3, -1, -2) MPa",
+          FailureStrength::largest_eigenvalue(s, small_matrix::contract(s, s)),
+          3e6,
+          1e-12);
+
+    FailureStrength strength;
+    strength.tensile    = 40e6;
+    const auto uniaxial = [](const double T) {
+      return Sym3{{2 * T / 3, -T / 3, -T / 3, 0, 0, 0}};
+    };
+    check_true("uniaxial tension: fails at 1.000001 times the tensile "
+               "strength, holds at 0.999999 times",
+               strength.exceeded(uniaxial(40.00004e6), -40.00004e6 / 3)
+                 && !strength.exceeded(uniaxial(39.99996e6), -39.99996e6 / 3));
+    FailureStrength spall;
+    spall.spall = 1e9;
+    check_true("spall: fails at a tensile pressure above the spall strength "
+               "only",
+               spall.exceeded(Sym3{}, -1.000001e9)
+                 && !spall.exceeded(Sym3{}, -0.999999e9)
+                 && !spall.exceeded(Sym3{}, 5e9));
+  }
 } // namespace
 
 int
@@ -191,4 +288,6 @@ main()
   rate_factor();
   thermal_factor();
   adiabatic_heating();
+  damage_growth();
+  brittle_limits();
 }

@@ -1,9 +1,8 @@
 // Johnson-Cook plasticity in the explicit solver: a coarse Taylor bar (OFHC
 // copper, 190 m/s onto a rigid wall, REFERENCES.md).
 //
-// Checked against conservation laws, not yet against the experiment (the
-// plain one-point tetrahedron locks: it ends about 7 % too long, as
-// OpenRadioss's TETRA4 does; the anti-locking element comes with issue 3):
+// The coarse bar is checked against conservation laws (the bar against the
+// experiment is the refinement study of contrib/benchmark/taylor.sh):
 // 1. energy balance (kinetic + stress work + contact = initial) within 1 %
 //    at every frame, with nearly all of the kinetic energy turned into
 //    plastic work;
@@ -13,8 +12,14 @@
 // 4. the averaged-nodal-pressure tetrahedron under a homogeneous
 //    deformation rate (patch test, irregular mesh, boundary prescribed,
 //    interior free): every nodal volume ratio is det F, so every element's
-//    mean stress is K ln det(I + t A), to round-off;
-// 5. the library material "4340 steel" gives Johnson and Cook's (1983)
+//    mean stress is K (1 - 1 / det(I + t A)) (the linear equation of
+//    state), to round-off;
+// 5. damage in the solver, homogeneous simple shear of the patch (J = 1, so
+//    the triaxiality is 0 and eps_f = D1 + D2): before failure, in every
+//    element, phi = phi_c (eps_p - eps_D) / (eps_f - eps_D) and the von Mises
+//    stress is (1 - phi)(A + B eps_p^n) (rate and thermal terms off), to
+//    1e-9; past eps_f every element has failed and carries no stress;
+// 6. the library material "4340 steel" gives Johnson and Cook's (1983)
 //    constants, and an entry the file sets itself wins over the library.
 
 #include "tests.h"
@@ -55,6 +60,28 @@ end)";
                  && model->flow->melting_temperature == 1793);
     check_true("library: the file's own density wins",
                model != nullptr && model->reference_density() == 7850);
+
+    const std::string brittle = R"(
+subsection Simulation
+  set Gravity = 0, 0, 0
+end)" + output_section("library_porcelain")
+                                + R"(
+subsection Bodies
+  set Names = vase
+  subsection vase
+    subsection Material
+      set Library material = porcelain
+    end
+  end
+end)";
+    Simulator  porcelain(write_prm("library_porcelain", brittle));
+    const auto vase = dynamic_cast<const InelasticMaterial *>(
+      porcelain.solid().materials[0].get());
+    check_true("library: porcelain is elastic-brittle (no plasticity, linear "
+               "equation of state, tensile strength 40 MPa)",
+               vase != nullptr && !vase->flow
+                 && vase->eos.type == EquationOfState::Type::linear
+                 && vase->strength.tensile == 40e6);
   }
 
   void
@@ -93,6 +120,80 @@ end)";
           0,
           1e-9);
   }
+
+  void
+  shear_to_failure()
+  {
+    const double      A[3][3]  = {{0, 1000, 0}, {0, 0, 0}, {0, 0, 0}};
+    const std::string material = "    subsection Material\n"
+                                 "      set Library material = OFHC copper\n"
+                                 "      set Damage = Johnson-Cook\n"
+                                 "      subsection Johnson-Cook\n"
+                                 "        set C = 0\n"
+                                 "        set m = 1e6\n"
+                                 "      end\n"
+                                 "      subsection Johnson-Cook damage\n"
+                                 "        set D1 = 0.2\n"
+                                 "        set D2 = 0\n"
+                                 "        set D4 = 0\n"
+                                 "        set D5 = 0\n"
+                                 "        set Damage threshold = 0.05\n"
+                                 "        set Critical damage = 0.3\n"
+                                 "      end\n"
+                                 "    end\n";
+    {
+      Simulator simulator(
+        write_prm("shear_damage",
+                  patch_scene("shear_damage", A, 3e-4, material)));
+      simulator.run();
+      const SolidModel &solid = simulator.solid();
+      double            law = 0, yield = 0, eps_min = 1;
+      for (unsigned int e = 0; e < solid.n_elements(); ++e)
+      {
+        const double eps = solid.plastic_state[e].plastic_strain;
+        const double phi = solid.damage[e];
+        eps_min          = std::min(eps_min, eps);
+        law = std::max(law, std::abs(phi - 0.3 * (eps - 0.05) / (0.2 - 0.05)));
+        const double flow = 90e6 + 292e6 * std::pow(eps, 0.31);
+        yield
+          = std::max(yield,
+                     std::abs(small_matrix::von_mises(solid.cauchy_stress(e))
+                              - (1 - phi) * flow)
+                       / flow);
+      }
+      std::cout << "shear to gamma = 0.3: eps_p >= " << eps_min << std::endl;
+      check_true("shear damage: past the threshold and short of failure "
+                 "everywhere",
+                 eps_min > 0.05 && solid.n_failed_elements() == 0);
+      check("shear damage: largest |phi - phi_c (eps_p - eps_D) / (eps_f - "
+            "eps_D)|",
+            law,
+            0,
+            1e-9);
+      check("shear damage: von Mises stress = (1 - phi)(A + B eps_p^n)",
+            yield,
+            0,
+            1e-9);
+    }
+    {
+      Simulator simulator(
+        write_prm("shear_failure",
+                  patch_scene("shear_failure", A, 6e-4, material)));
+      simulator.run();
+      const SolidModel &solid  = simulator.solid();
+      double            stress = 0;
+      for (unsigned int e = 0; e < solid.n_elements(); ++e)
+        for (const double s : solid.cauchy_stress(e))
+          stress = std::max(stress, std::abs(s));
+      check_true("shear failure: every element failed at gamma = 0.6",
+                 solid.n_failed_elements() == solid.n_global_elements());
+      check("shear failure: largest stress component of the failed "
+            "elements (Pa)",
+            stress,
+            0,
+            1e-3);
+    }
+  }
 } // namespace
 
 int
@@ -101,6 +202,7 @@ main(int argc, char **argv)
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv);
   library_material();
   nodal_pressure_patch();
+  shear_to_failure();
   const std::string prm = R"(
 subsection Simulation
   set End time = 8e-5

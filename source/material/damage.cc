@@ -42,11 +42,6 @@ namespace hyfrac
                       Patterns::Double(),
                       "Damage phi_c at which a point fails (dimensionless, "
                       "in (0, 1)); Lemaitre quotes 0.2 to 0.5 for metals.");
-    prm.declare_entry("Spall strength",
-                      "0",
-                      Patterns::Double(),
-                      "Tensile pressure at which a point fails at once "
-                      "(Pa, positive); 0: no such limit.");
   }
 
   JohnsonCookDamage
@@ -55,14 +50,13 @@ namespace hyfrac
                                       const std::vector<std::string> &path)
   {
     JohnsonCookDamage d;
-    d.D1             = prm.get_double("D1");
-    d.D2             = prm.get_double("D2");
-    d.D3             = prm.get_double("D3");
-    d.D4             = prm.get_double("D4");
-    d.D5             = prm.get_double("D5");
-    d.threshold      = prm.get_double("Damage threshold");
-    d.critical       = prm.get_double("Critical damage");
-    d.spall_strength = prm.get_double("Spall strength");
+    d.D1        = prm.get_double("D1");
+    d.D2        = prm.get_double("D2");
+    d.D3        = prm.get_double("D3");
+    d.D4        = prm.get_double("D4");
+    d.D5        = prm.get_double("D5");
+    d.threshold = prm.get_double("Damage threshold");
+    d.critical  = prm.get_double("Critical damage");
     if (!(d.D1 + d.D2 > 0))
       file.error(
         path,
@@ -72,8 +66,6 @@ namespace hyfrac
       file.error(path, "Damage threshold", "must not be negative");
     if (!(d.critical > 0 && d.critical < 1))
       file.error(path, "Critical damage", "must lie in (0, 1)");
-    if (!(d.spall_strength >= 0))
-      file.error(path, "Spall strength", "must not be negative (0: none)");
     return d;
   }
 } // namespace hyfrac

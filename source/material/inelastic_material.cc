@@ -73,6 +73,15 @@ namespace hyfrac
 
         // The effective deviator: the transported Cauchy deviator undamaged,
         // plus the elastic increment, returned to the yield surface.
+        // Brittle limits on the stress of the step's start.
+        if (!broken && model.strength.active())
+        {
+          Sym3 effective = old_deviator;
+          for (unsigned int k = 0; k < 6; ++k)
+            effective[k] /= 1 - phi;
+          broken = model.strength.exceeded(effective, h.pressure);
+        }
+
         Sym3 s{};
         if (!broken)
         {
@@ -125,9 +134,6 @@ namespace hyfrac
               broken = phi >= law.critical;
             }
           }
-          if (model.damage && model.damage->spall_strength > 0
-              && h.pressure < -model.damage->spall_strength)
-            broken = true;
         }
         if (broken)
           s = Sym3{};
@@ -136,7 +142,7 @@ namespace hyfrac
           stress[k] = broken ? 0.0 : intact * s[k];
         if (damage != nullptr)
         {
-          damage[e] = phi;
+          damage[e] = broken ? 1.0 : phi;
           failed[e] = broken;
         }
 

@@ -104,43 +104,90 @@ namespace hyfrac
     Sym3         s = stress;
     for (unsigned int k = 0; k < 3; ++k)
       s[k] -= p;
+    const double span       = flow.melting_temperature - flow.room_temperature;
+    const auto   homologous = [&](const double T)
+    { return std::clamp((T - flow.room_temperature) / span, 0.0, 1.0); };
+    const double t_star = homologous(state.temperature);
+    if (state.static_yield_stress < 0)
+    {
+      state.strain_power  = state.plastic_strain > 0
+                              ? std::pow(state.plastic_strain, flow.n)
+                              : 0.0;
+      state.thermal_power = t_star > 0 ? std::pow(t_star, flow.m) : 0.0;
+      state.static_yield_stress
+        = (flow.A + flow.B * state.strain_power) * (1 - state.thermal_power);
+    }
     // The rate factor is at least 1, so q at or below the static flow stress
     // is an elastic step.
     const double q2 = 1.5 * small_matrix::contract(s, s);
-    if (state.static_yield_stress < 0)
-      state.static_yield_stress = flow.strain_hardening(state.plastic_strain)
-                                  * flow.thermal_factor(state.temperature);
     if (q2 <= state.static_yield_stress * state.static_yield_stress)
+    {
+      state.last_increment = 0;
       return 0;
+    }
     const double q       = std::sqrt(q2);
-    const double thermal = flow.thermal_factor(state.temperature);
+    const double thermal = 1 - state.thermal_power;
     const double G3      = 3 * shear_modulus;
     const double fixed_factor
       = total_rate >= 0 ? flow.rate_factor(total_rate) : 1.0;
     // With the total rate the step is elastic up to the rate-raised stress.
     if (q <= state.static_yield_stress * fixed_factor)
+    {
+      state.last_increment = 0;
       return 0;
+    }
 
     // The residual r(de) = q - 3 G de - sigma_y(eps_p + de, de / dt, T)
     // decreases in de; it is positive at 0 (checked above) and negative at
-    // q / (3 G), which brackets the root. One pow() and one log() per
-    // iteration give r and its slope.
-    double low = 0, high = q / G3;
-    double de = std::min(
-      (q - state.static_yield_stress)
-        / (G3 + flow.strain_hardening_slope(state.plastic_strain) * thermal),
-      high);
+    // q / (3 G), which brackets the root. Per iteration one power (mostly a
+    // series from the cached eps_p^n) and, with the plastic rate, one log().
+    const double eps_old   = state.plastic_strain;
+    const double slope_old = eps_old > 0
+                               ? flow.n * flow.B * state.strain_power / eps_old
+                               : flow.strain_hardening_slope(0);
+    double       low = 0, high = q / G3;
+    // Steady flow repeats the last step's increment (the best guess when the
+    // rate term is on); otherwise the linearisation without it.
+    double de    = state.last_increment > 0 && state.last_increment < high
+                     ? state.last_increment
+                     : std::min((q - state.static_yield_stress)
+                               / (G3 + slope_old * thermal),
+                             high);
+    double power = state.strain_power;
+    // ln(ratio) from ln(ratio_0) of the first iterate: the iterates stay
+    // close to it, so ln(1 + y) by its series to y^6 (truncation below
+    // 2e-13 for |y| <= 0.02) replaces most log() calls.
+    double     log_base = -1, log_at_base = 0;
+    const auto log_near = [&](const double ratio)
+    {
+      if (log_base > 0)
+      {
+        const double y = ratio / log_base - 1;
+        if (std::abs(y) <= 0.02)
+          return log_at_base
+                 + y
+                     * (1
+                        - y
+                            * (0.5
+                               - y
+                                   * (1.0 / 3
+                                      - y * (0.25 - y * (0.2 - y / 6)))));
+      }
+      log_base    = ratio;
+      log_at_base = std::log(ratio);
+      return log_at_base;
+    };
     for (unsigned int iteration = 0; iteration < 60; ++iteration)
     {
-      const double eps    = state.plastic_strain + de;
-      const double power  = eps > 0 ? flow.B * std::pow(eps, flow.n) : 0.0;
-      const double hard   = flow.A + power;
-      const double dhard  = eps > 0 ? flow.n * power / eps : 0.0;
+      const double eps = eps_old + de;
+      power = power_from_nearby(eps, eps_old, state.strain_power, flow.n);
+      const double hard   = flow.A + flow.B * power;
+      const double dhard  = eps > 0 ? flow.n * flow.B * power / eps : 0.0;
       const double ratio  = dt > 0 ? de / (dt * flow.reference_rate) : 0.0;
       double       factor = fixed_factor, dfactor = 0;
       if (total_rate < 0 && ratio > 1)
       {
-        factor  = 1 + flow.C * std::log(ratio);
+        factor  = 1 + flow.C * log_near(ratio);
         dfactor = flow.C / de;
       }
       const double r = q - G3 * de - hard * factor * thermal;
@@ -151,9 +198,17 @@ namespace hyfrac
       if (std::abs(r) <= 1e-12 * q || high - low <= 1e-16 * high)
         break;
       const double slope = -G3 - (dhard * factor + hard * dfactor) * thermal;
-      double       next  = de - r / slope;
+      const double step  = -r / slope;
+      double       next  = de + step;
       if (!(next > low && next < high))
         next = 0.5 * (low + high);
+      else if (std::abs(step) <= 1e-9 * de)
+      {
+        // Newton converges quadratically: the error of this last step is
+        // of the order of step^2 / de, below round-off.
+        de = next;
+        break;
+      }
       de = next;
     }
 
@@ -163,12 +218,24 @@ namespace hyfrac
       stress[k] = scale * s[k];
     for (unsigned int k = 0; k < 3; ++k)
       stress[k] += p;
-    const double work = sigma_y * de / density;
-    state.plastic_strain += de;
+    const double work    = sigma_y * de / density;
+    state.plastic_strain = eps_old + de;
+    state.last_increment = de;
+    // The last iterate's power belongs to the converged de unless the loop
+    // ended on the bisection bound.
+    state.strain_power = power_from_nearby(state.plastic_strain,
+                                           eps_old,
+                                           state.strain_power,
+                                           flow.n);
     state.plastic_work += work;
     state.temperature += efficiency * work / specific_heat;
-    state.static_yield_stress = flow.strain_hardening(state.plastic_strain)
-                                * flow.thermal_factor(state.temperature);
+    const double t_new = homologous(state.temperature);
+    state.thermal_power
+      = t_new > 0
+          ? power_from_nearby(t_new, t_star, state.thermal_power, flow.m)
+          : 0.0;
+    state.static_yield_stress
+      = (flow.A + flow.B * state.strain_power) * (1 - state.thermal_power);
     return de;
   }
 } // namespace hyfrac

@@ -34,7 +34,17 @@ namespace hyfrac
              {"Johnson-Cook", "Reference strain rate", "1"},
              {"Johnson-Cook", "m", "1.09"},
              {"Johnson-Cook", "Melting temperature", "1356"},
-             {"Johnson-Cook", "Room temperature", "298"}}},
+             {"Johnson-Cook", "Room temperature", "298"},
+             // REFERENCES.md (Steinberg's tables).
+             {"Mie-Grueneisen", "Bulk sound speed", "3940"},
+             {"Mie-Grueneisen", "Hugoniot slope", "1.489"},
+             {"Mie-Grueneisen", "Grueneisen gamma", "2.02"},
+             // REFERENCES.md: Johnson and Cook (1985), via Uintah.
+             {"Johnson-Cook damage", "D1", "0.54"},
+             {"Johnson-Cook damage", "D2", "4.89"},
+             {"Johnson-Cook damage", "D3", "-3.03"},
+             {"Johnson-Cook damage", "D4", "0.014"},
+             {"Johnson-Cook damage", "D5", "1.12"}}},
            // Johnson and Cook (1983), table of constants for 4340 steel
            // (Rockwell C30); elastic constants and specific heat are typical
            // handbook values for the alloy.
@@ -51,7 +61,39 @@ namespace hyfrac
              {"Johnson-Cook", "Reference strain rate", "1"},
              {"Johnson-Cook", "m", "1.03"},
              {"Johnson-Cook", "Melting temperature", "1793"},
-             {"Johnson-Cook", "Room temperature", "298"}}}};
+             {"Johnson-Cook", "Room temperature", "298"},
+             // Steinberg (1996), "Equation of state and strength properties
+             // of selected materials", LLNL, entry for 4340 steel.
+             {"Mie-Grueneisen", "Bulk sound speed", "4578"},
+             {"Mie-Grueneisen", "Hugoniot slope", "1.33"},
+             {"Mie-Grueneisen", "Grueneisen gamma", "1.67"},
+             // REFERENCES.md: Johnson and Cook (1985).
+             {"Johnson-Cook damage", "D1", "0.05"},
+             {"Johnson-Cook damage", "D2", "3.44"},
+             {"Johnson-Cook damage", "D3", "-2.12"},
+             {"Johnson-Cook damage", "D4", "0.002"},
+             {"Johnson-Cook damage", "D5", "0.61"}}},
+           // Brittle: elastic up to Rankine failure. Representative
+           // mid-range values of hard-paste porcelain (handbook ranges: rho
+           // 2300-2500 kg/m^3, E 60-80 GPa, nu 0.17-0.23, tensile strength
+           // 30-60 MPa); not a calibrated set (doc/materials.md).
+           {"porcelain",
+            {{"", "Model", "hypoelastic"},
+             {"", "Equation of state", "linear"},
+             {"", "Density", "2400"},
+             {"", "Young's modulus", "70e9"},
+             {"", "Poisson's ratio", "0.2"},
+             {"", "Tensile strength", "40e6"}}},
+           // Brittle, as porcelain. Representative values of granite
+           // (ranges: rho 2600-2700 kg/m^3, E 40-70 GPa, nu 0.2-0.3, tensile
+           // strength 7-15 MPa).
+           {"granite",
+            {{"", "Model", "hypoelastic"},
+             {"", "Equation of state", "linear"},
+             {"", "Density", "2650"},
+             {"", "Young's modulus", "55e9"},
+             {"", "Poisson's ratio", "0.25"},
+             {"", "Tensile strength", "10e6"}}}};
       return materials;
     }
   } // namespace

@@ -80,11 +80,21 @@ namespace hyfrac
       "Damage",
       "none",
       Patterns::Selection("none|Johnson-Cook"),
-      "Continuum damage and failure. 'Johnson-Cook': Lemaitre damage driven "
-      "by the plastic strain with the Johnson-Cook fracture strain, and an "
-      "optional spall strength (subsection Johnson-Cook damage; "
-      "doc/materials.md gives the law). A failed element keeps only "
+      "Ductile damage. 'Johnson-Cook': Lemaitre damage driven by the plastic "
+      "strain with the Johnson-Cook fracture strain (subsection Johnson-Cook "
+      "damage; doc/materials.md gives the law). A failed element keeps only "
       "compressive pressure.");
+    prm.declare_entry(
+      "Tensile strength",
+      "0",
+      Patterns::Double(),
+      "Brittle failure: a point fails when its largest principal stress "
+      "exceeds this (Pa; Rankine's criterion); 0: no such limit.");
+    prm.declare_entry("Spall strength",
+                      "0",
+                      Patterns::Double(),
+                      "A point fails when its tensile pressure (negative "
+                      "mean stress) exceeds this (Pa); 0: no such limit.");
     prm.enter_subsection("Johnson-Cook");
     JohnsonCookFlow::declare_parameters(prm);
     prm.leave_subsection();
@@ -122,7 +132,15 @@ namespace hyfrac
     const std::string eos     = prm.get("Equation of state");
     const bool        damaged = prm.get("Damage") != "none";
     const bool        nodal   = prm.get("Tetrahedron") != "plain";
-    if (model == "hypoelastic" && eos == "automatic" && !damaged && !nodal)
+    FailureStrength   strength;
+    strength.tensile = prm.get_double("Tensile strength");
+    strength.spall   = prm.get_double("Spall strength");
+    if (!(strength.tensile >= 0))
+      file.error(path, "Tensile strength", "must not be negative (0: none)");
+    if (!(strength.spall >= 0))
+      file.error(path, "Spall strength", "must not be negative (0: none)");
+    if (model == "hypoelastic" && eos == "automatic" && !damaged && !nodal
+        && !strength.active())
       return std::make_unique<Hypoelastic>(elastic);
 
     // Reads the subsection @p name with @p parse(prm, file, its path).
@@ -157,6 +175,7 @@ namespace hyfrac
       material->damage = in_subsection("Johnson-Cook damage",
                                        JohnsonCookDamage::parse_parameters);
     material->nodal_pressure = nodal;
+    material->strength       = strength;
     if (model == "hypoelastic")
       return material;
 

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <hyfrac/base/parameter_file.h>
+#include <hyfrac/base/small_matrix.h>
 
 namespace hyfrac
 {
@@ -27,9 +28,9 @@ namespace hyfrac
    * the Johnson-Cook failure criterion is recovered; phi_c is then only the
    * softening before failure.
    *
-   * A point fails when phi reaches phi_c or, with a spall strength, when
-   * the tensile pressure exceeds it. A failed element carries no shear and
-   * no tension, only compressive pressure (the fracture module removes it).
+   * A point fails when phi reaches phi_c (or by a FailureStrength). A
+   * failed element carries no shear and no tension, only compressive
+   * pressure (the fracture module removes it).
    */
   struct JohnsonCookDamage
   {
@@ -42,9 +43,8 @@ namespace hyfrac
                      const std::vector<std::string> &path);
 
     double D1, D2, D3, D4, D5;
-    double threshold;      ///< eps_D
-    double critical;       ///< phi_c
-    double spall_strength; ///< tensile pressure at failure, Pa; 0: none
+    double threshold; ///< eps_D
+    double critical;  ///< phi_c
 
     /// eps_f at the triaxiality @p sigma_star, the rate ratio
     /// epsdot / epsdot_0 and the homologous temperature T*; at least
@@ -75,6 +75,57 @@ namespace hyfrac
         return phi;
       return std::min(critical,
                       phi + critical * past / (fracture_strain - threshold));
+    }
+  };
+
+  /**
+   * Brittle failure limits, checked on the effective stress at the start of
+   * each step: the largest principal stress against the tensile strength
+   * (Rankine's criterion, the usual one for ceramics and rock), the tensile
+   * pressure against the spall strength. Zero switches a limit off.
+   */
+  struct FailureStrength
+  {
+    double tensile = 0; ///< Pa
+    double spall   = 0; ///< Pa
+
+    bool
+    active() const
+    {
+      return tensile > 0 || spall > 0;
+    }
+
+    /// Whether the effective deviator @p s with the pressure @p p breaks a
+    /// limit.
+    bool
+    exceeded(const Sym3 &s, const double p) const
+    {
+      if (spall > 0 && -p > spall)
+        return true;
+      if (!(tensile > 0))
+        return false;
+      // The largest principal deviator is at most sqrt(2/3 s : s): most
+      // points are decided without the eigenvalues.
+      const double norm2 = small_matrix::contract(s, s);
+      if (-p + std::sqrt(2.0 / 3 * norm2) <= tensile)
+        return false;
+      return -p + largest_eigenvalue(s, norm2) > tensile;
+    }
+
+    /// The largest eigenvalue of the traceless symmetric @p s (s : s =
+    /// @p norm2), by the trigonometric solution of the characteristic
+    /// equation (Smith 1961).
+    static double
+    largest_eigenvalue(const Sym3 &s, const double norm2)
+    {
+      const double r = std::sqrt(norm2 / 6);
+      if (!(r > 0))
+        return 0;
+      const double det = s[0] * (s[1] * s[2] - s[4] * s[4])
+                         - s[3] * (s[3] * s[2] - s[4] * s[5])
+                         + s[5] * (s[3] * s[4] - s[1] * s[5]);
+      const double c = std::clamp(det / (2 * r * r * r), -1.0, 1.0);
+      return 2 * r * std::cos(std::acos(c) / 3);
     }
   };
 } // namespace hyfrac

@@ -25,7 +25,8 @@ namespace hyfrac
    *   internal energy E = rho0 e of equation (7);
    * - the bulk viscosity q (compression only);
    * - the damage phi (Lemaitre with the Johnson-Cook fracture strain), when
-   *   on; damage softens the deviator and tension, not compression (closed
+   *   on, and brittle failure limits (tensile and spall strength); damage
+   *   softens the deviator and tension, not compression (closed
    *   micro-voids carry pressure: Lemaitre's quasi-unilateral condition in
    *   its simplest form), and a failed point keeps only compressive
    *   pressure.
@@ -76,7 +77,7 @@ namespace hyfrac
     bool
     has_damage() const override
     {
-      return damage.has_value();
+      return damage.has_value() || strength.active();
     }
 
     double
@@ -99,6 +100,7 @@ namespace hyfrac
     EquationOfState                  eos;
     ArtificialViscosity              viscosity;
     std::optional<JohnsonCookDamage> damage;
+    FailureStrength                  strength;
     double                           specific_heat = 0; ///< J/(kg K)
     double                           heat_fraction = 0; ///< eta of equation (6)
     double                           start_temperature = 0; ///< K

@@ -94,7 +94,40 @@ namespace hyfrac
     /// it changes only in plastic steps, so elastic steps need no pow().
     /// Negative: not yet known.
     double static_yield_stress = -1;
+    /// eps_p^n and T*^m of the current state, so that the next plastic step
+    /// can reach its own from them by a short series (see
+    /// power_from_nearby()) instead of pow(). Negative: not yet known.
+    double strain_power  = -1;
+    double thermal_power = -1;
+    /// The plastic strain increment of the last step (0 if it was elastic),
+    /// the first guess of the next return.
+    double last_increment = 0;
   };
+
+  /**
+   * b^a from the known value @p known = b0^a at a nearby base b0: (b / b0)^a
+   * by the binomial series to the sixth power when |b / b0 - 1| <= 0.02
+   * (truncation below 2e-14 relative for 0 < a < 2), pow() otherwise. Plastic
+   * strain and temperature change by small fractions per explicit step, so
+   * most calls take the series.
+   */
+  HYFRAC_INLINE double
+  power_from_nearby(const double base,
+                    const double known_base,
+                    const double known,
+                    const double exponent)
+  {
+    const double x = known_base > 0 ? base / known_base - 1 : 1.0;
+    if (!(std::abs(x) <= 0.02) || !(known >= 0))
+      return base > 0 ? std::pow(base, exponent) : 0.0;
+    const double a = exponent;
+    double       f = 1 + (a - 5) / 6 * x;
+    f              = 1 + (a - 4) / 5 * x * f;
+    f              = 1 + (a - 3) / 4 * x * f;
+    f              = 1 + (a - 2) / 3 * x * f;
+    f              = 1 + (a - 1) / 2 * x * f;
+    return known * (1 + a * x * f);
+  }
 
   /**
    * J2 radial return (Wilkins; Simo and Hughes 1998, box 3.1) of the trial
