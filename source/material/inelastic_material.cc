@@ -17,6 +17,9 @@ namespace hyfrac
       std::uint8_t *const                      failed;
       const std::array<unsigned int, 4> *const connectivity;
       const double *const nodal_ratio; ///< null: the element's own J
+      /// 4 G / (3 rho0): the squared shear part of the dilatational speed
+      /// at J = 1.
+      const double shear_speed2;
 
       template <typename T>
       Sym3T<T>
@@ -161,12 +164,14 @@ namespace hyfrac
         double                 slope;
         const double           cold = eos.cold_pressure(J_eos, slope);
         const double bulk2  = eos.sound_speed_squared(J_eos, slope, h.pressure);
-        const double shear2 = broken ? 0.0 : 4 * elastic.mu / (3 * rho);
-        const double dilatational = std::sqrt(bulk2 + shear2);
-        const double length       = 1 / std::sqrt(inverse_length2);
-        const double q
-          = model.viscosity.pressure(rho, length, dilatational, trace_d);
-        const auto acting = [&](const double p)
+        const double shear2 = broken ? 0.0 : shear_speed2 * J;
+        // Only compression needs the length and the speeds themselves.
+        const bool   compressing = trace_d < 0 && model.viscosity.active();
+        const double length = compressing ? 1 / std::sqrt(inverse_length2) : 0;
+        const double q      = compressing ? model.viscosity.pressure(
+                           rho, length, std::sqrt(bulk2 + shear2), trace_d)
+                                          : 0.0;
+        const auto   acting = [&](const double p)
         { return broken ? std::max(p, 0.0) : (p < 0 ? intact * p : p); };
 
         Sym3 mid;
@@ -191,6 +196,8 @@ namespace hyfrac
         // The lumped tetrahedron's critical step is set by the larger of the
         // dilatational speed and twice the bulk speed (see Hypoelastic).
         const double step2 = std::max(bulk2 + shear2, 4 * bulk2);
+        if (!compressing)
+          return step2 * inverse_length2;
         const double speed
           = model.viscosity.step_speed(length, std::sqrt(step2), trace_d);
         return speed * speed * inverse_length2;
@@ -251,7 +258,8 @@ namespace hyfrac
                            damaged ? solid.failed.data() : nullptr,
                            solid.connectivity.data(),
                            nodal_pressure ? solid.nodal_volume_ratio.data()
-                                          : nullptr};
+                                          : nullptr,
+                           4 * elastic.mu / (3 * elastic.density)};
     return update_element_block(law, solid, begin, end, dt);
   }
 } // namespace hyfrac
