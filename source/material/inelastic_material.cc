@@ -51,195 +51,261 @@ namespace hyfrac
         return s;
       }
 
-      double
-      update_one(Sym3              &stress,
-                 const Sym3        &inc,
-                 const Sym3        &d,
-                 const double       dt,
-                 const unsigned int e,
-                 const double       J,
-                 const double       inverse_length2) const
+      /// Field @p field of the element(s) from @p e on, as a T.
+      template <typename T, typename S, typename F>
+      static HYFRAC_INLINE T
+      gather(const S *array, const unsigned int e, F S::*field)
       {
-        using namespace small_matrix;
-        const Hypoelastic &elastic      = model.elastic;
-        HydroState        &h            = hydro[e];
-        const double       rho          = elastic.density / J;
-        const double       trace_d      = trace(d);
-        double             phi          = damage != nullptr ? damage[e] : 0.0;
-        bool               broken       = failed != nullptr && failed[e] != 0;
-        Sym3               old_deviator = stress;
-        {
-          const double mean = trace(old_deviator) / 3;
-          for (unsigned int k = 0; k < 3; ++k)
-            old_deviator[k] -= mean;
-        }
-
-        // The effective deviator: the transported Cauchy deviator undamaged,
-        // plus the elastic increment, returned to the yield surface.
-        // Brittle limits on the stress of the step's start.
-        if (!broken && model.strength.active())
-        {
-          Sym3 effective = old_deviator;
-          for (unsigned int k = 0; k < 6; ++k)
-            effective[k] /= 1 - phi;
-          broken = model.strength.exceeded(effective, h.pressure);
-        }
-
-        Sym3 s{};
-        if (!broken)
-        {
-          const double undamage = 1 / (1 - phi);
-          for (unsigned int k = 0; k < 6; ++k)
-            s[k] = old_deviator[k] * undamage + inc[k];
-          const double mean = trace(s) / 3;
-          for (unsigned int k = 0; k < 3; ++k)
-            s[k] -= mean;
-          if (model.flow)
-          {
-            const JohnsonCookFlow &flow       = *model.flow;
-            double                 total_rate = -1;
-            if (flow.total_strain_rate)
-            {
-              Sym3 dev = d;
-              for (unsigned int k = 0; k < 3; ++k)
-                dev[k] -= trace_d / 3;
-              total_rate = std::sqrt(2.0 / 3 * contract(dev, dev));
-            }
-            PlasticState &state   = plastic[e];
-            const double  eps_old = state.plastic_strain;
-            const double  de      = radial_return(flow,
-                                            elastic.mu,
-                                            dt,
-                                            rho,
-                                            model.specific_heat,
-                                            model.heat_fraction,
-                                            s,
-                                            state,
-                                            total_rate);
-            if (model.damage && de > 0)
-            {
-              // Triaxiality from the pressure of the step's start (the
-              // staggered explicit update).
-              const JohnsonCookDamage &law = *model.damage;
-              const double             vm  = von_mises(s);
-              const double rate = total_rate >= 0 ? total_rate : de / dt;
-              const double t_star
-                = std::clamp((state.temperature - flow.room_temperature)
-                               / (flow.melting_temperature
-                                  - flow.room_temperature),
-                             0.0,
-                             1.0);
-              const double eps_f
-                = law.fracture_strain(vm > 0 ? -h.pressure / vm : 0.0,
-                                      rate / flow.reference_rate,
-                                      t_star);
-              phi    = law.grow(phi, eps_old, de, eps_f);
-              broken = phi >= law.critical;
-            }
-          }
-        }
-        if (broken)
-          s = Sym3{};
-        const double intact = 1 - phi;
-        for (unsigned int k = 0; k < 6; ++k)
-          stress[k] = broken ? 0.0 : intact * s[k];
-        if (damage != nullptr)
-        {
-          damage[e] = broken ? 1.0 : phi;
-          failed[e] = broken;
-        }
-
-        // Equation (7) with the pressure at both ends of the step (the
-        // trapezoidal rule, which the Mie-Grueneisen form makes implicit;
-        // one Heun correction settles it to second order):
-        //   E_n+1 = E_n + J s : D dt - (q + (p_n + p_n+1) / 2) (J_n+1 - J_n).
-        const double           J_eos = nodal_ratio == nullptr
-                                         ? J
-                                         : 0.25
-                                   * (nodal_ratio[connectivity[e][0]]
-                                      + nodal_ratio[connectivity[e][1]]
-                                      + nodal_ratio[connectivity[e][2]]
-                                      + nodal_ratio[connectivity[e][3]]);
-        const EquationOfState &eos   = model.eos;
-        double                 slope;
-        const double           cold = eos.cold_pressure(J_eos, slope);
-        const double bulk2  = eos.sound_speed_squared(J_eos, slope, h.pressure);
-        const double shear2 = broken ? 0.0 : shear_speed2 * J;
-        // Only compression needs the length and the speeds themselves.
-        const bool   compressing = trace_d < 0 && model.viscosity.active();
-        const double length = compressing ? 1 / std::sqrt(inverse_length2) : 0;
-        const double q      = compressing ? model.viscosity.pressure(
-                           rho, length, std::sqrt(bulk2 + shear2), trace_d)
-                                          : 0.0;
-        const auto   acting = [&](const double p)
-        { return broken ? std::max(p, 0.0) : (p < 0 ? intact * p : p); };
-
-        Sym3 mid;
-        for (unsigned int k = 0; k < 6; ++k)
-          mid[k] = 0.5 * (old_deviator[k] + stress[k]);
-        const double dJ   = J - h.volume_ratio;
-        const double base = h.energy
-                            + 0.5 * (J + h.volume_ratio) * dt * contract(mid, d)
-                            - q * dJ;
-        const double acting_n = h.total_pressure - h.viscous_pressure;
-        const double p_guess  = cold + eos.grueneisen * (base - acting_n * dJ);
-        const double energy   = base - 0.5 * (acting_n + acting(p_guess)) * dJ;
-        const double p        = cold + eos.grueneisen * energy;
-
-        h.energy           = energy;
-        h.pressure         = p;
-        h.viscous_pressure = q;
-        h.total_pressure   = acting(p) + q;
-        h.volume_ratio     = J;
-        h.viscous_work -= q * dJ;
-
-        // The lumped tetrahedron's critical step is set by the larger of the
-        // dilatational speed and twice the bulk speed (see Hypoelastic).
-        const double step2 = std::max(bulk2 + shear2, 4 * bulk2);
-        if (!compressing)
-          return step2 * inverse_length2;
-        const double speed
-          = model.viscosity.step_speed(length, std::sqrt(step2), trace_d);
-        return speed * speed * inverse_length2;
+        T value;
+        for (unsigned int l = 0; l < (lanes::is_scalar<T> ? 1 : lanes::n_lanes); ++l)
+          lanes::set(value, l, static_cast<double>(array[e + l].*field));
+        return value;
       }
 
+      template <typename T, typename S, typename F>
+      static HYFRAC_INLINE void
+      scatter(S *array, const unsigned int e, F S::*field, const T value)
+      {
+        for (unsigned int l = 0; l < (lanes::is_scalar<T> ? 1 : lanes::n_lanes); ++l)
+          array[e + l].*field = lanes::get(value, l);
+      }
+
+      template <typename T>
+      static HYFRAC_INLINE T
+      gather(const double *array, const unsigned int e)
+      {
+        T value;
+        for (unsigned int l = 0; l < (lanes::is_scalar<T> ? 1 : lanes::n_lanes); ++l)
+          lanes::set(value, l, array[e + l]);
+        return value;
+      }
+
+      /**
+       * Equation (5) at the element(s) from @p e on: the new stored deviator
+       * from the transported one and the increment, the pressure and
+       * internal energy, damage and failure; returns (c / L)^2. T = double
+       * or four lanes: the same arithmetic, branches as selects, rare cases
+       * lane by lane.
+       */
       template <typename T>
       T
       update(Sym3T<T>          &stress,
              const Sym3T<T>    &inc,
              const Sym3T<T>    &d,
              const double       dt,
-             const unsigned int first_element,
-             const T            volume_ratio,
+             const unsigned int e,
+             const T            J,
              const T            inverse_length2) const
       {
-        if constexpr (std::is_same_v<T, double>)
-          return update_one(
-            stress, inc, d, dt, first_element, volume_ratio, inverse_length2);
-        else
-        {
-          T rate2;
-          for (unsigned int l = 0; l < internal::n_lanes; ++l)
-          {
-            Sym3 s, il, dl;
-            for (unsigned int k = 0; k < 6; ++k)
+        using M = lanes::Mask<T>;
+        using lanes::select;
+        using namespace small_matrix;
+        constexpr unsigned int width = lanes::is_scalar<T> ? 1 : lanes::n_lanes;
+        const T            zero = lanes::splat<T>(0.0), one = lanes::splat<T>(1.0);
+        const Hypoelastic &elastic = model.elastic;
+        const T            rho     = elastic.density / J;
+        const T            trace_d = d[0] + d[1] + d[2];
+
+        T phi    = damage != nullptr ? gather<T>(damage, e) : zero;
+        M broken = zero > one; // all false
+        if (failed != nullptr)
+          for (unsigned int l = 0; l < width; ++l)
+            if (failed[e + l] != 0)
             {
-              s[k]  = stress[k][l];
-              il[k] = inc[k][l];
-              dl[k] = d[k][l];
+              lanes::set(phi, l, 1.0);
+              broken = broken || lanes::lane_mask<T>(l);
             }
-            rate2[l] = update_one(s,
-                                  il,
-                                  dl,
-                                  dt,
-                                  first_element + l,
-                                  volume_ratio[l],
-                                  inverse_length2[l]);
-            for (unsigned int k = 0; k < 6; ++k)
-              stress[k][l] = s[k];
-          }
-          return rate2;
+        T p_old = gather<T>(hydro, e, &HydroState::pressure);
+
+        Sym3T<T> old_deviator = stress;
+        {
+          const T mean = (stress[0] + stress[1] + stress[2]) * (1.0 / 3);
+          for (unsigned int k = 0; k < 3; ++k)
+            old_deviator[k] -= mean;
         }
+        const T undamage = 1 / select<T>(broken, one, 1 - phi);
+
+        // Brittle limits on the stress of the step's start.
+        if (model.strength.active())
+          for (unsigned int l = 0; l < width; ++l)
+            if (!lanes::get(broken, l))
+            {
+              Sym3 effective;
+              for (unsigned int k = 0; k < 6; ++k)
+                effective[k] = lanes::get(old_deviator[k], l) * lanes::get(undamage, l);
+              if (model.strength.exceeded(effective, lanes::get(p_old, l)))
+                broken = broken || lanes::lane_mask<T>(l);
+            }
+
+        // The effective deviator: the transported Cauchy deviator undamaged,
+        // plus the elastic increment, returned to the yield surface.
+        Sym3T<T> s;
+        for (unsigned int k = 0; k < 6; ++k)
+          s[k] = old_deviator[k] * undamage + inc[k];
+        {
+          const T mean = (s[0] + s[1] + s[2]) * (1.0 / 3);
+          for (unsigned int k = 0; k < 3; ++k)
+            s[k] -= mean;
+        }
+        for (unsigned int k = 0; k < 6; ++k)
+          s[k] = select<T>(broken, zero, s[k]);
+        if (model.flow)
+        {
+          const JohnsonCookFlow &flow = *model.flow;
+          PlasticStateT<T>       state;
+          state.plastic_strain = gather<T>(plastic, e, &PlasticState::plastic_strain);
+          state.temperature    = gather<T>(plastic, e, &PlasticState::temperature);
+          state.plastic_work   = gather<T>(plastic, e, &PlasticState::plastic_work);
+          state.static_yield_stress
+            = gather<T>(plastic, e, &PlasticState::static_yield_stress);
+          state.strain_power  = gather<T>(plastic, e, &PlasticState::strain_power);
+          state.thermal_power = gather<T>(plastic, e, &PlasticState::thermal_power);
+          state.last_increment
+            = gather<T>(plastic, e, &PlasticState::last_increment);
+          const T eps_old = state.plastic_strain;
+          T       total_rate{};
+          if (flow.total_strain_rate)
+          {
+            Sym3T<T> dev = d;
+            for (unsigned int k = 0; k < 3; ++k)
+              dev[k] -= trace_d * (1.0 / 3);
+            total_rate = lanes::sqrt(2.0 / 3 * contract(dev, dev));
+          }
+          const T de = radial_return<T, PlasticStateT<T>>(
+            flow,
+            elastic.mu,
+            dt,
+            rho,
+            model.specific_heat,
+            model.heat_fraction,
+            s,
+            state,
+            flow.total_strain_rate ? &total_rate : nullptr);
+          scatter(plastic, e, &PlasticState::plastic_strain, state.plastic_strain);
+          scatter(plastic, e, &PlasticState::temperature, state.temperature);
+          scatter(plastic, e, &PlasticState::plastic_work, state.plastic_work);
+          scatter(plastic,
+                  e,
+                  &PlasticState::static_yield_stress,
+                  state.static_yield_stress);
+          scatter(plastic, e, &PlasticState::strain_power, state.strain_power);
+          scatter(plastic, e, &PlasticState::thermal_power, state.thermal_power);
+          scatter(plastic, e, &PlasticState::last_increment, state.last_increment);
+
+          if (model.damage)
+            lanes::for_lanes(
+              de > 0,
+              [&](const unsigned int l)
+              {
+                // Triaxiality from the pressure of the step's start (the
+                // staggered explicit update).
+                const JohnsonCookDamage &law = *model.damage;
+                Sym3                     sl;
+                for (unsigned int k = 0; k < 6; ++k)
+                  sl[k] = lanes::get(s[k], l);
+                const double vm   = von_mises(sl);
+                const double dl   = lanes::get(de, l);
+                const double rate = flow.total_strain_rate ?
+                                      lanes::get(total_rate, l) :
+                                      dl / dt;
+                const double t_star
+                  = std::clamp((lanes::get(state.temperature, l)
+                                - flow.room_temperature)
+                                 / (flow.melting_temperature
+                                    - flow.room_temperature),
+                               0.0,
+                               1.0);
+                const double eps_f = law.fracture_strain(
+                  vm > 0 ? -lanes::get(p_old, l) / vm : 0.0,
+                  rate / flow.reference_rate,
+                  t_star);
+                const double phi_new = law.grow(
+                  lanes::get(phi, l), lanes::get(eps_old, l), dl, eps_f);
+                lanes::set(phi, l, phi_new);
+                if (phi_new >= law.critical)
+                  broken = broken || lanes::lane_mask<T>(l);
+              });
+        }
+        const T intact = 1 - phi;
+        for (unsigned int k = 0; k < 6; ++k)
+          stress[k] = select<T>(broken, zero, intact * s[k]);
+        if (damage != nullptr)
+          for (unsigned int l = 0; l < width; ++l)
+          {
+            const bool b    = lanes::get(broken, l) != 0;
+            damage[e + l] = b ? 1.0 : lanes::get(phi, l);
+            failed[e + l] = b;
+          }
+
+        // Equation (7) with the pressure at both ends of the step (the
+        // trapezoidal rule, which the Mie-Grueneisen form makes implicit;
+        // one Heun correction settles it to second order):
+        //   E_n+1 = E_n + J s : D dt - (q + (p_n + p_n+1) / 2) (J_n+1 - J_n).
+        T J_eos = J;
+        if (nodal_ratio != nullptr)
+          for (unsigned int l = 0; l < width; ++l)
+          {
+            const auto &nodes = connectivity[e + l];
+            lanes::set(J_eos,
+                       l,
+                       0.25
+                         * (nodal_ratio[nodes[0]] + nodal_ratio[nodes[1]]
+                            + nodal_ratio[nodes[2]] + nodal_ratio[nodes[3]]));
+          }
+        const EquationOfState &eos = model.eos;
+        T                      slope;
+        const T                cold  = eos.cold_pressure<T>(J_eos, slope);
+        const T                bulk2 = eos.sound_speed_squared<T>(J_eos, slope, p_old);
+        const T shear2 = select<T>(broken, zero, shear_speed2 * J);
+        // Only compression needs the length and the speeds themselves.
+        const M compressing = trace_d < 0 && model.viscosity.active();
+        T       length = zero, q = zero;
+        if (lanes::any(compressing))
+        {
+          length = 1 / lanes::sqrt(inverse_length2);
+          q      = select<T>(compressing,
+                        model.viscosity.pressure<T>(
+                          rho, length, lanes::sqrt(bulk2 + shear2), trace_d),
+                        zero);
+        }
+        const auto acting = [&](const T p)
+        {
+          return select<T>(broken,
+                           lanes::max(p, zero),
+                           select<T>(p < 0, intact * p, p));
+        };
+
+        Sym3T<T> mid;
+        for (unsigned int k = 0; k < 6; ++k)
+          mid[k] = 0.5 * (old_deviator[k] + stress[k]);
+        const T J_old = gather<T>(hydro, e, &HydroState::volume_ratio);
+        const T dJ    = J - J_old;
+        const T base  = gather<T>(hydro, e, &HydroState::energy)
+                       + 0.5 * (J + J_old) * dt * contract(mid, d) - q * dJ;
+        const T acting_n = gather<T>(hydro, e, &HydroState::total_pressure)
+                           - gather<T>(hydro, e, &HydroState::viscous_pressure);
+        const T p_guess = cold + eos.grueneisen * (base - acting_n * dJ);
+        const T energy  = base - 0.5 * (acting_n + acting(p_guess)) * dJ;
+        const T p       = cold + eos.grueneisen * energy;
+
+        scatter(hydro, e, &HydroState::energy, energy);
+        scatter(hydro, e, &HydroState::pressure, p);
+        scatter(hydro, e, &HydroState::viscous_pressure, q);
+        scatter(hydro, e, &HydroState::total_pressure, acting(p) + q);
+        scatter(hydro, e, &HydroState::volume_ratio, J);
+        scatter(hydro,
+                e,
+                &HydroState::viscous_work,
+                gather<T>(hydro, e, &HydroState::viscous_work) - q * dJ);
+
+        // The lumped tetrahedron's critical step is set by the larger of the
+        // dilatational speed and twice the bulk speed (see Hypoelastic).
+        const T step2 = lanes::max(bulk2 + shear2, 4 * bulk2);
+        if (!lanes::any(compressing))
+          return step2 * inverse_length2;
+        const T speed
+          = model.viscosity.step_speed<T>(length, lanes::sqrt(step2), trace_d);
+        return select<T>(compressing, speed * speed, step2) * inverse_length2;
       }
     };
   } // namespace

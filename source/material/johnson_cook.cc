@@ -1,3 +1,4 @@
+#include <hyfrac/base/lanes.h>
 #include <hyfrac/material/johnson_cook.h>
 
 namespace hyfrac
@@ -89,153 +90,255 @@ namespace hyfrac
     return flow;
   }
 
-  double
+  namespace
+  {
+    using lanes::Mask;
+    using lanes::select;
+
+    /**
+     * b^a from the known value @p known = b0^a at a nearby base b0: (b /
+     * b0)^a by the binomial series to the sixth power where |b / b0 - 1| <=
+     * 0.02 (truncation below 2e-14 relative for 0 < a < 2), pow() lane by
+     * lane elsewhere (b0 = 0, unknown, or too far). Plastic strain and
+     * temperature change by small fractions per explicit step, so most
+     * calls take the series. Only the lanes in @p active matter.
+     */
+    template <typename T>
+    HYFRAC_INLINE T
+    power_from_nearby(const T       base,
+                      const T       known_base,
+                      const T       known,
+                      const double  a,
+                      const Mask<T> active)
+    {
+      const T       x = base / select<T>(known_base > 0, known_base, lanes::splat<T>(1.0)) - 1;
+      const Mask<T> near
+        = known_base > 0 && known >= 0 && lanes::abs(x) <= 0.02;
+      T f = 1 + (a - 5) / 6 * x;
+      f   = 1 + (a - 4) / 5 * x * f;
+      f   = 1 + (a - 3) / 4 * x * f;
+      f   = 1 + (a - 2) / 3 * x * f;
+      f   = 1 + (a - 1) / 2 * x * f;
+      T power = known * (1 + a * x * f);
+      lanes::for_lanes(active && !near,
+                       [&](const unsigned int l)
+                       {
+                         const double b = lanes::get(base, l);
+                         lanes::set(power, l, b > 0 ? std::pow(b, a) : 0.0);
+                       });
+      return power;
+    }
+
+    /// ln(1 + y) to y^6 (truncation below 2e-13 for |y| <= 0.02).
+    template <typename T>
+    HYFRAC_INLINE T
+    log1p_series(const T y)
+    {
+      return y
+             * (1
+                - y * (0.5 - y * (1.0 / 3 - y * (0.25 - y * (0.2 - y / 6)))));
+    }
+  } // namespace
+
+  template <typename T, class State>
+  T
   radial_return(const JohnsonCookFlow &flow,
                 const double           shear_modulus,
                 const double           dt,
-                const double           density,
+                const T                density,
                 const double           specific_heat,
                 const double           efficiency,
-                Sym3                  &stress,
-                PlasticState          &state,
-                const double           total_rate)
+                Sym3T<T>              &stress,
+                State                 &state,
+                const T               *total_rate)
   {
-    const double p = small_matrix::trace(stress) / 3;
-    Sym3         s = stress;
+    using M = Mask<T>;
+    const T zero = lanes::splat<T>(0.0), one = lanes::splat<T>(1.0);
+    const T p    = (stress[0] + stress[1] + stress[2]) * (1.0 / 3);
+    Sym3T<T> s   = stress;
     for (unsigned int k = 0; k < 3; ++k)
       s[k] -= p;
-    const double span       = flow.melting_temperature - flow.room_temperature;
-    const auto   homologous = [&](const double T)
-    { return std::clamp((T - flow.room_temperature) / span, 0.0, 1.0); };
-    const double t_star = homologous(state.temperature);
-    if (state.static_yield_stress < 0)
+    const double span = flow.melting_temperature - flow.room_temperature;
+    const auto   homologous = [&](const T temperature)
     {
-      state.strain_power  = state.plastic_strain > 0
-                              ? std::pow(state.plastic_strain, flow.n)
-                              : 0.0;
-      state.thermal_power = t_star > 0 ? std::pow(t_star, flow.m) : 0.0;
-      state.static_yield_stress
-        = (flow.A + flow.B * state.strain_power) * (1 - state.thermal_power);
-    }
+      return lanes::min(lanes::max((temperature - flow.room_temperature) / span,
+                                   zero),
+                        one);
+    };
+    const T t_star = homologous(state.temperature);
+    lanes::for_lanes(state.static_yield_stress < 0,
+                     [&](const unsigned int l)
+                     {
+                       const double eps = lanes::get(state.plastic_strain, l);
+                       const double t   = lanes::get(t_star, l);
+                       const double sp = eps > 0 ? std::pow(eps, flow.n) : 0.0;
+                       const double tp = t > 0 ? std::pow(t, flow.m) : 0.0;
+                       lanes::set(state.strain_power, l, sp);
+                       lanes::set(state.thermal_power, l, tp);
+                       lanes::set(state.static_yield_stress,
+                                  l,
+                                  (flow.A + flow.B * sp) * (1 - tp));
+                     });
     // The rate factor is at least 1, so q at or below the static flow stress
     // is an elastic step.
-    const double q2 = 1.5 * small_matrix::contract(s, s);
-    if (q2 <= state.static_yield_stress * state.static_yield_stress)
+    const T q2 = 1.5 * small_matrix::contract(s, s);
+    M plastic  = q2 > state.static_yield_stress * state.static_yield_stress;
+    if (!lanes::any(plastic))
     {
-      state.last_increment = 0;
-      return 0;
+      state.last_increment = zero;
+      return zero;
     }
-    const double q       = std::sqrt(q2);
-    const double thermal = 1 - state.thermal_power;
-    const double G3      = 3 * shear_modulus;
-    const double fixed_factor
-      = total_rate >= 0 ? flow.rate_factor(total_rate) : 1.0;
+    const T q = lanes::sqrt(q2);
     // With the total rate the step is elastic up to the rate-raised stress.
-    if (q <= state.static_yield_stress * fixed_factor)
+    T fixed_factor = one;
+    if (total_rate != nullptr)
     {
-      state.last_increment = 0;
-      return 0;
+      lanes::for_lanes(plastic,
+                       [&](const unsigned int l)
+                       {
+                         lanes::set(fixed_factor,
+                                    l,
+                                    flow.rate_factor(lanes::get(*total_rate, l)));
+                       });
+      plastic = plastic && q > state.static_yield_stress * fixed_factor;
+      if (!lanes::any(plastic))
+      {
+        state.last_increment = zero;
+        return zero;
+      }
     }
 
     // The residual r(de) = q - 3 G de - sigma_y(eps_p + de, de / dt, T)
     // decreases in de; it is positive at 0 (checked above) and negative at
-    // q / (3 G), which brackets the root. Per iteration one power (mostly a
-    // series from the cached eps_p^n) and, with the plastic rate, one log().
-    const double eps_old   = state.plastic_strain;
-    const double slope_old = eps_old > 0
-                               ? flow.n * flow.B * state.strain_power / eps_old
-                               : flow.strain_hardening_slope(0);
-    double       low = 0, high = q / G3;
+    // q / (3 G), which brackets the root. Per iteration one power and, with
+    // the plastic rate, one logarithm, both mostly by series: eps^n from the
+    // cached eps_p^n, ln(rate) around the rate of an earlier iterate.
+    const double G3         = 3 * shear_modulus;
+    const T      thermal    = 1 - state.thermal_power;
+    const T      eps_old    = state.plastic_strain;
+    const double rate_scale = dt > 0 ? 1 / (dt * flow.reference_rate) : 0.0;
+    const T      slope_old  = select<T>(eps_old > 0,
+                                  flow.n * flow.B * state.strain_power
+                                    / select<T>(eps_old > 0, eps_old, one),
+                                  lanes::splat<T>(flow.strain_hardening_slope(0)));
+    T       low = zero, high = q / G3;
     // Steady flow repeats the last step's increment (the best guess when the
     // rate term is on); otherwise the linearisation without it.
-    double de    = state.last_increment > 0 && state.last_increment < high
-                     ? state.last_increment
-                     : std::min((q - state.static_yield_stress)
-                               / (G3 + slope_old * thermal),
-                             high);
-    double power = state.strain_power;
-    // ln(ratio) from ln(ratio_0) of the first iterate: the iterates stay
-    // close to it, so ln(1 + y) by its series to y^6 (truncation below
-    // 2e-13 for |y| <= 0.02) replaces most log() calls.
-    double     log_base = -1, log_at_base = 0;
-    const auto log_near = [&](const double ratio)
-    {
-      if (log_base > 0)
-      {
-        const double y = ratio / log_base - 1;
-        if (std::abs(y) <= 0.02)
-          return log_at_base
-                 + y
-                     * (1
-                        - y
-                            * (0.5
-                               - y
-                                   * (1.0 / 3
-                                      - y * (0.25 - y * (0.2 - y / 6)))));
-      }
-      log_base    = ratio;
-      log_at_base = std::log(ratio);
-      return log_at_base;
-    };
+    T de = select<T>(state.last_increment > 0 && state.last_increment < high,
+                     state.last_increment,
+                     lanes::min((q - state.static_yield_stress)
+                                  / (G3 + slope_old * thermal),
+                                high));
+    de      = select<T>(plastic, de, zero);
+    M  done = !plastic;
+    T  log_base = zero, log_at_base = zero;
     for (unsigned int iteration = 0; iteration < 60; ++iteration)
     {
-      const double eps = eps_old + de;
-      power = power_from_nearby(eps, eps_old, state.strain_power, flow.n);
-      const double hard   = flow.A + flow.B * power;
-      const double dhard  = eps > 0 ? flow.n * flow.B * power / eps : 0.0;
-      const double ratio  = dt > 0 ? de / (dt * flow.reference_rate) : 0.0;
-      double       factor = fixed_factor, dfactor = 0;
-      if (total_rate < 0 && ratio > 1)
+      const T eps = eps_old + de;
+      const T power
+        = power_from_nearby<T>(eps, eps_old, state.strain_power, flow.n, !done);
+      const T hard  = flow.A + flow.B * power;
+      const T dhard = select<T>(eps > 0,
+                                flow.n * flow.B * power
+                                  / select<T>(eps > 0, eps, one),
+                                zero);
+      T factor = fixed_factor, dfactor = zero;
+      if (total_rate == nullptr)
       {
-        factor  = 1 + flow.C * log_near(ratio);
-        dfactor = flow.C / de;
+        const T ratio   = de * rate_scale;
+        const M rate_on = ratio > 1 && !done;
+        T       y       = ratio / select<T>(log_base > 0, log_base, one) - 1;
+        lanes::for_lanes(rate_on && !(log_base > 0 && lanes::abs(y) <= 0.02),
+                         [&](const unsigned int l)
+                         {
+                           const double r = lanes::get(ratio, l);
+                           lanes::set(log_base, l, r);
+                           lanes::set(log_at_base, l, std::log(r));
+                           lanes::set(y, l, 0.0);
+                         });
+        factor  = select<T>(rate_on,
+                           1 + flow.C * (log_at_base + log1p_series(y)),
+                           one);
+        dfactor = select<T>(rate_on, flow.C / select<T>(rate_on, de, one), zero);
       }
-      const double r = q - G3 * de - hard * factor * thermal;
-      if (r > 0)
-        low = de;
-      else
-        high = de;
-      if (std::abs(r) <= 1e-12 * q || high - low <= 1e-16 * high)
+      const T r        = q - G3 * de - hard * factor * thermal;
+      const M positive = r > 0;
+      low              = select<T>(positive && !done, de, low);
+      high             = select<T>(!positive && !done, de, high);
+      const M converged
+        = lanes::abs(r) <= 1e-12 * q || high - low <= 1e-16 * high;
+      const T slope = -G3 - (dhard * factor + hard * dfactor) * thermal;
+      const T step  = -r / slope;
+      T       next  = de + step;
+      const M inside = next > low && next < high;
+      next           = select<T>(inside, next, 0.5 * (low + high));
+      // Newton converges quadratically: after a step this small the error
+      // is of the order of step^2 / de, below round-off.
+      const M settled = inside && lanes::abs(step) <= 1e-9 * de;
+      de              = select<T>(done || converged, de, next);
+      done            = done || converged || settled;
+      if (lanes::all(done))
         break;
-      const double slope = -G3 - (dhard * factor + hard * dfactor) * thermal;
-      const double step  = -r / slope;
-      double       next  = de + step;
-      if (!(next > low && next < high))
-        next = 0.5 * (low + high);
-      else if (std::abs(step) <= 1e-9 * de)
-      {
-        // Newton converges quadratically: the error of this last step is
-        // of the order of step^2 / de, below round-off.
-        de = next;
-        break;
-      }
-      de = next;
     }
 
-    const double sigma_y = q - 3 * shear_modulus * de;
-    const double scale   = sigma_y / q;
+    const T sigma_y = q - G3 * de;
+    const T scale   = sigma_y / select<T>(plastic, q, one);
     for (unsigned int k = 0; k < 6; ++k)
-      stress[k] = scale * s[k];
-    for (unsigned int k = 0; k < 3; ++k)
-      stress[k] += p;
-    const double work    = sigma_y * de / density;
-    state.plastic_strain = eps_old + de;
-    state.last_increment = de;
-    // The last iterate's power belongs to the converged de unless the loop
-    // ended on the bisection bound.
-    state.strain_power = power_from_nearby(state.plastic_strain,
-                                           eps_old,
-                                           state.strain_power,
-                                           flow.n);
+      stress[k] = select<T>(plastic, scale * s[k] + (k < 3 ? p : zero), stress[k]);
+    const T work          = select<T>(plastic, sigma_y * de / density, zero);
+    state.plastic_strain  = eps_old + de;
+    state.last_increment  = de;
+    state.strain_power    = select<T>(plastic,
+                                   power_from_nearby<T>(state.plastic_strain,
+                                                        eps_old,
+                                                        state.strain_power,
+                                                        flow.n,
+                                                        plastic),
+                                   state.strain_power);
     state.plastic_work += work;
     state.temperature += efficiency * work / specific_heat;
-    const double t_new = homologous(state.temperature);
-    state.thermal_power
-      = t_new > 0
-          ? power_from_nearby(t_new, t_star, state.thermal_power, flow.m)
-          : 0.0;
-    state.static_yield_stress
-      = (flow.A + flow.B * state.strain_power) * (1 - state.thermal_power);
+    const T t_new       = homologous(state.temperature);
+    state.thermal_power = select<T>(
+      plastic && t_new > 0,
+      power_from_nearby<T>(
+        t_new, t_star, state.thermal_power, flow.m, plastic && t_new > 0),
+      select<T>(plastic, zero, state.thermal_power));
+    state.static_yield_stress =
+      select<T>(plastic,
+                (flow.A + flow.B * state.strain_power) * (1 - state.thermal_power),
+                state.static_yield_stress);
     return de;
   }
+
+  template double
+  radial_return<double, PlasticState>(const JohnsonCookFlow &,
+                                      const double,
+                                      const double,
+                                      const double,
+                                      const double,
+                                      const double,
+                                      Sym3 &,
+                                      PlasticState &,
+                                      const double *);
+  template double
+  radial_return<double, PlasticStateT<double>>(const JohnsonCookFlow &,
+                                               const double,
+                                               const double,
+                                               const double,
+                                               const double,
+                                               const double,
+                                               Sym3 &,
+                                               PlasticStateT<double> &,
+                                               const double *);
+  template lanes::Lanes
+  radial_return<lanes::Lanes, PlasticStateT<lanes::Lanes>>(
+    const JohnsonCookFlow &,
+    const double,
+    const double,
+    const lanes::Lanes,
+    const double,
+    const double,
+    Sym3T<lanes::Lanes> &,
+    PlasticStateT<lanes::Lanes> &,
+    const lanes::Lanes *);
 } // namespace hyfrac

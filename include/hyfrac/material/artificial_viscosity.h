@@ -2,6 +2,7 @@
 #define hyfrac_material_artificial_viscosity_h
 
 #include <cmath>
+#include <hyfrac/base/lanes.h>
 #include <hyfrac/base/parameter_file.h>
 
 namespace hyfrac
@@ -39,24 +40,26 @@ namespace hyfrac
     }
 
     /// q (Pa) at density @p rho, length @p L, sound speed @p c and
-    /// tr D = @p rate (1/s).
-    double
-    pressure(const double rho,
-             const double L,
-             const double c,
-             const double rate) const
+    /// tr D = @p rate (1/s); T is double or lanes::Lanes.
+    template <typename T>
+    T
+    pressure(const T rho, const T L, const T c, const T rate) const
     {
-      return rate < 0
-               ? rho * L * (quadratic * L * rate * rate - linear * c * rate)
-               : 0.0;
+      return lanes::select<T>(rate < 0,
+                              rho * L * (quadratic * L * rate * rate
+                                         - linear * c * rate),
+                              lanes::splat<T>(0.0));
     }
 
     /// The speed that replaces c in the stable step L / c.
-    double
-    step_speed(const double L, const double c, const double rate) const
+    template <typename T>
+    T
+    step_speed(const T L, const T c, const T rate) const
     {
-      const double Q = rate < 0 ? linear * c - quadratic * L * rate : 0.0;
-      return Q + std::sqrt(Q * Q + c * c);
+      const T Q = lanes::select<T>(rate < 0,
+                                   linear * c - quadratic * L * rate,
+                                   lanes::splat<T>(0.0));
+      return Q + lanes::sqrt(Q * Q + c * c);
     }
   };
 } // namespace hyfrac

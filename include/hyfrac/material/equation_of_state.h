@@ -2,6 +2,7 @@
 #define hyfrac_material_equation_of_state_h
 
 #include <algorithm>
+#include <hyfrac/base/lanes.h>
 #include <hyfrac/base/parameter_file.h>
 
 namespace hyfrac
@@ -55,27 +56,38 @@ namespace hyfrac
     double largest_compression;
 
     /// p = cold + gamma0 E: the energy-independent part at @p volume_ratio,
-    /// and (in @p slope) its derivative d cold / d mu.
-    double
-    cold_pressure(const double volume_ratio, double &slope) const
+    /// and (in @p slope) its derivative d cold / d mu. T is double or
+    /// lanes::Lanes.
+    template <typename T>
+    T
+    cold_pressure(const T volume_ratio, T &slope) const
     {
-      const double mu = 1 / volume_ratio - 1;
-      if (type == Type::linear || mu <= 0)
+      const T mu = 1 / volume_ratio - 1;
+      // Tension (and the linear form): (1 - gamma0 mu / 2) K mu.
+      const T tension_slope = bulk_modulus * (1 - grueneisen * mu);
+      const T tension       = bulk_modulus * mu * (1 - 0.5 * grueneisen * mu);
+      if (type == Type::linear)
       {
-        // Tension branch of Mie-Grueneisen: (1 - gamma0 mu / 2) K mu.
-        slope = bulk_modulus * (1 - grueneisen * mu);
-        return bulk_modulus * mu * (1 - 0.5 * grueneisen * mu);
+        slope = tension_slope;
+        return tension;
       }
-      const double m     = std::min(mu, largest_compression);
-      const double denom = 1 / (1 - (hugoniot_slope - 1) * m);
-      const double ph    = bulk_modulus * m * (1 + m) * denom * denom;
+      const T m = lanes::min(lanes::max(mu, lanes::splat<T>(0.0)),
+                             lanes::splat<T>(largest_compression));
+      const T denom = 1 / (1 - (hugoniot_slope - 1) * m);
+      const T ph    = bulk_modulus * m * (1 + m) * denom * denom;
       // With D = 1 - (s - 1) mu: d p_H / d mu
       // = K ((1 + 2 mu) / D^2 + 2 (s - 1) mu (1 + mu) / D^3).
-      const double dph
+      const T dph
         = bulk_modulus * denom * denom
           * ((1 + 2 * m) + 2 * (hugoniot_slope - 1) * m * (1 + m) * denom);
-      slope = (1 - 0.5 * grueneisen * m) * dph - 0.5 * grueneisen * ph;
-      return (1 - 0.5 * grueneisen * m) * ph;
+      const auto compressed = mu > 0;
+      slope = lanes::select<T>(compressed,
+                               (1 - 0.5 * grueneisen * m) * dph
+                                 - 0.5 * grueneisen * ph,
+                               tension_slope);
+      return lanes::select<T>(compressed,
+                              (1 - 0.5 * grueneisen * m) * ph,
+                              tension);
     }
 
     /**
@@ -84,15 +96,17 @@ namespace hyfrac
      * dJ / dmu = -J^2. Never below a tenth of the reference value, so that
      * deep tension cannot stretch the stable step without bound.
      */
-    double
-    sound_speed_squared(const double volume_ratio,
-                        const double slope,
-                        const double pressure) const
+    template <typename T>
+    T
+    sound_speed_squared(const T volume_ratio,
+                        const T slope,
+                        const T pressure) const
     {
-      const double c2
+      const T c2
         = (slope + grueneisen * pressure * volume_ratio * volume_ratio)
-          / reference_density;
-      return std::max(c2, 0.1 * bulk_modulus / reference_density);
+          * (1 / reference_density);
+      return lanes::max(c2,
+                        lanes::splat<T>(0.1 * bulk_modulus / reference_density));
     }
   };
 

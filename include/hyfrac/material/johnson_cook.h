@@ -96,7 +96,7 @@ namespace hyfrac
     double static_yield_stress = -1;
     /// eps_p^n and T*^m of the current state, so that the next plastic step
     /// can reach its own from them by a short series (see
-    /// power_from_nearby()) instead of pow(). Negative: not yet known.
+    /// radial_return()) instead of pow(). Negative: not yet known.
     double strain_power  = -1;
     double thermal_power = -1;
     /// The plastic strain increment of the last step (0 if it was elastic),
@@ -104,30 +104,13 @@ namespace hyfrac
     double last_increment = 0;
   };
 
-  /**
-   * b^a from the known value @p known = b0^a at a nearby base b0: (b / b0)^a
-   * by the binomial series to the sixth power when |b / b0 - 1| <= 0.02
-   * (truncation below 2e-14 relative for 0 < a < 2), pow() otherwise. Plastic
-   * strain and temperature change by small fractions per explicit step, so
-   * most calls take the series.
-   */
-  HYFRAC_INLINE double
-  power_from_nearby(const double base,
-                    const double known_base,
-                    const double known,
-                    const double exponent)
+  /// The fields of PlasticState, one element per lane.
+  template <typename T>
+  struct PlasticStateT
   {
-    const double x = known_base > 0 ? base / known_base - 1 : 1.0;
-    if (!(std::abs(x) <= 0.02) || !(known >= 0))
-      return base > 0 ? std::pow(base, exponent) : 0.0;
-    const double a = exponent;
-    double       f = 1 + (a - 5) / 6 * x;
-    f              = 1 + (a - 4) / 5 * x * f;
-    f              = 1 + (a - 3) / 4 * x * f;
-    f              = 1 + (a - 2) / 3 * x * f;
-    f              = 1 + (a - 1) / 2 * x * f;
-    return known * (1 + a * x * f);
-  }
+    T plastic_strain, temperature, plastic_work, static_yield_stress,
+      strain_power, thermal_power, last_increment;
+  };
 
   /**
    * J2 radial return (Wilkins; Simo and Hughes 1998, box 3.1) of the trial
@@ -138,15 +121,34 @@ namespace hyfrac
    *   q_trial - 3 G d eps_p = sigma_y(eps_p + d eps_p, d eps_p / dt, T)
    *
    * by a Newton iteration safeguarded by bisection (the rate term makes the
-   * right-hand side steep near zero). Only the deviator changes. The plastic
-   * work sigma_y d eps_p / rho heats the point by eta / c of it (equation 6
-   * of the paper with the efficiency ratio eta). Returns d eps_p.
+   * right-hand side steep near zero), converged to 1e-12 of q_trial. Only
+   * the deviator changes. The plastic work sigma_y d eps_p / rho heats the
+   * point by eta / c of it (equation 6 of the paper with the efficiency
+   * ratio eta). Returns d eps_p.
    *
-   * With @p total_rate >= 0 the rate factor takes that strain rate (the
-   * effective total deviatoric rate of the step, the form most explicit
-   * codes use) instead of d eps_p / dt, and is fixed during the iteration.
+   * With @p total_rate (not null) the rate factor takes that strain rate
+   * (the effective total deviatoric rate of the step, the form most
+   * explicit codes use) instead of d eps_p / dt, and is fixed during the
+   * iteration.
+   *
+   * T is double (State = PlasticState) or lanes::Lanes (State =
+   * PlasticStateT<Lanes>): the same iteration runs on four points at once,
+   * each lane until it has converged.
    */
-  double
+  template <typename T, class State>
+  T
+  radial_return(const JohnsonCookFlow &flow,
+                const double           shear_modulus,
+                const double           dt,
+                const T                density,
+                const double           specific_heat,
+                const double           efficiency,
+                Sym3T<T>              &stress,
+                State                 &state,
+                const T               *total_rate);
+
+  /// The scalar form, @p total_rate < 0 for the plastic strain rate.
+  inline double
   radial_return(const JohnsonCookFlow &flow,
                 const double           shear_modulus,
                 const double           dt,
@@ -155,7 +157,19 @@ namespace hyfrac
                 const double           efficiency,
                 Sym3                  &stress,
                 PlasticState          &state,
-                const double           total_rate = -1);
+                const double           total_rate = -1)
+  {
+    return radial_return<double, PlasticState>(flow,
+                                               shear_modulus,
+                                               dt,
+                                               density,
+                                               specific_heat,
+                                               efficiency,
+                                               stress,
+                                               state,
+                                               total_rate >= 0 ? &total_rate :
+                                                                 nullptr);
+  }
 } // namespace hyfrac
 
 #endif

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <deal.II/base/parallel.h>
+#include <hyfrac/base/lanes.h>
 #include <hyfrac/base/small_matrix.h>
 #include <hyfrac/solid/solid_model.h>
 #include <limits>
@@ -47,10 +48,8 @@ namespace hyfrac
 {
   namespace internal
   {
-    /// Four doubles, one element per lane (AVX2 with -march=native; pairs of
-    /// SSE2 registers otherwise).
-    typedef double Lanes __attribute__((vector_size(4 * sizeof(double))));
-    constexpr unsigned int n_lanes = 4;
+    using lanes::Lanes;
+    using lanes::n_lanes;
 
     /**
      * The arithmetic of one element (T = double) or of one element per lane

@@ -1,0 +1,162 @@
+#ifndef hyfrac_base_lanes_h
+#define hyfrac_base_lanes_h
+
+/**
+ * @file
+ * Four elements at a time: a GCC vector of four doubles (one element per
+ * lane; AVX2 with -march=native, pairs of SSE2 registers otherwise) and the
+ * few operations that let one templated piece of code run on a double or on
+ * four lanes alike. Comparisons give a mask (bool, or a vector of 64-bit
+ * integers); select(), any(), all() and for_lanes() work on both. Branches
+ * of the scalar code become selects, so a lane computes what the scalar
+ * code would; rare cases (a pow() outside a series' range) go to scalar
+ * code lane by lane.
+ */
+
+#include <cmath>
+#include <hyfrac/base/small_matrix.h>
+#include <type_traits>
+#include <utility>
+
+namespace hyfrac
+{
+  namespace lanes
+  {
+    typedef double Lanes __attribute__((vector_size(4 * sizeof(double))));
+    constexpr unsigned int n_lanes = 4;
+
+    /// What a comparison of two T gives.
+    template <typename T>
+    using Mask = decltype(std::declval<T>() > std::declval<T>());
+
+    /// Whether T is one value (double, or the bool mask of a double)
+    /// rather than lanes.
+    template <typename T>
+    constexpr bool is_scalar = std::is_arithmetic_v<T>;
+
+    template <typename T>
+    HYFRAC_INLINE T
+    splat(const double value)
+    {
+      if constexpr (is_scalar<T>)
+        return value;
+      else
+        return T{value, value, value, value};
+    }
+
+    template <typename T>
+    HYFRAC_INLINE T
+    select(const Mask<T> mask, const T a, const T b)
+    {
+      return mask ? a : b;
+    }
+
+    template <typename M>
+    HYFRAC_INLINE bool
+    any(const M mask)
+    {
+      if constexpr (std::is_same_v<M, bool>)
+        return mask;
+      else
+        return (mask[0] | mask[1] | mask[2] | mask[3]) != 0;
+    }
+
+    template <typename M>
+    HYFRAC_INLINE bool
+    all(const M mask)
+    {
+      if constexpr (std::is_same_v<M, bool>)
+        return mask;
+      else
+        return (mask[0] & mask[1] & mask[2] & mask[3]) != 0;
+    }
+
+    /// The mask of T with only lane @p l set.
+    template <typename T>
+    HYFRAC_INLINE Mask<T>
+    lane_mask(const unsigned int l)
+    {
+      if constexpr (is_scalar<T>)
+        return (void)l, true;
+      else
+      {
+        Mask<T> m = splat<T>(0.0) > splat<T>(1.0);
+        m[l]      = -1;
+        return m;
+      }
+    }
+
+    /// Lane @p l of @p x (the value itself for a double).
+    template <typename T>
+    HYFRAC_INLINE double
+    get(const T &x, const unsigned int l)
+    {
+      if constexpr (is_scalar<T>)
+        return (void)l, x;
+      else
+        return x[l];
+    }
+
+    template <typename T>
+    HYFRAC_INLINE void
+    set(T &x, const unsigned int l, const double value)
+    {
+      if constexpr (is_scalar<T>)
+        (void)l, x = value;
+      else
+        x[l] = value;
+    }
+
+    /// Calls @p f(l) for every lane l where @p mask is set.
+    template <typename M, class F>
+    HYFRAC_INLINE void
+    for_lanes(const M mask, const F &f)
+    {
+      if constexpr (std::is_same_v<M, bool>)
+      {
+        if (mask)
+          f(0U);
+      }
+      else
+        for (unsigned int l = 0; l < n_lanes; ++l)
+          if (mask[l])
+            f(l);
+    }
+
+    template <typename T>
+    HYFRAC_INLINE T
+    abs(const T x)
+    {
+      return select<T>(x < 0, -x, x);
+    }
+
+    template <typename T>
+    HYFRAC_INLINE T
+    min(const T a, const T b)
+    {
+      return select<T>(a < b, a, b);
+    }
+
+    template <typename T>
+    HYFRAC_INLINE T
+    max(const T a, const T b)
+    {
+      return select<T>(a > b, a, b);
+    }
+
+    template <typename T>
+    HYFRAC_INLINE T
+    sqrt(const T x)
+    {
+      if constexpr (is_scalar<T>)
+        return std::sqrt(x);
+      else
+        return T{std::sqrt(x[0]),
+                 std::sqrt(x[1]),
+                 std::sqrt(x[2]),
+                 std::sqrt(x[3])};
+    }
+  } // namespace lanes
+} // namespace hyfrac
+
+#endif
