@@ -57,7 +57,8 @@ namespace hyfrac
       gather(const S *array, const unsigned int e, F S::*field)
       {
         T value;
-        for (unsigned int l = 0; l < (lanes::is_scalar<T> ? 1 : lanes::n_lanes); ++l)
+        for (unsigned int l = 0; l < (lanes::is_scalar<T> ? 1 : lanes::n_lanes);
+             ++l)
           lanes::set(value, l, static_cast<double>(array[e + l].*field));
         return value;
       }
@@ -66,7 +67,8 @@ namespace hyfrac
       static HYFRAC_INLINE void
       scatter(S *array, const unsigned int e, F S::*field, const T value)
       {
-        for (unsigned int l = 0; l < (lanes::is_scalar<T> ? 1 : lanes::n_lanes); ++l)
+        for (unsigned int l = 0; l < (lanes::is_scalar<T> ? 1 : lanes::n_lanes);
+             ++l)
           array[e + l].*field = lanes::get(value, l);
       }
 
@@ -75,7 +77,8 @@ namespace hyfrac
       gather(const double *array, const unsigned int e)
       {
         T value;
-        for (unsigned int l = 0; l < (lanes::is_scalar<T> ? 1 : lanes::n_lanes); ++l)
+        for (unsigned int l = 0; l < (lanes::is_scalar<T> ? 1 : lanes::n_lanes);
+             ++l)
           lanes::set(value, l, array[e + l]);
         return value;
       }
@@ -101,7 +104,7 @@ namespace hyfrac
         using lanes::select;
         using namespace small_matrix;
         constexpr unsigned int width = lanes::is_scalar<T> ? 1 : lanes::n_lanes;
-        const T            zero = lanes::splat<T>(0.0), one = lanes::splat<T>(1.0);
+        const T zero = lanes::splat<T>(0.0), one = lanes::splat<T>(1.0);
         const Hypoelastic &elastic = model.elastic;
         const T            rho     = elastic.density / J;
         const T            trace_d = d[0] + d[1] + d[2];
@@ -132,7 +135,8 @@ namespace hyfrac
             {
               Sym3 effective;
               for (unsigned int k = 0; k < 6; ++k)
-                effective[k] = lanes::get(old_deviator[k], l) * lanes::get(undamage, l);
+                effective[k]
+                  = lanes::get(old_deviator[k], l) * lanes::get(undamage, l);
               if (model.strength.exceeded(effective, lanes::get(p_old, l)))
                 broken = broken || lanes::lane_mask<T>(l);
             }
@@ -153,17 +157,21 @@ namespace hyfrac
         {
           const JohnsonCookFlow &flow = *model.flow;
           PlasticStateT<T>       state;
-          state.plastic_strain = gather<T>(plastic, e, &PlasticState::plastic_strain);
-          state.temperature    = gather<T>(plastic, e, &PlasticState::temperature);
-          state.plastic_work   = gather<T>(plastic, e, &PlasticState::plastic_work);
+          state.plastic_strain
+            = gather<T>(plastic, e, &PlasticState::plastic_strain);
+          state.temperature = gather<T>(plastic, e, &PlasticState::temperature);
+          state.plastic_work
+            = gather<T>(plastic, e, &PlasticState::plastic_work);
           state.static_yield_stress
             = gather<T>(plastic, e, &PlasticState::static_yield_stress);
-          state.strain_power  = gather<T>(plastic, e, &PlasticState::strain_power);
-          state.thermal_power = gather<T>(plastic, e, &PlasticState::thermal_power);
+          state.strain_power
+            = gather<T>(plastic, e, &PlasticState::strain_power);
+          state.thermal_power
+            = gather<T>(plastic, e, &PlasticState::thermal_power);
           state.last_increment
             = gather<T>(plastic, e, &PlasticState::last_increment);
           const T eps_old = state.plastic_strain;
-          T       total_rate{};
+          T       total_rate{}, log_rate{};
           if (flow.total_strain_rate)
           {
             Sym3T<T> dev = d;
@@ -180,8 +188,12 @@ namespace hyfrac
             model.heat_fraction,
             s,
             state,
-            flow.total_strain_rate ? &total_rate : nullptr);
-          scatter(plastic, e, &PlasticState::plastic_strain, state.plastic_strain);
+            flow.total_strain_rate ? &total_rate : nullptr,
+            model.damage ? &log_rate : nullptr);
+          scatter(plastic,
+                  e,
+                  &PlasticState::plastic_strain,
+                  state.plastic_strain);
           scatter(plastic, e, &PlasticState::temperature, state.temperature);
           scatter(plastic, e, &PlasticState::plastic_work, state.plastic_work);
           scatter(plastic,
@@ -189,42 +201,42 @@ namespace hyfrac
                   &PlasticState::static_yield_stress,
                   state.static_yield_stress);
           scatter(plastic, e, &PlasticState::strain_power, state.strain_power);
-          scatter(plastic, e, &PlasticState::thermal_power, state.thermal_power);
-          scatter(plastic, e, &PlasticState::last_increment, state.last_increment);
+          scatter(plastic,
+                  e,
+                  &PlasticState::thermal_power,
+                  state.thermal_power);
+          scatter(plastic,
+                  e,
+                  &PlasticState::last_increment,
+                  state.last_increment);
 
           if (model.damage)
-            lanes::for_lanes(
-              de > 0,
-              [&](const unsigned int l)
-              {
-                // Triaxiality from the pressure of the step's start (the
-                // staggered explicit update).
-                const JohnsonCookDamage &law = *model.damage;
-                Sym3                     sl;
-                for (unsigned int k = 0; k < 6; ++k)
-                  sl[k] = lanes::get(s[k], l);
-                const double vm   = von_mises(sl);
-                const double dl   = lanes::get(de, l);
-                const double rate = flow.total_strain_rate ?
-                                      lanes::get(total_rate, l) :
-                                      dl / dt;
-                const double t_star
-                  = std::clamp((lanes::get(state.temperature, l)
-                                - flow.room_temperature)
-                                 / (flow.melting_temperature
-                                    - flow.room_temperature),
-                               0.0,
-                               1.0);
-                const double eps_f = law.fracture_strain(
-                  vm > 0 ? -lanes::get(p_old, l) / vm : 0.0,
-                  rate / flow.reference_rate,
-                  t_star);
-                const double phi_new = law.grow(
-                  lanes::get(phi, l), lanes::get(eps_old, l), dl, eps_f);
-                lanes::set(phi, l, phi_new);
-                if (phi_new >= law.critical)
-                  broken = broken || lanes::lane_mask<T>(l);
-              });
+          {
+            // Triaxiality from the pressure of the step's start (the
+            // staggered explicit update).
+            const JohnsonCookDamage &law     = *model.damage;
+            const M                  growing = de > 0;
+            if (lanes::any(growing))
+            {
+              const T d0 = s[0] - s[1], d1 = s[1] - s[2], d2 = s[2] - s[0];
+              const T vm2 = 0.5 * (d0 * d0 + d1 * d1 + d2 * d2)
+                            + 3 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5]);
+              const T vm     = lanes::sqrt(vm2);
+              const T t_star = lanes::min(
+                lanes::max(
+                  (state.temperature - flow.room_temperature)
+                    * (1 / (flow.melting_temperature - flow.room_temperature)),
+                  zero),
+                one);
+              const T eps_f = law.fracture_strain_at_log_rate<T>(
+                select<T>(vm > 0, -p_old / select<T>(vm > 0, vm, one), zero),
+                log_rate,
+                t_star);
+              phi
+                = select<T>(growing, law.grow<T>(phi, eps_old, de, eps_f), phi);
+              broken = broken || (growing && phi >= law.critical);
+            }
+          }
         }
         const T intact = 1 - phi;
         for (unsigned int k = 0; k < 6; ++k)
@@ -232,7 +244,7 @@ namespace hyfrac
         if (damage != nullptr)
           for (unsigned int l = 0; l < width; ++l)
           {
-            const bool b    = lanes::get(broken, l) != 0;
+            const bool b  = lanes::get(broken, l) != 0;
             damage[e + l] = b ? 1.0 : lanes::get(phi, l);
             failed[e + l] = b;
           }
@@ -254,8 +266,8 @@ namespace hyfrac
           }
         const EquationOfState &eos = model.eos;
         T                      slope;
-        const T                cold  = eos.cold_pressure<T>(J_eos, slope);
-        const T                bulk2 = eos.sound_speed_squared<T>(J_eos, slope, p_old);
+        const T                cold = eos.cold_pressure<T>(J_eos, slope);
+        const T bulk2  = eos.sound_speed_squared<T>(J_eos, slope, p_old);
         const T shear2 = select<T>(broken, zero, shear_speed2 * J);
         // Only compression needs the length and the speeds themselves.
         const M compressing = trace_d < 0 && model.viscosity.active();

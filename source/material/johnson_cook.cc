@@ -111,14 +111,16 @@ namespace hyfrac
                       const double  a,
                       const Mask<T> active)
     {
-      const T       x = base / select<T>(known_base > 0, known_base, lanes::splat<T>(1.0)) - 1;
+      const T x
+        = base / select<T>(known_base > 0, known_base, lanes::splat<T>(1.0))
+          - 1;
       const Mask<T> near
         = known_base > 0 && known >= 0 && lanes::abs(x) <= 0.02;
-      T f = 1 + (a - 5) / 6 * x;
-      f   = 1 + (a - 4) / 5 * x * f;
-      f   = 1 + (a - 3) / 4 * x * f;
-      f   = 1 + (a - 2) / 3 * x * f;
-      f   = 1 + (a - 1) / 2 * x * f;
+      T f     = 1 + (a - 5) / 6 * x;
+      f       = 1 + (a - 4) / 5 * x * f;
+      f       = 1 + (a - 3) / 4 * x * f;
+      f       = 1 + (a - 2) / 3 * x * f;
+      f       = 1 + (a - 1) / 2 * x * f;
       T power = known * (1 + a * x * f);
       lanes::for_lanes(active && !near,
                        [&](const unsigned int l)
@@ -135,8 +137,7 @@ namespace hyfrac
     log1p_series(const T y)
     {
       return y
-             * (1
-                - y * (0.5 - y * (1.0 / 3 - y * (0.25 - y * (0.2 - y / 6)))));
+             * (1 - y * (0.5 - y * (1.0 / 3 - y * (0.25 - y * (0.2 - y / 6)))));
     }
   } // namespace
 
@@ -150,15 +151,16 @@ namespace hyfrac
                 const double           efficiency,
                 Sym3T<T>              &stress,
                 State                 &state,
-                const T               *total_rate)
+                const T               *total_rate,
+                T                     *log_rate)
   {
-    using M = Mask<T>;
-    const T zero = lanes::splat<T>(0.0), one = lanes::splat<T>(1.0);
-    const T p    = (stress[0] + stress[1] + stress[2]) * (1.0 / 3);
-    Sym3T<T> s   = stress;
+    using M       = Mask<T>;
+    const T  zero = lanes::splat<T>(0.0), one = lanes::splat<T>(1.0);
+    const T  p = (stress[0] + stress[1] + stress[2]) * (1.0 / 3);
+    Sym3T<T> s = stress;
     for (unsigned int k = 0; k < 3; ++k)
       s[k] -= p;
-    const double span = flow.melting_temperature - flow.room_temperature;
+    const double span       = flow.melting_temperature - flow.room_temperature;
     const auto   homologous = [&](const T temperature)
     {
       return lanes::min(lanes::max((temperature - flow.room_temperature) / span,
@@ -171,8 +173,8 @@ namespace hyfrac
                      {
                        const double eps = lanes::get(state.plastic_strain, l);
                        const double t   = lanes::get(t_star, l);
-                       const double sp = eps > 0 ? std::pow(eps, flow.n) : 0.0;
-                       const double tp = t > 0 ? std::pow(t, flow.m) : 0.0;
+                       const double sp  = eps > 0 ? std::pow(eps, flow.n) : 0.0;
+                       const double tp  = t > 0 ? std::pow(t, flow.m) : 0.0;
                        lanes::set(state.strain_power, l, sp);
                        lanes::set(state.thermal_power, l, tp);
                        lanes::set(state.static_yield_stress,
@@ -183,6 +185,8 @@ namespace hyfrac
     // is an elastic step.
     const T q2 = 1.5 * small_matrix::contract(s, s);
     M plastic  = q2 > state.static_yield_stress * state.static_yield_stress;
+    if (log_rate != nullptr)
+      *log_rate = zero;
     if (!lanes::any(plastic))
     {
       state.last_increment = zero;
@@ -194,11 +198,11 @@ namespace hyfrac
     if (total_rate != nullptr)
     {
       lanes::for_lanes(plastic,
-                       [&](const unsigned int l)
-                       {
+                       [&](const unsigned int l) {
                          lanes::set(fixed_factor,
                                     l,
-                                    flow.rate_factor(lanes::get(*total_rate, l)));
+                                    flow.rate_factor(
+                                      lanes::get(*total_rate, l)));
                        });
       plastic = plastic && q > state.static_yield_stress * fixed_factor;
       if (!lanes::any(plastic))
@@ -217,31 +221,32 @@ namespace hyfrac
     const T      thermal    = 1 - state.thermal_power;
     const T      eps_old    = state.plastic_strain;
     const double rate_scale = dt > 0 ? 1 / (dt * flow.reference_rate) : 0.0;
-    const T      slope_old  = select<T>(eps_old > 0,
-                                  flow.n * flow.B * state.strain_power
-                                    / select<T>(eps_old > 0, eps_old, one),
-                                  lanes::splat<T>(flow.strain_hardening_slope(0)));
-    T       low = zero, high = q / G3;
+    const T      slope_old
+      = select<T>(eps_old > 0,
+                  flow.n * flow.B * state.strain_power
+                    / select<T>(eps_old > 0, eps_old, one),
+                  lanes::splat<T>(flow.strain_hardening_slope(0)));
+    T low = zero, high = q / G3;
     // Steady flow repeats the last step's increment (the best guess when the
     // rate term is on); otherwise the linearisation without it.
-    T de = select<T>(state.last_increment > 0 && state.last_increment < high,
+    T de   = select<T>(state.last_increment > 0 && state.last_increment < high,
                      state.last_increment,
                      lanes::min((q - state.static_yield_stress)
                                   / (G3 + slope_old * thermal),
                                 high));
-    de      = select<T>(plastic, de, zero);
-    M  done = !plastic;
-    T  log_base = zero, log_at_base = zero;
+    de     = select<T>(plastic, de, zero);
+    M done = !plastic;
+    T log_base = zero, log_at_base = zero;
     for (unsigned int iteration = 0; iteration < 60; ++iteration)
     {
       const T eps = eps_old + de;
       const T power
         = power_from_nearby<T>(eps, eps_old, state.strain_power, flow.n, !done);
-      const T hard  = flow.A + flow.B * power;
-      const T dhard = select<T>(eps > 0,
-                                flow.n * flow.B * power
-                                  / select<T>(eps > 0, eps, one),
-                                zero);
+      const T hard = flow.A + flow.B * power;
+      const T dhard
+        = select<T>(eps > 0,
+                    flow.n * flow.B * power / select<T>(eps > 0, eps, one),
+                    zero);
       T factor = fixed_factor, dfactor = zero;
       if (total_rate == nullptr)
       {
@@ -256,10 +261,11 @@ namespace hyfrac
                            lanes::set(log_at_base, l, std::log(r));
                            lanes::set(y, l, 0.0);
                          });
-        factor  = select<T>(rate_on,
+        factor = select<T>(rate_on,
                            1 + flow.C * (log_at_base + log1p_series(y)),
                            one);
-        dfactor = select<T>(rate_on, flow.C / select<T>(rate_on, de, one), zero);
+        dfactor
+          = select<T>(rate_on, flow.C / select<T>(rate_on, de, one), zero);
       }
       const T r        = q - G3 * de - hard * factor * thermal;
       const M positive = r > 0;
@@ -267,9 +273,9 @@ namespace hyfrac
       high             = select<T>(!positive && !done, de, high);
       const M converged
         = lanes::abs(r) <= 1e-12 * q || high - low <= 1e-16 * high;
-      const T slope = -G3 - (dhard * factor + hard * dfactor) * thermal;
-      const T step  = -r / slope;
-      T       next  = de + step;
+      const T slope  = -G3 - (dhard * factor + hard * dfactor) * thermal;
+      const T step   = -r / slope;
+      T       next   = de + step;
       const M inside = next > low && next < high;
       next           = select<T>(inside, next, 0.5 * (low + high));
       // Newton converges quadratically: after a step this small the error
@@ -284,11 +290,12 @@ namespace hyfrac
     const T sigma_y = q - G3 * de;
     const T scale   = sigma_y / select<T>(plastic, q, one);
     for (unsigned int k = 0; k < 6; ++k)
-      stress[k] = select<T>(plastic, scale * s[k] + (k < 3 ? p : zero), stress[k]);
-    const T work          = select<T>(plastic, sigma_y * de / density, zero);
-    state.plastic_strain  = eps_old + de;
-    state.last_increment  = de;
-    state.strain_power    = select<T>(plastic,
+      stress[k]
+        = select<T>(plastic, scale * s[k] + (k < 3 ? p : zero), stress[k]);
+    const T work         = select<T>(plastic, sigma_y * de / density, zero);
+    state.plastic_strain = eps_old + de;
+    state.last_increment = de;
+    state.strain_power   = select<T>(plastic,
                                    power_from_nearby<T>(state.plastic_strain,
                                                         eps_old,
                                                         state.strain_power,
@@ -297,16 +304,34 @@ namespace hyfrac
                                    state.strain_power);
     state.plastic_work += work;
     state.temperature += efficiency * work / specific_heat;
-    const T t_new       = homologous(state.temperature);
-    state.thermal_power = select<T>(
-      plastic && t_new > 0,
-      power_from_nearby<T>(
-        t_new, t_star, state.thermal_power, flow.m, plastic && t_new > 0),
-      select<T>(plastic, zero, state.thermal_power));
-    state.static_yield_stress =
-      select<T>(plastic,
-                (flow.A + flow.B * state.strain_power) * (1 - state.thermal_power),
-                state.static_yield_stress);
+    const T t_new = homologous(state.temperature);
+    state.thermal_power
+      = select<T>(plastic && t_new > 0,
+                  power_from_nearby<T>(t_new,
+                                       t_star,
+                                       state.thermal_power,
+                                       flow.m,
+                                       plastic && t_new > 0),
+                  select<T>(plastic, zero, state.thermal_power));
+    state.static_yield_stress = select<T>(plastic,
+                                          (flow.A + flow.B * state.strain_power)
+                                            * (1 - state.thermal_power),
+                                          state.static_yield_stress);
+    if (log_rate != nullptr)
+    {
+      // ln(epsdot / epsdot_0) of the converged increment (0 below the
+      // reference rate), for the damage law.
+      const T ratio = total_rate != nullptr
+                        ? *total_rate * (1 / flow.reference_rate)
+                        : de * rate_scale;
+      const M on    = plastic && ratio > 1;
+      T       y     = ratio / select<T>(log_base > 0, log_base, one) - 1;
+      T       ln    = log_at_base + log1p_series(y);
+      lanes::for_lanes(on && !(log_base > 0 && lanes::abs(y) <= 0.02),
+                       [&](const unsigned int l)
+                       { lanes::set(ln, l, std::log(lanes::get(ratio, l))); });
+      *log_rate = select<T>(on, ln, zero);
+    }
     return de;
   }
 
@@ -319,7 +344,8 @@ namespace hyfrac
                                       const double,
                                       Sym3 &,
                                       PlasticState &,
-                                      const double *);
+                                      const double *,
+                                      double *);
   template double
   radial_return<double, PlasticStateT<double>>(const JohnsonCookFlow &,
                                                const double,
@@ -329,7 +355,8 @@ namespace hyfrac
                                                const double,
                                                Sym3 &,
                                                PlasticStateT<double> &,
-                                               const double *);
+                                               const double *,
+                                               double *);
   template lanes::Lanes
   radial_return<lanes::Lanes, PlasticStateT<lanes::Lanes>>(
     const JohnsonCookFlow &,
@@ -340,5 +367,6 @@ namespace hyfrac
     const double,
     Sym3T<lanes::Lanes> &,
     PlasticStateT<lanes::Lanes> &,
-    const lanes::Lanes *);
+    const lanes::Lanes *,
+    lanes::Lanes *);
 } // namespace hyfrac

@@ -74,7 +74,7 @@ namespace hyfrac
     /// The mask of T with only lane @p l set.
     template <typename T>
     HYFRAC_INLINE Mask<T>
-    lane_mask(const unsigned int l)
+                  lane_mask(const unsigned int l)
     {
       if constexpr (is_scalar<T>)
         return (void)l, true;
@@ -155,6 +155,51 @@ namespace hyfrac
                  std::sqrt(x[1]),
                  std::sqrt(x[2]),
                  std::sqrt(x[3])};
+    }
+
+    /**
+     * e^x for |x| <= 700: 2^k e^r with k = round(x / ln 2), r = x - k ln 2
+     * in two parts (Cody and Waite), e^r by its Taylor polynomial to r^12
+     * (|r| <= 0.35: truncation below 1e-16 relative), 2^k from the exponent
+     * bits. Within 2e-16 of std::exp, and vectorised.
+     */
+    template <typename T>
+    HYFRAC_INLINE T
+    exp(const T x)
+    {
+      if constexpr (is_scalar<T>)
+        return std::exp(x);
+      else
+      {
+        typedef long long Integers
+          __attribute__((vector_size(4 * sizeof(long long))));
+        const T y = min(max(x, splat<T>(-700.0)), splat<T>(700.0));
+        const T k = __builtin_convertvector(
+          __builtin_convertvector(y * 1.4426950408889634 + 0.5
+                                    - (y < 0 ? splat<T>(1.0) : splat<T>(0.0)),
+                                  Integers),
+          T);
+        const T r = (y - k * 0.693145751953125) - k * 1.4286068203094173e-06;
+        T       p = splat<T>(1.0 / 479001600);
+        for (const double c : {1.0 / 39916800,
+                               1.0 / 3628800,
+                               1.0 / 362880,
+                               1.0 / 40320,
+                               1.0 / 5040,
+                               1.0 / 720,
+                               1.0 / 120,
+                               1.0 / 24,
+                               1.0 / 6,
+                               0.5,
+                               1.0,
+                               1.0})
+          p = p * r + c;
+        const Integers bits = (__builtin_convertvector(k, Integers) + 1023)
+                              << 52;
+        T scale;
+        __builtin_memcpy(&scale, &bits, sizeof(scale));
+        return p * scale;
+      }
     }
   } // namespace lanes
 } // namespace hyfrac

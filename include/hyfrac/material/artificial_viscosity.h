@@ -45,10 +45,10 @@ namespace hyfrac
     T
     pressure(const T rho, const T L, const T c, const T rate) const
     {
-      return lanes::select<T>(rate < 0,
-                              rho * L * (quadratic * L * rate * rate
-                                         - linear * c * rate),
-                              lanes::splat<T>(0.0));
+      return lanes::select<T>(
+        rate < 0,
+        rho * L * (quadratic * L * rate * rate - linear * c * rate),
+        lanes::splat<T>(0.0));
     }
 
     /// The speed that replaces c in the stable step L / c.

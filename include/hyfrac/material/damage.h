@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <hyfrac/base/lanes.h>
 #include <hyfrac/base/parameter_file.h>
 #include <hyfrac/base/small_matrix.h>
 
@@ -42,9 +43,10 @@ namespace hyfrac
                      const ParameterFile            &file,
                      const std::vector<std::string> &path);
 
-    double D1, D2, D3, D4, D5;
-    double threshold; ///< eps_D
-    double critical;  ///< phi_c
+    // Defaults: OFHC copper, as in the parameter file.
+    double D1 = 0.54, D2 = 4.89, D3 = -3.03, D4 = 0.014, D5 = 1.12;
+    double threshold = 0;   ///< eps_D
+    double critical  = 0.3; ///< phi_c
 
     /// eps_f at the triaxiality @p sigma_star, the rate ratio
     /// epsdot / epsdot_0 and the homologous temperature T*; at least
@@ -54,27 +56,46 @@ namespace hyfrac
                     const double rate_ratio,
                     const double t_star) const
     {
+      return fracture_strain_at_log_rate<double>(
+        sigma_star, rate_ratio > 1 ? std::log(rate_ratio) : 0.0, t_star);
+    }
+
+    /// The same from ln(max(epsdot / epsdot_0, 1)); T is double or
+    /// lanes::Lanes.
+    template <typename T>
+    T
+    fracture_strain_at_log_rate(const T sigma_star,
+                                const T log_rate,
+                                const T t_star) const
+    {
       // Triaxialities beyond +-10 are numerical (vanishing shear), not
       // physical.
-      const double triaxial
-        = D1 + D2 * std::exp(D3 * std::clamp(sigma_star, -10.0, 10.0));
-      const double rate = rate_ratio > 1 ? 1 + D4 * std::log(rate_ratio) : 1.0;
-      return std::max(triaxial * rate * (1 + D5 * t_star), threshold + 1e-6);
+      const T triaxial
+        = D1
+          + D2
+              * lanes::exp<T>(
+                D3
+                * lanes::min(lanes::max(sigma_star, lanes::splat<T>(-10.0)),
+                             lanes::splat<T>(10.0)));
+      return lanes::max(triaxial * (1 + D4 * log_rate) * (1 + D5 * t_star),
+                        lanes::splat<T>(threshold + 1e-6));
     }
 
     /// The damage after the plastic strain went from @p eps_old by @p de
-    /// under @p fracture_strain.
-    double
-    grow(const double phi,
-         const double eps_old,
-         const double de,
-         const double fracture_strain) const
+    /// under @p fracture_strain; T is double or lanes::Lanes.
+    template <typename T>
+    T
+    grow(const T phi,
+         const T eps_old,
+         const T de,
+         const T fracture_strain) const
     {
-      const double past = std::min(de, eps_old + de - threshold);
-      if (!(past > 0))
-        return phi;
-      return std::min(critical,
-                      phi + critical * past / (fracture_strain - threshold));
+      const T past = lanes::min(de, eps_old + de - threshold);
+      return lanes::select<T>(
+        past > 0,
+        lanes::min(lanes::splat<T>(critical),
+                   phi + critical * past / (fracture_strain - threshold)),
+        phi);
     }
   };
 

@@ -71,7 +71,7 @@ namespace hyfrac
         slope = tension_slope;
         return tension;
       }
-      const T m = lanes::min(lanes::max(mu, lanes::splat<T>(0.0)),
+      const T m     = lanes::min(lanes::max(mu, lanes::splat<T>(0.0)),
                              lanes::splat<T>(largest_compression));
       const T denom = 1 / (1 - (hugoniot_slope - 1) * m);
       const T ph    = bulk_modulus * m * (1 + m) * denom * denom;
@@ -81,7 +81,7 @@ namespace hyfrac
         = bulk_modulus * denom * denom
           * ((1 + 2 * m) + 2 * (hugoniot_slope - 1) * m * (1 + m) * denom);
       const auto compressed = mu > 0;
-      slope = lanes::select<T>(compressed,
+      slope                 = lanes::select<T>(compressed,
                                (1 - 0.5 * grueneisen * m) * dph
                                  - 0.5 * grueneisen * ph,
                                tension_slope);
@@ -102,11 +102,11 @@ namespace hyfrac
                         const T slope,
                         const T pressure) const
     {
-      const T c2
-        = (slope + grueneisen * pressure * volume_ratio * volume_ratio)
-          * (1 / reference_density);
+      const T c2 = (slope + grueneisen * pressure * volume_ratio * volume_ratio)
+                   * (1 / reference_density);
       return lanes::max(c2,
-                        lanes::splat<T>(0.1 * bulk_modulus / reference_density));
+                        lanes::splat<T>(0.1 * bulk_modulus
+                                        / reference_density));
     }
   };
 

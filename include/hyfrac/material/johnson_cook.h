@@ -129,7 +129,9 @@ namespace hyfrac
    * With @p total_rate (not null) the rate factor takes that strain rate
    * (the effective total deviatoric rate of the step, the form most
    * explicit codes use) instead of d eps_p / dt, and is fixed during the
-   * iteration.
+   * iteration. With @p log_rate (not null) it also gives ln(epsdot /
+   * epsdot_0) of the step (0 below the reference rate, and in elastic
+   * steps), for the damage law.
    *
    * T is double (State = PlasticState) or lanes::Lanes (State =
    * PlasticStateT<Lanes>): the same iteration runs on four points at once,
@@ -145,7 +147,8 @@ namespace hyfrac
                 const double           efficiency,
                 Sym3T<T>              &stress,
                 State                 &state,
-                const T               *total_rate);
+                const T               *total_rate,
+                T                     *log_rate = nullptr);
 
   /// The scalar form, @p total_rate < 0 for the plastic strain rate.
   inline double
@@ -167,8 +170,8 @@ namespace hyfrac
                                                efficiency,
                                                stress,
                                                state,
-                                               total_rate >= 0 ? &total_rate :
-                                                                 nullptr);
+                                               total_rate >= 0 ? &total_rate
+                                                               : nullptr);
   }
 } // namespace hyfrac
 
