@@ -95,10 +95,13 @@ namespace hyfrac
     using lanes::Mask;
     using lanes::select;
 
+    /// How far (relative) the series below reach from their known point.
+    constexpr double series_range = 0.1;
+
     /**
      * b^a from the known value @p known = b0^a at a nearby base b0: (b /
-     * b0)^a by the binomial series to the sixth power where |b / b0 - 1| <=
-     * 0.02 (truncation below 2e-14 relative for 0 < a < 2), pow() lane by
+     * b0)^a by the binomial series to the 12th power where |b / b0 - 1| <=
+     * 0.1 (truncation below 3e-15 relative for 0 < a < 2), pow() lane by
      * lane elsewhere (b0 = 0, unknown, or too far). Plastic strain and
      * temperature change by small fractions per explicit step, so most
      * calls take the series. Only the lanes in @p active matter.
@@ -115,13 +118,12 @@ namespace hyfrac
         = base / select<T>(known_base > 0, known_base, lanes::splat<T>(1.0))
           - 1;
       const Mask<T> near
-        = known_base > 0 && known >= 0 && lanes::abs(x) <= 0.02;
-      T f     = 1 + (a - 5) / 6 * x;
-      f       = 1 + (a - 4) / 5 * x * f;
-      f       = 1 + (a - 3) / 4 * x * f;
-      f       = 1 + (a - 2) / 3 * x * f;
-      f       = 1 + (a - 1) / 2 * x * f;
-      T power = known * (1 + a * x * f);
+        = known_base > 0 && known >= 0 && lanes::abs(x) <= series_range;
+      // (1 + x)^a = 1 + a x (1 + (a - 1) / 2 x (1 + (a - 2) / 3 x (...))).
+      T f = lanes::splat<T>(1.0);
+      for (unsigned int j = 12; j > 0; --j)
+        f = 1 + (a - (j - 1)) / j * x * f;
+      T power = known * f;
       lanes::for_lanes(active && !near,
                        [&](const unsigned int l)
                        {
@@ -131,13 +133,15 @@ namespace hyfrac
       return power;
     }
 
-    /// ln(1 + y) to y^6 (truncation below 2e-13 for |y| <= 0.02).
+    /// ln(1 + y) to y^12 (truncation below 8e-15 for |y| <= 0.1).
     template <typename T>
     HYFRAC_INLINE T
     log1p_series(const T y)
     {
-      return y
-             * (1 - y * (0.5 - y * (1.0 / 3 - y * (0.25 - y * (0.2 - y / 6)))));
+      T f = lanes::splat<T>(1.0 / 12);
+      for (unsigned int j = 11; j > 0; --j)
+        f = 1.0 / j - y * f;
+      return y * f;
     }
   } // namespace
 
@@ -253,7 +257,7 @@ namespace hyfrac
         const T ratio   = de * rate_scale;
         const M rate_on = ratio > 1 && !done;
         T       y       = ratio / select<T>(log_base > 0, log_base, one) - 1;
-        lanes::for_lanes(rate_on && !(log_base > 0 && lanes::abs(y) <= 0.02),
+        lanes::for_lanes(rate_on && !(log_base > 0 && lanes::abs(y) <= series_range),
                          [&](const unsigned int l)
                          {
                            const double r = lanes::get(ratio, l);
@@ -327,7 +331,7 @@ namespace hyfrac
       const M on    = plastic && ratio > 1;
       T       y     = ratio / select<T>(log_base > 0, log_base, one) - 1;
       T       ln    = log_at_base + log1p_series(y);
-      lanes::for_lanes(on && !(log_base > 0 && lanes::abs(y) <= 0.02),
+      lanes::for_lanes(on && !(log_base > 0 && lanes::abs(y) <= series_range),
                        [&](const unsigned int l)
                        { lanes::set(ln, l, std::log(lanes::get(ratio, l))); });
       *log_rate = select<T>(on, ln, zero);
