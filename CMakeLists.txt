@@ -1,15 +1,16 @@
 # hyfrac: hybrid mesh/meshfree fracture and debris clouds on deal.II.
 cmake_minimum_required(VERSION 3.13.4)
 
+# Release unless the user asks otherwise: explicit dynamics in a Debug build
+# of deal.II is some 20 times slower. Set before deal.II's initialisation,
+# which would otherwise pick Debug.
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Debug or Release")
+endif()
+
 find_package(deal.II 9.4.0 REQUIRED
   HINTS ${deal.II_DIR} ${DEAL_II_DIR} $ENV{DEAL_II_DIR})
 deal_ii_initialize_cached_variables()
-
-# Release unless the user asks otherwise: explicit dynamics in a Debug build
-# of deal.II is some 20 times slower.
-if(NOT CMAKE_BUILD_TYPE)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Debug or Release" FORCE)
-endif()
 
 project(hyfrac CXX)
 

@@ -5,7 +5,8 @@
 // experiment is the refinement study of contrib/benchmark/taylor.sh):
 // 1. energy balance (kinetic + stress work + contact = initial) within 1 %
 //    at every frame, with nearly all of the kinetic energy turned into
-//    plastic work;
+//    plastic work, and the internal energy of equation (7) equal to the
+//    stress work within 1 % of the initial kinetic energy;
 // 2. in every element, the temperature rise is eta w_p / c (equation 6)
 //    to 1e-8, w_p the specific plastic work;
 // 3. the bar got shorter and its impact end wider than at the start;
@@ -248,6 +249,17 @@ end)";
             << " J; stress work " << stats.last("strain energy (J)") << " J"
             << std::endl;
   check("Taylor bar: largest energy balance error", worst, 0, 0.01);
+  // Kinetic + internal energy (equation 7, which holds the elastic, plastic
+  // and viscous parts) + contact = initial: the internal energy integrated
+  // from the pressure and deviator agrees with the work of the stresses on
+  // the nodes.
+  check("Taylor bar: internal energy (eq. 7) = work of the stresses, "
+        "relative to the initial kinetic energy",
+        std::abs(stats.last("internal energy (J)")
+                 - stats.last("strain energy (J)"))
+          / initial,
+        0,
+        0.01);
   check_true("Taylor bar: over 90 % of the kinetic energy became plastic "
              "work, and no more than the stress work",
              plastic > 0.9 * initial
