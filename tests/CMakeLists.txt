@@ -3,6 +3,8 @@
 #  - scene tests: name.prm with name.output (run by hyfrac; the scene's
 #    "Test summary" writes the compared file), variants .mpirun=N, .threads=N,
 #  - the bad-input corpus: bad_input/*.prm, each naming its expected message.
+# Tests that run a scene of prm/ find it through this.
+add_compile_definitions(HYFRAC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 set(TEST_TARGET hyfrac)
 set(TEST_LIBRARIES hyfrac-core)
 deal_ii_pickup_tests(hyfrac)
