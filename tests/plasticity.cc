@@ -29,8 +29,8 @@
 
 #include <algorithm>
 #include <fstream>
-#include <sstream>
 #include <hyfrac/material/inelastic_material.h>
+#include <sstream>
 
 using namespace hyfrac;
 using namespace hyfrac_test;
@@ -162,9 +162,11 @@ end)";
     std::ifstream     in(HYFRAC_SOURCE_DIR "/prm/benchmarks/taylor_bar.prm");
     std::stringstream text;
     text << in.rdbuf();
-    std::string prm = text.str();
+    std::string       prm       = text.str();
     const std::string directory = "set Directory = output/taylor_bar";
-    prm.replace(prm.find(directory), directory.size(), "set Directory = taylor_bar");
+    prm.replace(prm.find(directory),
+                directory.size(),
+                "set Directory = taylor_bar");
     Simulator simulator(write_prm("taylor_bar", prm));
     simulator.run();
     const auto [length, footprint] = taylor_shape(simulator.solid());

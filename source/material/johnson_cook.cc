@@ -257,7 +257,8 @@ namespace hyfrac
         const T ratio   = de * rate_scale;
         const M rate_on = ratio > 1 && !done;
         T       y       = ratio / select<T>(log_base > 0, log_base, one) - 1;
-        lanes::for_lanes(rate_on && !(log_base > 0 && lanes::abs(y) <= series_range),
+        lanes::for_lanes(rate_on
+                           && !(log_base > 0 && lanes::abs(y) <= series_range),
                          [&](const unsigned int l)
                          {
                            const double r = lanes::get(ratio, l);

@@ -313,33 +313,56 @@ namespace hyfrac
     velocity.update_ghost_values();
   }
 
+  namespace
+  {
+    /// The sum over all ranks of density(e) V0_e over the first @p n
+    /// elements.
+    template <class Density>
+    double
+    integrate_over_reference(const MPI_Comm             communicator,
+                             const std::vector<double> &reference_volume,
+                             const std::size_t          n,
+                             const Density             &density)
+    {
+      double sum = 0;
+      for (unsigned int e = 0; e < n; ++e)
+        sum += density(e) * reference_volume[e];
+      return Utilities::MPI::sum(sum, communicator);
+    }
+  } // namespace
+
   double
   SolidModel::plastic_work() const
   {
-    double work = 0;
-    for (unsigned int e = 0; e < plastic_state.size(); ++e)
-      work += plastic_state[e].plastic_work
-              * materials[element_body[e]]->reference_density()
-              * reference_volume[e];
-    return Utilities::MPI::sum(work, communicator);
+    return integrate_over_reference(
+      communicator,
+      reference_volume,
+      plastic_state.size(),
+      [&](const unsigned int e)
+      {
+        return plastic_state[e].plastic_work
+               * materials[element_body[e]]->reference_density();
+      });
   }
 
   double
   SolidModel::internal_energy() const
   {
-    double energy = 0;
-    for (unsigned int e = 0; e < hydro_state.size(); ++e)
-      energy += hydro_state[e].energy * reference_volume[e];
-    return Utilities::MPI::sum(energy, communicator);
+    return integrate_over_reference(communicator,
+                                    reference_volume,
+                                    hydro_state.size(),
+                                    [&](const unsigned int e)
+                                    { return hydro_state[e].energy; });
   }
 
   double
   SolidModel::viscous_work() const
   {
-    double work = 0;
-    for (unsigned int e = 0; e < hydro_state.size(); ++e)
-      work += hydro_state[e].viscous_work * reference_volume[e];
-    return Utilities::MPI::sum(work, communicator);
+    return integrate_over_reference(communicator,
+                                    reference_volume,
+                                    hydro_state.size(),
+                                    [&](const unsigned int e)
+                                    { return hydro_state[e].viscous_work; });
   }
 
   types::global_dof_index
