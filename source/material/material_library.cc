@@ -73,10 +73,11 @@ namespace hyfrac
              {"Johnson-Cook damage", "D3", "-2.12"},
              {"Johnson-Cook damage", "D4", "0.002"},
              {"Johnson-Cook damage", "D5", "0.61"}}},
-           // Brittle: elastic up to Rankine failure. Representative
-           // mid-range values of hard-paste porcelain (handbook ranges: rho
-           // 2300-2500 kg/m^3, E 60-80 GPa, nu 0.17-0.23, tensile strength
-           // 30-60 MPa); not a calibrated set (doc/materials.md).
+           // Brittle: elastic up to Rankine failure. Mid-range values of
+           // engineering porcelain: rho 2300-3000 kg/m^3, E 67-150 GPa, nu
+           // 0.17, flexural strength 43-160 MPa (MakeItFrom.com, "engineering
+           // porcelain"); rho 2400 kg/m^3, tensile strength 29 MPa
+           // (material-properties.org, "porcelain"). Not a calibrated set.
            {"porcelain",
             {{"", "Model", "hypoelastic"},
              {"", "Equation of state", "linear"},
@@ -84,9 +85,12 @@ namespace hyfrac
              {"", "Young's modulus", "70e9"},
              {"", "Poisson's ratio", "0.2"},
              {"", "Tensile strength", "40e6"}}},
-           // Brittle, as porcelain. Representative values of granite
-           // (ranges: rho 2600-2700 kg/m^3, E 40-70 GPa, nu 0.2-0.3, tensile
-           // strength 7-15 MPa).
+           // Brittle, as porcelain. Granite: E 30-60 GPa (US National
+           // Research Council 1982, "Conservation of historic stone buildings
+           // and monuments", p. 64), tensile strength 7-25 MPa and unconfined
+           // compressive strength 100-250 MPa (the "Some useful numbers on
+           // the engineering properties of materials" table of GEOL 615,
+           // Stanford); rho and nu typical of granite. Not a calibrated set.
            {"granite",
             {{"", "Model", "hypoelastic"},
              {"", "Equation of state", "linear"},
