@@ -21,7 +21,9 @@
 //    the triaxiality is 0 and eps_f = D1 + D2): before failure, in every
 //    element, phi = phi_c (eps_p - eps_D) / (eps_f - eps_D) and the von Mises
 //    stress is (1 - phi)(A + B eps_p^n) (rate and thermal terms off), to
-//    1e-9; past eps_f every element has failed and carries no stress;
+//    1e-9; past eps_f every element has failed and carries no stress; a
+//    compressed patch fails and is squeezed through J = 0 without stopping
+//    the run (failed elements have left the mesh);
 // 6. the library material "4340 steel" gives Johnson and Cook's (1983)
 //    constants, and an entry the file sets itself wins over the library.
 
@@ -251,6 +253,38 @@ end)";
             stress,
             0,
             1e-3);
+    }
+    {
+      // Uniaxial compression of the same patch past J = 0: the elements fail
+      // at eps_p = 0.2 and are then squeezed through inversion, which must
+      // not stop the run (a failed element has left the mesh).
+      const double C[3][3] = {{-1000, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+      Simulator    simulator(
+        write_prm("crush_failure",
+                  patch_scene("crush_failure", C, 1.5e-3, material)));
+      simulator.run();
+      const SolidModel &solid    = simulator.solid();
+      double            inverted = 0;
+      for (unsigned int e = 0; e < solid.n_elements(); ++e)
+        inverted += solid.volume[e] < 0;
+      std::cout << "crush: " << solid.n_failed_elements() << " of "
+                << solid.n_global_elements() << " failed, " << inverted
+                << " inverted" << std::endl;
+      // Elements fail a step or two apart, and the last intact ones kick the
+      // free interior nodes off the homogeneous field: most, not all, end
+      // inverted.
+      check_true("crush: the run passes J = 0 with every element failed, "
+                 "most of them inverted, and no stress",
+                 solid.n_failed_elements() == solid.n_global_elements()
+                   && inverted > solid.n_elements() / 2
+                   && std::all_of(solid.stress.begin(),
+                                  solid.stress.end(),
+                                  [](const Sym3 &s)
+                                  {
+                                    return s[0] == 0 && s[1] == 0 && s[2] == 0
+                                           && s[3] == 0 && s[4] == 0
+                                           && s[5] == 0;
+                                  }));
     }
   }
 } // namespace

@@ -51,6 +51,26 @@ namespace hyfrac
         return s;
       }
 
+      /// Whether the element(s) from @p e on are still in the mesh.
+      template <typename T>
+      lanes::Mask<T>
+      intact(const unsigned int e) const
+      {
+        lanes::Mask<T> mask = lanes::splat<T>(0.0) == lanes::splat<T>(0.0);
+        if (failed != nullptr)
+          for (unsigned int l = 0;
+               l < (lanes::is_scalar<T> ? 1 : lanes::n_lanes);
+               ++l)
+            if (failed[e + l] != 0)
+            {
+              if constexpr (lanes::is_scalar<T>)
+                mask = false;
+              else
+                mask[l] = 0;
+            }
+        return mask;
+      }
+
       /// Field @p field of the element(s) from @p e on, as a T.
       template <typename T, typename S, typename F>
       static HYFRAC_INLINE T
@@ -238,9 +258,9 @@ namespace hyfrac
             }
           }
         }
-        const T intact = 1 - phi;
+        const T keep = 1 - phi; // the undamaged fraction
         for (unsigned int k = 0; k < 6; ++k)
-          stress[k] = select<T>(broken, zero, intact * s[k]);
+          stress[k] = select<T>(broken, zero, keep * s[k]);
         if (damage != nullptr)
           for (unsigned int l = 0; l < width; ++l)
           {
@@ -280,12 +300,8 @@ namespace hyfrac
                           rho, length, lanes::sqrt(bulk2 + shear2), trace_d),
                         zero);
         }
-        const auto acting = [&](const T p)
-        {
-          return select<T>(broken,
-                           lanes::max(p, zero),
-                           select<T>(p < 0, intact * p, p));
-        };
+        const auto acting
+          = [&](const T p) { return select<T>(p < 0, keep * p, p); };
 
         Sym3T<T> mid;
         for (unsigned int k = 0; k < 6; ++k)
@@ -300,24 +316,44 @@ namespace hyfrac
         const T energy  = base - 0.5 * (acting_n + acting(p_guess)) * dJ;
         const T p       = cold + eos.grueneisen * energy;
 
-        scatter(hydro, e, &HydroState::energy, energy);
-        scatter(hydro, e, &HydroState::pressure, p);
-        scatter(hydro, e, &HydroState::viscous_pressure, q);
-        scatter(hydro, e, &HydroState::total_pressure, acting(p) + q);
-        scatter(hydro, e, &HydroState::volume_ratio, J);
+        // A failed element has left the mesh: no pressure, and its energy
+        // stays what it was when it failed (the eroded energy).
+        const T energy_before  = gather<T>(hydro, e, &HydroState::energy);
+        const T viscous_before = gather<T>(hydro, e, &HydroState::viscous_work);
+        scatter(hydro,
+                e,
+                &HydroState::energy,
+                select<T>(broken, energy_before, energy));
+        scatter(hydro, e, &HydroState::pressure, select<T>(broken, zero, p));
+        scatter(hydro,
+                e,
+                &HydroState::viscous_pressure,
+                select<T>(broken, zero, q));
+        scatter(hydro,
+                e,
+                &HydroState::total_pressure,
+                select<T>(broken, zero, acting(p) + q));
+        scatter(hydro,
+                e,
+                &HydroState::volume_ratio,
+                select<T>(broken, J_old, J));
         scatter(hydro,
                 e,
                 &HydroState::viscous_work,
-                gather<T>(hydro, e, &HydroState::viscous_work) - q * dJ);
+                select<T>(broken, viscous_before, viscous_before - q * dJ));
 
         // The lumped tetrahedron's critical step is set by the larger of the
         // dilatational speed and twice the bulk speed (see Hypoelastic).
+        // A failed element no longer limits the step.
         const T step2 = lanes::max(bulk2 + shear2, 4 * bulk2);
         if (!lanes::any(compressing))
-          return step2 * inverse_length2;
+          return select<T>(broken, zero, step2 * inverse_length2);
         const T speed
           = model.viscosity.step_speed<T>(length, lanes::sqrt(step2), trace_d);
-        return select<T>(compressing, speed * speed, step2) * inverse_length2;
+        return select<T>(broken,
+                         zero,
+                         select<T>(compressing, speed * speed, step2)
+                           * inverse_length2);
       }
     };
   } // namespace

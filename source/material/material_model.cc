@@ -82,8 +82,8 @@ namespace hyfrac
       Patterns::Selection("none|Johnson-Cook"),
       "Ductile damage. 'Johnson-Cook': Lemaitre damage driven by the plastic "
       "strain with the Johnson-Cook fracture strain (subsection Johnson-Cook "
-      "damage; doc/materials.md gives the law). A failed element keeps only "
-      "compressive pressure.");
+      "damage; doc/materials.md gives the law). A failed element leaves the "
+      "mesh (no stress; its mass stays at its nodes).");
     prm.declare_entry(
       "Tensile strength",
       "0",

@@ -538,8 +538,13 @@ namespace hyfrac
     while (true)
     {
       part.restart();
-      const double stable = compute_internal_forces();
+      double stable = compute_internal_forces();
       lap("internal forces");
+      // When every element has failed nothing limits the step; the nodes
+      // keep the last step rather than leap to the end time.
+      if (stable == std::numeric_limits<double>::max() && last_stable > 0)
+        stable = last_stable;
+      last_stable = stable;
       if (step_number == 0)
         ground.initialize(*solid_model, cfl_factor * stable);
       next_step = next_time_step(stable);

@@ -272,9 +272,29 @@ namespace hyfrac
         }
       },
       1024);
-    sum_element_quarters_at_nodes(volume, nodal_volume_ratio);
+    if (failed.empty())
+    {
+      sum_element_quarters_at_nodes(volume, nodal_volume_ratio);
+      for (unsigned int n = 0; n < local_nodes; ++n)
+        nodal_volume_ratio[n] /= reference_nodal_volume[n];
+      return;
+    }
+    // Failed elements have left the mesh: a node's ratio is that of its
+    // intact elements (1 where none is left).
+    intact_volume.resize(volume.size());
+    intact_reference.resize(volume.size());
+    for (unsigned int e = 0; e < volume.size(); ++e)
+    {
+      intact_volume[e]    = failed[e] ? 0.0 : volume[e];
+      intact_reference[e] = failed[e] ? 0.0 : reference_volume[e];
+    }
+    sum_element_quarters_at_nodes(intact_volume, nodal_volume_ratio);
+    sum_element_quarters_at_nodes(intact_reference, reference_nodal_volume);
     for (unsigned int n = 0; n < local_nodes; ++n)
-      nodal_volume_ratio[n] /= reference_nodal_volume[n];
+      nodal_volume_ratio[n]
+        = reference_nodal_volume[n] > 0
+            ? nodal_volume_ratio[n] / reference_nodal_volume[n]
+            : 1.0;
   }
 
   void

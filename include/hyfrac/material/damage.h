@@ -29,9 +29,8 @@ namespace hyfrac
    * the Johnson-Cook failure criterion is recovered; phi_c is then only the
    * softening before failure.
    *
-   * A point fails when phi reaches phi_c (or by a FailureStrength). A
-   * failed element carries no shear and no tension, only compressive
-   * pressure (the fracture module removes it).
+   * A point fails when phi reaches phi_c (or by a FailureStrength); the
+   * failed element leaves the mesh (InelasticMaterial).
    */
   struct JohnsonCookDamage
   {

@@ -1,6 +1,7 @@
 #ifndef hyfrac_material_hypoelastic_h
 #define hyfrac_material_hypoelastic_h
 
+#include <hyfrac/base/lanes.h>
 #include <hyfrac/base/small_matrix.h>
 #include <hyfrac/material/material_model.h>
 
@@ -77,6 +78,14 @@ namespace hyfrac
     cauchy(const Sym3T<T> &stress, const unsigned int) const
     {
       return stress;
+    }
+
+    /// An elastic element never fails.
+    template <typename T>
+    lanes::Mask<T>
+    intact(const unsigned int) const
+    {
+      return lanes::splat<T>(0.0) == lanes::splat<T>(0.0);
     }
 
     const double density;

@@ -28,8 +28,8 @@ namespace hyfrac
    *   on, and brittle failure limits (tensile and spall strength); damage
    *   softens the deviator and tension, not compression (closed
    *   micro-voids carry pressure: Lemaitre's quasi-unilateral condition in
-   *   its simplest form), and a failed point keeps only compressive
-   *   pressure.
+   *   its simplest form); a failed element leaves the mesh: no stress, no
+   *   work, no limit on the step, its mass kept at its nodes.
    *
    * The element kernel stores the Cauchy deviator (1 - phi) s_eff and
    * transports it; the pressure is recomputed each step, never transported.

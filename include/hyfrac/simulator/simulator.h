@@ -150,6 +150,8 @@ namespace hyfrac
     double previous_step = 0;
     /// dt_{n+1/2}: the step about to be taken.
     double next_step = 0;
+    /// The stable step of the last step that had one, s.
+    double last_stable = 0;
     /// Elastic energy of the initial stresses, J.
     double       initial_strain_energy = 0;
     double       initial_energy        = 0;

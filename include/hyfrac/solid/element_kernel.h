@@ -156,7 +156,10 @@ namespace hyfrac
       Sym3T<T>       mid_stress;
       for (unsigned int k = 0; k < 6; ++k)
         mid_stress[k] = 0.5 * (old_cauchy[k] + new_cauchy[k]);
-      work += dt * volume * det_b * contract(mid_stress, d);
+      // A removed (failed) element does no work, whatever its shape.
+      work += lanes::select<T>(law.template intact<T>(first_element),
+                               dt * volume * det_b * contract(mid_stress, d),
+                               T{});
 
       // Nodal forces -V sigma grad N_a = -sigma cof_a / 6 (row a - 1 of the
       // adjugate); node 0 balances the others.
@@ -191,7 +194,10 @@ namespace hyfrac
    *    the new stored stress from the transported one, returning
    *    (c / L)^2, the element's squared inverse stable step (L the smallest
    *    altitude),
-   *  - cauchy<T>(stored stress, first element): the Cauchy stress.
+   *  - cauchy<T>(stored stress, first element): the Cauchy stress,
+   *  - intact<T>(first element): the mask of elements still in the mesh
+   *    (false for failed ones, which carry no stress, do no work, do not
+   *    limit the step and are not checked for inversion).
    * Returns the smallest stable step of the block, or -1 with solid.failure
    * set if an element is inverted or not finite.
    */
@@ -251,10 +257,13 @@ namespace hyfrac
         const unsigned int e_begin   = begin + c * chunk_size;
         const unsigned int e_end     = std::min(end, e_begin + chunk_size);
         // An element that is inverted or not finite is reported; its rate
-        // does not count.
+        // does not count. A removed element has left the mesh: it carries
+        // no stress and may take any shape.
         const auto accept
           = [&](const unsigned int e, const double volume, const double rate2)
         {
+          if (!law.template intact<double>(e))
+            return;
           const Sym3 &s = stresses[e];
           if (!(volume > 0)
               || !std::isfinite(rate2 + s[0] + s[1] + s[2] + s[3] + s[4]

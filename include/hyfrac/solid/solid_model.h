@@ -83,9 +83,10 @@ namespace hyfrac
     gather_element_forces();
 
     /// Fills nodal_volume_ratio from the current positions: for each node,
-    /// J_a = (sum of V_e / 4) / (sum of V0_e / 4) over its elements on all
-    /// ranks (the averaged-nodal-pressure tetrahedron, Bonet and Burton
-    /// 1998). Also sets the elements' current volumes.
+    /// J_a = (sum of V_e / 4) / (sum of V0_e / 4) over its intact (not
+    /// failed) elements on all ranks (the averaged-nodal-pressure
+    /// tetrahedron, Bonet and Burton 1998). Also sets the elements' current
+    /// volumes.
     void
     update_nodal_volume_ratios();
 
@@ -205,7 +206,9 @@ namespace hyfrac
                                   std::vector<double>       &per_node);
 
     std::vector<double> reference_nodal_volume; ///< sum of V0_e / 4, m^3
-    Vector              nodal_scratch;          ///< component 0 used
+    /// V and V0 of the elements, 0 for failed ones (scratch).
+    std::vector<double> intact_volume, intact_reference;
+    Vector              nodal_scratch; ///< component 0 used
 
     unsigned int                    owned_nodes     = 0;
     unsigned int                    local_nodes     = 0;
