@@ -182,6 +182,41 @@ end)";
           0.04);
   }
 
+  /**
+   * Brittle failure in the solver: library granite (Rankine, 10 MPa)
+   * stretched in uniaxial strain, v = (0.1 x, 0, 0) /s, so that the largest
+   * principal stress is (lambda + 2 mu) eps and reaches the strength at
+   * eps = 10 MPa / (lambda + 2 mu) = 1.64e-4: intact at eps = 1.5e-4, every
+   * element failed (and stress-free) at eps = 3e-4.
+   */
+  void
+  brittle_tension()
+  {
+    const double      A[3][3]  = {{0.1, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    const std::string material = "    subsection Material\n"
+                                 "      set Library material = granite\n"
+                                 "    end\n";
+    for (const double end : {1.5e-3, 3e-3})
+    {
+      const std::string name = end < 2e-3 ? "brittle_intact" : "brittle_broken";
+      Simulator simulator(write_prm(name, patch_scene(name, A, end, material)));
+      simulator.run();
+      const SolidModel &solid  = simulator.solid();
+      double            stress = 0;
+      for (unsigned int e = 0; e < solid.n_elements(); ++e)
+        for (const double s : solid.cauchy_stress(e))
+          stress = std::max(stress, std::abs(s));
+      if (end < 2e-3)
+        check_true("brittle tension: no element failed at eps = 1.5e-4",
+                   solid.n_failed_elements() == 0 && stress > 8e6);
+      else
+        check_true("brittle tension: every element failed, stress-free, at "
+                   "eps = 3e-4",
+                   solid.n_failed_elements() == solid.n_global_elements()
+                     && stress == 0);
+    }
+  }
+
   void
   shear_to_failure()
   {
@@ -296,6 +331,7 @@ main(int argc, char **argv)
   library_material();
   nodal_pressure_patch();
   shear_to_failure();
+  brittle_tension();
   const std::string prm = R"(
 subsection Simulation
   set End time = 8e-5

@@ -364,7 +364,7 @@ namespace hyfrac
                                      const unsigned int end,
                                      const double       dt) const
   {
-    const bool         damaged = damage.has_value();
+    const bool         damaged = has_damage();
     const InelasticLaw law{*this,
                            flow ? solid.plastic_state.data() : nullptr,
                            solid.hydro_state.data(),

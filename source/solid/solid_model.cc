@@ -129,7 +129,12 @@ namespace hyfrac
           reference_position[3 * n + d] = vertices[vertex][d];
         node_body[n]         = vertex_body[vertex];
         node_boundary_ids[n] = vertex_ids[vertex];
-        if (n < owned_nodes && vertex_on_boundary[vertex])
+        // Elements of a body that can fail leave the mesh and expose inner
+        // nodes, so every node of such a body is a ground-contact
+        // candidate (until the fracture module tracks the surface).
+        if (n < owned_nodes
+            && (vertex_on_boundary[vertex]
+                || models[vertex_body[vertex]]->has_damage()))
           surface_nodes.push_back(n);
       }
     std::sort(surface_nodes.begin(), surface_nodes.end());

@@ -163,7 +163,8 @@ namespace hyfrac
     std::vector<double>        reference_position; ///< 3 per local node, m.
     std::vector<unsigned int>  node_body;
     std::vector<std::uint64_t> node_boundary_ids; ///< bit b: on boundary b
-    /// Owned nodes on the boundary of their body: the candidates for contact.
+    /// Owned nodes on the boundary of their body, and all owned nodes of
+    /// bodies whose elements can fail: the candidates for contact.
     std::vector<unsigned int> surface_nodes;
     /// J_a per local node (ghosts included); empty unless a material uses
     /// the averaged nodal pressure.
