@@ -138,7 +138,7 @@ namespace hyfrac
               lanes::set(phi, l, 1.0);
               broken = broken || lanes::lane_mask<T>(l);
             }
-        T p_old = gather<T>(hydro, e, &HydroState::pressure);
+        const T p_old = gather<T>(hydro, e, &HydroState::pressure);
 
         Sym3T<T> old_deviator = stress;
         {
