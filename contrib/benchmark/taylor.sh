@@ -4,7 +4,7 @@
 # averaged-nodal-pressure and the plain tetrahedron, on all cores. Writes
 # doc/taylor_study.md (table) and doc/taylor_study.png (wall time against the
 # errors of final length and footprint diameter, experiment: 16.2 mm and
-# 13.56 mm). About 6 minutes on 2 cores. Needs python3-vtk9, python3-numpy
+# 13.56 mm). About 3 minutes on 2 cores. Needs python3-vtk9, python3-numpy
 # and python3-matplotlib (Debian).
 #   TAYLOR_LEVELS="0 1 2"  to run fewer levels.
 set -euo pipefail
