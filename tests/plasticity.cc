@@ -23,7 +23,8 @@
 //    stress is (1 - phi)(A + B eps_p^n) (rate and thermal terms off), to
 //    1e-9; past eps_f every element has failed and carries no stress; a
 //    compressed patch fails and is squeezed through J = 0 without stopping
-//    the run (failed elements have left the mesh);
+//    the run (failed elements have left the mesh); with an erosion step, a
+//    patch squeezed towards J = 0 erodes before any element inverts;
 // 6. the library material "4340 steel" gives Johnson and Cook's (1983)
 //    constants, and an entry the file sets itself wins over the library.
 
@@ -31,6 +32,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <hyfrac/base/input_error.h>
 #include <hyfrac/material/inelastic_material.h>
 #include <sstream>
 
@@ -217,6 +219,56 @@ end)";
     }
   }
 
+  /**
+   * Erosion: the patch of copper (no damage) compressed in uniaxial strain
+   * towards J = 0, where its elements' stable step shrinks with J. Without
+   * erosion the run stops with an error (an inverted element or a
+   * collapsed step); with `Erosion time step = 1e-5` an element fails once
+   * its own step falls below 1e-5 s (about J = 0.2 here), before it
+   * inverts, and the run goes on.
+   */
+  void
+  erosion()
+  {
+    const double      A[3][3]  = {{-1000, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    const std::string material = "    subsection Material\n"
+                                 "      set Library material = OFHC copper\n"
+                                 "      set Erosion time step = 1e-5\n"
+                                 "    end\n";
+    Simulator         simulator(
+      write_prm("erosion", patch_scene("erosion", A, 1.5e-3, material)));
+    simulator.run();
+    const SolidModel &solid    = simulator.solid();
+    double            smallest = 1;
+    for (unsigned int e = 0; e < solid.n_elements(); ++e)
+      smallest = std::min(smallest, solid.hydro_state[e].volume_ratio);
+    std::cout << "erosion: " << solid.n_failed_elements() << " of "
+              << solid.n_global_elements()
+              << " eroded; smallest volume ratio while intact " << smallest
+              << std::endl;
+    // Once elements erode, the free interior nodes leave the homogeneous
+    // field, so some elements end less compressed and stay.
+    check_true("erosion: the run reached its end, most elements eroded, "
+               "none inverted while intact",
+               solid.n_failed_elements() > solid.n_global_elements() / 2
+                 && smallest > 0);
+
+    std::string       plain   = patch_scene("no_erosion", A, 1.5e-3, material);
+    const std::string setting = "      set Erosion time step = 1e-5\n";
+    plain.erase(plain.find(setting), setting.size());
+    bool stopped = false;
+    try
+    {
+      Simulator without(write_prm("no_erosion", plain));
+      without.run();
+    }
+    catch (const RunError &)
+    {
+      stopped = true;
+    }
+    check_true("erosion: without it the same run stops with an error", stopped);
+  }
+
   void
   shear_to_failure()
   {
@@ -332,6 +384,7 @@ main(int argc, char **argv)
   nodal_pressure_patch();
   shear_to_failure();
   brittle_tension();
+  erosion();
   const std::string prm = R"(
 subsection Simulation
   set End time = 8e-5

@@ -258,16 +258,10 @@ namespace hyfrac
             }
           }
         }
-        const T keep = 1 - phi; // the undamaged fraction
+        const T  keep = 1 - phi; // the undamaged fraction
+        Sym3T<T> new_deviator;
         for (unsigned int k = 0; k < 6; ++k)
-          stress[k] = select<T>(broken, zero, keep * s[k]);
-        if (damage != nullptr)
-          for (unsigned int l = 0; l < width; ++l)
-          {
-            const bool b  = lanes::get(broken, l) != 0;
-            damage[e + l] = b ? 1.0 : lanes::get(phi, l);
-            failed[e + l] = b;
-          }
+          new_deviator[k] = select<T>(broken, zero, keep * s[k]);
 
         // Equation (7) with the pressure at both ends of the step (the
         // trapezoidal rule, which the Mie-Grueneisen form makes implicit;
@@ -305,7 +299,7 @@ namespace hyfrac
 
         Sym3T<T> mid;
         for (unsigned int k = 0; k < 6; ++k)
-          mid[k] = 0.5 * (old_deviator[k] + stress[k]);
+          mid[k] = 0.5 * (old_deviator[k] + new_deviator[k]);
         const T J_old = gather<T>(hydro, e, &HydroState::volume_ratio);
         const T dJ    = J - J_old;
         const T base  = gather<T>(hydro, e, &HydroState::energy)
@@ -316,8 +310,39 @@ namespace hyfrac
         const T energy  = base - 0.5 * (acting_n + acting(p_guess)) * dJ;
         const T p       = cold + eos.grueneisen * energy;
 
-        // A failed element has left the mesh: no pressure, and its energy
-        // stays what it was when it failed (the eroded energy).
+        // The lumped tetrahedron's critical step is set by the larger of the
+        // dilatational speed and twice the bulk speed (see Hypoelastic).
+        const T step2 = lanes::max(bulk2 + shear2, 4 * bulk2);
+        T       rate2 = step2 * inverse_length2;
+        if (lanes::any(compressing))
+        {
+          const T speed = model.viscosity.step_speed<T>(length,
+                                                        lanes::sqrt(step2),
+                                                        trace_d);
+          rate2
+            = select<T>(compressing, speed * speed * inverse_length2, rate2);
+        }
+        // Erosion: an element whose own stable step has fallen below the
+        // bound fails now, before it stalls the run.
+        if (model.strength.erosion_step > 0)
+          broken = broken
+                   || rate2
+                          * (model.strength.erosion_step
+                             * model.strength.erosion_step)
+                        > 1;
+
+        // A failed element has left the mesh: no stress, no pressure, no
+        // limit on the step, and its energy stays what it was when it failed
+        // (the eroded energy).
+        for (unsigned int k = 0; k < 6; ++k)
+          stress[k] = select<T>(broken, zero, new_deviator[k]);
+        if (damage != nullptr)
+          for (unsigned int l = 0; l < width; ++l)
+          {
+            const bool b  = lanes::get(broken, l) != 0;
+            damage[e + l] = b ? 1.0 : lanes::get(phi, l);
+            failed[e + l] = b;
+          }
         const T energy_before  = gather<T>(hydro, e, &HydroState::energy);
         const T viscous_before = gather<T>(hydro, e, &HydroState::viscous_work);
         scatter(hydro,
@@ -341,19 +366,7 @@ namespace hyfrac
                 e,
                 &HydroState::viscous_work,
                 select<T>(broken, viscous_before, viscous_before - q * dJ));
-
-        // The lumped tetrahedron's critical step is set by the larger of the
-        // dilatational speed and twice the bulk speed (see Hypoelastic).
-        // A failed element no longer limits the step.
-        const T step2 = lanes::max(bulk2 + shear2, 4 * bulk2);
-        if (!lanes::any(compressing))
-          return select<T>(broken, zero, step2 * inverse_length2);
-        const T speed
-          = model.viscosity.step_speed<T>(length, lanes::sqrt(step2), trace_d);
-        return select<T>(broken,
-                         zero,
-                         select<T>(compressing, speed * speed, step2)
-                           * inverse_length2);
+        return select<T>(broken, zero, rate2);
       }
     };
   } // namespace

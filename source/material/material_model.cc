@@ -90,6 +90,13 @@ namespace hyfrac
       Patterns::Double(),
       "Brittle failure: a point fails when its largest principal stress "
       "exceeds this (Pa; Rankine's criterion); 0: no such limit.");
+    prm.declare_entry(
+      "Erosion time step",
+      "0",
+      Patterns::Double(),
+      "An element whose own stable time step (before the CFL factor) falls "
+      "below this fails and leaves the mesh, as crushed elements otherwise "
+      "stall the run (s); 0: never. Makes the material inelastic.");
     prm.declare_entry("Spall strength",
                       "0",
                       Patterns::Double(),
@@ -133,8 +140,11 @@ namespace hyfrac
     const bool        damaged = prm.get("Damage") != "none";
     const bool        nodal   = prm.get("Tetrahedron") != "plain";
     FailureStrength   strength;
-    strength.tensile = prm.get_double("Tensile strength");
-    strength.spall   = prm.get_double("Spall strength");
+    strength.tensile      = prm.get_double("Tensile strength");
+    strength.spall        = prm.get_double("Spall strength");
+    strength.erosion_step = prm.get_double("Erosion time step");
+    if (!(strength.erosion_step >= 0))
+      file.error(path, "Erosion time step", "must not be negative (0: never)");
     if (!(strength.tensile >= 0))
       file.error(path, "Tensile strength", "must not be negative (0: none)");
     if (!(strength.spall >= 0))

@@ -102,17 +102,22 @@ namespace hyfrac
    * Brittle failure limits, checked on the effective stress at the start of
    * each step: the largest principal stress against the tensile strength
    * (Rankine's criterion, the usual one for ceramics and rock), the tensile
-   * pressure against the spall strength. Zero switches a limit off.
+   * pressure against the spall strength; and, at the end of each step, the
+   * element's own stable step against the erosion step. Zero switches a
+   * limit off.
    */
   struct FailureStrength
   {
     double tensile = 0; ///< Pa
     double spall   = 0; ///< Pa
+    /// An element whose own stable step (before the CFL factor) falls
+    /// below this fails (erosion of crushed elements), s; 0: never.
+    double erosion_step = 0;
 
     bool
     active() const
     {
-      return tensile > 0 || spall > 0;
+      return tensile > 0 || spall > 0 || erosion_step > 0;
     }
 
     /// Whether the effective deviator @p s with the pressure @p p breaks a
