@@ -34,6 +34,7 @@
 #include <fstream>
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/material/inelastic_material.h>
+#include <memory>
 #include <sstream>
 
 using namespace hyfrac;
@@ -41,26 +42,28 @@ using namespace hyfrac_test;
 
 namespace
 {
+  /// A simulator of one default box whose "Material" subsection has the
+  /// entries @p material (set lines).
+  std::unique_ptr<Simulator>
+  box_of(const std::string &name, const std::string &material)
+  {
+    const std::string prm = "subsection Simulation\n  set Gravity = 0, 0, 0\n"
+                            "end\n"
+                            + output_section(name)
+                            + "subsection Bodies\n  set Names = box\n"
+                              "  subsection box\n    subsection Material\n"
+                            + material + "    end\n  end\nend\n";
+    return std::make_unique<Simulator>(write_prm(name, prm));
+  }
+
   void
   library_material()
   {
-    const std::string prm = R"(
-subsection Simulation
-  set Gravity = 0, 0, 0
-end)" + output_section("library")
-                            + R"(
-subsection Bodies
-  set Names = bar
-  subsection bar
-    subsection Material
-      set Library material = 4340 steel
-      set Density = 7850
-    end
-  end
-end)";
-    Simulator  simulator(write_prm("library", prm));
+    const auto steel = box_of("library",
+                              "      set Library material = 4340 steel\n"
+                              "      set Density = 7850\n");
     const auto model = dynamic_cast<const InelasticMaterial *>(
-      simulator.solid().materials[0].get());
+      steel->solid().materials[0].get());
     check_true("library: 4340 steel is Johnson-Cook with A = 792 MPa, "
                "B = 510 MPa, n = 0.26, C = 0.014, m = 1.03, T_melt = 1793 K",
                model != nullptr && model->flow && model->flow->A == 792e6
@@ -70,22 +73,10 @@ end)";
     check_true("library: the file's own density wins",
                model != nullptr && model->reference_density() == 7850);
 
-    const std::string brittle = R"(
-subsection Simulation
-  set Gravity = 0, 0, 0
-end)" + output_section("library_porcelain")
-                                + R"(
-subsection Bodies
-  set Names = vase
-  subsection vase
-    subsection Material
-      set Library material = porcelain
-    end
-  end
-end)";
-    Simulator  porcelain(write_prm("library_porcelain", brittle));
+    const auto porcelain
+      = box_of("library_porcelain", "      set Library material = porcelain\n");
     const auto vase = dynamic_cast<const InelasticMaterial *>(
-      porcelain.solid().materials[0].get());
+      porcelain->solid().materials[0].get());
     check_true("library: porcelain is elastic-brittle (no plasticity, linear "
                "equation of state, tensile strength 40 MPa)",
                vase != nullptr && !vase->flow

@@ -177,19 +177,11 @@ namespace hyfrac
         {
           const JohnsonCookFlow &flow = *model.flow;
           PlasticStateT<T>       state;
-          state.plastic_strain
-            = gather<T>(plastic, e, &PlasticState::plastic_strain);
-          state.temperature = gather<T>(plastic, e, &PlasticState::temperature);
-          state.plastic_work
-            = gather<T>(plastic, e, &PlasticState::plastic_work);
-          state.static_yield_stress
-            = gather<T>(plastic, e, &PlasticState::static_yield_stress);
-          state.strain_power
-            = gather<T>(plastic, e, &PlasticState::strain_power);
-          state.thermal_power
-            = gather<T>(plastic, e, &PlasticState::thermal_power);
-          state.last_increment
-            = gather<T>(plastic, e, &PlasticState::last_increment);
+          for (unsigned int l = 0; l < width; ++l)
+            for_each_field(state,
+                           plastic[e + l],
+                           [l](T &lane, const double value)
+                           { lanes::set(lane, l, value); });
           const T eps_old = state.plastic_strain;
           T       total_rate{}, log_rate{};
           if (flow.total_strain_rate)
@@ -199,36 +191,22 @@ namespace hyfrac
               dev[k] -= trace_d * (1.0 / 3);
             total_rate = lanes::sqrt(2.0 / 3 * contract(dev, dev));
           }
-          const T de = radial_return<T, PlasticStateT<T>>(
-            flow,
-            elastic.mu,
-            dt,
-            rho,
-            model.specific_heat,
-            model.heat_fraction,
-            s,
-            state,
-            flow.total_strain_rate ? &total_rate : nullptr,
-            model.damage ? &log_rate : nullptr);
-          scatter(plastic,
-                  e,
-                  &PlasticState::plastic_strain,
-                  state.plastic_strain);
-          scatter(plastic, e, &PlasticState::temperature, state.temperature);
-          scatter(plastic, e, &PlasticState::plastic_work, state.plastic_work);
-          scatter(plastic,
-                  e,
-                  &PlasticState::static_yield_stress,
-                  state.static_yield_stress);
-          scatter(plastic, e, &PlasticState::strain_power, state.strain_power);
-          scatter(plastic,
-                  e,
-                  &PlasticState::thermal_power,
-                  state.thermal_power);
-          scatter(plastic,
-                  e,
-                  &PlasticState::last_increment,
-                  state.last_increment);
+          const T de
+            = radial_return<T>(flow,
+                               elastic.mu,
+                               dt,
+                               rho,
+                               model.specific_heat,
+                               model.heat_fraction,
+                               s,
+                               state,
+                               flow.total_strain_rate ? &total_rate : nullptr,
+                               model.damage ? &log_rate : nullptr);
+          for (unsigned int l = 0; l < width; ++l)
+            for_each_field(state,
+                           plastic[e + l],
+                           [l](const T &lane, double &value)
+                           { value = lanes::get(lane, l); });
 
           if (model.damage)
           {
@@ -300,10 +278,11 @@ namespace hyfrac
         Sym3T<T> mid;
         for (unsigned int k = 0; k < 6; ++k)
           mid[k] = 0.5 * (old_deviator[k] + new_deviator[k]);
-        const T J_old = gather<T>(hydro, e, &HydroState::volume_ratio);
-        const T dJ    = J - J_old;
-        const T base  = gather<T>(hydro, e, &HydroState::energy)
-                       + 0.5 * (J + J_old) * dt * contract(mid, d) - q * dJ;
+        const T J_old         = gather<T>(hydro, e, &HydroState::volume_ratio);
+        const T energy_before = gather<T>(hydro, e, &HydroState::energy);
+        const T dJ            = J - J_old;
+        const T base
+          = energy_before + 0.5 * (J + J_old) * dt * contract(mid, d) - q * dJ;
         const T acting_n = gather<T>(hydro, e, &HydroState::total_pressure)
                            - gather<T>(hydro, e, &HydroState::viscous_pressure);
         const T p_guess = cold + eos.grueneisen * (base - acting_n * dJ);
@@ -343,7 +322,6 @@ namespace hyfrac
             damage[e + l] = b ? 1.0 : lanes::get(phi, l);
             failed[e + l] = b;
           }
-        const T energy_before  = gather<T>(hydro, e, &HydroState::energy);
         const T viscous_before = gather<T>(hydro, e, &HydroState::viscous_work);
         scatter(hydro,
                 e,

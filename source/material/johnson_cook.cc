@@ -145,7 +145,7 @@ namespace hyfrac
     }
   } // namespace
 
-  template <typename T, class State>
+  template <typename T>
   T
   radial_return(const JohnsonCookFlow &flow,
                 const double           shear_modulus,
@@ -154,7 +154,7 @@ namespace hyfrac
                 const double           specific_heat,
                 const double           efficiency,
                 Sym3T<T>              &stress,
-                State                 &state,
+                PlasticStateT<T>      &state,
                 const T               *total_rate,
                 T                     *log_rate)
   {
@@ -341,37 +341,25 @@ namespace hyfrac
   }
 
   template double
-  radial_return<double, PlasticState>(const JohnsonCookFlow &,
-                                      const double,
-                                      const double,
-                                      const double,
-                                      const double,
-                                      const double,
-                                      Sym3 &,
-                                      PlasticState &,
-                                      const double *,
-                                      double *);
-  template double
-  radial_return<double, PlasticStateT<double>>(const JohnsonCookFlow &,
-                                               const double,
-                                               const double,
-                                               const double,
-                                               const double,
-                                               const double,
-                                               Sym3 &,
-                                               PlasticStateT<double> &,
-                                               const double *,
-                                               double *);
+  radial_return<double>(const JohnsonCookFlow &,
+                        const double,
+                        const double,
+                        const double,
+                        const double,
+                        const double,
+                        Sym3 &,
+                        PlasticState &,
+                        const double *,
+                        double *);
   template lanes::Lanes
-  radial_return<lanes::Lanes, PlasticStateT<lanes::Lanes>>(
-    const JohnsonCookFlow &,
-    const double,
-    const double,
-    const lanes::Lanes,
-    const double,
-    const double,
-    Sym3T<lanes::Lanes> &,
-    PlasticStateT<lanes::Lanes> &,
-    const lanes::Lanes *,
-    lanes::Lanes *);
+  radial_return<lanes::Lanes>(const JohnsonCookFlow &,
+                              const double,
+                              const double,
+                              const lanes::Lanes,
+                              const double,
+                              const double,
+                              Sym3T<lanes::Lanes> &,
+                              PlasticStateT<lanes::Lanes> &,
+                              const lanes::Lanes *,
+                              lanes::Lanes *);
 } // namespace hyfrac

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <hyfrac/base/lanes.h>
 #include <hyfrac/base/parameter_file.h>
 #include <hyfrac/base/small_matrix.h>
 
@@ -84,33 +85,44 @@ namespace hyfrac
     }
   };
 
-  /// Per-point state of a plastic material.
-  struct PlasticState
-  {
-    double plastic_strain = 0; ///< equivalent plastic strain
-    double temperature    = 0; ///< K
-    double plastic_work   = 0; ///< specific, J/kg
-    /// (A + B eps_p^n)(1 - T*^m), the flow stress at the reference rate, Pa;
-    /// it changes only in plastic steps, so elastic steps need no pow().
-    /// Negative: not yet known.
-    double static_yield_stress = -1;
-    /// eps_p^n and T*^m of the current state, so that the next plastic step
-    /// can reach its own from them by a short series (see
-    /// radial_return()) instead of pow(). Negative: not yet known.
-    double strain_power  = -1;
-    double thermal_power = -1;
-    /// The plastic strain increment of the last step (0 if it was elastic),
-    /// the first guess of the next return.
-    double last_increment = 0;
-  };
-
-  /// The fields of PlasticState, one element per lane.
+  /// Per-point state of a plastic material: T = double for one point,
+  /// lanes::Lanes for one point per lane.
   template <typename T>
   struct PlasticStateT
   {
-    T plastic_strain, temperature, plastic_work, static_yield_stress,
-      strain_power, thermal_power, last_increment;
+    T plastic_strain = lanes::splat<T>(0.0); ///< equivalent plastic strain
+    T temperature    = lanes::splat<T>(0.0); ///< K
+    T plastic_work   = lanes::splat<T>(0.0); ///< specific, J/kg
+    /// (A + B eps_p^n)(1 - T*^m), the flow stress at the reference rate, Pa;
+    /// it changes only in plastic steps, so elastic steps need no pow().
+    /// Negative: not yet known.
+    T static_yield_stress = lanes::splat<T>(-1.0);
+    /// eps_p^n and T*^m of the current state, so that the next plastic step
+    /// can reach its own from them by a short series (see
+    /// radial_return()) instead of pow(). Negative: not yet known.
+    T strain_power  = lanes::splat<T>(-1.0);
+    T thermal_power = lanes::splat<T>(-1.0);
+    /// The plastic strain increment of the last step (0 if it was elastic),
+    /// the first guess of the next return.
+    T last_increment = lanes::splat<T>(0.0);
   };
+
+  using PlasticState = PlasticStateT<double>;
+
+  /// Calls @p f(a.x, b.x) for every field x of two plastic states (to move
+  /// points into and out of lanes).
+  template <class A, class B, class F>
+  HYFRAC_INLINE void
+  for_each_field(A &a, B &b, const F &f)
+  {
+    f(a.plastic_strain, b.plastic_strain);
+    f(a.temperature, b.temperature);
+    f(a.plastic_work, b.plastic_work);
+    f(a.static_yield_stress, b.static_yield_stress);
+    f(a.strain_power, b.strain_power);
+    f(a.thermal_power, b.thermal_power);
+    f(a.last_increment, b.last_increment);
+  }
 
   /**
    * J2 radial return (Wilkins; Simo and Hughes 1998, box 3.1) of the trial
@@ -133,11 +145,10 @@ namespace hyfrac
    * epsdot_0) of the step (0 below the reference rate, and in elastic
    * steps), for the damage law.
    *
-   * T is double (State = PlasticState) or lanes::Lanes (State =
-   * PlasticStateT<Lanes>): the same iteration runs on four points at once,
-   * each lane until it has converged.
+   * T is double or lanes::Lanes: the same iteration runs on four points at
+   * once, each lane until it has converged.
    */
-  template <typename T, class State>
+  template <typename T>
   T
   radial_return(const JohnsonCookFlow &flow,
                 const double           shear_modulus,
@@ -146,7 +157,7 @@ namespace hyfrac
                 const double           specific_heat,
                 const double           efficiency,
                 Sym3T<T>              &stress,
-                State                 &state,
+                PlasticStateT<T>      &state,
                 const T               *total_rate,
                 T                     *log_rate = nullptr);
 
@@ -162,16 +173,15 @@ namespace hyfrac
                 PlasticState          &state,
                 const double           total_rate = -1)
   {
-    return radial_return<double, PlasticState>(flow,
-                                               shear_modulus,
-                                               dt,
-                                               density,
-                                               specific_heat,
-                                               efficiency,
-                                               stress,
-                                               state,
-                                               total_rate >= 0 ? &total_rate
-                                                               : nullptr);
+    return radial_return<double>(flow,
+                                 shear_modulus,
+                                 dt,
+                                 density,
+                                 specific_heat,
+                                 efficiency,
+                                 stress,
+                                 state,
+                                 total_rate >= 0 ? &total_rate : nullptr);
   }
 } // namespace hyfrac
 
