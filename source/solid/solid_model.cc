@@ -287,14 +287,18 @@ namespace hyfrac
     // Failed elements have left the mesh: a node's ratio is that of its
     // intact elements (1 where none is left).
     intact_volume.resize(volume.size());
-    intact_reference.resize(volume.size());
     for (unsigned int e = 0; e < volume.size(); ++e)
-    {
-      intact_volume[e]    = failed[e] ? 0.0 : volume[e];
-      intact_reference[e] = failed[e] ? 0.0 : reference_volume[e];
-    }
+      intact_volume[e] = failed[e] ? 0.0 : volume[e];
     sum_element_quarters_at_nodes(intact_volume, nodal_volume_ratio);
-    sum_element_quarters_at_nodes(intact_reference, reference_nodal_volume);
+    // The reference sums change only when elements fail (anywhere).
+    const types::global_dof_index n_failed = n_failed_elements();
+    if (n_failed != failed_in_reference)
+    {
+      for (unsigned int e = 0; e < volume.size(); ++e)
+        intact_volume[e] = failed[e] ? 0.0 : reference_volume[e];
+      sum_element_quarters_at_nodes(intact_volume, reference_nodal_volume);
+      failed_in_reference = n_failed;
+    }
     for (unsigned int n = 0; n < local_nodes; ++n)
       nodal_volume_ratio[n]
         = reference_nodal_volume[n] > 0

@@ -64,25 +64,6 @@ namespace hyfrac
       const double r = rate / reference_rate;
       return r > 1 ? 1 + C * std::log(r) : 1.0;
     }
-
-    double
-    thermal_factor(const double temperature) const
-    {
-      const double t = std::clamp((temperature - room_temperature)
-                                    / (melting_temperature - room_temperature),
-                                  0.0,
-                                  1.0);
-      return t > 0 ? 1 - std::pow(t, m) : 1.0;
-    }
-
-    double
-    stress(const double eps_p,
-           const double rate,
-           const double temperature) const
-    {
-      return strain_hardening(eps_p) * rate_factor(rate)
-             * thermal_factor(temperature);
-    }
   };
 
   /// Per-point state of a plastic material: T = double for one point,

@@ -207,9 +207,11 @@ namespace hyfrac
                                   std::vector<double>       &per_node);
 
     std::vector<double> reference_nodal_volume; ///< sum of V0_e / 4, m^3
-    /// V and V0 of the elements, 0 for failed ones (scratch).
-    std::vector<double> intact_volume, intact_reference;
-    Vector              nodal_scratch; ///< component 0 used
+    /// V (or V0) of the elements, 0 for failed ones (scratch).
+    std::vector<double> intact_volume;
+    /// The number of failed elements reference_nodal_volume leaves out.
+    dealii::types::global_dof_index failed_in_reference = 0;
+    Vector                          nodal_scratch; ///< component 0 used
 
     unsigned int                    owned_nodes     = 0;
     unsigned int                    local_nodes     = 0;
