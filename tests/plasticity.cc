@@ -23,7 +23,8 @@
 //    stress is (1 - phi)(A + B eps_p^n) (rate and thermal terms off), to
 //    1e-9; past eps_f every element has failed and carries no stress; a
 //    compressed patch fails and is squeezed through J = 0 without stopping
-//    the run (failed elements have left the mesh); with an erosion step, a
+//    the run (failed elements have left the mesh, their nodes become
+//    particles); with an erosion step, a
 //    patch squeezed towards J = 0 erodes before any element inverts;
 // 6. the library material "4340 steel" gives Johnson and Cook's (1983)
 //    constants, and an entry the file sets itself wins over the library.
@@ -34,6 +35,7 @@
 #include <fstream>
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/material/inelastic_material.h>
+#include <hyfrac/particles/debris.h>
 #include <memory>
 #include <sstream>
 
@@ -341,20 +343,18 @@ namespace
         write_prm("crush_failure",
                   patch_scene("crush_failure", C, 1.5e-3, material)));
       simulator.run();
-      const SolidModel &solid    = simulator.solid();
-      double            inverted = 0;
-      for (unsigned int e = 0; e < solid.n_elements(); ++e)
-        inverted += solid.volume[e] < 0;
+      const SolidModel &solid     = simulator.solid();
+      const std::size_t particles = simulator.debris()->cloud().size()
+                                    + simulator.debris()->n_merged
+                                    + simulator.debris()->n_lost;
       std::cout << "crush: " << solid.n_failed_elements() << " of "
-                << solid.n_global_elements() << " failed, " << inverted
-                << " inverted" << std::endl;
-      // Elements fail a step or two apart, and the last intact ones kick the
-      // free interior nodes off the homogeneous field: most, not all, end
-      // inverted.
+                << solid.n_global_elements() << " failed, " << particles
+                << " of " << solid.n_global_nodes() << " nodes became particles"
+                << std::endl;
       check_true("crush: the run passes J = 0 with every element failed, "
-                 "most of them inverted, and no stress",
+                 "every node a particle, and no stress",
                  solid.n_failed_elements() == solid.n_global_elements()
-                   && inverted > solid.n_elements() / 2
+                   && particles == solid.n_global_nodes()
                    && std::all_of(solid.stress.begin(),
                                   solid.stress.end(),
                                   [](const Sym3 &s)

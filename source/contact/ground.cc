@@ -88,13 +88,8 @@ namespace hyfrac
   void
   Ground::initialize(const SolidModel &solid, const double first_time_step)
   {
-    first_step        = first_time_step;
-    const auto &nodes = solid.surface_nodes;
-    stiffness.resize(nodes.size());
-    for (unsigned int i = 0; i < nodes.size(); ++i)
-      stiffness[i] = penalty_factor * solid.mass.local_element(3 * nodes[i])
-                     / (first_step * first_step);
-    friction_work.assign(nodes.size(), 0);
+    first_step = first_time_step;
+    node_friction_work.assign(solid.n_owned_nodes(), 0);
   }
 
   double
@@ -106,43 +101,60 @@ namespace hyfrac
                    : first_step / std::sqrt(penalty_factor);
   }
 
+  Ground::Points
+  Ground::node_points(const SolidModel &solid) const
+  {
+    return {static_cast<unsigned int>(solid.surface_nodes.size()),
+            solid.surface_nodes.data(),
+            solid.position.begin(),
+            solid.velocity.begin(),
+            solid.mass.begin(),
+            3,
+            const_cast<double *>(solid.force.begin()),
+            node_friction_work.data()};
+  }
+
   void
   Ground::add_forces(SolidModel &solid, const double dt)
   {
-    if (empty())
-      return;
-    const double *const x     = solid.position.begin();
-    const double *const v     = solid.velocity.begin();
-    const double *const m     = solid.mass.begin();
-    double *const       f     = solid.force.begin();
-    const auto         &nodes = solid.surface_nodes;
+    if (!empty())
+      add_forces(node_points(solid), dt);
+  }
 
+  void
+  Ground::add_forces(const Points &points, const double dt) const
+  {
+    if (empty() || points.n == 0)
+      return;
+    const double scale = penalty_factor / (first_step * first_step);
     parallel::apply_to_subranges(
       0U,
-      static_cast<unsigned int>(nodes.size()),
+      points.n,
       [&](const unsigned int begin, const unsigned int end)
       {
         for (unsigned int i = begin; i < end; ++i)
         {
-          const unsigned int n    = nodes[i];
-          const double       mass = m[3 * n];
+          const unsigned int  n    = points.index ? points.index[i] : i;
+          const double        mass = points.mass[points.mass_stride * n];
+          const double *const x    = points.x + 3 * n;
+          const double *const v    = points.v + 3 * n;
+          double *const       f    = points.f + 3 * n;
           for (const Plane &plane : planes)
           {
             const Tensor<1, 3> &normal = plane.normal;
             double              gap    = 0;
             for (unsigned int d = 0; d < 3; ++d)
-              gap += normal[d] * (x[3 * n + d] - plane.point[d]);
+              gap += normal[d] * (x[d] - plane.point[d]);
             if (gap >= 0)
               continue;
 
-            const double normal_force = -stiffness[i] * gap;
-            double       fn[3], ft[3], v_old[3], v_pred[3];
+            const double normal_force = -scale * mass * gap;
+            double       fn[3], ft[3], v_pred[3];
             double       vn = 0;
             for (unsigned int d = 0; d < 3; ++d)
             {
               fn[d]     = normal_force * normal[d];
-              v_old[d]  = v[3 * n + d];
-              v_pred[d] = v_old[d] + dt * (f[3 * n + d] + fn[d]) / mass;
+              v_pred[d] = v[d] + dt * (f[d] + fn[d]) / mass;
               vn += v_pred[d] * normal[d];
             }
             double stick2 = 0;
@@ -154,44 +166,75 @@ namespace hyfrac
             const double limit = plane.friction * normal_force;
             if (stick2 > limit * limit)
             {
-              const double scale = limit / std::sqrt(stick2);
+              const double factor = limit / std::sqrt(stick2);
               for (double &c : ft)
-                c *= scale;
+                c *= factor;
             }
             double wt = 0;
             for (unsigned int d = 0; d < 3; ++d)
             {
-              f[3 * n + d] += fn[d] + ft[d];
-              const double v_new = v_old[d] + dt * f[3 * n + d] / mass;
-              wt += ft[d] * 0.5 * (v_old[d] + v_new) * dt;
+              f[d] += fn[d] + ft[d];
+              const double v_new = v[d] + dt * f[d] / mass;
+              wt += ft[d] * 0.5 * (v[d] + v_new) * dt;
             }
-            friction_work[i] += wt;
+            points.friction_work[n] += wt;
           }
         }
       },
       256);
   }
 
-  Ground::Report
-  Ground::report(const SolidModel &solid) const
+  double
+  Ground::lift_out(double *x, const double mass) const
   {
-    Report              r;
-    const double *const x = solid.position.begin();
-    // Before the first step (initialize()) there are no springs yet.
-    for (unsigned int i = 0; i < friction_work.size(); ++i)
+    if (first_step == 0)
+      return 0;
+    const double scale    = penalty_factor / (first_step * first_step);
+    double       released = 0;
+    for (const Plane &plane : planes)
     {
-      r.friction_work += friction_work[i];
-      const unsigned int n = solid.surface_nodes[i];
+      double gap = 0;
+      for (unsigned int d = 0; d < 3; ++d)
+        gap += plane.normal[d] * (x[d] - plane.point[d]);
+      if (gap >= 0)
+        continue;
+      released += 0.5 * scale * mass * gap * gap;
+      for (unsigned int d = 0; d < 3; ++d)
+        x[d] -= gap * plane.normal[d];
+    }
+    return released;
+  }
+
+  Ground::Report
+  Ground::report(const Points &points) const
+  {
+    Report r;
+    if (first_step == 0) // before the first step there are no springs yet
+      return r;
+    const double scale = penalty_factor / (first_step * first_step);
+    for (unsigned int i = 0; i < points.n; ++i)
+    {
+      const unsigned int n = points.index ? points.index[i] : i;
       for (const Plane &plane : planes)
       {
         double gap = 0;
         for (unsigned int d = 0; d < 3; ++d)
-          gap += plane.normal[d] * (x[3 * n + d] - plane.point[d]);
+          gap += plane.normal[d] * (points.x[3 * n + d] - plane.point[d]);
         if (gap < 0)
-          r.spring_energy += 0.5 * stiffness[i] * gap * gap;
+          r.spring_energy
+            += 0.5 * scale * points.mass[points.mass_stride * n] * gap * gap;
         r.max_penetration = std::max(r.max_penetration, -gap);
       }
     }
+    return r;
+  }
+
+  Ground::Report
+  Ground::report(const SolidModel &solid) const
+  {
+    Report r = report(node_points(solid));
+    for (const double w : node_friction_work)
+      r.friction_work += w;
     r.spring_energy = Utilities::MPI::sum(r.spring_energy, solid.communicator);
     r.friction_work = Utilities::MPI::sum(r.friction_work, solid.communicator);
     r.max_penetration

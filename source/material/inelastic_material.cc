@@ -134,11 +134,9 @@ namespace hyfrac
         if (failed != nullptr)
           for (unsigned int l = 0; l < width; ++l)
             if (failed[e + l] != 0)
-            {
-              lanes::set(phi, l, 1.0);
               broken = broken || lanes::lane_mask<T>(l);
-            }
-        const T p_old = gather<T>(hydro, e, &HydroState::pressure);
+        const M had_failed = broken;
+        const T p_old      = gather<T>(hydro, e, &HydroState::pressure);
 
         Sym3T<T> old_deviator = stress;
         {
@@ -310,24 +308,28 @@ namespace hyfrac
                              * model.strength.erosion_step)
                         > 1;
 
-        // A failed element has left the mesh: no stress, no pressure, no
-        // limit on the step, and its energy stays what it was when it failed
-        // (the eroded energy).
+        // A failed element has left the mesh: no stress, no acting pressure,
+        // no limit on the step. Its energy, damage and equation-of-state
+        // pressure stay what they were when it failed: the eroded energy,
+        // and what the debris particles inherit.
         for (unsigned int k = 0; k < 6; ++k)
           stress[k] = select<T>(broken, zero, new_deviator[k]);
         if (damage != nullptr)
           for (unsigned int l = 0; l < width; ++l)
           {
-            const bool b  = lanes::get(broken, l) != 0;
-            damage[e + l] = b ? 1.0 : lanes::get(phi, l);
-            failed[e + l] = b;
+            if (lanes::get(had_failed, l) == 0)
+              damage[e + l] = lanes::get(phi, l);
+            failed[e + l] = lanes::get(broken, l) != 0;
           }
         const T viscous_before = gather<T>(hydro, e, &HydroState::viscous_work);
         scatter(hydro,
                 e,
                 &HydroState::energy,
                 select<T>(broken, energy_before, energy));
-        scatter(hydro, e, &HydroState::pressure, select<T>(broken, zero, p));
+        scatter(hydro,
+                e,
+                &HydroState::pressure,
+                select<T>(had_failed, p_old, p));
         scatter(hydro,
                 e,
                 &HydroState::viscous_pressure,

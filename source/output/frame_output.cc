@@ -1,10 +1,10 @@
-#include <deal.II/base/data_out_base.h>
 #include <deal.II/base/utilities.h>
 #include <filesystem>
 #include <hyfrac/base/atomic_file.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/output/frame_output.h>
 #include <hyfrac/output/vtu_writer.h>
+#include <hyfrac/particles/particle_cloud.h>
 #include <hyfrac/solid/solid_model.h>
 #include <sstream>
 
@@ -22,10 +22,38 @@ namespace hyfrac
     MPI_Barrier(communicator);
   }
 
+  namespace
+  {
+    /// The frame's particles as VTU points.
+    std::string
+    particle_contents(const ParticleCloud       &c,
+                      const std::vector<double> &velocity)
+    {
+      const std::size_t n = c.size();
+      VtuField          v{"velocity", 3, velocity};
+      VtuField          radius{"radius", 1, c.radius};
+      VtuField          pressure{"pressure", 1, c.pressure};
+      VtuField          damage{"damage", 1, c.damage};
+      VtuField          birth{"birth time", 1, c.birth_time};
+      VtuField          mass{"mass", 1, c.mass};
+      VtuField          id{"id", 1, std::vector<double>(n)};
+      VtuField          body{"body", 1, std::vector<double>(n)};
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        id.values[i]   = c.id[i];
+        body.values[i] = c.body[i];
+      }
+      return vtu_point_contents(
+        c.position, {v, radius, pressure, damage, birth, mass, id, body});
+    }
+  } // namespace
+
   void
   FrameOutput::write(const SolidModel                                 &solid,
                      const LinearAlgebra::distributed::Vector<double> &velocity,
-                     const double                                      time)
+                     const double                                      time,
+                     const ParticleCloud                              *cloud,
+                     const std::vector<double> *particle_velocity)
   {
     const unsigned int  n_nodes = solid.n_local_nodes();
     std::vector<double> points(3 * n_nodes);
@@ -94,6 +122,28 @@ namespace hyfrac
       cell_data.push_back(failed);
     }
 
+    // Failed elements have left the mesh.
+    std::vector<std::array<unsigned int, 4>> cells = solid.connectivity;
+    if (!solid.failed.empty())
+    {
+      std::vector<unsigned int> intact;
+      for (unsigned int e = 0; e < n_cells; ++e)
+        if (solid.failed[e] == 0)
+          intact.push_back(e);
+      cells.clear();
+      for (const unsigned int e : intact)
+        cells.push_back(solid.connectivity[e]);
+      for (VtuField &field : cell_data)
+      {
+        std::vector<double> kept;
+        kept.reserve(field.components * intact.size());
+        for (const unsigned int e : intact)
+          for (unsigned int k = 0; k < field.components; ++k)
+            kept.push_back(field.values[field.components * e + k]);
+        field.values = std::move(kept);
+      }
+    }
+
     const unsigned int rank    = Utilities::MPI::this_mpi_process(communicator);
     const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(communicator);
     const std::string  frame
@@ -104,9 +154,17 @@ namespace hyfrac
                ? frame + ".vtu"
                : frame + "." + Utilities::int_to_string(r, 4) + ".vtu";
     };
-    write_file_atomically(
-      directory + "/frames/" + piece(rank),
-      vtu_contents(points, solid.connectivity, point_data, cell_data));
+    write_file_atomically(directory + "/frames/" + piece(rank),
+                          vtu_contents(points, cells, point_data, cell_data));
+    std::string particle_record;
+    if (cloud != nullptr)
+    {
+      particle_record = "frames/particles-"
+                        + Utilities::int_to_string(records.size(), 5) + ".vtu";
+      if (rank == 0)
+        write_file_atomically(directory + "/" + particle_record,
+                              particle_contents(*cloud, *particle_velocity));
+    }
     std::string record = "frames/" + piece(0);
     if (n_ranks > 1)
     {
@@ -124,11 +182,23 @@ namespace hyfrac
       else
         MPI_Barrier(communicator);
     }
-    records.emplace_back(time, record);
+    records.push_back({time, record, particle_record});
     if (rank == 0)
     {
       std::ostringstream pvd;
-      DataOutBase::write_pvd_record(pvd, records);
+      pvd.precision(16);
+      pvd << "<?xml version=\"1.0\"?>\n"
+             "<VTKFile type=\"Collection\" version=\"0.1\" "
+             "byte_order=\"LittleEndian\">\n<Collection>\n";
+      for (const Record &r : records)
+      {
+        pvd << "<DataSet timestep=\"" << r.time
+            << "\" group=\"\" part=\"0\" file=\"" << r.mesh << "\"/>\n";
+        if (!r.particles.empty())
+          pvd << "<DataSet timestep=\"" << r.time
+              << "\" group=\"\" part=\"1\" file=\"" << r.particles << "\"/>\n";
+      }
+      pvd << "</Collection>\n</VTKFile>\n";
       write_file_atomically(directory + "/solution.pvd", pvd.str());
     }
   }

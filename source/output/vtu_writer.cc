@@ -38,62 +38,100 @@ namespace hyfrac
     };
   } // namespace
 
+  namespace
+  {
+    /// Cells of one VTK type with @p vertices_per_cell vertices each,
+    /// listed in @p connectivity.
+    std::string
+    unstructured_grid(const std::vector<double>       &points,
+                      const std::vector<std::int64_t> &connectivity,
+                      const unsigned int               vertices_per_cell,
+                      const std::uint8_t               vtk_type,
+                      const std::vector<VtuField>     &point_data,
+                      const std::vector<VtuField>     &cell_data)
+    {
+      const std::size_t  n_cells = connectivity.size() / vertices_per_cell;
+      Appender           appended;
+      std::ostringstream xml;
+      xml << header
+          << "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" "
+             "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+          << "<UnstructuredGrid>\n<Piece NumberOfPoints=\"" << points.size() / 3
+          << "\" NumberOfCells=\"" << n_cells << "\">\n";
+
+      xml << "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" "
+             "format=\"appended\" offset=\""
+          << appended.add(points) << "\"/>\n</Points>\n";
+
+      std::vector<std::int64_t> offsets(n_cells);
+      for (std::size_t c = 0; c < n_cells; ++c)
+        offsets[c] = vertices_per_cell * (c + 1);
+      const std::vector<std::uint8_t> types(n_cells, vtk_type);
+      xml << "<Cells>\n"
+          << "<DataArray type=\"Int64\" Name=\"connectivity\" "
+             "format=\"appended\" offset=\""
+          << appended.add(connectivity) << "\"/>\n"
+          << "<DataArray type=\"Int64\" Name=\"offsets\" format=\"appended\" "
+             "offset=\""
+          << appended.add(offsets) << "\"/>\n"
+          << "<DataArray type=\"UInt8\" Name=\"types\" format=\"appended\" "
+             "offset=\""
+          << appended.add(types) << "\"/>\n</Cells>\n";
+
+      const auto write_fields
+        = [&](const char *tag, const std::vector<VtuField> &fields)
+      {
+        xml << "<" << tag << ">\n";
+        for (const auto &f : fields)
+          xml << "<DataArray type=\"Float64\" Name=\"" << f.name
+              << "\" NumberOfComponents=\"" << f.components << "\""
+              << component_names(f.components)
+              << " format=\"appended\" offset=\"" << appended.add(f.values)
+              << "\"/>\n";
+        xml << "</" << tag << ">\n";
+      };
+      write_fields("PointData", point_data);
+      write_fields("CellData", cell_data);
+      xml
+        << "</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">\n_";
+      std::string result = xml.str();
+      result += appended.data;
+      result += "\n</AppendedData>\n</VTKFile>\n";
+      return result;
+    }
+  } // namespace
+
   std::string
   vtu_contents(const std::vector<double>                      &points,
                const std::vector<std::array<unsigned int, 4>> &cells,
                const std::vector<VtuField>                    &point_data,
                const std::vector<VtuField>                    &cell_data)
   {
-    Appender           appended;
-    std::ostringstream xml;
-    xml << header
-        << "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" "
-           "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
-        << "<UnstructuredGrid>\n<Piece NumberOfPoints=\"" << points.size() / 3
-        << "\" NumberOfCells=\"" << cells.size() << "\">\n";
-
-    xml << "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" "
-           "format=\"appended\" offset=\""
-        << appended.add(points) << "\"/>\n</Points>\n";
-
-    std::vector<std::int64_t> connectivity, offsets;
+    std::vector<std::int64_t> connectivity;
     connectivity.reserve(4 * cells.size());
-    offsets.reserve(cells.size());
     for (const auto &c : cells)
-    {
       connectivity.insert(connectivity.end(), c.begin(), c.end());
-      offsets.push_back(connectivity.size());
-    }
-    const std::vector<std::uint8_t> types(cells.size(), 10); // VTK_TETRA
-    xml << "<Cells>\n"
-        << "<DataArray type=\"Int64\" Name=\"connectivity\" "
-           "format=\"appended\" offset=\""
-        << appended.add(connectivity) << "\"/>\n"
-        << "<DataArray type=\"Int64\" Name=\"offsets\" format=\"appended\" "
-           "offset=\""
-        << appended.add(offsets) << "\"/>\n"
-        << "<DataArray type=\"UInt8\" Name=\"types\" format=\"appended\" "
-           "offset=\""
-        << appended.add(types) << "\"/>\n</Cells>\n";
+    return unstructured_grid(points,
+                             connectivity,
+                             4,
+                             10, // VTK_TETRA
+                             point_data,
+                             cell_data);
+  }
 
-    const auto write_fields
-      = [&](const char *tag, const std::vector<VtuField> &fields)
-    {
-      xml << "<" << tag << ">\n";
-      for (const auto &f : fields)
-        xml << "<DataArray type=\"Float64\" Name=\"" << f.name
-            << "\" NumberOfComponents=\"" << f.components << "\""
-            << component_names(f.components) << " format=\"appended\" offset=\""
-            << appended.add(f.values) << "\"/>\n";
-      xml << "</" << tag << ">\n";
-    };
-    write_fields("PointData", point_data);
-    write_fields("CellData", cell_data);
-    xml << "</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">\n_";
-    std::string result = xml.str();
-    result += appended.data;
-    result += "\n</AppendedData>\n</VTKFile>\n";
-    return result;
+  std::string
+  vtu_point_contents(const std::vector<double>   &points,
+                     const std::vector<VtuField> &point_data)
+  {
+    std::vector<std::int64_t> connectivity(points.size() / 3);
+    for (std::size_t i = 0; i < connectivity.size(); ++i)
+      connectivity[i] = i;
+    return unstructured_grid(points,
+                             connectivity,
+                             1,
+                             1, // VTK_VERTEX
+                             point_data,
+                             {});
   }
 
   std::string

@@ -7,9 +7,11 @@
 #include <fstream>
 #include <hyfrac/base/atomic_file.h>
 #include <hyfrac/base/input_error.h>
+#include <hyfrac/fracture/fracture.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/mesh/body_mesh.h>
 #include <hyfrac/output/frame_output.h>
+#include <hyfrac/particles/debris.h>
 #include <hyfrac/simulator/simulator.h>
 #include <iomanip>
 #include <set>
@@ -136,6 +138,8 @@ namespace hyfrac
     prm.leave_subsection();
 
     Ground::declare_parameters(prm, planes);
+    Fracture::declare_parameters(prm);
+    Debris::declare_parameters(prm);
   }
 
   void
@@ -224,6 +228,17 @@ namespace hyfrac
     solid_model->build(meshes, materials);
     set_initial_conditions(meshes);
     constraints.initialize(*solid_model, body_parameters);
+    // Fracture and debris only for scenes in which something can break.
+    if (!solid_model->failed.empty())
+    {
+      fracture_model = std::make_unique<Fracture>();
+      fracture_model->parse_parameters(prm, file);
+      fracture_model->initialize(*solid_model);
+      debris_cloud = std::make_unique<Debris>();
+      debris_cloud->parse_parameters(prm, file);
+      debris_cloud->initialize(*solid_model);
+    }
+    initial_mass = solid_model->mesh_mass();
 
     stats  = Statistics(output_directory + "/statistics.txt");
     frames = std::make_unique<FrameOutput>(output_directory, communicator);
@@ -357,7 +372,10 @@ namespace hyfrac
   void
   Simulator::add_contact_forces()
   {
-    ground.add_forces(*solid_model, 0.5 * (previous_step + next_step));
+    const double dt_average = 0.5 * (previous_step + next_step);
+    ground.add_forces(*solid_model, dt_average);
+    if (debris_cloud)
+      debris_cloud->add_external_forces(gravity, ground, dt_average);
   }
 
   void
@@ -369,7 +387,7 @@ namespace hyfrac
     double *const       x      = solid.position.begin();
     double *const       v      = solid.velocity.begin();
     const double *const f      = solid.force.begin();
-    const double *const m      = solid.mass.begin();
+    const double *const m      = solid.inverse_mass.data();
     const unsigned int  n      = 3 * solid.n_owned_nodes();
     const auto          update = [&](const auto &operation)
     {
@@ -383,14 +401,48 @@ namespace hyfrac
         },
         4096);
     };
-    update([&](const unsigned int i) { v[i] += dt_average * f[i] / m[i]; });
+    update([&](const unsigned int i) { v[i] += dt_average * f[i] * m[i]; });
     constraints.apply(solid, current_time + 0.5 * next_step);
     update([&](const unsigned int i) { x[i] += next_step * v[i]; });
     solid.update_ghosts();
+    if (debris_cloud)
+      debris_cloud->integrate(dt_average, next_step);
 
     current_time += next_step;
     previous_step = next_step;
     ++step_number;
+  }
+
+  void
+  Simulator::fail_and_convert()
+  {
+    if (!fracture_model)
+      return;
+    SolidModel &solid = *solid_model;
+    // The total momentum before and after, to check that the conversion
+    // moves it from the mesh to the particles intact.
+    const auto momentum = [&]()
+    {
+      Tensor<1, 3> p;
+      for (unsigned int i = 0; i < 3 * solid.n_owned_nodes(); ++i)
+        p[i % 3]
+          += solid.mass.local_element(i) * solid.velocity.local_element(i);
+      for (unsigned int d = 0; d < 3; ++d)
+        p[d] = Utilities::MPI::sum(p[d], communicator);
+      const ParticleCloud &c = debris_cloud->cloud();
+      for (std::size_t i = 0; i < c.size(); ++i)
+        for (unsigned int d = 0; d < 3; ++d)
+          p[d] += c.mass[i] * c.velocity[3 * i + d];
+      return p;
+    };
+    if (!fracture_model->collect_failures(solid))
+      return;
+    const Tensor<1, 3> before = momentum();
+    debris_cloud->add(fracture_model->convert(solid, current_time),
+                      ground,
+                      gravity);
+    conversion_momentum_error
+      = std::max(conversion_momentum_error, (momentum() - before).norm());
   }
 
   double
@@ -428,7 +480,8 @@ namespace hyfrac
     {
       const double m     = solid.mass.local_element(i);
       const double v_old = solid.velocity.local_element(i);
-      const double v_new = v_old + step * solid.force.local_element(i) / m;
+      const double v_new
+        = v_old + step * solid.force.local_element(i) * solid.inverse_mass[i];
       kinetic += 0.5 * m * v_old * v_new;
       b.momentum[i % 3] += 0.5 * m * (v_old + v_new);
       gravity_work
@@ -449,10 +502,31 @@ namespace hyfrac
     b.contact_energy             = contact.spring_energy;
     b.friction_work              = contact.friction_work;
     b.max_penetration            = contact.max_penetration;
+    b.mesh_mass                  = solid.mesh_mass();
 
+    if (debris_cloud)
+    {
+      // Every rank holds all particles: no sums over ranks.
+      const Debris::Report d = debris_cloud->report(gravity, ground, step);
+      b.kinetic_energy += d.kinetic_energy;
+      b.external_work += d.gravity_work;
+      b.contact_energy += d.spring_energy;
+      b.friction_work += d.friction_work;
+      b.max_penetration = std::max(b.max_penetration, d.max_penetration);
+      b.momentum += d.momentum;
+      b.particle_mass           = d.mass;
+      b.debris_interaction_work = d.interaction_work;
+      b.conversion_loss
+        = Utilities::MPI::sum(fracture_model->conversion_loss(), communicator)
+          + debris_cloud->birth_contact_loss;
+    }
+
+    // The debris' interaction forces and the conversions are sources and
+    // sinks the ledger lists (doc/debris.md).
     const double total = b.kinetic_energy + b.strain_energy;
     const double error = total + b.contact_energy - initial_energy
-                         - b.external_work - b.friction_work;
+                         - b.external_work - b.friction_work
+                         - b.debris_interaction_work + b.conversion_loss;
     const double scale = std::max({std::abs(initial_energy),
                                    std::abs(total),
                                    std::abs(b.external_work),
@@ -487,6 +561,36 @@ namespace hyfrac
     }
     if (!solid_model->failed.empty())
       stats.add("failed elements", solid_model->n_failed_elements());
+    if (debris_cloud)
+    {
+      const Debris &debris = *debris_cloud;
+      stats.add("particles", debris.cloud().size());
+      stats.add("lost particles", debris.n_lost);
+      stats.add("merged births", debris.n_merged);
+      stats.add("mesh mass (kg)", b.mesh_mass);
+      stats.add("particle mass (kg)", b.particle_mass);
+      stats.add("lost mass (kg)", debris.lost_mass);
+      stats.add("mass error (relative)",
+                (b.mesh_mass + b.particle_mass - initial_mass) / initial_mass);
+      double               particle_kinetic = 0;
+      const ParticleCloud &c                = debris.cloud();
+      for (std::size_t i = 0; i < c.size(); ++i)
+        for (unsigned int d = 0; d < 3; ++d)
+          particle_kinetic
+            += 0.5 * c.mass[i] * c.velocity[3 * i + d] * c.velocity[3 * i + d];
+      stats.add("particle kinetic energy (J)", particle_kinetic);
+      stats.add("debris potential energy (J)",
+                debris.dynamics().potential_energy(c));
+      stats.add("debris interaction work (J)", b.debris_interaction_work);
+      stats.add("conversion energy loss (J)", b.conversion_loss);
+      stats.add("conversion momentum error (kg m/s)",
+                conversion_momentum_error);
+      double eroded = 0;
+      for (unsigned int e = 0; e < solid_model->n_elements(); ++e)
+        if (solid_model->failed[e])
+          eroded += solid_model->stress_work[e];
+      stats.add("eroded energy (J)", Utilities::MPI::sum(eroded, communicator));
+    }
     stats.end_row(Utilities::MPI::this_mpi_process(communicator) == 0);
 
     if (write_frames)
@@ -496,9 +600,19 @@ namespace hyfrac
       const double      half  = 0.5 * previous_step;
       for (unsigned int i = 0; i < 3 * solid.n_owned_nodes(); ++i)
         v.local_element(i)
-          += half * solid.force.local_element(i) / solid.mass.local_element(i);
+          += half * solid.force.local_element(i) * solid.inverse_mass[i];
       v.update_ghost_values();
-      frames->write(solid, v, current_time);
+      if (debris_cloud)
+      {
+        const ParticleCloud &c = debris_cloud->cloud();
+        std::vector<double>  pv(c.velocity);
+        for (std::size_t i = 0; i < c.size(); ++i)
+          for (unsigned int d = 0; d < 3; ++d)
+            pv[3 * i + d] += half * c.force[3 * i + d] / c.mass[i];
+        frames->write(solid, v, current_time, &c, &pv);
+      }
+      else
+        frames->write(solid, v, current_time);
     }
     while (frame_interval > 0
            && next_frame * frame_interval <= current_time * (1 + 1e-12))
@@ -525,46 +639,60 @@ namespace hyfrac
     pcout << line.str() << std::endl;
   }
 
+  bool
+  Simulator::advance()
+  {
+    const auto lap = [&](const char *name)
+    {
+      part_time[name] += part_timer.wall_time();
+      part_timer.restart();
+    };
+    part_timer.restart();
+    double stable = compute_internal_forces();
+    lap("internal forces");
+    fail_and_convert();
+    lap("fracture");
+    if (debris_cloud)
+    {
+      const double md_stable
+        = debris_cloud->compute_interaction_forces(current_time);
+      stable = std::min(stable, md_stable);
+      lap("debris forces");
+    }
+    // When every element has failed nothing limits the step; the nodes
+    // keep the last step rather than leap to the end time.
+    if (stable == std::numeric_limits<double>::max() && last_stable > 0)
+      stable = last_stable;
+    last_stable = stable;
+    if (step_number == 0)
+      ground.initialize(*solid_model, cfl_factor * stable);
+    next_step = next_time_step(stable);
+    add_body_forces();
+    add_contact_forces();
+    lap("body and contact forces");
+
+    const bool at_end = current_time >= end_time * (1 - 1e-12)
+                        || (max_steps > 0 && step_number >= max_steps);
+    const bool frame_due
+      = frame_interval > 0
+        && current_time >= next_frame * frame_interval * (1 - 1e-12);
+    if (frame_due || at_end || step_number == 0)
+      write_frame();
+    lap("output");
+    if (at_end)
+      return false;
+    integrate();
+    lap("integration");
+    print_progress(false);
+    return true;
+  }
+
   void
   Simulator::run()
   {
     wall_timer.restart();
-    Timer      part;
-    const auto lap = [&](const char *name)
+    while (advance())
     {
-      part_time[name] += part.wall_time();
-      part.restart();
-    };
-    while (true)
-    {
-      part.restart();
-      double stable = compute_internal_forces();
-      lap("internal forces");
-      // When every element has failed nothing limits the step; the nodes
-      // keep the last step rather than leap to the end time.
-      if (stable == std::numeric_limits<double>::max() && last_stable > 0)
-        stable = last_stable;
-      last_stable = stable;
-      if (step_number == 0)
-        ground.initialize(*solid_model, cfl_factor * stable);
-      next_step = next_time_step(stable);
-      add_body_forces();
-      add_contact_forces();
-      lap("body and contact forces");
-
-      const bool at_end = current_time >= end_time * (1 - 1e-12)
-                          || (max_steps > 0 && step_number >= max_steps);
-      const bool frame_due
-        = frame_interval > 0
-          && current_time >= next_frame * frame_interval * (1 - 1e-12);
-      if (frame_due || at_end || step_number == 0)
-        write_frame();
-      lap("output");
-      if (at_end)
-        break;
-      integrate();
-      lap("integration");
-      print_progress(false);
     }
     print_progress(true);
     const double       wall = wall_timer.wall_time();

@@ -94,6 +94,7 @@ namespace hyfrac
     connectivity.clear();
     element_body.clear();
     element_index_in_body.clear();
+    element_global_index.clear();
     for (const auto &cell : dofs->active_cell_iterators())
       if (cell->is_locally_owned())
       {
@@ -115,6 +116,7 @@ namespace hyfrac
         connectivity.push_back(nodes);
         element_body.push_back(cells[index].material_id);
         element_index_in_body.push_back(cell_index_in_body[index]);
+        element_global_index.push_back(index);
       }
 
     reference_position.assign(3 * local_nodes, 0);
@@ -129,12 +131,7 @@ namespace hyfrac
           reference_position[3 * n + d] = vertices[vertex][d];
         node_body[n]         = vertex_body[vertex];
         node_boundary_ids[n] = vertex_ids[vertex];
-        // Elements of a body that can fail leave the mesh and expose inner
-        // nodes, so every node of such a body is a ground-contact
-        // candidate (until the fracture module tracks the surface).
-        if (n < owned_nodes
-            && (vertex_on_boundary[vertex]
-                || models[vertex_body[vertex]]->has_damage()))
+        if (n < owned_nodes && vertex_on_boundary[vertex])
           surface_nodes.push_back(n);
       }
     std::sort(surface_nodes.begin(), surface_nodes.end());
@@ -162,6 +159,8 @@ namespace hyfrac
           mass.local_element(3 * connectivity[e][v] + d) += quarter;
     }
     mass.compress(VectorOperation::add);
+    mass.update_ghost_values();
+    update_inverse_mass();
 
     plastic_state.clear();
     if (std::any_of(models.begin(),
@@ -181,10 +180,48 @@ namespace hyfrac
       hydro_state.resize(n_elements);
     damage.clear();
     failed.clear();
+    global_cells = GlobalCells();
     if (any([](const auto &m) { return m->has_damage(); }))
     {
       damage.assign(n_elements, 0.0);
       failed.assign(n_elements, 0);
+
+      const unsigned int invalid = numbers::invalid_unsigned_int;
+      const unsigned int n_cells = tria->n_active_cells();
+      global_cells.local_nodes.assign(n_cells,
+                                      {{invalid, invalid, invalid, invalid}});
+      global_cells.neighbours.assign(n_cells,
+                                     {{invalid, invalid, invalid, invalid}});
+      global_cells.local_element.assign(n_cells, invalid);
+      for (unsigned int e = 0; e < n_elements; ++e)
+        global_cells.local_element[element_global_index[e]] = e;
+      for (const auto &cell : tria->active_cell_iterators())
+      {
+        const unsigned int g = cell->active_cell_index();
+        // In the order the cell was created with (cells[g]), as for the
+        // local connectivity.
+        for (unsigned int v = 0; v < 4; ++v)
+          global_cells.local_nodes[g][v] = vertex_node[cells[g].vertices[v]];
+        for (const unsigned int f : cell->face_indices())
+        {
+          if (cell->at_boundary(f))
+            continue;
+          // The vertex of the cell that is not on face f.
+          unsigned int opposite = invalid;
+          for (unsigned int v = 0; v < 4; ++v)
+          {
+            bool on_face = false;
+            for (unsigned int i = 0; i < 3; ++i)
+              on_face
+                = on_face
+                  || cell->face(f)->vertex_index(i) == cells[g].vertices[v];
+            if (!on_face)
+              opposite = v;
+          }
+          global_cells.neighbours[g][opposite]
+            = cell->neighbor(f)->active_cell_index();
+        }
+      }
     }
 
     nodal_volume_ratio.clear();
@@ -333,6 +370,26 @@ namespace hyfrac
       },
       2048);
     force.compress(VectorOperation::add);
+  }
+
+  void
+  SolidModel::update_inverse_mass()
+  {
+    inverse_mass.resize(3 * owned_nodes);
+    for (unsigned int i = 0; i < inverse_mass.size(); ++i)
+    {
+      const double m  = mass.local_element(i);
+      inverse_mass[i] = m > 0 ? 1 / m : 0.0;
+    }
+  }
+
+  double
+  SolidModel::mesh_mass() const
+  {
+    double sum = 0;
+    for (unsigned int n = 0; n < owned_nodes; ++n)
+      sum += mass.local_element(3 * n);
+    return Utilities::MPI::sum(sum, communicator);
   }
 
   void

@@ -15,8 +15,9 @@ namespace hyfrac
    * the surface nodes of every body are kept by a penalty force with Coulomb
    * friction (equation 4 of the paper).
    *
-   * Normal force: a linear spring k g on a node at signed distance g < 0
-   * below the plane. The stiffness of node i is k_i = kappa m_i / dt0^2
+   * Normal force: a linear spring k g on a point (a surface node or a debris
+   * particle) at signed distance g < 0 below the plane. The stiffness of
+   * point i is k_i = kappa m_i / dt0^2
    * with the penalty factor kappa and the first time step dt0 (the
    * mass-and-time-step penalty of explicit codes, LS-DYNA's SOFT=1 idea):
    * the spring's frequency times the step is sqrt(kappa), well inside the
@@ -47,7 +48,24 @@ namespace hyfrac
       return planes.empty();
     }
 
-    /// Sets the penalty stiffness of every surface node from the first step.
+    /// Points in contact with the planes: positions, velocities (3 per
+    /// point), masses (one per point at mass[stride * i]), forces, and a
+    /// friction work accumulator per point; @p index selects the points
+    /// (null: all of [0, n)).
+    struct Points
+    {
+      unsigned int        n;
+      const unsigned int *index;
+      const double       *x;
+      const double       *v;
+      const double       *mass;
+      unsigned int        mass_stride;
+      double             *f;
+      double             *friction_work;
+    };
+
+    /// Sets the penalty scale from the first step, and the friction work
+    /// of the nodes to zero.
     void
     initialize(const SolidModel &solid, const double first_time_step);
 
@@ -55,22 +73,40 @@ namespace hyfrac
     double
     stable_time_step() const;
 
-    /// Adds the contact forces of step n to the nodes' forces; the other
+    /// Adds the contact forces of step n to the points' forces; the other
     /// forces must already be in. @p dt_average is the velocity update's step.
+    void
+    add_forces(const Points &points, const double dt_average) const;
+
+    /// The same for the surface nodes of @p solid.
     void
     add_forces(SolidModel &solid, const double dt_average);
 
-    /// Sums over all ranks: the elastic energy now in the contact springs
-    /// (minus the work the normal forces did), the work of the friction
-    /// forces (J), and the deepest penetration of any node now (m).
+    /// Sums: the elastic energy now in the contact springs (minus the work
+    /// the normal forces did), the work of the friction forces (J), and the
+    /// deepest penetration of any point now (m).
     struct Report
     {
       double spring_energy   = 0;
       double friction_work   = 0;
       double max_penetration = 0;
     };
+    /// Of these points, on this rank only.
+    Report
+    report(const Points &points) const;
+    /// Of the nodes of @p solid, summed over all ranks.
     Report
     report(const SolidModel &solid) const;
+
+    /// Moves the point at @p x (of mass @p mass) out of every plane it
+    /// penetrates, onto the plane; returns the energy of the contact
+    /// springs so released, J.
+    double
+    lift_out(double *x, const double mass) const;
+
+    /// The nodes of @p solid as contact points.
+    Points
+    node_points(const SolidModel &solid) const;
 
   private:
     struct Plane
@@ -84,8 +120,9 @@ namespace hyfrac
     double             penalty_factor = 0.1;
     double             first_step     = 0;
 
-    std::vector<double> stiffness;     ///< per surface node, N/m
-    std::vector<double> friction_work; ///< per surface node, J
+    /// Per owned node, J (nodes move on and off the surface as elements
+    /// fail).
+    mutable std::vector<double> node_friction_work;
   };
 } // namespace hyfrac
 

@@ -115,7 +115,8 @@ namespace hyfrac
   {
     /// Internal energy per unit reference volume, E = rho0 e, J/m^3.
     double energy = 0;
-    /// The equation of state's pressure p(J, E), Pa.
+    /// The equation of state's pressure p(J, E), Pa; in a failed element,
+    /// the pressure when it failed.
     double pressure = 0;
     /// The bulk viscosity q of the last step, Pa.
     double viscous_pressure = 0;

@@ -25,6 +25,12 @@ namespace hyfrac
                 const double poisson_ratio);
 
     double
+    bulk_modulus() const override
+    {
+      return lambda + 2 * mu / 3;
+    }
+
+    double
     reference_density() const override
     {
       return density;

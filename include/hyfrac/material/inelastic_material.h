@@ -45,6 +45,12 @@ namespace hyfrac
     }
 
     double
+    bulk_modulus() const override
+    {
+      return elastic.bulk_modulus();
+    }
+
+    double
     reference_density() const override
     {
       return elastic.density;

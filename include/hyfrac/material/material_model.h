@@ -31,6 +31,10 @@ namespace hyfrac
     virtual double
     reference_density() const = 0;
 
+    /// Bulk modulus at the reference state, Pa.
+    virtual double
+    bulk_modulus() const = 0;
+
     /**
      * Advances the stress of the elements [@p begin, @p end) of @p solid from
      * the previous step to the current configuration, over the step @p dt

@@ -4,12 +4,12 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/lac/la_parallel_vector.h>
 #include <string>
-#include <utility>
 #include <vector>
 
 namespace hyfrac
 {
   class SolidModel;
+  struct ParticleCloud;
 
   /**
    * The frames of a run: one VTU file per rank and frame (and a PVTU record
@@ -22,6 +22,13 @@ namespace hyfrac
    * (symmetric tensor), pressure (-tr(sigma)/3, positive in compression),
    * von Mises stress, stress work density, body and element number; for
    * plastic materials also equivalent plastic strain and temperature.
+   * Failed elements have left the mesh and are not written.
+   *
+   * With debris, rank 0 also writes the particles of the frame
+   * ("frames/particles-N.vtu": points with radius, velocity, pressure,
+   * damage, birth time, mass, id, body), and the PVD series lists them as
+   * part 1 of the same time step (ParaView shows a multiblock of mesh and
+   * particles).
    */
   class FrameOutput
   {
@@ -30,10 +37,14 @@ namespace hyfrac
 
     /// Writes the frame at @p time; @p velocity holds the nodal velocities
     /// at that time, ghost entries included.
+    /// With @p cloud, also its particles, with velocities
+    /// @p particle_velocity at that time.
     void
     write(const SolidModel                                         &solid,
           const dealii::LinearAlgebra::distributed::Vector<double> &velocity,
-          const double                                              time);
+          const double                                              time,
+          const ParticleCloud       *cloud             = nullptr,
+          const std::vector<double> *particle_velocity = nullptr);
 
     unsigned int
     n_frames() const
@@ -42,9 +53,15 @@ namespace hyfrac
     }
 
   private:
-    std::string                                 directory;
-    MPI_Comm                                    communicator;
-    std::vector<std::pair<double, std::string>> records;
+    std::string directory;
+    MPI_Comm    communicator;
+    struct Record
+    {
+      double      time;
+      std::string mesh;
+      std::string particles; ///< empty: none
+    };
+    std::vector<Record> records;
   };
 } // namespace hyfrac
 

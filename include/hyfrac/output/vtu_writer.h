@@ -27,6 +27,11 @@ namespace hyfrac
                const std::vector<VtuField>                    &point_data,
                const std::vector<VtuField>                    &cell_data);
 
+  /// Points only (one VTK_VERTEX cell each), as for particles.
+  std::string
+  vtu_point_contents(const std::vector<double>   &points,
+                     const std::vector<VtuField> &point_data);
+
   /// The parallel record that ties the ranks' pieces of one frame together.
   std::string
   pvtu_contents(const std::vector<std::string> &piece_files,

@@ -20,6 +20,8 @@
 namespace hyfrac
 {
   class FrameOutput;
+  class Fracture;
+  class Debris;
 
   /**
    * One run of hyfrac: the scene read from a parameter file, the explicit
@@ -68,6 +70,13 @@ namespace hyfrac
       double friction_work   = 0;
       double relative_error  = 0;
       double max_penetration = 0;
+      /// With debris: the work of the particles' interaction forces, and
+      /// the kinetic energy lost in conversions (element rule), J.
+      double debris_interaction_work = 0;
+      double conversion_loss         = 0;
+      /// Of the mesh and the particles (including lost ones), kg.
+      double               mesh_mass     = 0;
+      double               particle_mass = 0;
       dealii::Tensor<1, 3> momentum;
     };
     Balance
@@ -99,6 +108,26 @@ namespace hyfrac
     {
       return stats;
     }
+    /// The fracture module and the debris, null when no material can fail.
+    const Fracture *
+    fracture() const
+    {
+      return fracture_model.get();
+    }
+    Fracture *
+    fracture()
+    {
+      return fracture_model.get();
+    }
+    const Debris *
+    debris() const
+    {
+      return debris_cloud.get();
+    }
+
+    /// Advances one step (what run() repeats); returns false at the end.
+    bool
+    advance();
 
   private:
     // The pieces of one step, in the order of equation (1).
@@ -110,6 +139,8 @@ namespace hyfrac
     add_contact_forces();
     void
     integrate();
+    void
+    fail_and_convert();
 
     double
     next_time_step(const double stable_step) const;
@@ -142,7 +173,12 @@ namespace hyfrac
     Ground                       ground;
     VelocityConstraints          constraints;
     std::unique_ptr<FrameOutput> frames;
-    Statistics                   stats;
+    std::unique_ptr<Fracture>    fracture_model;
+    std::unique_ptr<Debris>      debris_cloud;
+    double                       initial_mass = 0;
+    /// Largest change of the total momentum in one conversion, kg m/s.
+    double     conversion_momentum_error = 0;
+    Statistics stats;
 
     double       current_time = 0;
     unsigned int step_number  = 0;
@@ -158,6 +194,7 @@ namespace hyfrac
     unsigned int next_frame            = 0;
 
     dealii::Timer wall_timer;
+    dealii::Timer part_timer;
     /// Wall time per part of the step (s), summed over the run.
     std::map<std::string, double> part_time;
     double                        last_progress = 0;

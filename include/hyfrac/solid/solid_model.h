@@ -152,6 +152,20 @@ namespace hyfrac
     {
       return global_nodes;
     }
+    /// The node's index among all nodes of all ranks.
+    dealii::types::global_dof_index
+    global_node_index(const unsigned int n) const
+    {
+      return position.get_partitioner()->local_to_global(3 * n) / 3;
+    }
+
+    /// Sets inverse_mass from mass (owned entries).
+    void
+    update_inverse_mass();
+
+    /// Sum over all ranks of the nodes' masses, kg.
+    double
+    mesh_mass() const;
 
     MPI_Comm communicator;
 
@@ -160,11 +174,14 @@ namespace hyfrac
     Vector velocity;
     Vector force;
     Vector mass; ///< The lumped mass, repeated in the three components.
+    /// 1 / mass per owned component; 0 for a node that has become a
+    /// particle (its mass 0, the node out of the mesh).
+    std::vector<double>        inverse_mass;
     std::vector<double>        reference_position; ///< 3 per local node, m.
     std::vector<unsigned int>  node_body;
     std::vector<std::uint64_t> node_boundary_ids; ///< bit b: on boundary b
-    /// Owned nodes on the boundary of their body, and all owned nodes of
-    /// bodies whose elements can fail: the candidates for contact.
+    /// Owned nodes on the surface of the intact mesh, in increasing order:
+    /// the candidates for contact (kept current by the fracture module).
     std::vector<unsigned int> surface_nodes;
     /// J_a per local node (ghosts included); empty unless a material uses
     /// the averaged nodal pressure.
@@ -193,6 +210,25 @@ namespace hyfrac
     std::vector<std::uint8_t> failed;
     std::vector<unsigned int> element_body;
     std::vector<unsigned int> element_index_in_body;
+    /// The element's index in the triangulation shared by all ranks.
+    std::vector<unsigned int> element_global_index;
+
+    /**
+     * Every tetrahedron of every rank, as this rank sees it (the
+     * triangulation is shared): what the fracture module needs to follow
+     * failures anywhere. Filled only when some material can fail.
+     */
+    struct GlobalCells
+    {
+      /// Local node of each vertex, invalid where the vertex is not local.
+      std::vector<std::array<unsigned int, 4>> local_nodes;
+      /// The cell across the face opposite vertex k; invalid on the
+      /// boundary of its body.
+      std::vector<std::array<unsigned int, 4>> neighbours;
+      /// The local element, invalid where another rank owns the cell.
+      std::vector<unsigned int> local_element;
+    };
+    GlobalCells               global_cells;
     std::vector<ElementBlock> blocks;
 
     std::vector<std::shared_ptr<MaterialModel>> materials; ///< per body

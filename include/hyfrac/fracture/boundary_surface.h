@@ -1,0 +1,76 @@
+#ifndef hyfrac_fracture_boundary_surface_h
+#define hyfrac_fracture_boundary_surface_h
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace hyfrac
+{
+  class SolidModel;
+
+  /**
+   * The boundary surface of the intact mesh: the master segments of
+   * contact. A segment is a face of an intact element with no intact
+   * element across it (the body's boundary, or a failed neighbour), its
+   * vertices ordered so that the normal points out of the element.
+   *
+   * It is kept current incrementally: when an element fails, its own
+   * segments go and the faces of its intact neighbours that it covered come
+   * in, at a cost proportional to the number of failures, never a rebuild.
+   * Each rank holds the segments of its own elements; a failure on another
+   * rank reaches it through the failure records every rank sees.
+   */
+  class BoundarySurface
+  {
+  public:
+    struct Segment
+    {
+      std::array<unsigned int, 3> nodes; ///< local nodes, outward order
+      unsigned int                element;
+      unsigned int                face; ///< the vertex the face is opposite
+    };
+
+    /// The faces of the bodies' boundaries (no element has failed yet).
+    void
+    build(const SolidModel &solid);
+
+    /// Updates the segments after the cells @p newly_failed (global cell
+    /// indices, on any rank) failed; @p solid's failure flags and
+    /// global_cells must already say so. Returns whether the set of
+    /// surface nodes changed, and if so refreshes solid.surface_nodes.
+    bool
+    remove_cells(SolidModel                      &solid,
+                 const std::vector<unsigned int> &newly_failed);
+
+    const std::vector<Segment> &
+    segments() const
+    {
+      return segment_list;
+    }
+
+    /// Number of segments touching each local node.
+    const std::vector<unsigned int> &
+    node_segment_count() const
+    {
+      return segments_at_node;
+    }
+
+  private:
+    void
+    add(const SolidModel  &solid,
+        const unsigned int element,
+        const unsigned int face);
+    void
+    remove(const unsigned int element, const unsigned int face);
+
+    std::vector<Segment> segment_list;
+    /// Index in segment_list of face k of local element e at 4 e + k, or
+    /// invalid.
+    std::vector<unsigned int> segment_of_face;
+    std::vector<unsigned int> segments_at_node;
+    bool                      nodes_changed = false;
+  };
+} // namespace hyfrac
+
+#endif

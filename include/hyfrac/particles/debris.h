@@ -1,0 +1,132 @@
+#ifndef hyfrac_particles_debris_h
+#define hyfrac_particles_debris_h
+
+#include <deal.II/base/tensor.h>
+#include <hyfrac/base/parameter_file.h>
+#include <hyfrac/particles/molecular_dynamics.h>
+#include <hyfrac/particles/particle_cloud.h>
+
+namespace hyfrac
+{
+  class Ground;
+  class SolidModel;
+
+  /**
+   * The debris cloud through a run: particles born from the mesh, moved by
+   * molecular dynamics, gravity and the ground with the same central
+   * differences as the nodes, and accounted for when they leave the region
+   * the scene covers (counted and reported, with their mass and momentum,
+   * never dropped silently).
+   */
+  class Debris
+  {
+  public:
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    void
+    parse_parameters(dealii::ParameterHandler &prm, const ParameterFile &file);
+
+    /// The region: as given, or the bodies' bounding box grown by the
+    /// margin; the materials' data for new particles.
+    void
+    initialize(const SolidModel &solid);
+
+    /// Adds the particles born in this step, in order. A particle born
+    /// inside the ground (its node was held by a penalty spring) starts on
+    /// it: the spring's energy would otherwise fling the free particle
+    /// away. A particle's radius is cut to the gap to the nearest other
+    /// particle, so that none is born overlapping another; one born deep
+    /// inside another (less than a quarter of its radius of room) joins
+    /// that one, with its mass, volume and momentum. The energies these
+    /// steps take out are booked as birth_contact_loss.
+    void
+    add(const std::vector<ParticleCloud::Birth> &births,
+        const Ground                            &ground,
+        const dealii::Tensor<1, 3>              &gravity);
+
+    /// Pressures and interaction forces of step n; returns the particles'
+    /// stable step (max() if nothing limits it).
+    double
+    compute_interaction_forces(const double time);
+
+    /// Adds gravity and the ground's contact forces (the step's other
+    /// forces must be in).
+    void
+    add_external_forces(const dealii::Tensor<1, 3> &gravity,
+                        const Ground               &ground,
+                        const double                dt_average);
+
+    /// v_{n+1/2} = v_{n-1/2} + dt_average a_n, x_{n+1} = x_n + dt_next
+    /// v_{n+1/2}; then takes out the particles that left the region.
+    void
+    integrate(const double dt_average, const double dt_next);
+
+    /// Energies and momentum of the particles (every rank holds them all).
+    struct Report
+    {
+      double               kinetic_energy   = 0;
+      double               interaction_work = 0;
+      double               friction_work    = 0;
+      double               gravity_work     = 0;
+      double               mass             = 0;
+      double               spring_energy    = 0;
+      double               max_penetration  = 0;
+      dealii::Tensor<1, 3> momentum;
+    };
+    /// @p step the velocity update's step (the leapfrog energy, as for the
+    /// nodes).
+    Report
+    report(const dealii::Tensor<1, 3> &gravity,
+           const Ground               &ground,
+           const double                step) const;
+
+    const ParticleCloud &
+    cloud() const
+    {
+      return particles;
+    }
+    ParticleCloud &
+    cloud()
+    {
+      return particles;
+    }
+    const MolecularDynamics &
+    dynamics() const
+    {
+      return md;
+    }
+    MolecularDynamics &
+    dynamics()
+    {
+      return md;
+    }
+
+    /// Particles that left the region so far, their mass (kg), and the
+    /// kinetic energy and work they took with them (J), momentum (kg m/s).
+    unsigned int n_lost = 0;
+    /// Births that joined an existing particle (see add()).
+    unsigned int         n_merged           = 0;
+    double               birth_contact_loss = 0;
+    double               lost_mass          = 0;
+    double               lost_energy        = 0;
+    dealii::Tensor<1, 3> lost_momentum;
+
+  private:
+    ParticleCloud       particles;
+    MolecularDynamics   md;
+    bool                automatic_domain = true;
+    double              margin           = 1;
+    double              lower[3], upper[3];
+    std::vector<double> bulk_modulus_of_body;
+    std::vector<double> density_of_body;
+    /// The removed particles' share of interaction and friction work, J.
+    double               removed_interaction_work = 0;
+    double               removed_friction_work    = 0;
+    double               removed_gravity_work     = 0;
+    dealii::Tensor<1, 3> gravity_now;
+
+    friend class Simulator;
+  };
+} // namespace hyfrac
+
+#endif

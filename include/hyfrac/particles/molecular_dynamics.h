@@ -1,0 +1,110 @@
+#ifndef hyfrac_particles_molecular_dynamics_h
+#define hyfrac_particles_molecular_dynamics_h
+
+#include <hyfrac/base/parameter_file.h>
+#include <hyfrac/particles/neighbour_list.h>
+#include <vector>
+
+namespace hyfrac
+{
+  struct ParticleCloud;
+
+  /**
+   * The interaction of debris particles (Section 3.4.3 of the paper): the
+   * soft-sphere repulsion of equation (9) and the pressure potential of
+   * equations (10)-(11).
+   *
+   * With r = |x_i - x_j|, sigma the pair's radius, d = 2 sigma the contact
+   * distance and p positive in compression, the force on i from j is along
+   * x_i - x_j, of magnitude
+   *
+   *   F = alpha gamma ((d / r)^gamma / r - 1 / d)   for r < d,
+   *     + P (1 / r^2 - 1 / r_c^2)                   for r < r_c = lambda d,
+   *
+   * the shifted-force forms of U = alpha (d / r)^gamma (equation 9, whose
+   * alpha (r_i / r)^gamma is the same function with alpha scaled by 2^gamma)
+   * and U = P / r (equation 10): the force rises from zero where a pair
+   * starts to interact, so that first contact gives no kick and no energy
+   * error. alpha = 4 a K sigma^3 / (gamma (gamma + 1)), K the bulk modulus,
+   * makes the pair's stiffness at contact a K sigma: the repulsion is as
+   * stiff as the material it came from, times the strength factor a.
+   *
+   * - symmetric form (default): sigma = (r_i + r_j) / 2, K the mean of the
+   *   two, P = (p_i + p_j) / 2 min(r_j V_i, r_i V_j). Then F_ji = -F_ij bit
+   *   for bit, the forces derive from a pair potential, and momentum is
+   *   conserved to round-off. The min keeps the paper's scaling for a small
+   *   particle next to a big one (r_big V_small: the force on the small one
+   *   grows with its own volume); the plain average of p_i r_i V_j and p_j
+   *   r_j V_i would push a small particle with its big neighbour's volume
+   *   and fling corner debris at hundreds of m/s.
+   * - paper form: sigma = r_i, K = K_i, P = p_j r_j V_i, as printed. For
+   *   unequal particles F_ji != -F_ij and momentum is not conserved.
+   *
+   * Pressure after birth (the paper is silent): a particle is a free piece
+   * of failed material, and a free piece unloads as release waves cross it,
+   * in about its size over its sound speed. So p(t) = p_birth exp(-(t -
+   * t_birth) / tau) with tau = b r / c and c = sqrt(K / rho0) (release),
+   * b the release time factor; or p stays p_birth (constant). Tension is not
+   * inherited: failed material carries none.
+   */
+  class MolecularDynamics
+  {
+  public:
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    void
+    parse_parameters(dealii::ParameterHandler &prm, const ParameterFile &file);
+
+    /// Sets the material data of particles [@p first, end) (bulk modulus,
+    /// release rate from their @p density).
+    void
+    initialize_particles(ParticleCloud             &cloud,
+                         const std::size_t          first,
+                         const std::vector<double> &bulk_modulus_of_body,
+                         const std::vector<double> &density_of_body) const;
+
+    /// The pressures at @p time.
+    void
+    update_pressures(ParticleCloud &cloud, const double time) const;
+
+    /// Fills cloud.interaction_force from the current positions (rebuilding
+    /// the neighbour lists when due); returns the stable time step of the
+    /// pair stiffnesses (without CFL factor), max() if no pair interacts.
+    double
+    compute_forces(ParticleCloud &cloud);
+
+    /// The interaction energy now (the shifted pair potentials), J; for the
+    /// paper form, half the sum over ordered pairs.
+    double
+    potential_energy(const ParticleCloud &cloud) const;
+
+    /// Forgets the neighbour lists (particles were added or removed).
+    void
+    invalidate()
+    {
+      lists.invalidate();
+    }
+
+    const NeighbourList &
+    neighbour_list() const
+    {
+      return lists;
+    }
+
+    bool         paper_form      = false;
+    unsigned int exponent        = 12;
+    double       strength_factor = 1;
+    double       cutoff_factor   = 1.5;
+    double       skin_factor     = 0.3;
+    bool         release         = true;
+    double       release_factor  = 1;
+
+  private:
+    NeighbourList lists;
+    /// Per particle: x, y, z, r, K, p, V, padding (one cache line).
+    std::vector<double> packed;
+    std::vector<double> stiffness; ///< sum of pair stiffnesses, N/m
+  };
+} // namespace hyfrac
+
+#endif

@@ -1,0 +1,77 @@
+#ifndef hyfrac_particles_neighbour_list_h
+#define hyfrac_particles_neighbour_list_h
+
+#include <cstddef>
+#include <vector>
+
+namespace hyfrac
+{
+  /**
+   * Verlet neighbour lists of a particle cloud, built from a cell list.
+   *
+   * Each particle lists every particle within its pair's reach (cutoff plus
+   * skin), both ways round (a full list): the force on a particle is then
+   * summed by the one thread that owns it, in a fixed order, and no two
+   * threads write to the same particle. The lists stay valid until some
+   * particle has moved half the skin since they were built.
+   */
+  class NeighbourList
+  {
+  public:
+    /// Builds the lists of @p n particles at @p x (3 per particle) with
+    /// radii @p radius: i and j are neighbours when |x_i - x_j| < reach *
+    /// sigma_ij + skin, with sigma_ij = (r_i + r_j) / 2 (@p own_radius
+    /// false) or r_i (true).
+    void
+    build(const std::size_t n,
+          const double     *x,
+          const double     *radius,
+          const double      reach,
+          const double      skin,
+          const bool        own_radius);
+
+    /// Whether some particle has moved half the skin since the build (or
+    /// the number of particles changed).
+    bool
+    needs_rebuild(const std::size_t n, const double *x) const;
+
+    /// Forces a rebuild at the next check.
+    void
+    invalidate()
+    {
+      valid = false;
+    }
+
+    const std::vector<unsigned int> &
+    offsets() const
+    {
+      return offset;
+    }
+    const std::vector<unsigned int> &
+    neighbours() const
+    {
+      return entries;
+    }
+
+    unsigned int
+    n_builds() const
+    {
+      return builds;
+    }
+
+  private:
+    std::vector<unsigned int> offset;   ///< n + 1
+    std::vector<unsigned int> entries;  ///< j of i at [offset[i], offset[i+1])
+    std::vector<double>       built_at; ///< positions at the build
+    double                    half_skin2 = 0;
+    bool                      valid      = false;
+    unsigned int              builds     = 0;
+
+    // The cell list (scratch kept between builds).
+    std::vector<unsigned int> cell_of;
+    std::vector<unsigned int> cell_start;
+    std::vector<unsigned int> sorted;
+  };
+} // namespace hyfrac
+
+#endif

@@ -1,0 +1,89 @@
+#ifndef hyfrac_particles_particle_cloud_h
+#define hyfrac_particles_particle_cloud_h
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace hyfrac
+{
+  /**
+   * The debris particles: spheres that were nodes (or elements) of the mesh,
+   * as flat arrays, one entry per particle (three for vectors), so that the
+   * molecular-dynamics loops stream through memory.
+   *
+   * Every rank holds every particle and advances it identically (the cloud
+   * is replicated): births are exchanged once, forces need no
+   * communication, and the result does not depend on the number of ranks.
+   * Its cost does not shrink with more ranks; doc/debris.md says when that
+   * matters.
+   */
+  struct ParticleCloud
+  {
+    /// What a particle is born with; the remaining arrays start at zero.
+    struct Birth
+    {
+      std::uint64_t         id; ///< origin: node, or element (see below)
+      unsigned int          body;
+      double                time;
+      std::array<double, 3> position;
+      std::array<double, 3> velocity;
+      std::array<double, 3> reference_position;
+      double                mass;
+      double                volume;
+      double                pressure; ///< Pa, positive in compression
+      double                damage;
+      /// The radius of the sphere of that volume, or less (see Fracture).
+      double radius;
+    };
+
+    /// Ids: a node rule particle has the global node index, an element
+    /// rule particle element_id_offset plus the global cell index.
+    static constexpr std::uint64_t element_id_offset = std::uint64_t(1) << 40;
+
+    std::size_t
+    size() const
+    {
+      return mass.size();
+    }
+
+    /// Appends @p births in the order given.
+    void
+    add(const std::vector<Birth> &births);
+
+    /// Removes particle @p i, moving the last one into its place.
+    void
+    remove(const std::size_t i);
+
+    // Kinematics, 3 per particle: position x_n, velocity v_{n-1/2} (the
+    // leapfrog's), the total force, the interaction (molecular-dynamics)
+    // part of it.
+    std::vector<double> position;
+    std::vector<double> velocity;
+    std::vector<double> force;
+    std::vector<double> interaction_force;
+
+    std::vector<double>        mass;     ///< kg
+    std::vector<double>        volume;   ///< m^3 (at birth)
+    std::vector<double>        radius;   ///< m
+    std::vector<double>        pressure; ///< now, Pa, positive in compression
+    std::vector<double>        birth_pressure;
+    std::vector<double>        release_rate; ///< 1 / release time, 1/s
+    std::vector<double>        bulk_modulus; ///< of its material, Pa
+    std::vector<double>        damage;       ///< at birth
+    std::vector<double>        birth_time;   ///< s
+    std::vector<std::uint64_t> id;
+    std::vector<unsigned int>  body;
+    /// The position of the node (or element centre) in the reference
+    /// configuration: with the id, the surface reconstruction's local
+    /// frame, fixed at birth.
+    std::vector<double> reference_position;
+    std::vector<double> birth_position;
+    /// Work done on the particle by the interaction forces and by the
+    /// ground's friction, J.
+    std::vector<double> interaction_work;
+    std::vector<double> friction_work;
+  };
+} // namespace hyfrac
+
+#endif

@@ -1,0 +1,110 @@
+#include <deal.II/base/exceptions.h>
+#include <hyfrac/fracture/boundary_surface.h>
+#include <hyfrac/solid/solid_model.h>
+
+namespace hyfrac
+{
+  using dealii::numbers::invalid_unsigned_int;
+
+  void
+  BoundarySurface::build(const SolidModel &solid)
+  {
+    segment_list.clear();
+    segment_of_face.assign(4 * solid.n_elements(), invalid_unsigned_int);
+    segments_at_node.assign(solid.n_local_nodes(), 0);
+    const auto &cells = solid.global_cells;
+    for (unsigned int e = 0; e < solid.n_elements(); ++e)
+      for (unsigned int k = 0; k < 4; ++k)
+        if (cells.neighbours[solid.element_global_index[e]][k]
+            == invalid_unsigned_int)
+          add(solid, e, k);
+    nodes_changed = false;
+  }
+
+  void
+  BoundarySurface::add(const SolidModel  &solid,
+                       const unsigned int e,
+                       const unsigned int k)
+  {
+    const auto &c = solid.connectivity[e];
+    Segment     s{{{c[(k + 1) % 4], c[(k + 2) % 4], c[(k + 3) % 4]}}, e, k};
+    // Outward: the normal (b - a) x (c - a) points away from the vertex
+    // opposite the face, in the reference configuration (elements are
+    // positively oriented there).
+    const double *x = solid.reference_position.data();
+    const auto    p = [&](const unsigned int n, const unsigned int d)
+    { return x[3 * n + d] - x[3 * s.nodes[0] + d]; };
+    double ab[3], ac[3], ao[3];
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      ab[d] = p(s.nodes[1], d);
+      ac[d] = p(s.nodes[2], d);
+      ao[d] = p(c[k], d);
+    }
+    const double towards_opposite = ao[0] * (ab[1] * ac[2] - ab[2] * ac[1])
+                                    + ao[1] * (ab[2] * ac[0] - ab[0] * ac[2])
+                                    + ao[2] * (ab[0] * ac[1] - ab[1] * ac[0]);
+    if (towards_opposite > 0)
+      std::swap(s.nodes[1], s.nodes[2]);
+    segment_of_face[4 * e + k] = segment_list.size();
+    segment_list.push_back(s);
+    for (const unsigned int n : s.nodes)
+      if (segments_at_node[n]++ == 0)
+        nodes_changed = true;
+  }
+
+  void
+  BoundarySurface::remove(const unsigned int e, const unsigned int k)
+  {
+    const unsigned int i = segment_of_face[4 * e + k];
+    if (i == invalid_unsigned_int)
+      return;
+    for (const unsigned int n : segment_list[i].nodes)
+      if (--segments_at_node[n] == 0)
+        nodes_changed = true;
+    // Swap-remove: the order stays a function of the failure history, the
+    // same on any number of threads.
+    const Segment last = segment_list.back();
+    segment_list.pop_back();
+    if (i < segment_list.size())
+    {
+      segment_list[i]                               = last;
+      segment_of_face[4 * last.element + last.face] = i;
+    }
+    segment_of_face[4 * e + k] = invalid_unsigned_int;
+  }
+
+  bool
+  BoundarySurface::remove_cells(SolidModel                      &solid,
+                                const std::vector<unsigned int> &newly_failed)
+  {
+    const auto &cells = solid.global_cells;
+    for (const unsigned int g : newly_failed)
+    {
+      if (const unsigned int e = cells.local_element[g];
+          e != invalid_unsigned_int)
+        for (unsigned int k = 0; k < 4; ++k)
+          remove(e, k);
+      // The faces it covered on intact neighbours of this rank come in.
+      for (const unsigned int g2 : cells.neighbours[g])
+      {
+        if (g2 == invalid_unsigned_int)
+          continue;
+        const unsigned int e2 = cells.local_element[g2];
+        if (e2 == invalid_unsigned_int || solid.failed[e2] != 0)
+          continue;
+        for (unsigned int k2 = 0; k2 < 4; ++k2)
+          if (cells.neighbours[g2][k2] == g)
+            add(solid, e2, k2);
+      }
+    }
+    if (!nodes_changed)
+      return false;
+    nodes_changed = false;
+    solid.surface_nodes.clear();
+    for (unsigned int n = 0; n < solid.n_owned_nodes(); ++n)
+      if (segments_at_node[n] > 0)
+        solid.surface_nodes.push_back(n);
+    return true;
+  }
+} // namespace hyfrac

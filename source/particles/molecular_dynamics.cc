@@ -1,0 +1,409 @@
+#include <algorithm>
+#include <cmath>
+#include <deal.II/base/parallel.h>
+#include <hyfrac/base/lanes.h>
+#include <hyfrac/particles/molecular_dynamics.h>
+#include <hyfrac/particles/particle_cloud.h>
+#include <limits>
+
+namespace hyfrac
+{
+  using namespace dealii;
+
+  void
+  MolecularDynamics::declare_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Debris");
+    prm.declare_entry(
+      "Pair force",
+      "symmetric",
+      Patterns::Selection("symmetric|paper"),
+      "symmetric: sigma = (r_i + r_j) / 2 and the pressure term averaged "
+      "over the pair, so that F_ji = -F_ij and momentum is conserved. "
+      "paper: equations (9)-(11) as printed (sigma = r_i, pressure of j on "
+      "the volume of i), which do not conserve momentum for unequal "
+      "particles.");
+    prm.declare_entry("Repulsion exponent",
+                      "12",
+                      Patterns::Integer(1, 32),
+                      "gamma of the soft-sphere potential alpha (2 sigma / "
+                      "r)^gamma (dimensionless).");
+    prm.declare_entry(
+      "Repulsion strength factor",
+      "1",
+      Patterns::Double(0),
+      "a in alpha = 4 a K sigma^3 / (gamma (gamma + 1)): the pair's "
+      "stiffness at contact (r = 2 sigma) is a K sigma, K the bulk modulus "
+      "of the particles' material (dimensionless).");
+    prm.declare_entry(
+      "Cutoff factor",
+      "1.5",
+      Patterns::Double(1),
+      "lambda: the pressure potential acts while r < lambda d, d = 2 sigma "
+      "the contact distance (the soft-sphere repulsion acts while r < d) "
+      "(dimensionless).");
+    prm.declare_entry(
+      "Neighbour skin",
+      "0.3",
+      Patterns::Double(0.01),
+      "Extra reach of the neighbour lists as a fraction of the longest "
+      "cutoff (dimensionless); the lists are rebuilt when a particle has "
+      "moved half of it.");
+    prm.declare_entry(
+      "Pressure evolution",
+      "release",
+      Patterns::Selection("release|constant"),
+      "How a particle's pressure evolves after birth. release: p = p_birth "
+      "exp(-(t - t_birth) / tau), tau = b r / c with c = sqrt(K / rho0), as "
+      "release waves unload a free fragment. constant: p = p_birth.");
+    prm.declare_entry("Pressure release time factor",
+                      "1",
+                      Patterns::Double(0),
+                      "b in the release time tau = b r / c (dimensionless).");
+    prm.leave_subsection();
+  }
+
+  void
+  MolecularDynamics::parse_parameters(ParameterHandler    &prm,
+                                      const ParameterFile &file)
+  {
+    prm.enter_subsection("Debris");
+    paper_form      = prm.get("Pair force") == "paper";
+    exponent        = prm.get_integer("Repulsion exponent");
+    strength_factor = prm.get_double("Repulsion strength factor");
+    cutoff_factor   = prm.get_double("Cutoff factor");
+    skin_factor     = prm.get_double("Neighbour skin");
+    release         = prm.get("Pressure evolution") == "release";
+    release_factor  = prm.get_double("Pressure release time factor");
+    if (release && !(release_factor > 0))
+      file.error({"Debris"},
+                 "Pressure release time factor",
+                 "must be positive with 'Pressure evolution = release'");
+    prm.leave_subsection();
+  }
+
+  void
+  MolecularDynamics::initialize_particles(
+    ParticleCloud             &cloud,
+    const std::size_t          first,
+    const std::vector<double> &bulk_modulus_of_body,
+    const std::vector<double> &density_of_body) const
+  {
+    for (std::size_t i = first; i < cloud.size(); ++i)
+    {
+      const double K        = bulk_modulus_of_body[cloud.body[i]];
+      cloud.bulk_modulus[i] = K;
+      const double c        = std::sqrt(K / density_of_body[cloud.body[i]]);
+      cloud.release_rate[i]
+        = release ? c / (release_factor * cloud.radius[i]) : 0.0;
+    }
+  }
+
+  void
+  MolecularDynamics::update_pressures(ParticleCloud &cloud,
+                                      const double   time) const
+  {
+    if (!release)
+      return;
+    const std::size_t n = cloud.size();
+    using L             = lanes::Lanes;
+    std::size_t i       = 0;
+    for (; i + lanes::n_lanes <= n; i += lanes::n_lanes)
+    {
+      L age, rate, p0;
+      for (unsigned int l = 0; l < lanes::n_lanes; ++l)
+      {
+        age[l]  = time - cloud.birth_time[i + l];
+        rate[l] = cloud.release_rate[i + l];
+        p0[l]   = cloud.birth_pressure[i + l];
+      }
+      // Past 700 e-folds the pressure is zero to double precision.
+      const L p
+        = p0 * lanes::exp(lanes::max(-age * rate, lanes::splat<L>(-700.0)));
+      for (unsigned int l = 0; l < lanes::n_lanes; ++l)
+        cloud.pressure[i + l] = p[l];
+    }
+    for (; i < n; ++i)
+      cloud.pressure[i] = cloud.birth_pressure[i]
+                          * std::exp(std::max(-(time - cloud.birth_time[i])
+                                                * cloud.release_rate[i],
+                                              -700.0));
+  }
+
+  namespace
+  {
+    constexpr unsigned int stride = 8;
+
+    template <int gamma>
+    inline double
+    power(const double s2, const unsigned int runtime_gamma)
+    {
+      // (sigma / r)^gamma from (sigma / r)^2.
+      if constexpr (gamma > 0)
+      {
+        double p = 1;
+        for (int k = 0; k < gamma / 2; ++k)
+          p *= s2;
+        if constexpr (gamma % 2 == 1)
+          p *= std::sqrt(s2);
+        return p;
+      }
+      else
+      {
+        double p = 1;
+        for (unsigned int k = 0; k < runtime_gamma / 2; ++k)
+          p *= s2;
+        if (runtime_gamma % 2 == 1)
+          p *= std::sqrt(s2);
+        return p;
+      }
+    }
+
+    struct PairParameters
+    {
+      double       soft;    ///< 4 a / (gamma + 1): alpha gamma / (K sigma^3)
+      double       cutoff2; ///< (2 lambda)^2
+      double       cutoff;  ///< 2 lambda
+      unsigned int gamma;
+    };
+
+    /**
+     * The interaction of particle i with its list: force, stiffness and
+     * (with Energy) potential energy. Both potentials are shifted-force
+     * forms, so that the force rises from zero where a pair starts to
+     * interact (no kick at first contact). The arithmetic of a pair is
+     * symmetric in i and j in the symmetric form, so both see the same
+     * force.
+     */
+    template <int gamma, bool paper, bool energy>
+    inline void
+    interact(const unsigned int        i,
+             const double *const       packed,
+             const unsigned int *const list,
+             const unsigned int        begin,
+             const unsigned int        end,
+             const PairParameters     &pp,
+             double                   *force,
+             double                   &stiffness,
+             double                   &potential)
+    {
+      const unsigned int g  = gamma > 0 ? gamma : pp.gamma;
+      const double      *pi = packed + stride * i;
+      double             fx = 0, fy = 0, fz = 0, k = 0, u = 0;
+      for (unsigned int n = begin; n < end; ++n)
+      {
+        const double *pj = packed + stride * list[n];
+        const double dx = pi[0] - pj[0], dy = pi[1] - pj[1], dz = pi[2] - pj[2];
+        const double r2    = dx * dx + dy * dy + dz * dz;
+        const double sigma = paper ? pi[3] : 0.5 * (pi[3] + pj[3]);
+        const double s2    = sigma * sigma;
+        if (!(r2 < pp.cutoff2 * s2))
+          continue;
+        const double K          = paper ? pi[4] : 0.5 * (pi[4] + pj[4]);
+        const double P          = paper ? pj[5] * pj[3] * pi[6]
+                                        : 0.5 * (pi[5] + pj[5])
+                                   * std::min(pi[6] * pj[3], pj[6] * pi[3]);
+        const double inverse_r2 = 1 / r2;
+        const double inverse_r  = std::sqrt(inverse_r2);
+        // Contact distance d = 2 sigma; the pressure's cutoff r_c.
+        const double inverse_d   = 0.5 / sigma;
+        const double inverse_rc2 = inverse_d * inverse_d * (4 / pp.cutoff2);
+        double       f_soft = 0, k_soft = 0;
+        if (r2 < 4 * s2)
+        {
+          const double alpha_gamma = pp.soft * K * s2 * sigma;
+          const double sg = power<gamma>(4 * s2 * inverse_r2, pp.gamma);
+          f_soft          = alpha_gamma * (sg * inverse_r - inverse_d);
+          k_soft          = alpha_gamma * (g + 1) * sg * inverse_r2;
+          if constexpr (energy)
+            u += alpha_gamma
+                 * ((sg - 1) / g + (1 / inverse_r - 2 * sigma) * inverse_d);
+        }
+        const double f_pressure = P * (inverse_r2 - inverse_rc2);
+        const double f          = (f_soft + f_pressure) * inverse_r; // |F|/r
+        fx += f * dx;
+        fy += f * dy;
+        fz += f * dz;
+        k += k_soft + 2 * P * inverse_r2 * inverse_r + std::abs(f);
+        if constexpr (energy)
+        {
+          const double rc = pp.cutoff * sigma;
+          u += P * (inverse_r - 1 / rc + (1 / inverse_r - rc) / (rc * rc));
+        }
+      }
+      force[0]  = fx;
+      force[1]  = fy;
+      force[2]  = fz;
+      stiffness = k;
+      potential = u;
+    }
+
+    template <typename F>
+    void
+    dispatch(const unsigned int gamma, const bool paper, const F &f)
+    {
+#define HYFRAC_MD_CASE(g)                                           \
+  case g:                                                           \
+    paper ? f(std::integral_constant<int, g>(), std::true_type())   \
+          : f(std::integral_constant<int, g>(), std::false_type()); \
+    return;
+      switch (gamma)
+      {
+        HYFRAC_MD_CASE(6)
+        HYFRAC_MD_CASE(8)
+        HYFRAC_MD_CASE(12)
+        HYFRAC_MD_CASE(16)
+        default:
+          paper ? f(std::integral_constant<int, 0>(), std::true_type())
+                : f(std::integral_constant<int, 0>(), std::false_type());
+      }
+#undef HYFRAC_MD_CASE
+    }
+  } // namespace
+
+  namespace
+  {
+    /// Runs interact<..., Energy> over all particles in parallel, @p out(i,
+    /// force, stiffness, potential) receiving each particle's sums.
+    template <bool energy, typename Out>
+    void
+    pair_sums(const MolecularDynamics   &md,
+              const std::vector<double> &packed,
+              const NeighbourList       &lists,
+              const std::size_t          n,
+              const Out                 &out)
+    {
+      const PairParameters pp{4 * md.strength_factor / (md.exponent + 1.0),
+                              4 * md.cutoff_factor * md.cutoff_factor,
+                              2 * md.cutoff_factor,
+                              md.exponent};
+      const unsigned int  *offsets = lists.offsets().data();
+      const unsigned int  *list    = lists.neighbours().data();
+      dispatch(md.exponent,
+               md.paper_form,
+               [&](auto gamma, auto paper)
+               {
+                 parallel::apply_to_subranges(
+                   0U,
+                   static_cast<unsigned int>(n),
+                   [&](const unsigned int begin, const unsigned int end)
+                   {
+                     for (unsigned int i = begin; i < end; ++i)
+                     {
+                       double f[3], k, u;
+                       interact<decltype(gamma)::value,
+                                decltype(paper)::value,
+                                energy>(i,
+                                        packed.data(),
+                                        list,
+                                        offsets[i],
+                                        offsets[i + 1],
+                                        pp,
+                                        f,
+                                        k,
+                                        u);
+                       out(i, f, k, u);
+                     }
+                   },
+                   512);
+               });
+    }
+
+    void
+    pack(const ParticleCloud &cloud, std::vector<double> &packed)
+    {
+      const std::size_t n = cloud.size();
+      packed.resize(stride * n);
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        double *p = &packed[stride * i];
+        for (unsigned int d = 0; d < 3; ++d)
+          p[d] = cloud.position[3 * i + d];
+        p[3] = cloud.radius[i];
+        p[4] = cloud.bulk_modulus[i];
+        p[5] = cloud.pressure[i];
+        p[6] = cloud.volume[i];
+        p[7] = 0;
+      }
+    }
+  } // namespace
+
+  double
+  MolecularDynamics::compute_forces(ParticleCloud &cloud)
+  {
+    const std::size_t n = cloud.size();
+    cloud.interaction_force.assign(3 * n, 0.0);
+    if (n == 0)
+      return std::numeric_limits<double>::max();
+    if (lists.needs_rebuild(n, cloud.position.data()))
+    {
+      const double largest
+        = *std::max_element(cloud.radius.begin(), cloud.radius.end());
+      lists.build(n,
+                  cloud.position.data(),
+                  cloud.radius.data(),
+                  2 * cutoff_factor,
+                  skin_factor * 2 * cutoff_factor * largest,
+                  paper_form);
+    }
+    pack(cloud, packed);
+    stiffness.resize(n);
+    double *const f = cloud.interaction_force.data();
+    pair_sums<false>(
+      *this,
+      packed,
+      lists,
+      n,
+      [&](const unsigned int i, const double *force, const double k, double)
+      {
+        for (unsigned int d = 0; d < 3; ++d)
+          f[3 * i + d] = force[d];
+        stiffness[i] = k;
+      });
+    // The leapfrog is stable while dt^2 k_max / m < 4, and (Gershgorin) the
+    // largest eigenvalue of M^-1 K is at most 2 sum_j k_ij / m_i.
+    double step2 = std::numeric_limits<double>::max();
+    for (std::size_t i = 0; i < n; ++i)
+      if (stiffness[i] > 0)
+        step2 = std::min(step2, 2 * cloud.mass[i] / stiffness[i]);
+    return step2 == std::numeric_limits<double>::max() ? step2
+                                                       : std::sqrt(step2);
+  }
+
+  double
+  MolecularDynamics::potential_energy(const ParticleCloud &cloud) const
+  {
+    const std::size_t n = cloud.size();
+    if (n == 0)
+      return 0;
+    // The lists may be stale by up to half the skin: still every pair
+    // within the cutoff.
+    std::vector<double> packed_now, energy(n);
+    pack(cloud, packed_now);
+    NeighbourList        fresh;
+    const NeighbourList *use = &lists;
+    if (lists.needs_rebuild(n, cloud.position.data()))
+    {
+      const double largest
+        = *std::max_element(cloud.radius.begin(), cloud.radius.end());
+      fresh.build(n,
+                  cloud.position.data(),
+                  cloud.radius.data(),
+                  2 * cutoff_factor,
+                  skin_factor * 2 * cutoff_factor * largest,
+                  paper_form);
+      use = &fresh;
+    }
+    pair_sums<true>(
+      *this,
+      packed_now,
+      *use,
+      n,
+      [&](const unsigned int i, const double *, double, const double u)
+      { energy[i] = u; });
+    double sum = 0;
+    for (const double u : energy)
+      sum += u;
+    return 0.5 * sum;
+  }
+} // namespace hyfrac

@@ -1,0 +1,155 @@
+#include <algorithm>
+#include <cmath>
+#include <deal.II/base/parallel.h>
+#include <hyfrac/particles/neighbour_list.h>
+
+namespace hyfrac
+{
+  void
+  NeighbourList::build(const std::size_t n,
+                       const double     *x,
+                       const double     *radius,
+                       const double      reach,
+                       const double      skin,
+                       const bool        own_radius)
+  {
+    ++builds;
+    valid      = true;
+    half_skin2 = 0.25 * skin * skin;
+    built_at.assign(x, x + 3 * n);
+    offset.assign(n + 1, 0);
+    entries.clear();
+    if (n == 0)
+      return;
+
+    double lower[3], upper[3], largest = 0;
+    for (unsigned int d = 0; d < 3; ++d)
+      lower[d] = upper[d] = x[d];
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        lower[d] = std::min(lower[d], x[3 * i + d]);
+        upper[d] = std::max(upper[d], x[3 * i + d]);
+      }
+      largest = std::max(largest, radius[i]);
+    }
+    // Cells at least as wide as the longest reach, and not many more cells
+    // than particles (a sparse cloud in a big box).
+    double width = reach * largest + skin;
+    double cells = 1;
+    for (unsigned int d = 0; d < 3; ++d)
+      cells *= (upper[d] - lower[d]) / width + 1;
+    if (cells > 2.0 * n + 64)
+      width *= std::cbrt(cells / (2.0 * n + 64));
+    unsigned int dims[3];
+    for (unsigned int d = 0; d < 3; ++d)
+      dims[d] = static_cast<unsigned int>((upper[d] - lower[d]) / width) + 1;
+    const std::size_t n_cells = std::size_t(dims[0]) * dims[1] * dims[2];
+
+    const auto cell_coordinate = [&](const std::size_t i, const unsigned int d)
+    {
+      return std::min(static_cast<unsigned int>((x[3 * i + d] - lower[d])
+                                                / width),
+                      dims[d] - 1);
+    };
+    cell_of.resize(n);
+    cell_start.assign(n_cells + 1, 0);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      cell_of[i]
+        = cell_coordinate(i, 0)
+          + dims[0] * (cell_coordinate(i, 1) + dims[1] * cell_coordinate(i, 2));
+      ++cell_start[cell_of[i] + 1];
+    }
+    for (std::size_t c = 0; c < n_cells; ++c)
+      cell_start[c + 1] += cell_start[c];
+    sorted.resize(n);
+    {
+      std::vector<unsigned int> fill(cell_start.begin(), cell_start.end() - 1);
+      for (std::size_t i = 0; i < n; ++i)
+        sorted[fill[cell_of[i]]++] = i;
+    }
+
+    // Two passes over the same candidates: count, then fill; each in
+    // parallel over particles, each particle's list in a fixed order.
+    const auto visit = [&](const unsigned int i, const auto &take)
+    {
+      const int c[3] = {int(cell_coordinate(i, 0)),
+                        int(cell_coordinate(i, 1)),
+                        int(cell_coordinate(i, 2))};
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx)
+          {
+            const int cx = c[0] + dx, cy = c[1] + dy, cz = c[2] + dz;
+            if (cx < 0 || cy < 0 || cz < 0 || cx >= int(dims[0])
+                || cy >= int(dims[1]) || cz >= int(dims[2]))
+              continue;
+            const std::size_t cell
+              = cx + dims[0] * (cy + std::size_t(dims[1]) * cz);
+            for (unsigned int k = cell_start[cell]; k < cell_start[cell + 1];
+                 ++k)
+            {
+              const unsigned int j = sorted[k];
+              if (j == i)
+                continue;
+              const double sigma
+                = own_radius ? radius[i] : 0.5 * (radius[i] + radius[j]);
+              const double limit = reach * sigma + skin;
+              double       r2    = 0;
+              for (unsigned int d = 0; d < 3; ++d)
+              {
+                const double delta = x[3 * i + d] - x[3 * j + d];
+                r2 += delta * delta;
+              }
+              if (r2 < limit * limit)
+                take(j);
+            }
+          }
+    };
+    dealii::parallel::apply_to_subranges(
+      0U,
+      static_cast<unsigned int>(n),
+      [&](const unsigned int begin, const unsigned int end)
+      {
+        for (unsigned int i = begin; i < end; ++i)
+        {
+          unsigned int count = 0;
+          visit(i, [&](unsigned int) { ++count; });
+          offset[i + 1] = count;
+        }
+      },
+      1024);
+    for (std::size_t i = 0; i < n; ++i)
+      offset[i + 1] += offset[i];
+    entries.resize(offset[n]);
+    dealii::parallel::apply_to_subranges(
+      0U,
+      static_cast<unsigned int>(n),
+      [&](const unsigned int begin, const unsigned int end)
+      {
+        for (unsigned int i = begin; i < end; ++i)
+        {
+          unsigned int k = offset[i];
+          visit(i, [&](const unsigned int j) { entries[k++] = j; });
+        }
+      },
+      1024);
+  }
+
+  bool
+  NeighbourList::needs_rebuild(const std::size_t n, const double *x) const
+  {
+    if (!valid || 3 * n != built_at.size())
+      return true;
+    for (std::size_t i = 0; i < 3 * n; i += 3)
+    {
+      const double dx = x[i] - built_at[i], dy = x[i + 1] - built_at[i + 1],
+                   dz = x[i + 2] - built_at[i + 2];
+      if (dx * dx + dy * dy + dz * dz > half_skin2)
+        return true;
+    }
+    return false;
+  }
+} // namespace hyfrac
