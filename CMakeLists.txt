@@ -42,3 +42,9 @@ deal_ii_setup_target(hyfrac)
 
 enable_testing()
 add_subdirectory(tests)
+
+# Benchmarks (contrib/benchmark), built on demand: make md-benchmark.
+add_executable(md-benchmark EXCLUDE_FROM_ALL
+  ${CMAKE_SOURCE_DIR}/contrib/benchmark/md_cloud.cc)
+target_link_libraries(md-benchmark hyfrac-core)
+deal_ii_setup_target(md-benchmark)

@@ -109,6 +109,22 @@ namespace hyfrac
   }
 
   void
+  Debris::set_domain(const Point<3>            &lower_corner,
+                     const Point<3>            &upper_corner,
+                     const std::vector<double> &bulk_modulus_of_bodies,
+                     const std::vector<double> &density_of_bodies)
+  {
+    automatic_domain = false;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      lower[d] = lower_corner[d];
+      upper[d] = upper_corner[d];
+    }
+    bulk_modulus_of_body = bulk_modulus_of_bodies;
+    density_of_body      = density_of_bodies;
+  }
+
+  void
   Debris::add(const std::vector<ParticleCloud::Birth> &births,
               const Ground                            &ground,
               const Tensor<1, 3>                      &gravity)

@@ -44,7 +44,7 @@ namespace hyfrac
       "(dimensionless).");
     prm.declare_entry(
       "Neighbour skin",
-      "0.3",
+      "0.1",
       Patterns::Double(0.01),
       "Extra reach of the neighbour lists as a fraction of the longest "
       "cutoff (dimensionless); the lists are rebuilt when a particle has "
@@ -134,6 +134,11 @@ namespace hyfrac
   {
     constexpr unsigned int stride = 8;
 
+    // The pair loop's lanes. Eight-lane (AVX-512) code measured 2x slower
+    // on the development machine than four lanes, so four it is.
+    constexpr unsigned int pair_lanes = lanes::n_lanes;
+    using PairLanes                   = lanes::Lanes;
+
     template <int gamma>
     inline double
     power(const double s2, const unsigned int runtime_gamma)
@@ -174,6 +179,10 @@ namespace hyfrac
      * interact (no kick at first contact). The arithmetic of a pair is
      * symmetric in i and j in the symmetric form, so both see the same
      * force.
+     *
+     * Several neighbours at a time in lanes (lists are padded to a
+     * multiple of pair_lanes with a far-away sentinel), branch-free: a pair
+     * outside a potential's reach gets a factor 0.
      */
     template <int gamma, bool paper, bool energy>
     inline void
@@ -187,55 +196,82 @@ namespace hyfrac
              double                   &stiffness,
              double                   &potential)
     {
-      const unsigned int g  = gamma > 0 ? gamma : pp.gamma;
-      const double      *pi = packed + stride * i;
-      double             fx = 0, fy = 0, fz = 0, k = 0, u = 0;
-      for (unsigned int n = begin; n < end; ++n)
+      using L = PairLanes;
+      using lanes::select;
+      const unsigned int g    = gamma > 0 ? gamma : pp.gamma;
+      const double      *pi   = packed + stride * i;
+      const L            zero = L{};
+      const L xi = zero + pi[0], yi = zero + pi[1], zi = zero + pi[2],
+              ri = zero + pi[3], Ki = zero + pi[4], Pi = zero + pi[5],
+              Vi = zero + pi[6];
+      L fx = zero, fy = zero, fz = zero, k = zero, u = zero;
+      for (unsigned int n = begin; n < end; n += pair_lanes)
       {
-        const double *pj = packed + stride * list[n];
-        const double dx = pi[0] - pj[0], dy = pi[1] - pj[1], dz = pi[2] - pj[2];
-        const double r2    = dx * dx + dy * dy + dz * dz;
-        const double sigma = paper ? pi[3] : 0.5 * (pi[3] + pj[3]);
-        const double s2    = sigma * sigma;
-        if (!(r2 < pp.cutoff2 * s2))
-          continue;
-        const double K          = paper ? pi[4] : 0.5 * (pi[4] + pj[4]);
-        const double P          = paper ? pj[5] * pj[3] * pi[6]
-                                        : 0.5 * (pi[5] + pj[5])
-                                   * std::min(pi[6] * pj[3], pj[6] * pi[3]);
-        const double inverse_r2 = 1 / r2;
-        const double inverse_r  = std::sqrt(inverse_r2);
-        // Contact distance d = 2 sigma; the pressure's cutoff r_c.
-        const double inverse_d   = 0.5 / sigma;
-        const double inverse_rc2 = inverse_d * inverse_d * (4 / pp.cutoff2);
-        double       f_soft = 0, k_soft = 0;
-        if (r2 < 4 * s2)
+        const double *p[pair_lanes];
+        for (unsigned int l = 0; l < pair_lanes; ++l)
+          p[l] = packed + stride * list[n + l];
+        const auto field = [&](const unsigned int f)
         {
-          const double alpha_gamma = pp.soft * K * s2 * sigma;
-          const double sg = power<gamma>(4 * s2 * inverse_r2, pp.gamma);
-          f_soft          = alpha_gamma * (sg * inverse_r - inverse_d);
-          k_soft          = alpha_gamma * (g + 1) * sg * inverse_r2;
-          if constexpr (energy)
-            u += alpha_gamma
-                 * ((sg - 1) / g + (1 / inverse_r - 2 * sigma) * inverse_d);
-        }
-        const double f_pressure = P * (inverse_r2 - inverse_rc2);
-        const double f          = (f_soft + f_pressure) * inverse_r; // |F|/r
+          L v;
+          for (unsigned int l = 0; l < pair_lanes; ++l)
+            v[l] = p[l][f];
+          return v;
+        };
+        const L    dx = xi - field(0), dy = yi - field(1), dz = zi - field(2);
+        const L    rj         = field(3);
+        const L    r2         = dx * dx + dy * dy + dz * dz;
+        const L    sigma      = paper ? ri : 0.5 * (ri + rj);
+        const L    s2         = sigma * sigma;
+        const L    K          = paper ? Ki : 0.5 * (Ki + field(4));
+        const L    P          = paper ? field(5) * rj * Vi
+                                      : 0.5 * (Pi + field(5))
+                              * lanes::min<L>(Vi * rj, field(6) * ri);
+        const auto inside     = r2 < pp.cutoff2 * s2;
+        const auto contact    = r2 < 4 * s2;
+        const L    inverse_r2 = 1 / r2;
+        const L    inverse_r  = lanes::sqrt(inverse_r2);
+        // Contact distance d = 2 sigma; the pressure's cutoff r_c.
+        const L inverse_d   = 0.5 / sigma;
+        const L inverse_rc2 = inverse_d * inverse_d * (4 / pp.cutoff2);
+        const L alpha_gamma
+          = select<L>(contact, pp.soft * K * s2 * sigma, zero);
+        // Zero out of contact: no huge powers, no denormals.
+        const L base = select<L>(contact, 4 * s2 * inverse_r2, zero);
+        L       sg   = zero + 1.0;
+        for (unsigned int m = 0; m < g / 2; ++m)
+          sg *= base;
+        if (g % 2 == 1)
+          sg *= lanes::sqrt(base);
+        const L f_soft     = alpha_gamma * (sg * inverse_r - inverse_d);
+        const L Pin        = select<L>(inside, P, zero);
+        const L f_pressure = Pin * (inverse_r2 - inverse_rc2);
+        const L f          = (f_soft + f_pressure) * inverse_r; // |F|/r
         fx += f * dx;
         fy += f * dy;
         fz += f * dz;
-        k += k_soft + 2 * P * inverse_r2 * inverse_r + std::abs(f);
+        k += alpha_gamma * (g + 1) * sg * inverse_r2
+             + 2 * Pin * inverse_r2 * inverse_r + lanes::abs(f);
         if constexpr (energy)
         {
-          const double rc = pp.cutoff * sigma;
-          u += P * (inverse_r - 1 / rc + (1 / inverse_r - rc) / (rc * rc));
+          const L rc = pp.cutoff * sigma;
+          const L r  = r2 * inverse_r;
+          u += alpha_gamma
+                 * ((sg - 1) * (1.0 / g) + (r - 2 * sigma) * inverse_d)
+               + Pin * (inverse_r - 1 / rc + (r - rc) / (rc * rc));
         }
       }
-      force[0]  = fx;
-      force[1]  = fy;
-      force[2]  = fz;
-      stiffness = k;
-      potential = u;
+      const auto sum = [](const L &x)
+      {
+        double total = 0;
+        for (unsigned int l = 0; l < pair_lanes; ++l)
+          total += x[l];
+        return total;
+      };
+      force[0]  = sum(fx);
+      force[1]  = sum(fy);
+      force[2]  = sum(fz);
+      stiffness = sum(k);
+      potential = sum(u);
     }
 
     template <typename F>
@@ -309,14 +345,25 @@ namespace hyfrac
                });
     }
 
+    /// The particles in the lists' cell order.
     void
-    pack(const ParticleCloud &cloud, std::vector<double> &packed)
+    pack(const ParticleCloud             &cloud,
+         const std::vector<unsigned int> &order,
+         std::vector<double>             &packed)
     {
       const std::size_t n = cloud.size();
-      packed.resize(stride * n);
-      for (std::size_t i = 0; i < n; ++i)
+      // Record n is the sentinel that pads the neighbour lists: far away,
+      // no pressure, no stiffness.
+      packed.resize(stride * (n + 1));
+      double *sentinel = &packed[stride * n];
+      for (unsigned int f = 0; f < stride; ++f)
+        sentinel[f] = 0;
+      sentinel[0] = sentinel[1] = sentinel[2] = 1e30;
+      sentinel[3]                             = 1;
+      for (std::size_t q = 0; q < n; ++q)
       {
-        double *p = &packed[stride * i];
+        const unsigned int i = order[q];
+        double            *p = &packed[stride * q];
         for (unsigned int d = 0; d < 3; ++d)
           p[d] = cloud.position[3 * i + d];
         p[3] = cloud.radius[i];
@@ -344,18 +391,21 @@ namespace hyfrac
                   cloud.radius.data(),
                   2 * cutoff_factor,
                   skin_factor * 2 * cutoff_factor * largest,
-                  paper_form);
+                  paper_form,
+                  pair_lanes);
     }
-    pack(cloud, packed);
+    pack(cloud, lists.order(), packed);
     stiffness.resize(n);
-    double *const f = cloud.interaction_force.data();
+    const unsigned int *order = lists.order().data();
+    double *const       f     = cloud.interaction_force.data();
     pair_sums<false>(
       *this,
       packed,
       lists,
       n,
-      [&](const unsigned int i, const double *force, const double k, double)
+      [&](const unsigned int q, const double *force, const double k, double)
       {
+        const unsigned int i = order[q];
         for (unsigned int d = 0; d < 3; ++d)
           f[3 * i + d] = force[d];
         stiffness[i] = k;
@@ -378,8 +428,7 @@ namespace hyfrac
       return 0;
     // The lists may be stale by up to half the skin: still every pair
     // within the cutoff.
-    std::vector<double> packed_now, energy(n);
-    pack(cloud, packed_now);
+    std::vector<double>  packed_now, energy(n);
     NeighbourList        fresh;
     const NeighbourList *use = &lists;
     if (lists.needs_rebuild(n, cloud.position.data()))
@@ -391,9 +440,11 @@ namespace hyfrac
                   cloud.radius.data(),
                   2 * cutoff_factor,
                   skin_factor * 2 * cutoff_factor * largest,
-                  paper_form);
+                  paper_form,
+                  pair_lanes);
       use = &fresh;
     }
+    pack(cloud, use->order(), packed_now);
     pair_sums<true>(
       *this,
       packed_now,

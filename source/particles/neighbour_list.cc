@@ -6,12 +6,13 @@
 namespace hyfrac
 {
   void
-  NeighbourList::build(const std::size_t n,
-                       const double     *x,
-                       const double     *radius,
-                       const double      reach,
-                       const double      skin,
-                       const bool        own_radius)
+  NeighbourList::build(const std::size_t  n,
+                       const double      *x,
+                       const double      *radius,
+                       const double       reach,
+                       const double       skin,
+                       const bool         own_radius,
+                       const unsigned int padding)
   {
     ++builds;
     valid      = true;
@@ -104,7 +105,7 @@ namespace hyfrac
                 r2 += delta * delta;
               }
               if (r2 < limit * limit)
-                take(j);
+                take(k);
             }
           }
     };
@@ -113,11 +114,12 @@ namespace hyfrac
       static_cast<unsigned int>(n),
       [&](const unsigned int begin, const unsigned int end)
       {
-        for (unsigned int i = begin; i < end; ++i)
+        for (unsigned int q = begin; q < end; ++q)
         {
           unsigned int count = 0;
-          visit(i, [&](unsigned int) { ++count; });
-          offset[i + 1] = count;
+          visit(sorted[q], [&](unsigned int) { ++count; });
+          // Padded to whole groups of lanes with the sentinel n.
+          offset[q + 1] = (count + padding - 1) / padding * padding;
         }
       },
       1024);
@@ -129,10 +131,12 @@ namespace hyfrac
       static_cast<unsigned int>(n),
       [&](const unsigned int begin, const unsigned int end)
       {
-        for (unsigned int i = begin; i < end; ++i)
+        for (unsigned int q = begin; q < end; ++q)
         {
-          unsigned int k = offset[i];
-          visit(i, [&](const unsigned int j) { entries[k++] = j; });
+          unsigned int k = offset[q];
+          visit(sorted[q], [&](const unsigned int j) { entries[k++] = j; });
+          for (; k < offset[q + 1]; ++k)
+            entries[k] = n;
         }
       },
       1024);

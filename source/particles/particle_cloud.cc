@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <hyfrac/particles/particle_cloud.h>
 
 namespace hyfrac
@@ -36,7 +37,13 @@ namespace hyfrac
   {
     const std::size_t n = size() + births.size();
     for_each_array(*this,
-                   [n](auto &a, const unsigned int k) { a.reserve(k * n); });
+                   [n](auto &a, const unsigned int k)
+                   {
+                     // Geometric growth: one birth at a time stays linear.
+                     if (k * n > a.capacity())
+                       a.reserve(
+                         std::max<std::size_t>(k * n, 2 * a.capacity()));
+                   });
     for (const Birth &b : births)
     {
       for (unsigned int d = 0; d < 3; ++d)

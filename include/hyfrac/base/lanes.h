@@ -14,6 +14,9 @@
  */
 
 #include <cmath>
+#ifdef __AVX__
+#include <immintrin.h>
+#endif
 #include <hyfrac/base/small_matrix.h>
 #include <type_traits>
 #include <utility>
@@ -150,11 +153,19 @@ namespace hyfrac
     {
       if constexpr (is_scalar<T>)
         return std::sqrt(x);
+#ifdef __AVX__
+      // One instruction for four lanes (std::sqrt per lane is four calls
+      // that may set errno, which keeps the compiler from vectorising).
+      else
+        return reinterpret_cast<T>(
+          _mm256_sqrt_pd(reinterpret_cast<__m256d>(x)));
+#else
       else
         return T{std::sqrt(x[0]),
                  std::sqrt(x[1]),
                  std::sqrt(x[2]),
                  std::sqrt(x[3])};
+#endif
     }
 
     /**

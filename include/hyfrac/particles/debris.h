@@ -1,6 +1,7 @@
 #ifndef hyfrac_particles_debris_h
 #define hyfrac_particles_debris_h
 
+#include <deal.II/base/point.h>
 #include <deal.II/base/tensor.h>
 #include <hyfrac/base/parameter_file.h>
 #include <hyfrac/particles/molecular_dynamics.h>
@@ -30,6 +31,14 @@ namespace hyfrac
     /// margin; the materials' data for new particles.
     void
     initialize(const SolidModel &solid);
+
+    /// Sets the region to the box [@p lower, @p upper] (for programs that
+    /// drive a cloud without a scene).
+    void
+    set_domain(const dealii::Point<3>    &lower_corner,
+               const dealii::Point<3>    &upper_corner,
+               const std::vector<double> &bulk_modulus_of_bodies,
+               const std::vector<double> &density_of_bodies);
 
     /// Adds the particles born in this step, in order. A particle born
     /// inside the ground (its node was held by a penalty spring) starts on

@@ -95,7 +95,7 @@ namespace hyfrac
     unsigned int exponent        = 12;
     double       strength_factor = 1;
     double       cutoff_factor   = 1.5;
-    double       skin_factor     = 0.3;
+    double       skin_factor     = 0.1;
     bool         release         = true;
     double       release_factor  = 1;
 

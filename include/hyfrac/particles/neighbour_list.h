@@ -12,8 +12,13 @@ namespace hyfrac
    * Each particle lists every particle within its pair's reach (cutoff plus
    * skin), both ways round (a full list): the force on a particle is then
    * summed by the one thread that owns it, in a fixed order, and no two
-   * threads write to the same particle. The lists stay valid until some
-   * particle has moved half the skin since they were built.
+   * threads write to the same particle. The particles are listed in the
+   * order of their cells (order()), so that neighbours are near in memory:
+   * list q belongs to particle order()[q], and its entries are such
+   * positions q', not particle indices. Each list is padded (to a multiple
+   * of the force loop's lanes) with the index n (one past the last particle),
+   * for which the force loop keeps a far-away sentinel. The lists stay valid
+   * until some particle has moved half the skin since they were built.
    */
   class NeighbourList
   {
@@ -21,14 +26,16 @@ namespace hyfrac
     /// Builds the lists of @p n particles at @p x (3 per particle) with
     /// radii @p radius: i and j are neighbours when |x_i - x_j| < reach *
     /// sigma_ij + skin, with sigma_ij = (r_i + r_j) / 2 (@p own_radius
-    /// false) or r_i (true).
+    /// false) or r_i (true). Each list is padded to a multiple of
+    /// @p padding.
     void
-    build(const std::size_t n,
-          const double     *x,
-          const double     *radius,
-          const double      reach,
-          const double      skin,
-          const bool        own_radius);
+    build(const std::size_t  n,
+          const double      *x,
+          const double      *radius,
+          const double       reach,
+          const double       skin,
+          const bool         own_radius,
+          const unsigned int padding);
 
     /// Whether some particle has moved half the skin since the build (or
     /// the number of particles changed).
@@ -42,6 +49,12 @@ namespace hyfrac
       valid = false;
     }
 
+    /// Particle at each position of the cell order.
+    const std::vector<unsigned int> &
+    order() const
+    {
+      return sorted;
+    }
     const std::vector<unsigned int> &
     offsets() const
     {

@@ -1,0 +1,121 @@
+// The molecular-dynamics benchmark of doc/performance.md: a cloud of
+// 202,612 debris particles on an fcc lattice (37^3 cells of 4), each with
+// its 12 nearest neighbours within the pressure potential's cutoff, the
+// soft-sphere repulsion engaged by thermal motion, stepped by the debris
+// module (pressures, pair forces, ground, leapfrog) for a number of steps
+// on 1 and 2 threads. Prints "md: <N> particle-steps/s per core" (N from the
+// 1-thread run), the neighbour-list rebuilds and the momentum drift.
+//
+// Usage: md-benchmark [steps (default 1000)]
+
+#include <deal.II/base/multithread_info.h>
+#include <deal.II/base/timer.h>
+#include <deal.II/base/utilities.h>
+#include <hyfrac/contact/ground.h>
+#include <hyfrac/particles/debris.h>
+#include <iomanip>
+#include <iostream>
+#include <random>
+
+using namespace hyfrac;
+
+namespace
+{
+  double
+  run(const unsigned int threads, const unsigned int steps)
+  {
+    dealii::MultithreadInfo::set_thread_limit(threads);
+    // Granite-like debris: K = 36.7 GPa, rho = 2650 kg/m^3, 1 mm spacing.
+    const double       K = 36.7e9, rho = 2650, spacing = 1e-3;
+    const unsigned int cells = 37;
+    const double       a     = spacing * std::sqrt(2.0); // cube edge
+    const double       sigma = 0.45 * spacing; // contact at 0.9 spacing
+    Debris             debris;
+    const double       size = cells * a;
+    debris.set_domain(dealii::Point<3>(-size, -size, -size),
+                      dealii::Point<3>(2 * size, 2 * size, 2 * size),
+                      {K},
+                      {rho});
+    std::mt19937                           random(12345);
+    std::uniform_real_distribution<double> jitter(-1, 1);
+    std::vector<ParticleCloud::Birth>      births;
+    const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+    const double volume      = 4.0 / 3 * M_PI * std::pow(sigma, 3);
+    for (unsigned int k = 0; k < cells; ++k)
+      for (unsigned int j = 0; j < cells; ++j)
+        for (unsigned int i = 0; i < cells; ++i)
+          for (const auto &b : basis)
+          {
+            ParticleCloud::Birth p{};
+            p.id     = births.size();
+            p.mass   = rho * volume;
+            p.volume = volume;
+            p.radius = sigma;
+            // 1 MPa, released over microseconds to a thermal gas.
+            p.pressure = 1e6;
+            const unsigned int index[3] = {i, j, k};
+            for (unsigned int d = 0; d < 3; ++d)
+            {
+              p.position[d] = (index[d] + b[d]) * a;
+              p.reference_position[d] = p.position[d];
+              p.velocity[d] = 2.0 * jitter(random); // m/s
+            }
+            births.push_back(p);
+          }
+    const Ground  ground; // no planes
+    dealii::Timer setup;
+    debris.add(births, ground, dealii::Tensor<1, 3>());
+    std::cout << "setup " << setup.wall_time() << " s" << std::endl;
+
+    dealii::Tensor<1, 3> start;
+    const auto          &c = debris.cloud();
+    const auto momentum = [&]()
+    {
+      dealii::Tensor<1, 3> p;
+      for (std::size_t i = 0; i < c.size(); ++i)
+        for (unsigned int d = 0; d < 3; ++d)
+          p[d] += c.mass[i] * c.velocity[3 * i + d];
+      return p;
+    };
+    start = momentum();
+    dealii::Timer timer;
+    double        time = 0, dt = 0, dt_old = 0, scale = 0;
+    for (unsigned int step = 0; step < steps; ++step)
+    {
+      const double stable = debris.compute_interaction_forces(time);
+      dt                  = 0.5 * std::min(stable, 1e-6);
+      if (step == 0)
+        dt_old = dt;
+      debris.add_external_forces(dealii::Tensor<1, 3>(), ground, 0.5 * (dt + dt_old));
+      debris.integrate(0.5 * (dt + dt_old), dt);
+      dt_old = dt;
+      time += dt;
+    }
+    const double wall = timer.wall_time();
+    for (std::size_t i = 0; i < c.size(); ++i)
+      for (unsigned int d = 0; d < 3; ++d)
+        scale += c.mass[i] * std::abs(c.velocity[3 * i + d]);
+    const double rate = double(c.size()) * steps / wall;
+    std::cout << std::setprecision(3) << "threads " << threads << ": "
+              << c.size() << " particles, "
+              << double(debris.dynamics().neighbour_list().neighbours().size()) / c.size()
+              << " listed neighbours each, " << steps << " steps in " << wall
+              << " s, " << debris.dynamics().neighbour_list().n_builds()
+              << " list builds, momentum drift "
+              << (momentum() - start).norm() / scale << " of sum m|v|: " << rate
+              << " particle-steps/s (" << rate / threads << " per core)"
+              << std::endl;
+    return rate / threads;
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  const unsigned int steps = argc > 1 ? std::stoi(argv[1]) : 1000;
+  const double       single = run(1, steps);
+  run(2, steps);
+  std::cout << "md: " << std::setprecision(3) << single
+            << " particle-steps/s per core" << std::endl;
+}
