@@ -29,6 +29,8 @@ namespace hyfrac
       f(c.birth_position, 3);
       f(c.interaction_work, 1);
       f(c.friction_work, 1);
+      f(c.surface_key, 1);
+      f(c.surface_offset, 1);
     }
   } // namespace
 
@@ -68,6 +70,8 @@ namespace hyfrac
       body.push_back(b.body);
       interaction_work.push_back(0);
       friction_work.push_back(0);
+      surface_key.push_back(no_surface);
+      surface_offset.push_back(0);
     }
   }
 

@@ -140,6 +140,7 @@ namespace hyfrac
     Ground::declare_parameters(prm, planes);
     Fracture::declare_parameters(prm);
     Debris::declare_parameters(prm);
+    SurfaceContact::declare_parameters(prm);
   }
 
   void
@@ -237,6 +238,7 @@ namespace hyfrac
       debris_cloud = std::make_unique<Debris>();
       debris_cloud->parse_parameters(prm, file);
       debris_cloud->initialize(*solid_model);
+      debris_contact.parse_parameters(prm, file);
     }
     initial_mass = solid_model->mesh_mass();
 
@@ -375,7 +377,15 @@ namespace hyfrac
     const double dt_average = 0.5 * (previous_step + next_step);
     ground.add_forces(*solid_model, dt_average);
     if (debris_cloud)
+    {
       debris_cloud->add_external_forces(gravity, ground, dt_average);
+      debris_contact.add_forces(*solid_model,
+                                fracture_model->surface(),
+                                debris_cloud->cloud(),
+                                ground.penalty(),
+                                ground.first_time_step(),
+                                dt_average);
+    }
   }
 
   void
@@ -512,7 +522,14 @@ namespace hyfrac
       b.external_work += d.gravity_work;
       b.contact_energy += d.spring_energy;
       b.friction_work += d.friction_work;
-      b.max_penetration = std::max(b.max_penetration, d.max_penetration);
+      b.contact_energy
+        += Utilities::MPI::sum(debris_contact.spring_energy, communicator);
+      b.friction_work
+        += Utilities::MPI::sum(debris_contact.dissipated, communicator);
+      b.max_penetration = std::max(
+        {b.max_penetration,
+         d.max_penetration,
+         Utilities::MPI::max(debris_contact.max_penetration, communicator)});
       b.momentum += d.momentum;
       b.particle_mass           = d.mass;
       b.debris_interaction_work = d.interaction_work;

@@ -69,6 +69,18 @@ namespace hyfrac
     void
     initialize(const SolidModel &solid, const double first_time_step);
 
+    /// kappa, and the first step dt0 (0 before the first step), s.
+    double
+    penalty() const
+    {
+      return penalty_factor;
+    }
+    double
+    first_time_step() const
+    {
+      return first_step;
+    }
+
     /// Largest step the contact springs allow (s).
     double
     stable_time_step() const;

@@ -83,6 +83,12 @@ namespace hyfrac
     /// ground's friction, J.
     std::vector<double> interaction_work;
     std::vector<double> friction_work;
+    /// The segment (4 local element + face, this rank's) the particle
+    /// touched in the last step, or none; and the penetration it had when
+    /// it first touched it, which the penalty ignores (SurfaceContact).
+    std::vector<std::uint64_t>     surface_key;
+    std::vector<double>            surface_offset;
+    static constexpr std::uint64_t no_surface = ~std::uint64_t(0);
   };
 } // namespace hyfrac
 

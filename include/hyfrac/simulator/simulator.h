@@ -7,6 +7,7 @@
 #include <deal.II/base/timer.h>
 #include <hyfrac/base/parameter_file.h>
 #include <hyfrac/contact/ground.h>
+#include <hyfrac/contact/surface_contact.h>
 #include <hyfrac/mesh/body.h>
 #include <hyfrac/output/statistics.h>
 #include <hyfrac/solid/solid_model.h>
@@ -175,6 +176,7 @@ namespace hyfrac
     std::unique_ptr<FrameOutput> frames;
     std::unique_ptr<Fracture>    fracture_model;
     std::unique_ptr<Debris>      debris_cloud;
+    SurfaceContact               debris_contact;
     double                       initial_mass = 0;
     /// Largest change of the total momentum in one conversion, kg m/s.
     double     conversion_momentum_error = 0;
