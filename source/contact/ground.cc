@@ -40,6 +40,13 @@ namespace hyfrac
                         vector_pattern(),
                         "Normal of the plane, pointing to the side where "
                         "the bodies are (any length but zero).");
+      prm.declare_entry(
+        "Restitution coefficient",
+        "1",
+        Patterns::Double(0, 1),
+        "Coefficient of restitution of a point bouncing off the plane "
+        "(dimensionless; 1: elastic, no damping), from a viscous damping of "
+        "the penalty spring; its work counts with the friction's.");
       prm.declare_entry("Friction coefficient",
                         "0",
                         Patterns::Double(0),
@@ -72,10 +79,11 @@ namespace hyfrac
     {
       prm.enter_subsection(name);
       Plane plane;
-      plane.name     = name;
-      plane.point    = Point<3>(ParameterFile::get_vector(prm, "Point"));
-      plane.normal   = ParameterFile::get_vector(prm, "Normal");
-      plane.friction = prm.get_double("Friction coefficient");
+      plane.name        = name;
+      plane.point       = Point<3>(ParameterFile::get_vector(prm, "Point"));
+      plane.normal      = ParameterFile::get_vector(prm, "Normal");
+      plane.friction    = prm.get_double("Friction coefficient");
+      plane.restitution = prm.get_double("Restitution coefficient");
       if (plane.normal.norm() == 0)
         file.error({"Ground", name}, "Normal", "must not be the zero vector");
       plane.normal /= plane.normal.norm();
@@ -89,6 +97,15 @@ namespace hyfrac
   Ground::initialize(const SolidModel &solid, const double first_time_step)
   {
     first_step = first_time_step;
+    // The damping ratio zeta that gives the restitution e to a linear
+    // spring, as c / m = 2 zeta omega with omega^2 = kappa / dt0^2.
+    for (Plane &plane : planes)
+    {
+      const double e    = plane.restitution;
+      const double l    = e > 0 ? std::log(e) : -1e300;
+      const double zeta = e > 0 ? -l / std::sqrt(M_PI * M_PI + l * l) : 1.0;
+      plane.damping     = 2 * zeta * std::sqrt(penalty_factor) / first_step;
+    }
     node_friction_work.assign(solid.n_owned_nodes(), 0);
   }
 
@@ -148,9 +165,18 @@ namespace hyfrac
             if (gap >= 0)
               continue;
 
-            const double normal_force = -scale * mass * gap;
-            double       fn[3], ft[3], v_pred[3];
-            double       vn = 0;
+            // Spring, and a viscous damping for the plane's restitution
+            // (c = 2 zeta sqrt(k m)). The dashpot may pull while the point
+            // is inside: clamping it makes a critically damped contact
+            // bounce back at e^-2 of the impact speed instead of 0.
+            double v_normal = 0;
+            for (unsigned int d = 0; d < 3; ++d)
+              v_normal += v[d] * normal[d];
+            const double spring = -scale * mass * gap;
+            const double normal_force
+              = spring - plane.damping * mass * v_normal;
+            double fn[3], ft[3], v_pred[3];
+            double vn = 0;
             for (unsigned int d = 0; d < 3; ++d)
             {
               fn[d]     = normal_force * normal[d];
@@ -163,7 +189,7 @@ namespace hyfrac
               ft[d] = -mass * (v_pred[d] - vn * normal[d]) / dt;
               stick2 += ft[d] * ft[d];
             }
-            const double limit = plane.friction * normal_force;
+            const double limit = plane.friction * std::max(normal_force, 0.0);
             if (stick2 > limit * limit)
             {
               const double factor = limit / std::sqrt(stick2);
@@ -175,7 +201,8 @@ namespace hyfrac
             {
               f[d] += fn[d] + ft[d];
               const double v_new = v[d] + dt * f[d] / mass;
-              wt += ft[d] * 0.5 * (v[d] + v_new) * dt;
+              wt += (ft[d] + (normal_force - spring) * normal[d]) * 0.5
+                    * (v[d] + v_new) * dt;
             }
             points.friction_work[n] += wt;
           }

@@ -320,17 +320,19 @@ namespace hyfrac
         double       vn = 0;
         for (unsigned int d = 0; d < 3; ++d)
           vn += v_rel[d] * normal[d];
-        const double fn
-          = std::max(-k * c.gap - 2 * zeta * std::sqrt(k * mu) * vn, 0.0);
-        double ft[3], t2 = 0;
+        // The dashpot may pull while the particle is inside (the exact
+        // restitution of a spring-dashpot; see Ground).
+        const double fn = -k * c.gap - 2 * zeta * std::sqrt(k * mu) * vn;
+        double       ft[3], t2 = 0;
         for (unsigned int d = 0; d < 3; ++d)
         {
           ft[d] = -mu * (v_rel[d] - vn * normal[d]) / dt;
           t2 += ft[d] * ft[d];
         }
-        if (t2 > std::pow(friction * fn, 2))
+        const double limit = friction * std::max(fn, 0.0);
+        if (t2 > limit * limit)
           for (double &f : ft)
-            f *= friction * fn / std::sqrt(t2);
+            f *= limit / std::sqrt(t2);
         c.work   = 0;
         c.energy = 0.5 * k * c.gap * c.gap;
         for (unsigned int d = 0; d < 3; ++d)

@@ -140,7 +140,9 @@ namespace hyfrac
     for (auto &b : lifted)
     {
       const std::array<double, 3> before = b.position;
-      birth_contact_loss += ground.lift_out(b.position.data(), b.mass);
+      // The spring energy the node held is booked by the caller, who sees
+      // the ground's springs before and after the conversion.
+      ground.lift_out(b.position.data(), b.mass);
       for (unsigned int d = 0; d < 3; ++d)
         birth_contact_loss += b.mass * gravity[d] * (b.position[d] - before[d]);
       largest = std::max(largest, b.radius);

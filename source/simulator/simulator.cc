@@ -448,9 +448,15 @@ namespace hyfrac
     if (!fracture_model->collect_failures(solid))
       return;
     const Tensor<1, 3> before = momentum();
+    // Nodes that leave the mesh, or lose mass (element rule), take the
+    // energy of their ground springs with them: booked as conversion loss
+    // (a particle born inside the ground starts on it, without a spring).
+    const double springs_before = ground.report(solid).spring_energy;
     debris_cloud->add(fracture_model->convert(solid, current_time),
                       ground,
                       gravity);
+    conversion_contact_loss
+      += springs_before - ground.report(solid).spring_energy;
     conversion_momentum_error
       = std::max(conversion_momentum_error, (momentum() - before).norm());
   }
@@ -535,7 +541,7 @@ namespace hyfrac
       b.debris_interaction_work = d.interaction_work;
       b.conversion_loss
         = Utilities::MPI::sum(fracture_model->conversion_loss(), communicator)
-          + debris_cloud->birth_contact_loss;
+          + debris_cloud->birth_contact_loss + conversion_contact_loss;
     }
 
     // The debris' interaction forces and the conversions are sources and

@@ -23,6 +23,11 @@ namespace hyfrac
    * the spring's frequency times the step is sqrt(kappa), well inside the
    * leapfrog's stability limit of 2, whatever the mesh.
    *
+   * Restitution: a viscous normal damping c = 2 zeta sqrt(k m), zeta from
+   * the plane's coefficient of restitution (1: none), the exact
+   * restitution of a linear spring-dashpot (the dashpot may pull while the
+   * point is inside).
+   *
    * Friction: the tangential force that would stop the node's tangential
    * motion within this step, capped at mu |F_N| (stick or slip, with no
    * regularisation velocity); it is computed last, from the node's total
@@ -127,6 +132,8 @@ namespace hyfrac
       dealii::Point<3>     point;
       dealii::Tensor<1, 3> normal;
       double               friction;
+      double               restitution;
+      double               damping = 0; ///< c / m, 1/s
     };
     std::vector<Plane> planes;
     double             penalty_factor = 0.1;

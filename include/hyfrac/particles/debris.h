@@ -47,7 +47,9 @@ namespace hyfrac
     /// particle, so that none is born overlapping another; one born deep
     /// inside another (less than a quarter of its radius of room) joins
     /// that one, with its mass, volume and momentum. The energies these
-    /// steps take out are booked as birth_contact_loss.
+    /// steps take out (relative motion of merged particles, gravity's work
+    /// on a lifted one) are booked as birth_contact_loss; the energy of the
+    /// ground springs that held the nodes is the caller's to book.
     void
     add(const std::vector<ParticleCloud::Birth> &births,
         const Ground                            &ground,

@@ -179,7 +179,9 @@ namespace hyfrac
     SurfaceContact               debris_contact;
     double                       initial_mass = 0;
     /// Largest change of the total momentum in one conversion, kg m/s.
-    double     conversion_momentum_error = 0;
+    double conversion_momentum_error = 0;
+    /// Energy of the ground springs of nodes that left the mesh, J.
+    double     conversion_contact_loss = 0;
     Statistics stats;
 
     double       current_time = 0;

@@ -1,0 +1,536 @@
+// Fracture and debris (Sections 3.2 and 3.4.3 of the paper):
+// 1. node rule on a hand-built cube of 5 tetrahedra (four corner tets
+//    around a central one; edge L): which nodes become particles when which
+//    elements fail, with the masses rho L^3 / 24 (a corner vertex, one
+//    corner tet of volume L^3/6) and 5 rho L^3 / 24 (a central vertex: the
+//    central tet L^3/3 and three corner tets), exactly; the master
+//    segments 12 -> 10 -> 12 -> 0 as the surface opens; mass and momentum
+//    moved, not made or lost;
+// 2. element rule on the same cube: one particle at the centre of the
+//    failed tet with its mass rho L^3 / 6 and the mean velocity of its
+//    nodes; momentum kept; the kinetic energy of the velocity differences
+//    booked as conversion loss;
+// 3. two equal particles in a head-on collision (soft sphere and a constant
+//    pressure, symmetric form): momentum stays exactly zero, the kinetic
+//    energy after equals that before within 0.1 % (the shifted-force
+//    potentials are conservative);
+// 4. a random cloud of unequal particles: with the symmetric form the total
+//    momentum is kept to round-off over 10^4 steps; the paper's form
+//    (F_ij != -F_ji) drifts;
+// 5. a particle dropped on the ground (restitution 0): it comes to rest on
+//    it; one shot at 2 m/s onto an intact block (restitution 0): it stops
+//    and is thrown back at a few per cent of that by the ringing block;
+//    neither tunnels (at most microns of penalty penetration at any step).
+
+#include "tests.h"
+
+#include <fstream>
+#include <hyfrac/contact/ground.h>
+#include <hyfrac/fracture/fracture.h>
+#include <hyfrac/material/material_model.h>
+#include <hyfrac/particles/debris.h>
+#include <random>
+
+using namespace hyfrac;
+using namespace hyfrac_test;
+using dealii::Point;
+using dealii::Tensor;
+
+namespace
+{
+  constexpr double L = 0.01;
+
+  /// The unit cube (scaled by L) as 5 tetrahedra: corner tets at the odd
+  /// vertices 1, 2, 4, 7 (bits x, y, z) and the central tet of the even
+  /// ones 0, 3, 5, 6. Element k of the file is corner k for k < 4.
+  std::string
+  write_cube_mesh(const std::string &name, const unsigned int n_tets = 5)
+  {
+    std::ofstream out(name);
+    out << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n8\n";
+    for (unsigned int v = 0; v < 8; ++v)
+      out << v + 1 << ' ' << (v & 1) * L << ' ' << ((v >> 1) & 1) * L << ' '
+          << ((v >> 2) & 1) * L << '\n';
+    out << "$EndNodes\n$Elements\n" << n_tets << "\n";
+    unsigned int tets[5][4]
+      = {{1, 0, 3, 5}, {2, 0, 3, 6}, {4, 0, 5, 6}, {7, 3, 5, 6}, {0, 3, 5, 6}};
+    const auto coordinate = [](const unsigned int v, const unsigned int d)
+    { return double((v >> d) & 1); };
+    for (unsigned int e = 0; e < n_tets; ++e)
+    {
+      // Positively oriented, as gmsh writes them.
+      double a[3][3];
+      for (unsigned int k = 0; k < 3; ++k)
+        for (unsigned int d = 0; d < 3; ++d)
+          a[k][d] = coordinate(tets[e][k + 1], d) - coordinate(tets[e][0], d);
+      const double volume = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+                            - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+                            + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+      if (volume < 0)
+        std::swap(tets[e][2], tets[e][3]);
+      out << e + 1 << " 4 2 1 1";
+      for (const unsigned int v : tets[e])
+        out << ' ' << v + 1;
+      out << '\n';
+    }
+    out << "$EndElements\n";
+    return name;
+  }
+
+  std::unique_ptr<Simulator>
+  cube_scene(const std::string &name, const std::string &rule)
+  {
+    const std::string mesh = write_cube_mesh(name + ".msh");
+    return std::make_unique<Simulator>(write_prm(
+      name,
+      "subsection Simulation\n  set End time = 0\n  set Gravity = 0, 0, 0\n"
+      "end\n"
+        + output_section(name)
+        + "subsection Bodies\n  set Names = cube\n  subsection cube\n"
+          "    set Mesh = "
+        + mesh
+        + "\n    set Initial velocity function = 1 + 300*x; 2 - 100*y*z*1e2; "
+          "-3 + 500*x*y\n"
+          "    subsection Material\n      set Library material = granite\n"
+          "    end\n  end\nend\n"
+          "subsection Fracture\n  set Conversion rule = "
+        + rule + "\nend\n"));
+  }
+
+  /// Fails the elements of the cube with these indices in the file.
+  std::vector<ParticleCloud::Birth>
+  fail(Simulator &simulator, const std::vector<unsigned int> &which)
+  {
+    SolidModel &solid = simulator.solid();
+    for (unsigned int e = 0; e < solid.n_elements(); ++e)
+      for (const unsigned int w : which)
+        if (solid.element_index_in_body[e] == w)
+          solid.failed[e] = 1;
+    simulator.fracture()->collect_failures(solid);
+    return simulator.fracture()->convert(solid, 0);
+  }
+
+  struct Totals
+  {
+    double       mass = 0;
+    Tensor<1, 3> momentum;
+  };
+  Totals
+  totals(const SolidModel                        &solid,
+         const std::vector<ParticleCloud::Birth> &births)
+  {
+    Totals t;
+    for (unsigned int n = 0; n < solid.n_owned_nodes(); ++n)
+    {
+      const double m = solid.mass.local_element(3 * n);
+      t.mass += m;
+      for (unsigned int d = 0; d < 3; ++d)
+        t.momentum[d] += m * solid.velocity.local_element(3 * n + d);
+    }
+    for (const auto &b : births)
+    {
+      t.mass += b.mass;
+      for (unsigned int d = 0; d < 3; ++d)
+        t.momentum[d] += b.mass * b.velocity[d];
+    }
+    return t;
+  }
+
+  /// The particles' reference positions as cube vertex numbers (x + 2y + 4z).
+  std::vector<unsigned int>
+  vertices(const std::vector<ParticleCloud::Birth> &births)
+  {
+    std::vector<unsigned int> v;
+    for (const auto &b : births)
+      v.push_back(std::lround(b.reference_position[0] / L)
+                  + 2 * std::lround(b.reference_position[1] / L)
+                  + 4 * std::lround(b.reference_position[2] / L));
+    std::sort(v.begin(), v.end());
+    return v;
+  }
+
+  void
+  node_rule()
+  {
+    auto         simulator = cube_scene("node_rule", "node");
+    SolidModel  &solid     = simulator->solid();
+    const double rho       = solid.materials[0]->reference_density();
+    const double unit      = rho * L * L * L / 24;
+    const Totals start     = totals(solid, {});
+    const auto  &surface   = simulator->fracture()->surface();
+    check_true("node rule: the intact cube has 12 master segments and 8 "
+               "surface nodes",
+               surface.segments().size() == 12
+                 && solid.surface_nodes.size() == 8);
+
+    std::vector<ParticleCloud::Birth> all = fail(*simulator, {0});
+    check_true("node rule: corner tet 0 failed: vertex 1 alone becomes a "
+               "particle, of mass rho L^3 / 24, with its node's velocity; "
+               "10 segments, 7 surface nodes",
+               vertices(all) == std::vector<unsigned int>{1}
+                 && std::abs(all[0].mass - unit) <= 1e-15 * unit
+                 && std::abs(all[0].velocity[0] - (1 + 300 * L)) < 1e-12
+                 && surface.segments().size() == 10
+                 && solid.surface_nodes.size() == 7);
+    auto births = fail(*simulator, {4});
+    check_true("node rule: the central tet failed too: no new particle "
+               "(its vertices keep corner tets), 12 segments",
+               births.empty() && surface.segments().size() == 12);
+    births = fail(*simulator, {1, 2, 3});
+    all.insert(all.end(), births.begin(), births.end());
+    double corner = 0, central = 0;
+    for (const auto &b : all)
+    {
+      const unsigned int v         = vertices({b})[0];
+      const bool         is_corner = v == 1 || v == 2 || v == 4 || v == 7;
+      (is_corner ? corner : central)
+        = std::max(is_corner ? corner : central,
+                   std::abs(b.mass - (is_corner ? 1 : 5) * unit)
+                     / ((is_corner ? 1 : 5) * unit));
+    }
+    check_true("node rule: every tet failed: all 8 vertices are particles, "
+               "no segment and no surface node is left",
+               vertices(all)
+                   == std::vector<unsigned int>{0, 1, 2, 3, 4, 5, 6, 7}
+                 && surface.segments().empty() && solid.surface_nodes.empty());
+    check("node rule: corner particles' mass / (rho L^3 / 24) - 1 (largest)",
+          corner,
+          0,
+          1e-15);
+    check("node rule: central particles' mass / (5 rho L^3 / 24) - 1 "
+          "(largest)",
+          central,
+          0,
+          1e-15);
+    const Totals end = totals(solid, all);
+    check("node rule: mesh + particle mass / initial mass",
+          end.mass / start.mass,
+          1,
+          1e-15);
+    check("node rule: |momentum change| / |momentum|",
+          (end.momentum - start.momentum).norm() / start.momentum.norm(),
+          0,
+          1e-15);
+  }
+
+  void
+  element_rule()
+  {
+    auto         simulator = cube_scene("element_rule", "element");
+    SolidModel  &solid     = simulator->solid();
+    const double rho       = solid.materials[0]->reference_density();
+    const Totals start     = totals(solid, {});
+    // Corner tet 3: vertices 7, 3, 5, 6.
+    Tensor<1, 3> mean;
+    double       kinetic = 0;
+    for (unsigned int n = 0; n < solid.n_owned_nodes(); ++n)
+    {
+      const double      *X = &solid.reference_position[3 * n];
+      const unsigned int v = std::lround(X[0] / L) + 2 * std::lround(X[1] / L)
+                             + 4 * std::lround(X[2] / L);
+      if (v == 7 || v == 3 || v == 5 || v == 6)
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          const double velocity = solid.velocity.local_element(3 * n + d);
+          mean[d] += 0.25 * velocity;
+          kinetic += 0.5 * rho * L * L * L / 24 * velocity * velocity;
+        }
+    }
+    const auto   births = fail(*simulator, {3});
+    const double mass   = rho * L * L * L / 6;
+    check_true("element rule: corner tet 3 failed: one particle, at its "
+               "centre (L (3/4, 3/4, 3/4) in the reference), of mass "
+               "rho L^3 / 6, with the mean velocity of its nodes",
+               births.size() == 1
+                 && std::abs(births[0].mass - mass) <= 1e-15 * mass
+                 && std::abs(births[0].reference_position[0] - 0.75 * L) < 1e-15
+                 && std::abs(births[0].reference_position[1] - 0.75 * L) < 1e-15
+                 && std::abs(births[0].reference_position[2] - 0.75 * L) < 1e-15
+                 && std::hypot(births[0].velocity[0] - mean[0],
+                               births[0].velocity[1] - mean[1],
+                               births[0].velocity[2] - mean[2])
+                      < 1e-14);
+    const Totals end = totals(solid, births);
+    check("element rule: mesh + particle mass / initial mass",
+          end.mass / start.mass,
+          1,
+          1e-15);
+    check("element rule: |momentum change| / |momentum|",
+          (end.momentum - start.momentum).norm() / start.momentum.norm(),
+          0,
+          1e-15);
+    check("element rule: conversion loss = kinetic energy of the nodes' "
+          "velocity differences",
+          simulator->fracture()->conversion_loss(),
+          kinetic - 0.5 * mass * mean.norm_square(),
+          1e-12);
+  }
+
+  /// A debris cloud of its own (no mesh): granite-like particles.
+  struct Cloud
+  {
+    Debris debris;
+    Ground ground; // no planes
+    double time = 0, dt_old = 0;
+
+    explicit Cloud(const bool paper = false)
+    {
+      debris.set_domain(Point<3>(-1, -1, -1),
+                        Point<3>(1, 1, 1),
+                        {36.7e9},
+                        {2650});
+      debris.dynamics().release    = false; // constant pressures: conservative
+      debris.dynamics().paper_form = paper;
+    }
+    void
+    step(const double dt)
+    {
+      debris.compute_interaction_forces(time);
+      if (dt_old == 0)
+        dt_old = dt;
+      debris.add_external_forces(Tensor<1, 3>(), ground, 0.5 * (dt + dt_old));
+      debris.integrate(0.5 * (dt + dt_old), dt);
+      dt_old = dt;
+      time += dt;
+    }
+    double
+    kinetic() const
+    {
+      const auto &c = debris.cloud();
+      double      k = 0;
+      for (std::size_t i = 0; i < c.size(); ++i)
+        for (unsigned int d = 0; d < 3; ++d)
+          k += 0.5 * c.mass[i] * std::pow(c.velocity[3 * i + d], 2);
+      return k;
+    }
+    Tensor<1, 3>
+    momentum(double &scale) const
+    {
+      const auto  &c = debris.cloud();
+      Tensor<1, 3> p;
+      scale = 0;
+      for (std::size_t i = 0; i < c.size(); ++i)
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          p[d] += c.mass[i] * c.velocity[3 * i + d];
+          scale += c.mass[i] * std::abs(c.velocity[3 * i + d]);
+        }
+      return p;
+    }
+  };
+
+  ParticleCloud::Birth
+  particle(const std::uint64_t id,
+           const Tensor<1, 3> &x,
+           const Tensor<1, 3> &v,
+           const double        radius,
+           const double        pressure)
+  {
+    ParticleCloud::Birth b{};
+    b.id       = id;
+    b.volume   = 4.0 / 3 * M_PI * std::pow(radius, 3);
+    b.mass     = 2650 * b.volume;
+    b.radius   = radius;
+    b.pressure = pressure;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      b.position[d] = b.reference_position[d] = x[d];
+      b.velocity[d]                           = v[d];
+    }
+    return b;
+  }
+
+  void
+  head_on()
+  {
+    Cloud        cloud;
+    const double r = 1e-3;
+    Tensor<1, 3> x, v;
+    x[0] = 2.2 * r;
+    v[0] = 20;
+    cloud.debris.add({particle(0, -x, v, r, 1e5), particle(1, x, -v, r, 1e5)},
+                     cloud.ground,
+                     Tensor<1, 3>());
+    const double before  = cloud.kinetic();
+    double       closest = 1, scale = 0, largest_momentum = 0;
+    // A step well below the contact's: omega^2 = 2 a K r / m.
+    const double dt
+      = 0.05 * std::sqrt(2650 * 4.0 / 3 * M_PI * r * r * r / (2 * 36.7e9 * r));
+    const auto &c = cloud.debris.cloud();
+    for (unsigned int step = 0; step < 20000; ++step)
+    {
+      cloud.step(dt);
+      closest          = std::min(closest, c.position[3] - c.position[0]);
+      const double p   = cloud.momentum(scale).norm();
+      largest_momentum = std::max(largest_momentum, p / scale);
+    }
+    std::cout << "head-on: closest approach " << closest / (2 * r)
+              << " contact distances, final separation "
+              << (c.position[3] - c.position[0]) / (2 * r) << std::endl;
+    check_true("head-on: the particles touched, overlapped and parted "
+               "(closest < 1 contact distance, final > 1.5)",
+               closest < 2 * r && c.position[3] - c.position[0] > 3 * r);
+    check("head-on: largest |total momentum| / sum m|v|",
+          largest_momentum,
+          0,
+          1e-15);
+    check("head-on: kinetic energy after / before",
+          cloud.kinetic() / before,
+          1,
+          1e-3);
+  }
+
+  void
+  random_cloud(const bool paper)
+  {
+    Cloud                                  cloud(paper);
+    std::mt19937                           random(42);
+    std::uniform_real_distribution<double> unit(0, 1);
+    std::vector<ParticleCloud::Birth>      births;
+    // 512 particles in a 8 x 8 x 8 lattice of 1 mm, jittered, radii 0.3 to
+    // 0.6 mm (so that neighbours touch), pressures up to 1 MPa.
+    for (unsigned int i = 0; i < 512; ++i)
+    {
+      Tensor<1, 3> x, v;
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        x[d] = 1e-3 * ((i >> (3 * d)) % 8 + 0.2 * unit(random));
+        v[d] = 4 * (unit(random) - 0.5);
+      }
+      births.push_back(
+        particle(i, x, v, 3e-4 * (1 + unit(random)), 1e6 * unit(random)));
+    }
+    cloud.debris.add(births, cloud.ground, Tensor<1, 3>());
+    double       scale = 0;
+    const auto   start = cloud.momentum(scale);
+    const double dt    = 2e-9;
+    double       drift = 0;
+    for (unsigned int step = 0; step < 10000; ++step)
+    {
+      cloud.step(dt);
+      double s = 0;
+      drift    = std::max(drift, (cloud.momentum(s) - start).norm() / s);
+    }
+    std::cout << (paper ? "paper" : "symmetric") << " form: momentum drift "
+              << drift << " of sum m|v|, "
+              << cloud.debris.dynamics().neighbour_list().n_builds()
+              << " list builds" << std::endl;
+    if (paper)
+      check_true("random cloud, paper form: momentum drifts (above 1e-6 of "
+                 "sum m|v|)",
+                 drift > 1e-6);
+    else
+      check("random cloud, symmetric form: largest |momentum drift| / sum "
+            "m|v| over 10^4 steps",
+            drift,
+            0,
+            1e-13);
+  }
+  /// Runs @p prm after failing the single element of body 'cube' (corner
+  /// tet 0 of the cube; element rule: one particle); returns the
+  /// particle's speed and height above @p floor (negative: below it).
+  std::pair<double, double>
+  resting(const std::string &name, const std::string &prm, const double floor)
+  {
+    write_cube_mesh(name + ".msh", 1);
+    Simulator   simulator(write_prm(name, prm));
+    SolidModel &solid = simulator.solid();
+    for (unsigned int e = 0; e < solid.n_elements(); ++e)
+      if (solid.element_body[e] == 1)
+        solid.failed[e] = 1;
+    // The lowest height during the whole run: no tunnelling at any time.
+    double      lowest = 1;
+    const auto &c      = simulator.debris()->cloud();
+    while (simulator.advance())
+      for (std::size_t i = 0; i < c.size(); ++i)
+        lowest = std::min(lowest, c.position[3 * i + 2] - floor);
+    double speed = 0;
+    for (std::size_t i = 0; i < c.size(); ++i)
+      speed = std::max(speed,
+                       std::hypot(c.velocity[3 * i],
+                                  c.velocity[3 * i + 1],
+                                  c.velocity[3 * i + 2]));
+    std::cout << name << ": " << c.size() << " particle, speed " << speed
+              << " m/s at the end, lowest " << lowest << " m above the surface"
+              << std::endl;
+    return {speed, lowest};
+  }
+
+  void
+  particles_at_rest()
+  {
+    // Two bodies, 'block' (body 0) and a tetrahedron (body 1) that turns
+    // into a particle at once.
+    const auto scene = [](const std::string &name,
+                          const std::string &block,
+                          const std::string &rest)
+    {
+      return "subsection Simulation\n  set End time = 4e-3\n" + rest + "end\n"
+             + output_section(name)
+             + "subsection Bodies\n  set Names = block, cube\n"
+               "  subsection block\n"
+             + block
+             + "    subsection Material\n      set Library material = "
+               "granite\n    end\n  end\n"
+               "  subsection cube\n    set Mesh = "
+             + name
+             + ".msh\n    set Translation = 0, 0, 0.012\n"
+               "    set Velocity = 0, 0, -2\n"
+               "    subsection Material\n      set Library material = "
+               "granite\n    end\n  end\nend\n"
+               "subsection Fracture\n  set Conversion rule = element\nend\n";
+    };
+    // On the ground: the block far to the side, gravity on, a plastic
+    // (restitution 0) frictional floor.
+    const auto ground = resting(
+      "rest_on_ground",
+      scene("rest_on_ground",
+            "    set Box lower corner = 0.1, 0, 0.01\n"
+            "    set Box upper corner = 0.11, 0.01, 0.02\n",
+            "  set Gravity = 0, 0, -9.81\n")
+        + "subsection Ground\n  set Planes = floor\n  subsection floor\n"
+          "    set Point = 0, 0, 0.01\n    set Friction coefficient = 0.5\n"
+          "    set Restitution coefficient = 0\n  end\nend\n",
+      0.01);
+    check_true("ground: the particle comes to rest on it (speed below 1 cm/s, "
+               "at most 1 um below it)",
+               ground.first < 1e-2 && ground.second > -1e-6);
+    // Onto an intact block (its bottom clamped, no gravity): the particle
+    // hits its top face at 2 m/s and stays on it.
+    const auto block = resting(
+      "rest_on_block",
+      scene("rest_on_block",
+            "    set Box lower corner = -0.005, -0.005, 0\n"
+            "    set Box upper corner = 0.015, 0.015, 0.01\n"
+            "    subsection Boundary conditions\n"
+            "      set Prescribed velocity boundaries = 4\n    end\n",
+            "  set Gravity = 0, 0, 0\n")
+        + "subsection Debris\n  set Surface restitution coefficient = 0\nend\n",
+      0.01);
+    // The block rings after the impact and throws the particle back at a
+    // few per cent of its speed (it would come to rest under gravity).
+    check_true("block: the particle hits its top face at 2 m/s and leaves "
+               "it at less than a tenth of that, never more than 10 um inside",
+               block.first < 0.2 && block.second > -1e-5);
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  try
+  {
+    node_rule();
+    element_rule();
+    head_on();
+    random_cloud(false);
+    random_cloud(true);
+    particles_at_rest();
+  }
+  catch (const std::exception &e)
+  {
+    std::cerr << "error: " << e.what() << std::endl;
+    return 1;
+  }
+}
