@@ -375,6 +375,22 @@ namespace hyfrac
     }
   } // namespace
 
+  void
+  MolecularDynamics::build_lists(const ParticleCloud &cloud,
+                                 NeighbourList       &to) const
+  {
+    // Reach 2 lambda sigma: the pressure potential's cutoff, the longer one.
+    const double largest
+      = *std::max_element(cloud.radius.begin(), cloud.radius.end());
+    to.build(cloud.size(),
+             cloud.position.data(),
+             cloud.radius.data(),
+             2 * cutoff_factor,
+             skin_factor * 2 * cutoff_factor * largest,
+             paper_form,
+             pair_lanes);
+  }
+
   double
   MolecularDynamics::compute_forces(ParticleCloud &cloud)
   {
@@ -383,17 +399,7 @@ namespace hyfrac
     if (n == 0)
       return std::numeric_limits<double>::max();
     if (lists.needs_rebuild(n, cloud.position.data()))
-    {
-      const double largest
-        = *std::max_element(cloud.radius.begin(), cloud.radius.end());
-      lists.build(n,
-                  cloud.position.data(),
-                  cloud.radius.data(),
-                  2 * cutoff_factor,
-                  skin_factor * 2 * cutoff_factor * largest,
-                  paper_form,
-                  pair_lanes);
-    }
+      build_lists(cloud, lists);
     pack(cloud, lists.order(), packed);
     stiffness.resize(n);
     const unsigned int *order = lists.order().data();
@@ -433,15 +439,7 @@ namespace hyfrac
     const NeighbourList *use = &lists;
     if (lists.needs_rebuild(n, cloud.position.data()))
     {
-      const double largest
-        = *std::max_element(cloud.radius.begin(), cloud.radius.end());
-      fresh.build(n,
-                  cloud.position.data(),
-                  cloud.radius.data(),
-                  2 * cutoff_factor,
-                  skin_factor * 2 * cutoff_factor * largest,
-                  paper_form,
-                  pair_lanes);
+      build_lists(cloud, fresh);
       use = &fresh;
     }
     pack(cloud, use->order(), packed_now);

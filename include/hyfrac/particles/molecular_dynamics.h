@@ -100,6 +100,10 @@ namespace hyfrac
     double       release_factor  = 1;
 
   private:
+    /// Builds @p to for the cloud's current positions.
+    void
+    build_lists(const ParticleCloud &cloud, NeighbourList &to) const;
+
     NeighbourList lists;
     /// Per particle: x, y, z, r, K, p, V, padding (one cache line).
     std::vector<double> packed;
