@@ -229,16 +229,22 @@ namespace hyfrac
     solid_model->build(meshes, materials);
     set_initial_conditions(meshes);
     constraints.initialize(*solid_model, body_parameters);
-    // Fracture and debris only for scenes in which something can break.
+    // Fracture and debris parameters are checked in every scene, but the
+    // modules exist only in scenes in which something can break.
+    fracture_model = std::make_unique<Fracture>();
+    fracture_model->parse_parameters(prm, file);
+    debris_cloud = std::make_unique<Debris>();
+    debris_cloud->parse_parameters(prm, file);
+    debris_contact.parse_parameters(prm, file);
     if (!solid_model->failed.empty())
     {
-      fracture_model = std::make_unique<Fracture>();
-      fracture_model->parse_parameters(prm, file);
       fracture_model->initialize(*solid_model);
-      debris_cloud = std::make_unique<Debris>();
-      debris_cloud->parse_parameters(prm, file);
       debris_cloud->initialize(*solid_model);
-      debris_contact.parse_parameters(prm, file);
+    }
+    else
+    {
+      fracture_model.reset();
+      debris_cloud.reset();
     }
     initial_mass = solid_model->mesh_mass();
 
