@@ -345,12 +345,27 @@ namespace hyfrac
                });
     }
 
-    /// The particles in the lists' cell order.
+    /// The particles in the lists' cell order: all fields, or (with
+    /// @p moving_only, when the lists were not rebuilt) only what changes
+    /// from step to step, position and pressure.
     void
     pack(const ParticleCloud             &cloud,
          const std::vector<unsigned int> &order,
-         std::vector<double>             &packed)
+         std::vector<double>             &packed,
+         const bool                       moving_only = false)
     {
+      if (moving_only)
+      {
+        for (std::size_t q = 0; q < cloud.size(); ++q)
+        {
+          const unsigned int i = order[q];
+          double            *p = &packed[stride * q];
+          for (unsigned int d = 0; d < 3; ++d)
+            p[d] = cloud.position[3 * i + d];
+          p[5] = cloud.pressure[i];
+        }
+        return;
+      }
       const std::size_t n = cloud.size();
       // Record n is the sentinel that pads the neighbour lists: far away,
       // no pressure, no stiffness.
@@ -398,9 +413,13 @@ namespace hyfrac
     cloud.interaction_force.assign(3 * n, 0.0);
     if (n == 0)
       return std::numeric_limits<double>::max();
-    if (lists.needs_rebuild(n, cloud.position.data()))
+    const bool rebuild = lists.needs_rebuild(n, cloud.position.data());
+    if (rebuild)
       build_lists(cloud, lists);
-    pack(cloud, lists.order(), packed);
+    pack(cloud,
+         lists.order(),
+         packed,
+         !rebuild && packed.size() == stride * (n + 1));
     stiffness.resize(n);
     const unsigned int *order = lists.order().data();
     double *const       f     = cloud.interaction_force.data();
