@@ -9,6 +9,15 @@ namespace hyfrac
 {
   using namespace dealii;
 
+  double
+  restitution_damping_ratio(const double e)
+  {
+    if (e <= 0)
+      return 1;
+    const double l = std::log(e);
+    return -l / std::sqrt(M_PI * M_PI + l * l);
+  }
+
   void
   Ground::declare_parameters(ParameterHandler               &prm,
                              const std::vector<std::string> &names)
@@ -97,15 +106,10 @@ namespace hyfrac
   Ground::initialize(const SolidModel &solid, const double first_time_step)
   {
     first_step = first_time_step;
-    // The damping ratio zeta that gives the restitution e to a linear
-    // spring, as c / m = 2 zeta omega with omega^2 = kappa / dt0^2.
+    // c / m = 2 zeta omega with omega^2 = kappa / dt0^2.
     for (Plane &plane : planes)
-    {
-      const double e    = plane.restitution;
-      const double l    = e > 0 ? std::log(e) : -1e300;
-      const double zeta = e > 0 ? -l / std::sqrt(M_PI * M_PI + l * l) : 1.0;
-      plane.damping     = 2 * zeta * std::sqrt(penalty_factor) / first_step;
-    }
+      plane.damping = 2 * restitution_damping_ratio(plane.restitution)
+                      * std::sqrt(penalty_factor) / first_step;
     node_friction_work.assign(solid.n_owned_nodes(), 0);
   }
 

@@ -3,6 +3,7 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/parallel.h>
 #include <hyfrac/base/all_gather.h>
+#include <hyfrac/contact/ground.h>
 #include <hyfrac/contact/surface_contact.h>
 #include <hyfrac/fracture/boundary_surface.h>
 #include <hyfrac/particles/particle_cloud.h>
@@ -40,18 +41,6 @@ namespace hyfrac
     prm.leave_subsection();
   }
 
-  namespace
-  {
-    /// The damping ratio that gives restitution e to a linear spring.
-    double
-    damping_ratio(const double e)
-    {
-      if (e <= 0)
-        return 1;
-      const double l = std::log(e);
-      return -l / std::sqrt(M_PI * M_PI + l * l);
-    }
-  } // namespace
 
   void
   SurfaceContact::add_forces(SolidModel            &solid,
@@ -82,12 +71,13 @@ namespace hyfrac
         lower[d] = std::min(lower[d], xp[3 * i + d]);
         upper[d] = std::max(upper[d], xp[3 * i + d]);
       }
-    std::vector<unsigned int> near;
-    std::vector<double>       centre, size;
-    double                    largest = 0;
+    // Centre and size (largest distance from the centre to a vertex) of
+    // every segment; the search keeps those within reach of the particles.
+    std::vector<double> centre(3 * segments.size()), size(segments.size());
+    double              largest = 0;
     for (unsigned int s = 0; s < segments.size(); ++s)
     {
-      double c[3] = {0, 0, 0}, h = 0;
+      double *c = &centre[3 * s];
       for (const unsigned int node : segments[s].nodes)
         for (unsigned int d = 0; d < 3; ++d)
           c[d] += x[3 * node + d] / 3;
@@ -96,34 +86,19 @@ namespace hyfrac
         double r2 = 0;
         for (unsigned int d = 0; d < 3; ++d)
           r2 += std::pow(x[3 * node + d] - c[d], 2);
-        h = std::max(h, std::sqrt(r2));
+        size[s] = std::max(size[s], std::sqrt(r2));
       }
-      near.push_back(s);
-      centre.insert(centre.end(), c, c + 3);
-      size.push_back(h);
-      largest = std::max(largest, h);
+      largest = std::max(largest, size[s]);
     }
-    // Keep those whose centre is within reach of the particles' box.
+    std::vector<unsigned int> near;
+    for (unsigned int s = 0; s < segments.size(); ++s)
     {
-      std::vector<unsigned int> kept;
-      std::vector<double>       kept_centre, kept_size;
-      for (unsigned int k = 0; k < near.size(); ++k)
-      {
-        bool inside = true;
-        for (unsigned int d = 0; d < 3; ++d)
-          inside = inside && centre[3 * k + d] >= lower[d] - 2 * largest
-                   && centre[3 * k + d] <= upper[d] + 2 * largest;
-        if (!inside)
-          continue;
-        kept.push_back(near[k]);
-        kept_centre.insert(kept_centre.end(),
-                           &centre[3 * k],
-                           &centre[3 * k] + 3);
-        kept_size.push_back(size[k]);
-      }
-      near.swap(kept);
-      centre.swap(kept_centre);
-      size.swap(kept_size);
+      bool inside = true;
+      for (unsigned int d = 0; d < 3; ++d)
+        inside = inside && centre[3 * s + d] >= lower[d] - 2 * largest
+                 && centre[3 * s + d] <= upper[d] + 2 * largest;
+      if (inside)
+        near.push_back(s);
     }
 
     std::vector<Contact> found;
@@ -164,7 +139,7 @@ namespace hyfrac
       std::vector<std::size_t> cell(near.size());
       for (unsigned int k = 0; k < near.size(); ++k)
       {
-        const double *c = &centre[3 * k];
+        const double *c = &centre[3 * near[k]];
         cell[k] = cell_of(coordinate(c, 0), coordinate(c, 1), coordinate(c, 2));
         ++cell_start[cell[k] + 1];
       }
@@ -230,7 +205,7 @@ namespace hyfrac
                       c /= area2;
                     const double gap
                       = normal[0] * q[0] + normal[1] * q[1] + normal[2] * q[2];
-                    if (gap >= 0 || gap < -size[k] || gap <= b.gap)
+                    if (gap >= 0 || gap < -size[near[k]] || gap <= b.gap)
                       continue;
                     // Barycentric weights of the projection.
                     double proj[3];
@@ -268,13 +243,10 @@ namespace hyfrac
         },
         std::size_t(256));
 
-      std::vector<double> size_of(segments.size(), 0);
-      for (unsigned int k = 0; k < near.size(); ++k)
-        size_of[near[k]] = size[k];
 
       // Forces, in particle order.
       const double scale = penalty_factor / (first_step * first_step);
-      const double zeta  = damping_ratio(restitution);
+      const double zeta  = restitution_damping_ratio(restitution);
       for (std::size_t i = 0; i < n; ++i)
       {
         Contact c = best[i];
@@ -309,7 +281,7 @@ namespace hyfrac
         const std::uint64_t key    = 4 * std::uint64_t(sg.element) + sg.face;
         double             &offset = cloud.surface_offset[i];
         if (cloud.surface_key[i] != key)
-          offset = c.gap < -0.1 * size_of[c.segment] ? c.gap : 0.0;
+          offset = c.gap < -0.1 * size[c.segment] ? c.gap : 0.0;
         else
           offset = std::min(0.0, std::max(offset, c.gap));
         cloud.surface_key[i] = key;

@@ -10,6 +10,11 @@ namespace hyfrac
 {
   class SolidModel;
 
+  /// The damping ratio zeta of a linear spring-dashpot whose coefficient of
+  /// restitution is @p e (1 for e = 0: critical).
+  double
+  restitution_damping_ratio(const double e);
+
   /**
    * Rigid planes ("the ground"), any number, any orientation, against which
    * the surface nodes of every body are kept by a penalty force with Coulomb

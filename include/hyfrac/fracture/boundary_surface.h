@@ -49,13 +49,6 @@ namespace hyfrac
       return segment_list;
     }
 
-    /// Number of segments touching each local node.
-    const std::vector<unsigned int> &
-    node_segment_count() const
-    {
-      return segments_at_node;
-    }
-
   private:
     void
     add(const SolidModel  &solid,

@@ -88,14 +88,6 @@ namespace hyfrac
       return kinetic_loss;
     }
 
-    /// Whether node n (local) has left the mesh.
-    bool
-    converted(const unsigned int n) const
-    {
-      return !intact_elements_at_node.empty()
-             && intact_elements_at_node[n] == 0;
-    }
-
   private:
     /// What every rank learns about an element that failed.
     struct Record

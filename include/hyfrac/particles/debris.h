@@ -135,8 +135,6 @@ namespace hyfrac
     double               removed_friction_work    = 0;
     double               removed_gravity_work     = 0;
     dealii::Tensor<1, 3> gravity_now;
-
-    friend class Simulator;
   };
 } // namespace hyfrac
 
