@@ -25,6 +25,7 @@
 #include "tests.h"
 
 #include <fstream>
+#include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/contact/ground.h>
 #include <hyfrac/fracture/fracture.h>
 #include <hyfrac/material/material_model.h>
@@ -157,7 +158,7 @@ namespace
     const double rho       = solid.materials[0]->reference_density();
     const double unit      = rho * L * L * L / 24;
     const Totals start     = totals(solid, {});
-    const auto  &surface   = simulator->fracture()->surface();
+    const auto  &surface   = *simulator->surface();
     check_true("node rule: the intact cube has 12 master segments and 8 "
                "surface nodes",
                surface.segments().size() == 12

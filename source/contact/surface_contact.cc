@@ -3,19 +3,180 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/parallel.h>
 #include <hyfrac/base/all_gather.h>
+#include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/contact/ground.h>
 #include <hyfrac/contact/surface_contact.h>
-#include <hyfrac/fracture/boundary_surface.h>
+#include <hyfrac/material/material_model.h>
 #include <hyfrac/particles/particle_cloud.h>
 #include <hyfrac/solid/solid_model.h>
+#include <iostream>
 
 namespace hyfrac
 {
   using namespace dealii;
 
+  namespace
+  {
+    constexpr std::uint64_t no_segment = ParticleCloud::no_surface;
+
+    /// Where a point lies against a triangle (a, b, c): the signed distance
+    /// from its plane along the unit normal (b - a) x (c - a), and the
+    /// closest point of the triangle to its projection on that plane, as
+    /// barycentric weights and the distance to it in the plane ("lateral":
+    /// 0 when the projection is inside).
+    struct Projection
+    {
+      double gap;
+      double lateral;
+      double weights[3];
+      double normal[3];
+    };
+
+    /// False for a degenerate triangle.
+    bool
+    project(const double *p,
+            const double *a,
+            const double *b,
+            const double *c,
+            Projection   &out)
+    {
+      double u[3], w[3], q[3];
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        u[d] = b[d] - a[d];
+        w[d] = c[d] - a[d];
+        q[d] = p[d] - a[d];
+      }
+      double *n = out.normal;
+      n[0]      = u[1] * w[2] - u[2] * w[1];
+      n[1]      = u[2] * w[0] - u[0] * w[2];
+      n[2]      = u[0] * w[1] - u[1] * w[0];
+      const double twice_area
+        = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      if (!(twice_area > 0))
+        return false;
+      for (unsigned int d = 0; d < 3; ++d)
+        n[d] /= twice_area;
+      out.gap = n[0] * q[0] + n[1] * q[1] + n[2] * q[2];
+      double proj[3], to_b[3], to_c[3];
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        proj[d] = q[d] - out.gap * n[d];
+        to_b[d] = u[d] - proj[d];
+        to_c[d] = w[d] - proj[d];
+      }
+      const auto signed_area = [&](const double *e1, const double *e2)
+      {
+        return n[0] * (e1[1] * e2[2] - e1[2] * e2[1])
+               + n[1] * (e1[2] * e2[0] - e1[0] * e2[2])
+               + n[2] * (e1[0] * e2[1] - e1[1] * e2[0]);
+      };
+      out.weights[0] = signed_area(to_b, to_c) / twice_area;
+      out.weights[1] = signed_area(proj, w) / twice_area;
+      out.weights[2] = 1 - out.weights[0] - out.weights[1];
+      out.lateral    = 0;
+      if (out.weights[0] >= 0 && out.weights[1] >= 0 && out.weights[2] >= 0)
+        return true;
+      // Outside: the closest point of the nearest edge (relative to a).
+      const double  origin[3] = {0, 0, 0};
+      const double *corner[3] = {origin, u, w};
+      double        best      = std::numeric_limits<double>::max();
+      for (unsigned int e = 0; e < 3; ++e)
+      {
+        const double *from = corner[e], *to = corner[(e + 1) % 3];
+        double        edge[3], along = 0, length2 = 0;
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          edge[d] = to[d] - from[d];
+          along += (proj[d] - from[d]) * edge[d];
+          length2 += edge[d] * edge[d];
+        }
+        const double t  = std::clamp(along / length2, 0.0, 1.0);
+        double       d2 = 0;
+        for (unsigned int d = 0; d < 3; ++d)
+          d2 += std::pow(proj[d] - from[d] - t * edge[d], 2);
+        if (d2 < best)
+        {
+          best                     = d2;
+          out.weights[e]           = 1 - t;
+          out.weights[(e + 1) % 3] = t;
+          out.weights[(e + 2) % 3] = 0;
+        }
+      }
+      out.lateral = std::sqrt(best);
+      return true;
+    }
+
+    /// Runs @p work(begin, end, out) over fixed chunks of [0, n) on all
+    /// threads and concatenates the outputs in chunk order: the same
+    /// result on any number of threads.
+    template <typename Item, typename Work>
+    std::vector<Item>
+    in_order(const std::size_t n, const Work &work)
+    {
+      constexpr std::size_t          chunk    = 512;
+      const std::size_t              n_chunks = (n + chunk - 1) / chunk;
+      std::vector<std::vector<Item>> parts(n_chunks);
+      parallel::apply_to_subranges(
+        std::size_t(0),
+        n_chunks,
+        [&](const std::size_t begin, const std::size_t end)
+        {
+          for (std::size_t k = begin; k < end; ++k)
+            work(k * chunk, std::min(n, (k + 1) * chunk), parts[k]);
+        },
+        std::size_t(1));
+      std::vector<Item> all;
+      for (auto &part : parts)
+        all.insert(all.end(), part.begin(), part.end());
+      return all;
+    }
+  } // namespace
+
+
   void
   SurfaceContact::declare_parameters(ParameterHandler &prm)
   {
+    prm.enter_subsection("Contact");
+    prm.declare_entry(
+      "Friction coefficient",
+      "0.3",
+      Patterns::Double(0),
+      "Coulomb friction coefficient between the surfaces of bodies and of "
+      "the pieces of a broken body (dimensionless).");
+    prm.declare_entry(
+      "Restitution coefficient",
+      "1",
+      Patterns::Double(0, 1),
+      "Coefficient of restitution of the contact springs between surfaces "
+      "(dimensionless; 1: no damping, the bodies' own elasticity decides the "
+      "rebound).");
+    prm.declare_entry(
+      "Penalty factor",
+      "0.1",
+      Patterns::Double(0, 0.5),
+      "kappa of the contact stiffness k = kappa mu / dt_e^2 (mu: the reduced "
+      "mass of the slave and the contact point, dt_e: the stable step of the "
+      "master segment's element), so omega dt <= sqrt(kappa) on any mesh "
+      "(dimensionless). Larger is stiffer (less penetration, a sharper "
+      "contact pulse); 0.5 is the most the explicit step allows with its "
+      "CFL factor of at most 1.");
+    prm.declare_entry(
+      "Self contact",
+      "auto",
+      Patterns::Selection("auto|always|never"),
+      "Whether the surface of a body touches itself: 'auto' once some "
+      "element has failed (the pieces of a broken body collide), 'always' "
+      "from the start (a body that folds), 'never'.");
+    prm.declare_entry(
+      "Search skin",
+      "0.5",
+      Patterns::Double(0),
+      "Margin of the contact candidate lists, as a fraction of the mean "
+      "segment size (dimensionless): the lists are rebuilt when a surface "
+      "point has moved half of it. 0: rebuilt every step.");
+    prm.leave_subsection();
+
     prm.enter_subsection("Debris");
     prm.declare_entry("Surface friction coefficient",
                       "0.5",
@@ -33,315 +194,649 @@ namespace hyfrac
   }
 
   void
-  SurfaceContact::parse_parameters(ParameterHandler &prm, const ParameterFile &)
+  SurfaceContact::parse_parameters(ParameterHandler    &prm,
+                                   const ParameterFile &file)
   {
+    prm.enter_subsection("Contact");
+    body_law.friction = prm.get_double("Friction coefficient");
+    body_law.damping_ratio
+      = restitution_damping_ratio(prm.get_double("Restitution coefficient"));
+    penalty_factor = prm.get_double("Penalty factor");
+    if (!(penalty_factor > 0))
+      file.error({"Contact"}, "Penalty factor", "must be positive");
+    const std::string self = prm.get("Self contact");
+    self_contact           = self == "auto"     ? SelfContact::automatic
+                             : self == "always" ? SelfContact::always
+                                                : SelfContact::never;
+    skin_factor            = prm.get_double("Search skin");
+    prm.leave_subsection();
+
     prm.enter_subsection("Debris");
-    friction    = prm.get_double("Surface friction coefficient");
-    restitution = prm.get_double("Surface restitution coefficient");
+    debris_law.friction      = prm.get_double("Surface friction coefficient");
+    debris_law.damping_ratio = restitution_damping_ratio(
+      prm.get_double("Surface restitution coefficient"));
     prm.leave_subsection();
   }
 
+  bool
+  SurfaceContact::bodies_can_touch(const unsigned int bodies) const
+  {
+    return bodies > 1 || self_contact == SelfContact::always;
+  }
+
+  bool
+  SurfaceContact::nodes_are_slaves(const BoundarySurface &surface) const
+  {
+    return n_bodies > 1 || self_contact == SelfContact::always
+           || (self_contact == SelfContact::automatic && surface.opened());
+  }
 
   void
-  SurfaceContact::add_forces(SolidModel            &solid,
-                             const BoundarySurface &surface,
-                             ParticleCloud         &cloud,
-                             const double           penalty_factor,
-                             const double           first_step,
-                             const double           dt)
+  SurfaceContact::initialize(const SolidModel &solid, const unsigned int bodies)
   {
-    spring_energy       = 0;
-    max_penetration     = 0;
-    const std::size_t n = cloud.size();
-    if (n == 0 || first_step == 0)
-      return;
-    const auto         &segments = surface.segments();
-    const double *const x        = solid.position.begin();
-    const double *const v        = solid.velocity.begin();
-    const double *const m        = solid.mass.begin();
-    const double       *xp       = cloud.position.data();
+    n_bodies = bodies;
+    rank     = Utilities::MPI::this_mpi_process(solid.communicator);
+    n_ranks  = Utilities::MPI::n_mpi_processes(solid.communicator);
+    // dt_e = (smallest altitude) / c = 3 V / (largest face area) / c.
+    element_step.resize(solid.n_elements());
+    const double *x = solid.reference_position.data();
+    for (unsigned int e = 0; e < solid.n_elements(); ++e)
+    {
+      const auto &c       = solid.connectivity[e];
+      double      largest = 0;
+      for (unsigned int k = 0; k < 4; ++k)
+      {
+        const double *a = x + 3 * c[(k + 1) % 4], *b = x + 3 * c[(k + 2) % 4],
+                     *cc = x + 3 * c[(k + 3) % 4];
+        double u[3], w[3];
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          u[d] = b[d] - a[d];
+          w[d] = cc[d] - a[d];
+        }
+        const double n[3] = {u[1] * w[2] - u[2] * w[1],
+                             u[2] * w[0] - u[0] * w[2],
+                             u[0] * w[1] - u[1] * w[0]};
+        largest
+          = std::max(largest,
+                     0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]));
+      }
+      const double speed
+        = solid.materials[solid.element_body[e]]->reference_step_speed();
+      element_step[e] = 3 * solid.reference_volume[e] / largest / speed;
+    }
+    node_key.assign(solid.n_owned_nodes(), no_segment);
+    node_offset.assign(solid.n_owned_nodes(), 0.0);
+    node_gap.assign(solid.n_owned_nodes(), 0.0);
+  }
 
-    // The segments near the particles.
-    double lower[3], upper[3];
-    for (unsigned int d = 0; d < 3; ++d)
-      lower[d] = upper[d] = xp[d];
-    for (std::size_t i = 0; i < n; ++i)
+  const double *
+  SurfaceContact::slave_position(const ParticleCloud *cloud,
+                                 const std::size_t    i) const
+  {
+    return i < nodes.size() ? nodes[i].x
+                            : cloud->position.data() + 3 * (i - nodes.size());
+  }
+
+  void
+  SurfaceContact::gather_node_slaves(const SolidModel &solid)
+  {
+    std::vector<NodeSlave> local(solid.surface_nodes.size());
+    for (std::size_t k = 0; k < local.size(); ++k)
+    {
+      const unsigned int n = solid.surface_nodes[k];
+      NodeSlave         &s = local[k];
+      s.global             = solid.global_node_index(n);
+      s.key                = node_key[n];
+      s.offset             = node_offset[n];
+      s.gap                = node_gap[n];
       for (unsigned int d = 0; d < 3; ++d)
       {
-        lower[d] = std::min(lower[d], xp[3 * i + d]);
-        upper[d] = std::max(upper[d], xp[3 * i + d]);
+        s.x[d] = solid.position.local_element(3 * n + d);
+        s.v[d] = solid.velocity.local_element(3 * n + d);
       }
-    // Centre and size (largest distance from the centre to a vertex) of
-    // every segment; the search keeps those within reach of the particles.
-    std::vector<double> centre(3 * segments.size()), size(segments.size());
-    double              largest = 0;
-    for (unsigned int s = 0; s < segments.size(); ++s)
+      s.mass  = solid.mass.local_element(3 * n);
+      s.body  = solid.node_body[n];
+      s.rank  = rank;
+      s.local = n;
+    }
+    nodes = n_ranks == 1 ? std::move(local)
+                         : all_gather_records(solid.communicator, local);
+  }
+
+  bool
+  SurfaceContact::search_is_stale(const BoundarySurface &surface,
+                                  const ParticleCloud   *cloud,
+                                  const bool             with_nodes) const
+  {
+    if (!built || built_nodes != with_nodes
+        || built_surface != surface.revision()
+        || built_cloud != (cloud ? cloud->revision : 0)
+        || built_n_nodes != nodes.size())
+      return true;
+    // Every rank sees the same slaves: the same answer on every rank.
+    const std::size_t   n = built_position.size() / 3;
+    std::vector<double> largest
+      = in_order<double>(n,
+                         [&](const std::size_t    begin,
+                             const std::size_t    end,
+                             std::vector<double> &out)
+                         {
+                           double l = 0;
+                           for (std::size_t i = begin; i < end; ++i)
+                           {
+                             const double *p  = slave_position(cloud, i);
+                             double        d2 = 0;
+                             for (unsigned int d = 0; d < 3; ++d)
+                               d2 += std::pow(p[d] - built_position[3 * i + d],
+                                              2);
+                             l = std::max(l, d2);
+                           }
+                           out.push_back(l);
+                         });
+    const double moved2 = largest.empty()
+                            ? 0.0
+                            : *std::max_element(largest.begin(), largest.end());
+    return std::sqrt(moved2) > 0.5 * skin;
+  }
+
+  void
+  SurfaceContact::build_candidates(const SolidModel      &solid,
+                                   const BoundarySurface &surface,
+                                   const ParticleCloud   *cloud,
+                                   const bool             with_nodes)
+  {
+    ++searches;
+    const auto         &segments = surface.segments();
+    const double *const x        = solid.position.begin();
+    const std::size_t   n_nodes  = nodes.size();
+    const std::size_t   n_slaves = n_nodes + (cloud ? cloud->size() : 0);
+    const bool          self
+      = self_contact == SelfContact::always
+        || (self_contact == SelfContact::automatic && surface.opened());
+
+    // The slave nodes' normals: the area-weighted mean of the normals of
+    // their segments on every rank.
+    std::vector<double> node_normal;
+    if (with_nodes)
     {
-      double *c = &centre[3 * s];
-      for (const unsigned int node : segments[s].nodes)
+      SolidModel::Vector sum;
+      sum.reinit(solid.mass);
+      for (const auto &s : segments)
+      {
+        Projection   face;
+        const double origin[3] = {0, 0, 0};
+        if (!project(origin,
+                     x + 3 * s.nodes[0],
+                     x + 3 * s.nodes[1],
+                     x + 3 * s.nodes[2],
+                     face))
+          continue;
+        for (const unsigned int n : s.nodes)
+          for (unsigned int d = 0; d < 3; ++d)
+            sum.local_element(3 * n + d) += face.normal[d];
+      }
+      sum.compress(VectorOperation::add);
+      std::vector<double> mine(3 * solid.surface_nodes.size());
+      for (std::size_t k = 0; k < solid.surface_nodes.size(); ++k)
+      {
+        const unsigned int n      = solid.surface_nodes[k];
+        double             length = 0;
+        for (unsigned int d = 0; d < 3; ++d)
+          length += std::pow(sum.local_element(3 * n + d), 2);
+        length = std::sqrt(length);
+        for (unsigned int d = 0; d < 3; ++d)
+          mine[3 * k + d]
+            = length > 0 ? sum.local_element(3 * n + d) / length : 0;
+      }
+      node_normal = n_ranks == 1 ? std::move(mine)
+                                 : all_gather_records(solid.communicator, mine);
+    }
+
+    // Segments: centre, size R (largest distance to a vertex: the depth
+    // limit) and unit normal. A slave can touch a segment within this
+    // build's life if it is within sqrt(2) R + skin of its centre.
+    const std::size_t   n_segments = segments.size();
+    std::vector<double> centre(3 * n_segments), normal(3 * n_segments);
+    segment_reach.assign(n_segments, 0.0);
+    double size_sum = 0;
+    for (std::size_t s = 0; s < n_segments; ++s)
+    {
+      const auto &sg = segments[s];
+      double     *c  = &centre[3 * s];
+      for (const unsigned int node : sg.nodes)
         for (unsigned int d = 0; d < 3; ++d)
           c[d] += x[3 * node + d] / 3;
-      for (const unsigned int node : segments[s].nodes)
+      for (const unsigned int node : sg.nodes)
       {
         double r2 = 0;
         for (unsigned int d = 0; d < 3; ++d)
           r2 += std::pow(x[3 * node + d] - c[d], 2);
-        size[s] = std::max(size[s], std::sqrt(r2));
+        segment_reach[s] = std::max(segment_reach[s], std::sqrt(r2));
       }
-      largest = std::max(largest, size[s]);
+      size_sum += segment_reach[s];
+      Projection face;
+      if (project(c,
+                  x + 3 * sg.nodes[0],
+                  x + 3 * sg.nodes[1],
+                  x + 3 * sg.nodes[2],
+                  face))
+        std::copy(face.normal, face.normal + 3, &normal[3 * s]);
     }
-    std::vector<unsigned int> near;
-    for (unsigned int s = 0; s < segments.size(); ++s)
+    const double total_segments
+      = Utilities::MPI::sum(double(n_segments), solid.communicator);
+    const double mean_size
+      = total_segments > 0
+          ? Utilities::MPI::sum(size_sum, solid.communicator) / total_segments
+          : 0;
+    skin = skin_factor * mean_size;
+
+    built         = true;
+    built_nodes   = with_nodes;
+    built_surface = surface.revision();
+    built_cloud   = cloud ? cloud->revision : 0;
+    built_n_nodes = n_nodes;
+    built_position.resize(3 * n_slaves);
+    for (std::size_t i = 0; i < n_slaves; ++i)
+      std::copy_n(slave_position(cloud, i), 3, &built_position[3 * i]);
+    candidate_start.assign(n_slaves + 1, 0);
+    candidates.clear();
+    if (n_segments == 0 || n_slaves == 0)
+      return;
+
+    // Bucket sort: each segment goes into every cell its search sphere's
+    // box overlaps, so a slave looks only at its own cell.
+    std::vector<double> search(n_segments);
+    double              lower[3], upper[3], mean_search = 0;
+    for (unsigned int d = 0; d < 3; ++d)
     {
-      bool inside = true;
+      lower[d] = std::numeric_limits<double>::max();
+      upper[d] = -lower[d];
+    }
+    for (std::size_t s = 0; s < n_segments; ++s)
+    {
+      search[s] = std::sqrt(2.0) * segment_reach[s] + skin;
+      mean_search += search[s] / n_segments;
       for (unsigned int d = 0; d < 3; ++d)
-        inside = inside && centre[3 * s + d] >= lower[d] - 2 * largest
-                 && centre[3 * s + d] <= upper[d] + 2 * largest;
-      if (inside)
-        near.push_back(s);
+      {
+        lower[d] = std::min(lower[d], centre[3 * s + d] - search[s]);
+        upper[d] = std::max(upper[d], centre[3 * s + d] + search[s]);
+      }
+    }
+    double width = 2 * mean_search, cells = 1;
+    for (unsigned int d = 0; d < 3; ++d)
+      cells *= (upper[d] - lower[d]) / width + 1;
+    // Sparse scenes (bodies far apart) would make most cells empty.
+    if (cells > 8.0 * n_segments + 64)
+      width *= std::cbrt(cells / (8.0 * n_segments + 64));
+    std::size_t dims[3];
+    for (unsigned int d = 0; d < 3; ++d)
+      dims[d] = static_cast<std::size_t>((upper[d] - lower[d]) / width) + 1;
+    const auto coordinate = [&](const double v, const unsigned int d)
+    {
+      const double c = std::floor((v - lower[d]) / width);
+      return static_cast<std::size_t>(std::clamp(c, 0.0, double(dims[d] - 1)));
+    };
+    const std::size_t         n_cells = dims[0] * dims[1] * dims[2];
+    std::vector<unsigned int> cell_start(n_cells + 1, 0), cell_entries;
+    const auto for_cells = [&](const std::size_t s, const auto &f)
+    {
+      std::size_t from[3], to[3];
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        from[d] = coordinate(centre[3 * s + d] - search[s], d);
+        to[d]   = coordinate(centre[3 * s + d] + search[s], d);
+      }
+      for (std::size_t k = from[2]; k <= to[2]; ++k)
+        for (std::size_t j = from[1]; j <= to[1]; ++j)
+          for (std::size_t i = from[0]; i <= to[0]; ++i)
+            f(i + dims[0] * (j + dims[1] * k));
+    };
+    for (std::size_t s = 0; s < n_segments; ++s)
+      for_cells(s, [&](const std::size_t c) { ++cell_start[c + 1]; });
+    for (std::size_t c = 0; c < n_cells; ++c)
+      cell_start[c + 1] += cell_start[c];
+    cell_entries.resize(cell_start[n_cells]);
+    {
+      std::vector<unsigned int> fill(cell_start.begin(), cell_start.end() - 1);
+      for (std::size_t s = 0; s < n_segments; ++s)
+        for_cells(s, [&](const std::size_t c) { cell_entries[fill[c]++] = s; });
     }
 
-    std::vector<Contact> found;
-    if (near.empty())
+    const auto visit = [&](const std::size_t i, const auto &f)
     {
-      std::fill(cloud.surface_key.begin(),
-                cloud.surface_key.end(),
-                ParticleCloud::no_surface);
-      std::fill(cloud.surface_offset.begin(), cloud.surface_offset.end(), 0.0);
-    }
-    else
-    {
-      // A grid of cells twice the largest segment wide over the box: a
-      // particle within a segment's size of its plane is at most two sizes
-      // from its centre, one cell.
-      double width = 2 * largest;
-      double cells = 1;
+      const double *p = slave_position(cloud, i);
       for (unsigned int d = 0; d < 3; ++d)
+        if (p[d] < lower[d] || p[d] > upper[d])
+          return;
+      const std::size_t c
+        = coordinate(p[0], 0)
+          + dims[0] * (coordinate(p[1], 1) + dims[1] * coordinate(p[2], 2));
+      const NodeSlave *node = i < n_nodes ? &nodes[i] : nullptr;
+      for (unsigned int e = cell_start[c]; e < cell_start[c + 1]; ++e)
       {
-        lower[d] -= 2 * largest;
-        upper[d] += 2 * largest;
-        cells *= (upper[d] - lower[d]) / width + 1;
-      }
-      if (cells > 2.0 * near.size() + 64)
-        width *= std::cbrt(cells / (2.0 * near.size() + 64));
-      unsigned int dims[3];
-      for (unsigned int d = 0; d < 3; ++d)
-        dims[d] = static_cast<unsigned int>((upper[d] - lower[d]) / width) + 1;
-      const auto coordinate = [&](const double *p, const unsigned int d)
-      {
-        const double c = std::floor((p[d] - lower[d]) / width);
-        return static_cast<int>(std::clamp(c, 0.0, double(dims[d] - 1)));
-      };
-      const auto cell_of = [&](const int cx, const int cy, const int cz)
-      { return cx + dims[0] * (cy + std::size_t(dims[1]) * cz); };
-      const std::size_t n_cells = std::size_t(dims[0]) * dims[1] * dims[2];
-      cell_start.assign(n_cells + 1, 0);
-      std::vector<std::size_t> cell(near.size());
-      for (unsigned int k = 0; k < near.size(); ++k)
-      {
-        const double *c = &centre[3 * near[k]];
-        cell[k] = cell_of(coordinate(c, 0), coordinate(c, 1), coordinate(c, 2));
-        ++cell_start[cell[k] + 1];
-      }
-      for (std::size_t c = 0; c < n_cells; ++c)
-        cell_start[c + 1] += cell_start[c];
-      cell_entries.resize(near.size());
-      {
-        std::vector<unsigned int> fill(cell_start.begin(),
-                                       cell_start.end() - 1);
-        for (unsigned int k = 0; k < near.size(); ++k)
-          cell_entries[fill[cell[k]]++] = k;
-      }
-
-      // Narrow phase, per particle in parallel: the segment it is least
-      // deep behind.
-      std::vector<Contact> best(n);
-      parallel::apply_to_subranges(
-        std::size_t(0),
-        n,
-        [&](const std::size_t begin, const std::size_t end)
+        const unsigned int s  = cell_entries[e];
+        const auto        &sg = segments[s];
+        double             d2 = 0;
+        for (unsigned int d = 0; d < 3; ++d)
+          d2 += std::pow(p[d] - centre[3 * s + d], 2);
+        if (d2 > search[s] * search[s])
+          continue;
+        if (node)
         {
-          for (std::size_t i = begin; i < end; ++i)
+          if (std::find(sg.global_nodes.begin(),
+                        sg.global_nodes.end(),
+                        node->global)
+              != sg.global_nodes.end())
+            continue;
+          if (!self && solid.element_body[sg.element] == node->body)
+            continue;
+          // Facing each other, within about 80 degrees of head-on (not
+          // merely by round-off, as a face's own neighbours at right
+          // angles would be).
+          const double *m = &node_normal[3 * i];
+          if (m[0] * normal[3 * s] + m[1] * normal[3 * s + 1]
+                + m[2] * normal[3 * s + 2]
+              > -0.2)
+            continue;
+        }
+        f(s);
+      }
+    };
+    // Two passes (count, fill), each over all threads in its own slots.
+    parallel::apply_to_subranges(
+      std::size_t(0),
+      n_slaves,
+      [&](const std::size_t begin, const std::size_t end)
+      {
+        for (std::size_t i = begin; i < end; ++i)
+          visit(i, [&](unsigned int) { ++candidate_start[i + 1]; });
+      },
+      std::size_t(256));
+    for (std::size_t i = 0; i < n_slaves; ++i)
+      candidate_start[i + 1] += candidate_start[i];
+    candidates.resize(candidate_start[n_slaves]);
+    parallel::apply_to_subranges(
+      std::size_t(0),
+      n_slaves,
+      [&](const std::size_t begin, const std::size_t end)
+      {
+        for (std::size_t i = begin; i < end; ++i)
+        {
+          unsigned int k = candidate_start[i];
+          visit(i, [&](const unsigned int s) { candidates[k++] = s; });
+        }
+      },
+      std::size_t(256));
+  }
+
+  std::vector<SurfaceContact::Hit>
+  SurfaceContact::find_hits(const SolidModel      &solid,
+                            const BoundarySurface &surface,
+                            const ParticleCloud   *cloud,
+                            const double           previous_step) const
+  {
+    const auto         &segments = surface.segments();
+    const double *const x        = solid.position.begin();
+    const double *const v        = solid.velocity.begin();
+    const double *const m        = solid.mass.begin();
+    const std::size_t   n_slaves = candidate_start.size() - 1;
+    return in_order<Hit>(
+      n_slaves,
+      [&](const std::size_t begin, const std::size_t end, std::vector<Hit> &out)
+      {
+        for (std::size_t i = begin; i < end; ++i)
+        {
+          if (candidate_start[i] == candidate_start[i + 1])
+            continue;
+          const double *p = slave_position(cloud, i);
+          Hit           best;
+          best.distance2 = std::numeric_limits<double>::max();
+          best.key       = no_segment;
+          for (unsigned int k = candidate_start[i]; k < candidate_start[i + 1];
+               ++k)
           {
-            Contact &b       = best[i];
-            b.segment        = numbers::invalid_unsigned_int;
-            b.gap            = -std::numeric_limits<double>::max();
-            const double *p  = xp + 3 * i;
-            const int     c0 = coordinate(p, 0), c1 = coordinate(p, 1),
-                      c2 = coordinate(p, 2);
-            for (int dz = -1; dz <= 1; ++dz)
-              for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx)
-                {
-                  const int cx = c0 + dx, cy = c1 + dy, cz = c2 + dz;
-                  if (cx < 0 || cy < 0 || cz < 0 || cx >= int(dims[0])
-                      || cy >= int(dims[1]) || cz >= int(dims[2]))
-                    continue;
-                  const std::size_t c = cell_of(cx, cy, cz);
-                  for (unsigned int e = cell_start[c]; e < cell_start[c + 1];
-                       ++e)
-                  {
-                    const unsigned int k  = cell_entries[e];
-                    const auto        &sg = segments[near[k]];
-                    const double      *a  = x + 3 * sg.nodes[0],
-                                 *bb      = x + 3 * sg.nodes[1],
-                                 *cc      = x + 3 * sg.nodes[2];
-                    double u[3], w[3], q[3];
-                    for (unsigned int d = 0; d < 3; ++d)
-                    {
-                      u[d] = bb[d] - a[d];
-                      w[d] = cc[d] - a[d];
-                      q[d] = p[d] - a[d];
-                    }
-                    double       normal[3] = {u[1] * w[2] - u[2] * w[1],
-                                              u[2] * w[0] - u[0] * w[2],
-                                              u[0] * w[1] - u[1] * w[0]};
-                    const double area2
-                      = std::sqrt(normal[0] * normal[0] + normal[1] * normal[1]
-                                  + normal[2] * normal[2]);
-                    if (!(area2 > 0))
-                      continue;
-                    for (double &c : normal)
-                      c /= area2;
-                    const double gap
-                      = normal[0] * q[0] + normal[1] * q[1] + normal[2] * q[2];
-                    if (gap >= 0 || gap < -size[near[k]] || gap <= b.gap)
-                      continue;
-                    // Barycentric weights of the projection.
-                    double proj[3];
-                    for (unsigned int d = 0; d < 3; ++d)
-                      proj[d] = q[d] - gap * normal[d];
-                    const auto twice_area
-                      = [&](const double *e1, const double *e2)
-                    {
-                      return normal[0] * (e1[1] * e2[2] - e1[2] * e2[1])
-                             + normal[1] * (e1[2] * e2[0] - e1[0] * e2[2])
-                             + normal[2] * (e1[0] * e2[1] - e1[1] * e2[0]);
-                    };
-                    double to_b[3], to_c[3];
-                    for (unsigned int d = 0; d < 3; ++d)
-                    {
-                      to_b[d] = u[d] - proj[d];
-                      to_c[d] = w[d] - proj[d];
-                    }
-                    const double wa        = twice_area(to_b, to_c) / area2;
-                    const double wb        = twice_area(proj, w) / area2;
-                    const double wc        = 1 - wa - wb;
-                    const double tolerance = -1e-12;
-                    if (wa < tolerance || wb < tolerance || wc < tolerance)
-                      continue;
-                    b.segment    = near[k];
-                    b.gap        = gap;
-                    b.weights[0] = wa;
-                    b.weights[1] = wb;
-                    b.weights[2] = wc;
-                    for (unsigned int d = 0; d < 3; ++d)
-                      b.force[d] = normal[d]; // the normal, for now
-                  }
-                }
+            const unsigned int s  = candidates[k];
+            const auto        &sg = segments[s];
+            Projection         h;
+            if (!project(p,
+                         x + 3 * sg.nodes[0],
+                         x + 3 * sg.nodes[1],
+                         x + 3 * sg.nodes[2],
+                         h))
+              continue;
+            // Behind the plane, not deeper than the segment's size, and
+            // over the triangle, or beside it by at most a quarter of the
+            // depth: where a slightly bent surface leaves gaps between the
+            // triangles' prisms (the dead zones of node-to-segment
+            // contact) and at the edge of a face.
+            if (h.gap >= 0 || h.gap < -segment_reach[s]
+                || h.lateral > -0.5 * h.gap)
+              continue;
+            const double distance2 = h.gap * h.gap + h.lateral * h.lateral;
+            if (distance2 > best.distance2
+                || (distance2 == best.distance2 && sg.key > best.key))
+              continue;
+            best.distance2 = distance2;
+            best.segment   = s;
+            best.key       = sg.key;
+            best.gap       = h.gap;
+            std::copy_n(h.weights, 3, best.weights);
+            std::copy_n(h.normal, 3, best.normal);
           }
-        },
-        std::size_t(256));
-
-
-      // Forces, in particle order.
-      const double scale = penalty_factor / (first_step * first_step);
-      const double zeta  = restitution_damping_ratio(restitution);
-      for (std::size_t i = 0; i < n; ++i)
-      {
-        Contact c = best[i];
-        if (c.segment == numbers::invalid_unsigned_int)
-        {
-          cloud.surface_key[i]    = ParticleCloud::no_surface;
-          cloud.surface_offset[i] = 0;
-          continue;
-        }
-        c.particle             = i;
-        const auto  &sg        = segments[c.segment];
-        const double normal[3] = {c.force[0], c.force[1], c.force[2]};
-        // The contact point moves by sum_a w_a^2 F / m_a when the nodes
-        // take w_a F: its mass is 1 / sum_a (w_a^2 / m_a), and the pair's
-        // reduced mass mu sets the stiffness, the damping and the force
-        // that stops their relative sliding in one step.
-        double inverse_mu = 1 / cloud.mass[i], v_rel[3];
-        for (unsigned int d = 0; d < 3; ++d)
-          v_rel[d] = cloud.velocity[3 * i + d];
-        for (unsigned int a = 0; a < 3; ++a)
-        {
-          inverse_mu += c.weights[a] * c.weights[a] / m[3 * sg.nodes[a]];
+          if (best.key == no_segment)
+            continue;
+          best.slave = i;
+          best.rank  = rank;
+          // Behind the plane at the previous step, positions x - dt v.
+          const auto   &sg = segments[best.segment];
+          const double *vs = i < nodes.size() ? nodes[i].v
+                                              : cloud->velocity.data()
+                                                  + 3 * (i - nodes.size());
+          double        previous[4][3];
           for (unsigned int d = 0; d < 3; ++d)
-            v_rel[d] -= c.weights[a] * v[3 * sg.nodes[a] + d];
+          {
+            previous[3][d] = p[d] - previous_step * vs[d];
+            for (unsigned int a = 0; a < 3; ++a)
+              previous[a][d] = x[3 * sg.nodes[a] + d]
+                               - previous_step * v[3 * sg.nodes[a] + d];
+          }
+          Projection before;
+          best.previous_gap       = project(previous[3],
+                                      previous[0],
+                                      previous[1],
+                                      previous[2],
+                                      before)
+                                      ? before.gap
+                                      : 0.0;
+          best.point_inverse_mass = 0;
+          for (unsigned int d = 0; d < 3; ++d)
+            best.point_velocity[d] = 0;
+          for (unsigned int a = 0; a < 3; ++a)
+          {
+            const unsigned int n = sg.nodes[a];
+            best.point_inverse_mass
+              += best.weights[a] * best.weights[a] / m[3 * n];
+            for (unsigned int d = 0; d < 3; ++d)
+              best.point_velocity[d] += best.weights[a] * v[3 * n + d];
+          }
+          best.element_step = element_step[sg.element];
+          out.push_back(best);
         }
-        const double mu = 1 / inverse_mu;
-        // A particle found deep behind a segment it did not touch before
-        // got there unseen (past an edge, or the segment is new: its
-        // neighbour failed). The penalty counts only the penetration beyond
-        // that first depth, which follows the particle out: pushing it out
-        // at once would fling it with the spring's energy.
-        const std::uint64_t key    = 4 * std::uint64_t(sg.element) + sg.face;
-        double             &offset = cloud.surface_offset[i];
-        if (cloud.surface_key[i] != key)
-          offset = c.gap < -0.1 * size[c.segment] ? c.gap : 0.0;
-        else
-          offset = std::min(0.0, std::max(offset, c.gap));
-        cloud.surface_key[i] = key;
-        c.gap -= offset;
-        if (c.gap >= 0)
-          continue;
-        const double k  = scale * mu;
-        double       vn = 0;
-        for (unsigned int d = 0; d < 3; ++d)
-          vn += v_rel[d] * normal[d];
-        // The dashpot may pull while the particle is inside (the exact
-        // restitution of a spring-dashpot; see Ground).
-        const double fn = -k * c.gap - 2 * zeta * std::sqrt(k * mu) * vn;
-        double       ft[3], t2 = 0;
-        for (unsigned int d = 0; d < 3; ++d)
-        {
-          ft[d] = -mu * (v_rel[d] - vn * normal[d]) / dt;
-          t2 += ft[d] * ft[d];
-        }
-        const double limit = friction * std::max(fn, 0.0);
-        if (t2 > limit * limit)
-          for (double &f : ft)
-            f *= limit / std::sqrt(t2);
-        c.work   = 0;
-        c.energy = 0.5 * k * c.gap * c.gap;
-        for (unsigned int d = 0; d < 3; ++d)
-        {
-          const double spring = -k * c.gap * normal[d];
-          c.force[d]          = fn * normal[d] + ft[d];
-          // Friction and damping work: the force beyond the spring's.
-          c.work += (c.force[d] - spring) * v_rel[d] * dt;
-        }
-        found.push_back(c);
-      }
+      });
+  }
+
+  void
+  SurfaceContact::add_forces(SolidModel            &solid,
+                             const BoundarySurface &surface,
+                             ParticleCloud         *cloud,
+                             const double           previous_step,
+                             const double           dt)
+  {
+    mine.spring_energy            = 0;
+    mine.max_penetration          = 0;
+    mine.normal_force             = 0;
+    const bool        with_nodes  = nodes_are_slaves(surface);
+    const std::size_t n_particles = cloud ? cloud->size() : 0;
+    if (!with_nodes && n_particles == 0)
+    {
+      // The search is skipped entirely: one body that cannot touch
+      // itself, no debris.
+      nodes.clear();
+      built = false;
+      return;
+    }
+    if (with_nodes)
+      gather_node_slaves(solid);
+    else
+      nodes.clear();
+    if (search_is_stale(surface, cloud, with_nodes))
+      build_candidates(solid, surface, cloud, with_nodes);
+
+    std::vector<Hit> hits = find_hits(solid, surface, cloud, previous_step);
+    if (n_ranks > 1)
+    {
+      // Every rank sees every hit and keeps, per slave, the nearest one
+      // (ties: the smaller key): the same choice everywhere.
+      hits = all_gather_records(solid.communicator, hits);
+      std::stable_sort(hits.begin(),
+                       hits.end(),
+                       [](const Hit &a, const Hit &b)
+                       {
+                         if (a.slave != b.slave)
+                           return a.slave < b.slave;
+                         if (a.distance2 != b.distance2)
+                           return a.distance2 < b.distance2;
+                         return a.key < b.key;
+                       });
+      hits.erase(std::unique(hits.begin(),
+                             hits.end(),
+                             [](const Hit &a, const Hit &b)
+                             { return a.slave == b.slave; }),
+                 hits.end());
     }
 
-    // Every rank's contacts act on the (replicated) particles, in rank
-    // order; the reactions act on this rank's nodes.
-    const std::vector<Contact> all
-      = Utilities::MPI::n_mpi_processes(solid.communicator) == 1
-          ? found
-          : all_gather_records(solid.communicator, found);
-    for (const Contact &c : all)
-      for (unsigned int d = 0; d < 3; ++d)
-        cloud.force[3 * c.particle + d] += c.force[d];
-    const bool parallel_run
-      = Utilities::MPI::n_mpi_processes(solid.communicator) > 1;
+    const auto        &segments     = surface.segments();
+    const bool         parallel_run = n_ranks > 1;
     SolidModel::Vector reactions;
     if (parallel_run)
       reactions.reinit(solid.force);
     double *const f = parallel_run ? reactions.begin() : solid.force.begin();
-    for (const Contact &c : found)
+
+    for (const unsigned int n : solid.surface_nodes)
     {
-      const auto &sg = segments[c.segment];
+      node_key[n]    = no_segment;
+      node_offset[n] = 0;
+      node_gap[n]    = 0;
+    }
+    std::vector<std::uint64_t> particle_key(n_particles, no_segment);
+    std::vector<double>        particle_offset(n_particles, 0.0),
+      particle_gap(n_particles, 0.0);
+
+    for (const Hit &h : hits)
+    {
+      const bool        is_node = h.slave < nodes.size();
+      const std::size_t j       = h.slave - nodes.size();
+      const double      mass = is_node ? nodes[h.slave].mass : cloud->mass[j];
+      const double *vs = is_node ? nodes[h.slave].v : &cloud->velocity[3 * j];
+      const std::uint64_t old_key
+        = is_node ? nodes[h.slave].key : cloud->surface_key[j];
+      const double old_offset
+        = is_node ? nodes[h.slave].offset : cloud->surface_offset[j];
+      const double old_gap
+        = is_node ? nodes[h.slave].gap : cloud->surface_gap[j];
+      const Law &law = is_node ? body_law : debris_law;
+
+      // The same segment: the ignored depth follows the slave out. A new
+      // one: the penalty's gap goes on from the last step's (0 if none)
+      // by the slave's motion relative to the new plane, so a slave that
+      // was already behind it (it was there before the segment was, or it
+      // passes from one segment to another) gets no kick.
+      const double offset
+        = old_key == h.key
+            ? std::min(0.0, std::max(old_offset, h.gap))
+            : std::min(0.0,
+                       h.previous_gap
+                         - (old_key == no_segment ? 0.0 : old_gap));
+      const double gap = h.gap - offset;
+      if (is_node)
+      {
+        if (nodes[h.slave].rank == rank)
+        {
+          node_key[nodes[h.slave].local]    = h.key;
+          node_offset[nodes[h.slave].local] = offset;
+          node_gap[nodes[h.slave].local]    = std::min(gap, 0.0);
+        }
+      }
+      else
+      {
+        particle_key[j]    = h.key;
+        particle_offset[j] = offset;
+        particle_gap[j]    = std::min(gap, 0.0);
+      }
+      if (gap >= 0)
+        continue;
+
+      const double mu = 1 / (1 / mass + h.point_inverse_mass);
+      const double k  = penalty_factor * mu / (h.element_step * h.element_step);
+      double       v_rel[3], vn = 0;
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        v_rel[d] = vs[d] - h.point_velocity[d];
+        vn += v_rel[d] * h.normal[d];
+      }
+      // The dashpot may pull while the slave is inside (the exact
+      // restitution of a spring-dashpot; see Ground).
+      const double fn
+        = -k * gap - 2 * law.damping_ratio * std::sqrt(k * mu) * vn;
+      double ft[3], t2 = 0;
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        ft[d] = -mu * (v_rel[d] - vn * h.normal[d]) / dt;
+        t2 += ft[d] * ft[d];
+      }
+      const double limit = law.friction * std::max(fn, 0.0);
+      if (t2 > limit * limit)
+        for (double &c : ft)
+          c *= limit / std::sqrt(t2);
+      double force[3], work = 0;
+      for (unsigned int d = 0; d < 3; ++d)
+        force[d] = fn * h.normal[d] + ft[d];
+      // The work of friction and damping (the force beyond the spring's)
+      // over the step, at the mean of the relative velocity before and
+      // after it, as this force alone changes it: the leapfrog's own
+      // measure of work, exact where the force stops the sliding in one
+      // step.
+      for (unsigned int d = 0; d < 3; ++d)
+        work += (force[d] + k * gap * h.normal[d])
+                * (v_rel[d] + 0.5 * dt * force[d] / mu) * dt;
+
+      if (is_node)
+      {
+        if (nodes[h.slave].rank == rank)
+          for (unsigned int d = 0; d < 3; ++d)
+            solid.force.local_element(3 * nodes[h.slave].local + d) += force[d];
+      }
+      else
+        for (unsigned int d = 0; d < 3; ++d)
+          cloud->force[3 * j + d] += force[d];
+      if (h.rank != rank)
+        continue;
+      const auto &sg = segments[h.segment];
       for (unsigned int a = 0; a < 3; ++a)
         for (unsigned int d = 0; d < 3; ++d)
-          f[3 * sg.nodes[a] + d] -= c.weights[a] * c.force[d];
-      spring_energy += c.energy;
-      dissipated += c.work;
-      max_penetration = std::max(max_penetration, -c.gap);
+          f[3 * sg.nodes[a] + d] -= h.weights[a] * force[d];
+      mine.spring_energy += 0.5 * k * gap * gap;
+      mine.dissipated += work;
+      mine.max_penetration = std::max(mine.max_penetration, -gap);
+      if (is_node)
+        mine.normal_force += fn;
+    }
+    if (cloud)
+    {
+      cloud->surface_key    = std::move(particle_key);
+      cloud->surface_offset = std::move(particle_offset);
+      cloud->surface_gap    = std::move(particle_gap);
     }
     if (parallel_run)
     {
@@ -349,5 +844,16 @@ namespace hyfrac
       for (unsigned int i = 0; i < 3 * solid.n_owned_nodes(); ++i)
         solid.force.local_element(i) += reactions.local_element(i);
     }
+  }
+
+  SurfaceContact::Report
+  SurfaceContact::report(const MPI_Comm communicator) const
+  {
+    Report r;
+    r.spring_energy   = Utilities::MPI::sum(mine.spring_energy, communicator);
+    r.dissipated      = Utilities::MPI::sum(mine.dissipated, communicator);
+    r.max_penetration = Utilities::MPI::max(mine.max_penetration, communicator);
+    r.normal_force    = Utilities::MPI::sum(mine.normal_force, communicator);
+    return r;
   }
 } // namespace hyfrac

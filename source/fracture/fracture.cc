@@ -44,9 +44,9 @@ namespace hyfrac
   }
 
   void
-  Fracture::initialize(SolidModel &solid)
+  Fracture::initialize(SolidModel &solid, BoundarySurface &surface)
   {
-    boundary.build(solid);
+    boundary = &surface;
     known_failed.assign(solid.n_elements(), 0);
     intact_elements_at_node.assign(solid.n_local_nodes(), 0);
     for (const auto &nodes : solid.global_cells.local_nodes)
@@ -132,7 +132,7 @@ namespace hyfrac
     std::vector<unsigned int> cells;
     for (const Record &r : records)
       cells.push_back(r.cell);
-    boundary.remove_cells(solid, cells);
+    boundary->remove_cells(solid, cells);
 
     const unsigned int                owned = solid.n_owned_nodes();
     const auto                       &table = solid.global_cells.local_nodes;

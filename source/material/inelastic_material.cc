@@ -369,4 +369,13 @@ namespace hyfrac
                            4 * elastic.mu / (3 * elastic.density)};
     return update_element_block(law, solid, begin, end, dt);
   }
+
+  double
+  InelasticMaterial::reference_step_speed() const
+  {
+    // As in the kernel at J = 1: max(bulk + shear, 4 bulk) squared speeds.
+    const double bulk2  = eos.bulk_modulus / elastic.density;
+    const double shear2 = 4 * elastic.mu / (3 * elastic.density);
+    return std::sqrt(std::max(bulk2 + shear2, 4 * bulk2));
+  }
 } // namespace hyfrac

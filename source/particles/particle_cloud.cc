@@ -31,12 +31,14 @@ namespace hyfrac
       f(c.friction_work, 1);
       f(c.surface_key, 1);
       f(c.surface_offset, 1);
+      f(c.surface_gap, 1);
     }
   } // namespace
 
   void
   ParticleCloud::add(const std::vector<Birth> &births)
   {
+    ++revision;
     const std::size_t n = size() + births.size();
     for_each_array(*this,
                    [n](auto &a, const unsigned int k)
@@ -72,12 +74,14 @@ namespace hyfrac
       friction_work.push_back(0);
       surface_key.push_back(no_surface);
       surface_offset.push_back(0);
+      surface_gap.push_back(0);
     }
   }
 
   void
   ParticleCloud::remove(const std::size_t i)
   {
+    ++revision;
     const std::size_t last = size() - 1;
     for_each_array(*this,
                    [i, last](auto &a, const unsigned int k)

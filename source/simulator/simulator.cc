@@ -7,6 +7,7 @@
 #include <fstream>
 #include <hyfrac/base/atomic_file.h>
 #include <hyfrac/base/input_error.h>
+#include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/fracture/fracture.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/mesh/body_mesh.h>
@@ -201,6 +202,7 @@ namespace hyfrac
     }
     prm.leave_subsection();
     ground.parse_parameters(prm, file);
+    surface_contact.parse_parameters(prm, file);
 
     const unsigned int rank = Utilities::MPI::this_mpi_process(communicator);
     if (rank == 0)
@@ -226,7 +228,9 @@ namespace hyfrac
     std::vector<std::shared_ptr<MaterialModel>> materials;
     for (const auto &body : body_parameters)
       materials.push_back(body.material);
-    solid_model->build(meshes, materials);
+    const bool bodies_can_touch
+      = surface_contact.bodies_can_touch(body_parameters.size());
+    solid_model->build(meshes, materials, bodies_can_touch);
     set_initial_conditions(meshes);
     constraints.initialize(*solid_model, body_parameters);
     // Fracture and debris parameters are checked in every scene, but the
@@ -235,10 +239,15 @@ namespace hyfrac
     fracture_model->parse_parameters(prm, file);
     debris_cloud = std::make_unique<Debris>();
     debris_cloud->parse_parameters(prm, file);
-    debris_contact.parse_parameters(prm, file);
+    if (!solid_model->failed.empty() || bodies_can_touch)
+    {
+      boundary_surface = std::make_unique<BoundarySurface>();
+      boundary_surface->build(*solid_model);
+      surface_contact.initialize(*solid_model, body_parameters.size());
+    }
     if (!solid_model->failed.empty())
     {
-      fracture_model->initialize(*solid_model);
+      fracture_model->initialize(*solid_model, *boundary_surface);
       debris_cloud->initialize(*solid_model);
     }
     else
@@ -369,6 +378,12 @@ namespace hyfrac
   void
   Simulator::add_body_forces()
   {
+    // The particles' total force starts from their interaction forces,
+    // with gravity and the ground.
+    if (debris_cloud)
+      debris_cloud->add_external_forces(gravity,
+                                        ground,
+                                        0.5 * (previous_step + next_step));
     if (gravity.norm() == 0)
       return;
     SolidModel &solid = *solid_model;
@@ -378,20 +393,23 @@ namespace hyfrac
   }
 
   void
-  Simulator::add_contact_forces()
+  Simulator::add_surface_contact_forces()
   {
-    const double dt_average = 0.5 * (previous_step + next_step);
-    ground.add_forces(*solid_model, dt_average);
-    if (debris_cloud)
-    {
-      debris_cloud->add_external_forces(gravity, ground, dt_average);
-      debris_contact.add_forces(*solid_model,
-                                fracture_model->surface(),
-                                debris_cloud->cloud(),
-                                ground.penalty(),
-                                ground.first_time_step(),
-                                dt_average);
-    }
+    if (boundary_surface)
+      surface_contact.add_forces(*solid_model,
+                                 *boundary_surface,
+                                 debris_cloud ? &debris_cloud->cloud()
+                                              : nullptr,
+                                 previous_step,
+                                 0.5 * (previous_step + next_step));
+  }
+
+  void
+  Simulator::add_ground_forces()
+  {
+    // Last for the nodes: the ground's friction is computed from the total
+    // force.
+    ground.add_forces(*solid_model, 0.5 * (previous_step + next_step));
   }
 
   void
@@ -534,20 +552,22 @@ namespace hyfrac
       b.external_work += d.gravity_work;
       b.contact_energy += d.spring_energy;
       b.friction_work += d.friction_work;
-      b.contact_energy
-        += Utilities::MPI::sum(debris_contact.spring_energy, communicator);
-      b.friction_work
-        += Utilities::MPI::sum(debris_contact.dissipated, communicator);
-      b.max_penetration = std::max(
-        {b.max_penetration,
-         d.max_penetration,
-         Utilities::MPI::max(debris_contact.max_penetration, communicator)});
+      b.max_penetration = std::max(b.max_penetration, d.max_penetration);
       b.momentum += d.momentum;
       b.particle_mass           = d.mass;
       b.debris_interaction_work = d.interaction_work;
       b.conversion_loss
         = Utilities::MPI::sum(fracture_model->conversion_loss(), communicator)
           + debris_cloud->birth_contact_loss + conversion_contact_loss;
+    }
+
+    if (boundary_surface)
+    {
+      const SurfaceContact::Report c = surface_contact.report(communicator);
+      b.contact_energy += c.spring_energy;
+      b.friction_work += c.dissipated;
+      b.max_penetration       = std::max(b.max_penetration, c.max_penetration);
+      b.surface_contact_force = c.normal_force;
     }
 
     // The debris' interaction forces and the conversions are sources and
@@ -581,6 +601,8 @@ namespace hyfrac
     stats.add("momentum y (kg m/s)", b.momentum[1]);
     stats.add("momentum z (kg m/s)", b.momentum[2]);
     stats.add("max penetration (m)", b.max_penetration);
+    if (boundary_surface)
+      stats.add("surface contact force (N)", b.surface_contact_force);
     if (!solid_model->plastic_state.empty())
       stats.add("plastic work (J)", solid_model->plastic_work());
     if (!solid_model->hydro_state.empty())
@@ -697,8 +719,11 @@ namespace hyfrac
       ground.initialize(*solid_model, cfl_factor * stable);
     next_step = next_time_step(stable);
     add_body_forces();
-    add_contact_forces();
-    lap("body and contact forces");
+    lap("body and ground forces");
+    add_surface_contact_forces();
+    lap("surface contact");
+    add_ground_forces();
+    lap("body and ground forces");
 
     const bool at_end = current_time >= end_time * (1 - 1e-12)
                         || (max_steps > 0 && step_number >= max_steps);

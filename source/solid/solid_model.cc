@@ -23,7 +23,8 @@ namespace hyfrac
 
   void
   SolidModel::build(const std::vector<BodyMesh>                       &bodies,
-                    const std::vector<std::shared_ptr<MaterialModel>> &models)
+                    const std::vector<std::shared_ptr<MaterialModel>> &models,
+                    const bool with_topology)
   {
     materials = models;
 
@@ -185,7 +186,9 @@ namespace hyfrac
     {
       damage.assign(n_elements, 0.0);
       failed.assign(n_elements, 0);
-
+    }
+    if (!failed.empty() || with_topology)
+    {
       const unsigned int invalid = numbers::invalid_unsigned_int;
       const unsigned int n_cells = tria->n_active_cells();
       global_cells.local_nodes.assign(n_cells,

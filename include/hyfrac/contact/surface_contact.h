@@ -1,7 +1,9 @@
 #ifndef hyfrac_contact_surface_contact_h
 #define hyfrac_contact_surface_contact_h
 
+#include <cstdint>
 #include <hyfrac/base/parameter_file.h>
+#include <mpi.h>
 #include <vector>
 
 namespace hyfrac
@@ -11,27 +13,53 @@ namespace hyfrac
   struct ParticleCloud;
 
   /**
-   * Debris particles as slave nodes against the master segments of the
-   * intact mesh (Section 3.1 of the paper): penalty in the normal direction,
-   * Coulomb friction (equation 4) in the tangential one, a viscous normal
-   * damping for a chosen restitution, and every force applied to both
-   * sides: to the particle, and (opposite) to the segment's three nodes by
-   * the barycentric weights of the contact point.
+   * Contact of slave points with the master segments of the intact mesh
+   * (Section 3.1 and equation 4 of the paper), between bodies, within a
+   * broken body, and of debris particles with the surfaces.
    *
-   * A particle is in contact with a segment when its centre (the slave
-   * node: its radius plays no part here) lies behind the segment's plane,
-   * by less than the segment's size, and projects inside the triangle; of
-   * several, the one it is least deep behind. Stiffness k = kappa mu /
-   * dt0^2 with mu the reduced mass of the particle and the contact point,
-   * whose mass is 1 / sum_a (w_a^2 / m_a) (the ground's penalty, for two
-   * moving sides).
+   * Masters: the segments of the BoundarySurface. Slaves: the surface nodes
+   * of every body (when more than one body is in the scene, or a body can
+   * touch itself) and every debris particle (its centre). Every surface
+   * node is a slave and every surface face a master (two passes, symmetric
+   * between the bodies).
    *
-   * Search: the segments whose centres lie in the particles' bounding box
-   * (grown by the largest segment) go into a uniform grid each step; each
-   * particle looks at the 27 cells around it. The particles' forces are
-   * computed in parallel and the reactions summed in particle order, so
-   * the result does not depend on the number of threads; each rank handles
-   * its own segments and the particles' forces are summed over ranks.
+   * A slave is in contact with a segment when it lies behind the segment's
+   * plane, by less than the segment's size, and its projection on the
+   * plane falls inside the triangle or beside it by at most a quarter of
+   * the depth
+   * (the gaps between the prisms of a bent surface); of several, the one
+   * whose closest point is nearest. It is ignored if
+   * it was already behind that plane at the previous step without being in
+   * contact (it was there before the segment was: an initial overlap, a
+   * particle born inside, a face that a failure just uncovered): the
+   * penalty then counts only the penetration beyond that depth, which
+   * follows the slave out. A slave that passes from one segment to another
+   * keeps the penetration it had. Slave nodes never touch their own segments,
+   * and a slave node and a segment must face each other (the node's normal, the
+   * mean of its segments', against the segment's): neighbouring faces of a
+   * body's own surface are never in contact.
+   *
+   * Law: normal spring k = kappa mu / dt_e^2, with mu the reduced mass of
+   * the slave and the contact point (whose mass is 1 / sum_a w_a^2 / m_a
+   * for the barycentric weights w_a) and dt_e the stable step of the
+   * master's element (its smallest altitude over its wave speed): the
+   * element's stiffness and size, and omega dt <= sqrt(kappa) whatever the
+   * mesh, so that the explicit step stays stable. A dashpot for a chosen
+   * restitution, Coulomb friction (the force that stops the relative
+   * sliding in one step, capped at mu_f F_N), and every force applied to
+   * both sides: to the slave, and (opposite) to the segment's nodes by the
+   * weights.
+   *
+   * Search: candidate segments per slave within reach plus a skin, from a
+   * uniform grid (bucket sort) of the segments; rebuilt when any slave has
+   * moved half the skin, or the surface or the particles changed. The
+   * narrow phase runs every step on the candidates. Both are linear in the
+   * number of slaves and segments and run on all threads; contacts are
+   * applied in slave order, so the result does not depend on the number of
+   * threads. Under MPI every rank sees every slave (the surface nodes are
+   * gathered, the particles are replicated) and tests them against its own
+   * segments; the contacts found are gathered and each slave keeps the same
+   * one on every rank (doc/contact.md: what this costs).
    */
   class SurfaceContact
   {
@@ -41,39 +69,148 @@ namespace hyfrac
     void
     parse_parameters(dealii::ParameterHandler &prm, const ParameterFile &file);
 
-    /// Adds the contact forces of step n to the particles' and the nodes'
-    /// forces (the other forces must be in); @p penalty_factor and
-    /// @p first_step are the ground's.
+    /// Whether the bodies' surfaces can touch at all (more than one body,
+    /// or self contact from the start): then the boundary surface must
+    /// exist even if nothing can break.
+    bool
+    bodies_can_touch(const unsigned int n_bodies) const;
+
+    /// Sets the elements' stable steps; @p n_bodies as in the scene.
+    void
+    initialize(const SolidModel &solid, const unsigned int n_bodies);
+
+    /**
+     * Adds the contact forces of step n to the forces of the slave nodes,
+     * of the particles of @p cloud (may be null) and of the segments'
+     * nodes. @p previous_step brought the points where they are;
+     * @p dt_average is the velocity update's step.
+     */
     void
     add_forces(SolidModel            &solid,
                const BoundarySurface &surface,
-               ParticleCloud         &cloud,
-               const double           penalty_factor,
-               const double           first_step,
+               ParticleCloud         *cloud,
+               const double           previous_step,
                const double           dt_average);
 
-    /// Energy now in the springs, and the work of friction and damping so
-    /// far, J (summed over ranks); deepest penetration now, m.
-    double spring_energy   = 0;
-    double dissipated      = 0;
-    double max_penetration = 0;
+    /// Summed over ranks: the energy now in the springs, the work of
+    /// friction and damping so far (J), the deepest penetration now (m),
+    /// the normal force now between bodies (slave nodes only, N).
+    struct Report
+    {
+      double spring_energy   = 0;
+      double dissipated      = 0;
+      double max_penetration = 0;
+      double normal_force    = 0;
+    };
+    Report
+    report(const MPI_Comm communicator) const;
+
+    /// Whether the slave nodes take part (several bodies, or the surface
+    /// of one has opened).
+    bool
+    nodes_are_slaves(const BoundarySurface &surface) const;
+
+    /// Number of candidate-list builds so far.
+    unsigned int
+    n_searches() const
+    {
+      return searches;
+    }
 
   private:
-    double friction    = 0.5;
-    double restitution = 0.5;
-
-    struct Contact
+    enum class SelfContact
     {
-      unsigned int particle;
-      unsigned int segment;
-      double       weights[3];
-      double       force[3]; ///< on the particle
-      double       energy;   ///< in the spring
-      double       work;     ///< of friction and damping this step
-      double       gap;
+      automatic,
+      always,
+      never
     };
-    std::vector<Contact>      contacts;
-    std::vector<unsigned int> cell_start, cell_entries;
+    struct Law
+    {
+      double friction      = 0;
+      double damping_ratio = 0;
+    };
+
+    /// A surface node of some rank as every rank sees it this step.
+    struct NodeSlave
+    {
+      std::uint64_t global;
+      std::uint64_t key; ///< the segment touched at the last step, or none
+      double        x[3];
+      double        v[3];
+      double        mass;
+      double        offset;
+      double        gap; ///< the penalty's at the last step
+      unsigned int  body;
+      unsigned int  rank;
+      unsigned int  local; ///< on its rank
+    };
+
+    /// A slave behind one of this rank's segments.
+    struct Hit
+    {
+      unsigned int  slave;
+      unsigned int  segment; ///< on its rank
+      unsigned int  rank;
+      double        previous_gap; ///< from the plane at the last step
+      std::uint64_t key;
+      double        gap;       ///< < 0
+      double        distance2; ///< to the closest point, squared
+      double        weights[3];
+      double        normal[3];
+      double        point_velocity[3];
+      double        point_inverse_mass; ///< sum_a w_a^2 / m_a
+      double        element_step;
+    };
+
+    void
+    gather_node_slaves(const SolidModel &solid);
+    bool
+    search_is_stale(const BoundarySurface &surface,
+                    const ParticleCloud   *cloud,
+                    const bool             with_nodes) const;
+    void
+    build_candidates(const SolidModel      &solid,
+                     const BoundarySurface &surface,
+                     const ParticleCloud   *cloud,
+                     const bool             with_nodes);
+    std::vector<Hit>
+    find_hits(const SolidModel      &solid,
+              const BoundarySurface &surface,
+              const ParticleCloud   *cloud,
+              const double           previous_step) const;
+    const double *
+    slave_position(const ParticleCloud *cloud, const std::size_t i) const;
+
+    Law          body_law, debris_law;
+    double       penalty_factor = 0.1;
+    double       skin_factor    = 0.5;
+    SelfContact  self_contact   = SelfContact::automatic;
+    unsigned int n_bodies       = 1;
+    unsigned int rank           = 0;
+    unsigned int n_ranks        = 1;
+    /// Stable step of each local element at the reference state, s.
+    std::vector<double> element_step;
+
+    std::vector<NodeSlave> nodes; ///< this step's, in rank order
+    /// The contact state of the owned nodes (see NodeSlave).
+    std::vector<std::uint64_t> node_key;
+    std::vector<double>        node_offset;
+    std::vector<double>        node_gap;
+
+    // The candidate segments of slave i (nodes first, then particles):
+    // candidates[candidate_start[i] .. candidate_start[i + 1]).
+    std::vector<unsigned int> candidate_start, candidates;
+    std::vector<double>       built_position; ///< slaves' at the build
+    std::vector<double>       segment_reach;  ///< depth limit, per segment
+    bool                      built         = false;
+    bool                      built_nodes   = false;
+    unsigned int              built_surface = 0;
+    unsigned int              built_cloud   = 0;
+    std::size_t               built_n_nodes = 0;
+    double                    skin          = 0;
+    unsigned int              searches      = 0;
+
+    Report mine; ///< this rank's part
   };
 } // namespace hyfrac
 

@@ -4,7 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <hyfrac/base/parameter_file.h>
-#include <hyfrac/fracture/boundary_surface.h>
+#include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/particles/particle_cloud.h>
 #include <vector>
 
@@ -55,8 +55,10 @@ namespace hyfrac
     void
     parse_parameters(dealii::ParameterHandler &prm, const ParameterFile &file);
 
+    /// @p surface, built, is the one the failures open; it must outlive
+    /// this.
     void
-    initialize(SolidModel &solid);
+    initialize(SolidModel &solid, BoundarySurface &surface);
 
     /// Collects the elements that failed in the last step, on all ranks;
     /// returns whether there are any.
@@ -68,12 +70,6 @@ namespace hyfrac
     /// turned into particles get mass and velocity 0.
     std::vector<ParticleCloud::Birth>
     convert(SolidModel &solid, const double time);
-
-    const BoundarySurface &
-    surface() const
-    {
-      return boundary;
-    }
 
     Rule
     rule() const
@@ -104,8 +100,8 @@ namespace hyfrac
 
     std::vector<Record> records; ///< of the last collect_failures()
 
-    Rule            conversion_rule = Rule::node;
-    BoundarySurface boundary;
+    Rule             conversion_rule = Rule::node;
+    BoundarySurface *boundary        = nullptr;
     /// Failure flags as last seen, per local element.
     std::vector<std::uint8_t> known_failed;
     /// Intact elements around each local node, on all ranks.

@@ -25,6 +25,12 @@ namespace hyfrac
                 const double poisson_ratio);
 
     double
+    reference_step_speed() const override
+    {
+      return step_speed;
+    }
+
+    double
     bulk_modulus() const override
     {
       return lambda + 2 * mu / 3;

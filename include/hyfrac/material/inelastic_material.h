@@ -51,6 +51,9 @@ namespace hyfrac
     }
 
     double
+    reference_step_speed() const override;
+
+    double
     reference_density() const override
     {
       return elastic.density;

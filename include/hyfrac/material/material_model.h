@@ -35,6 +35,11 @@ namespace hyfrac
     virtual double
     bulk_modulus() const = 0;
 
+    /// The speed c of the stable-step estimate L / c at the reference
+    /// state, m/s (L: an element's smallest altitude).
+    virtual double
+    reference_step_speed() const = 0;
+
     /**
      * Advances the stress of the elements [@p begin, @p end) of @p solid from
      * the previous step to the current configuration, over the step @p dt

@@ -83,12 +83,17 @@ namespace hyfrac
     /// ground's friction, J.
     std::vector<double> interaction_work;
     std::vector<double> friction_work;
-    /// The segment (4 local element + face, this rank's) the particle
-    /// touched in the last step, or none; and the penetration it had when
-    /// it first touched it, which the penalty ignores (SurfaceContact).
+    /// The segment (BoundarySurface::Segment::key) the particle touched in
+    /// the last step, or none; the penetration it was found at, which the
+    /// penalty ignores; and the gap the penalty acted on (SurfaceContact).
     std::vector<std::uint64_t>     surface_key;
     std::vector<double>            surface_offset;
+    std::vector<double>            surface_gap;
     static constexpr std::uint64_t no_surface = ~std::uint64_t(0);
+
+    /// Changes whenever particles are added or removed (their indices
+    /// change).
+    unsigned int revision = 0;
   };
 } // namespace hyfrac
 

@@ -20,6 +20,7 @@
 
 namespace hyfrac
 {
+  class BoundarySurface;
   class FrameOutput;
   class Fracture;
   class Debris;
@@ -71,6 +72,8 @@ namespace hyfrac
       double friction_work   = 0;
       double relative_error  = 0;
       double max_penetration = 0;
+      /// Normal force between the surfaces of bodies now, N.
+      double surface_contact_force = 0;
       /// With debris: the work of the particles' interaction forces, and
       /// the kinetic energy lost in conversions (element rule), J.
       double debris_interaction_work = 0;
@@ -126,6 +129,19 @@ namespace hyfrac
       return debris_cloud.get();
     }
 
+    /// The master segments, null when no surfaces can touch; the contact
+    /// between them.
+    const BoundarySurface *
+    surface() const
+    {
+      return boundary_surface.get();
+    }
+    const SurfaceContact &
+    contact() const
+    {
+      return surface_contact;
+    }
+
     /// Advances one step (what run() repeats); returns false at the end.
     bool
     advance();
@@ -137,7 +153,9 @@ namespace hyfrac
     void
     add_body_forces();
     void
-    add_contact_forces();
+    add_surface_contact_forces();
+    void
+    add_ground_forces();
     void
     integrate();
     void
@@ -169,15 +187,16 @@ namespace hyfrac
     double               progress_interval;
     bool                 test_summary;
 
-    std::vector<BodyParameters>  body_parameters;
-    std::unique_ptr<SolidModel>  solid_model;
-    Ground                       ground;
-    VelocityConstraints          constraints;
-    std::unique_ptr<FrameOutput> frames;
-    std::unique_ptr<Fracture>    fracture_model;
-    std::unique_ptr<Debris>      debris_cloud;
-    SurfaceContact               debris_contact;
-    double                       initial_mass = 0;
+    std::vector<BodyParameters>      body_parameters;
+    std::unique_ptr<SolidModel>      solid_model;
+    Ground                           ground;
+    VelocityConstraints              constraints;
+    std::unique_ptr<FrameOutput>     frames;
+    std::unique_ptr<Fracture>        fracture_model;
+    std::unique_ptr<Debris>          debris_cloud;
+    std::unique_ptr<BoundarySurface> boundary_surface;
+    SurfaceContact                   surface_contact;
+    double                           initial_mass = 0;
     /// Largest change of the total momentum in one conversion, kg m/s.
     double conversion_momentum_error = 0;
     /// Energy of the ground springs of nodes that left the mesh, J.

@@ -71,11 +71,13 @@ namespace hyfrac
     /**
      * Builds the partitioned mesh of all bodies, the node numbering, the
      * connectivity, the lumped masses and the gather table. @p materials
-     * has one model per body.
+     * has one model per body. global_cells is filled if some material can
+     * fail or @p with_topology (contact between surfaces needs it).
      */
     void
     build(const std::vector<BodyMesh>                       &bodies,
-          const std::vector<std::shared_ptr<MaterialModel>> &materials);
+          const std::vector<std::shared_ptr<MaterialModel>> &materials,
+          const bool with_topology = false);
 
     /// Sums the element force buffer into @p force (owned and ghost nodes),
     /// then adds the contributions of other ranks to the owned entries.
@@ -216,7 +218,8 @@ namespace hyfrac
     /**
      * Every tetrahedron of every rank, as this rank sees it (the
      * triangulation is shared): what the fracture module needs to follow
-     * failures anywhere. Filled only when some material can fail.
+     * failures anywhere, and contact the faces of the boundary. Filled only
+     * when some material can fail or surfaces are in contact.
      */
     struct GlobalCells
     {

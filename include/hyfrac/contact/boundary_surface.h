@@ -1,5 +1,5 @@
-#ifndef hyfrac_fracture_boundary_surface_h
-#define hyfrac_fracture_boundary_surface_h
+#ifndef hyfrac_contact_boundary_surface_h
+#define hyfrac_contact_boundary_surface_h
 
 #include <array>
 #include <cstdint>
@@ -19,7 +19,8 @@ namespace hyfrac
    * segments go and the faces of its intact neighbours that it covered come
    * in, at a cost proportional to the number of failures, never a rebuild.
    * Each rank holds the segments of its own elements; a failure on another
-   * rank reaches it through the failure records every rank sees.
+   * rank reaches it through the failure records every rank sees. A node is
+   * a surface node when a segment of any rank has it.
    */
   class BoundarySurface
   {
@@ -29,6 +30,11 @@ namespace hyfrac
       std::array<unsigned int, 3> nodes; ///< local nodes, outward order
       unsigned int                element;
       unsigned int                face; ///< the vertex the face is opposite
+      /// The nodes' indices among all ranks' nodes (to know a slave node's
+      /// own segments).
+      std::array<std::uint64_t, 3> global_nodes;
+      /// Names the face on every rank: 4 global cell index + face.
+      std::uint64_t key;
     };
 
     /// The faces of the bodies' boundaries (no element has failed yet).
@@ -37,8 +43,9 @@ namespace hyfrac
 
     /// Updates the segments after the cells @p newly_failed (global cell
     /// indices, on any rank) failed; @p solid's failure flags and
-    /// global_cells must already say so. Returns whether the set of
-    /// surface nodes changed, and if so refreshes solid.surface_nodes.
+    /// global_cells must already say so. Called on every rank with the same
+    /// list. Returns whether the set of surface nodes changed, and if so
+    /// refreshes solid.surface_nodes.
     bool
     remove_cells(SolidModel                      &solid,
                  const std::vector<unsigned int> &newly_failed);
@@ -47,6 +54,21 @@ namespace hyfrac
     segments() const
     {
       return segment_list;
+    }
+
+    /// Changes with every change of the segments (on any rank).
+    unsigned int
+    revision() const
+    {
+      return changes;
+    }
+
+    /// Whether some element has failed: the surface has opened inside a
+    /// body, whose pieces may now touch each other.
+    bool
+    opened() const
+    {
+      return changes > 0;
     }
 
   private:
@@ -62,7 +84,7 @@ namespace hyfrac
     /// invalid.
     std::vector<unsigned int> segment_of_face;
     std::vector<unsigned int> segments_at_node;
-    bool                      nodes_changed = false;
+    unsigned int              changes = 0;
   };
 } // namespace hyfrac
 

@@ -1,5 +1,6 @@
 #include <deal.II/base/exceptions.h>
-#include <hyfrac/fracture/boundary_surface.h>
+#include <deal.II/base/mpi.h>
+#include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/solid/solid_model.h>
 
 namespace hyfrac
@@ -18,7 +19,7 @@ namespace hyfrac
         if (cells.neighbours[solid.element_global_index[e]][k]
             == invalid_unsigned_int)
           add(solid, e, k);
-    nodes_changed = false;
+    changes = 0;
   }
 
   void
@@ -27,7 +28,11 @@ namespace hyfrac
                        const unsigned int k)
   {
     const auto &c = solid.connectivity[e];
-    Segment     s{{{c[(k + 1) % 4], c[(k + 2) % 4], c[(k + 3) % 4]}}, e, k};
+    Segment     s{{{c[(k + 1) % 4], c[(k + 2) % 4], c[(k + 3) % 4]}},
+              e,
+              k,
+              {},
+              4 * std::uint64_t(solid.element_global_index[e]) + k};
     // Outward: the normal (b - a) x (c - a) points away from the vertex
     // opposite the face, in the reference configuration (elements are
     // positively oriented there).
@@ -46,11 +51,12 @@ namespace hyfrac
                                     + ao[2] * (ab[0] * ac[1] - ab[1] * ac[0]);
     if (towards_opposite > 0)
       std::swap(s.nodes[1], s.nodes[2]);
+    for (unsigned int i = 0; i < 3; ++i)
+      s.global_nodes[i] = solid.global_node_index(s.nodes[i]);
     segment_of_face[4 * e + k] = segment_list.size();
     segment_list.push_back(s);
     for (const unsigned int n : s.nodes)
-      if (segments_at_node[n]++ == 0)
-        nodes_changed = true;
+      ++segments_at_node[n];
   }
 
   void
@@ -60,8 +66,7 @@ namespace hyfrac
     if (i == invalid_unsigned_int)
       return;
     for (const unsigned int n : segment_list[i].nodes)
-      if (--segments_at_node[n] == 0)
-        nodes_changed = true;
+      --segments_at_node[n];
     // Swap-remove: the order stays a function of the failure history, the
     // same on any number of threads.
     const Segment last = segment_list.back();
@@ -98,13 +103,21 @@ namespace hyfrac
             add(solid, e2, k2);
       }
     }
-    if (!nodes_changed)
-      return false;
-    nodes_changed = false;
-    solid.surface_nodes.clear();
+    ++changes;
+    // A node may be on segments of other ranks only: the counts are summed
+    // at the owners.
+    SolidModel::Vector count;
+    count.reinit(solid.mass);
+    for (unsigned int n = 0; n < solid.n_local_nodes(); ++n)
+      count.local_element(3 * n) = segments_at_node[n];
+    count.compress(dealii::VectorOperation::add);
+    std::vector<unsigned int> nodes;
     for (unsigned int n = 0; n < solid.n_owned_nodes(); ++n)
-      if (segments_at_node[n] > 0)
-        solid.surface_nodes.push_back(n);
+      if (count.local_element(3 * n) > 0)
+        nodes.push_back(n);
+    if (nodes == solid.surface_nodes)
+      return false;
+    solid.surface_nodes = std::move(nodes);
     return true;
   }
 } // namespace hyfrac

@@ -1,0 +1,367 @@
+// Contact between the surfaces of bodies (Section 3.1 and equation 4 of the
+// paper), against analytic solutions and conservation laws:
+// 1. two identical elastic bars (nu = 0, so c = sqrt(E / rho) exactly) in a
+//    head-on collision, one at rest: they swap velocities; the contact
+//    stress plateau is rho c v / 2 and the contact lasts 2 L / c (1D wave
+//    theory: the compression wave runs to the far end and back), each
+//    within 3 %;
+// 2. an elastic block sliding down a deformable slab under gravity tilted
+//    by a = 30 degrees (the slab horizontal, clamped at its base): its
+//    acceleration is g (sin a - mu cos a) within 3 % (Coulomb's law for a
+//    rigid block, which the block's centre of mass obeys);
+// 3. an elastic ball dropped on a clamped steel plate: the energy balance
+//    (kinetic + strain + contact springs against the initial energy, the
+//    work of gravity and of friction) holds within 2 % at every step, and
+//    no node penetrates deeper than 2 % of the ball's smallest element
+//    altitude;
+// 4. self contact: a granite bar (made strong) cut in two by a layer of failed
+// elements,
+//    the halves thrown at each other: they collide, never interpenetrate
+//    (1 % of the element size), and separate with their momenta reversed
+//    (an elastic collision of equal bodies) within 5 %;
+// 5. a single intact body has no boundary surface and never searches.
+
+#include "tests.h"
+
+#include <hyfrac/contact/boundary_surface.h>
+#include <hyfrac/fracture/fracture.h>
+#include <hyfrac/material/material_model.h>
+
+using namespace hyfrac;
+using namespace hyfrac_test;
+
+namespace
+{
+  /// Mass and momentum of body @p b (this rank's nodes).
+  std::pair<double, dealii::Tensor<1, 3>>
+  body_momentum(const SolidModel &solid, const unsigned int b)
+  {
+    double               mass = 0;
+    dealii::Tensor<1, 3> p;
+    for (unsigned int n = 0; n < solid.n_owned_nodes(); ++n)
+      if (solid.node_body[n] == b)
+      {
+        const double m = solid.mass.local_element(3 * n);
+        mass += m;
+        for (unsigned int d = 0; d < 3; ++d)
+          p[d] += m * solid.velocity.local_element(3 * n + d);
+      }
+    return {mass, p};
+  }
+
+  std::string
+  box(const std::string &name,
+      const std::string &lower,
+      const std::string &upper,
+      const std::string &subdivisions,
+      const std::string &extra,
+      const std::string &material)
+  {
+    return "  subsection " + name
+           + "\n    set Mesh = box\n    set Box lower corner = " + lower
+           + "\n    set Box upper corner = " + upper
+           + "\n    set Box subdivisions = " + subdivisions + "\n" + extra
+           + material + "  end\n";
+  }
+
+  void
+  bars()
+  {
+    const double rho = 7800, E = 2e11, v = 10, L = 0.1, A = 1e-4;
+    const double c        = std::sqrt(E / rho);
+    const auto   material = material_section(rho, E, 0);
+    Simulator    simulator(write_prm(
+      "bars",
+      "subsection Simulation\n  set End time = 6e-5\n  set Gravity = 0, 0, "
+         "0\nend\n"
+        + output_section("bars")
+        + "subsection Contact\n  set Friction coefficient = 0\nend\n"
+             "subsection Bodies\n  set Names = a, b\n"
+        + box("a",
+              "-0.1, 0, 0",
+              "0, 0.01, 0.01",
+              "40, 4, 4",
+              "    set Velocity = 10, 0, 0\n",
+              material)
+        + box("b", "0, 0, 0", "0.1, 0.01, 0.01", "40, 4, 4", "", material)
+        + "end\n"));
+    std::vector<std::pair<double, double>> force; // time, N
+    while (simulator.advance())
+      force.emplace_back(
+        simulator.time(),
+        simulator.contact().report(MPI_COMM_WORLD).normal_force);
+    // The pulse rises and falls over a few steps (the penalty springs'
+    // compliance); its duration is taken at half its plateau, the
+    // plateau's mean over the middle half of the pulse.
+    double first = -1, last = -1;
+    for (const auto &[t, f] : force)
+      if (f > 0)
+      {
+        if (first < 0)
+          first = t;
+        last = t;
+      }
+    double sum = 0, n = 0;
+    for (const auto &[t, f] : force)
+      if (t > first + 0.25 * (last - first)
+          && t < first + 0.75 * (last - first))
+      {
+        sum += f;
+        ++n;
+      }
+    const double plateau = sum / n;
+    double       start = -1, end = -1;
+    for (const auto &[t, f] : force)
+      if (f > 0.5 * plateau)
+      {
+        if (start < 0)
+          start = t;
+        end = t;
+      }
+    std::cout << "bars: first to last contact force: "
+              << (last - first) / (2 * L / c) << " (2 L / c)" << std::endl;
+    check("bars: contact duration at half the plateau / (2 L / c)",
+          (end - start) / (2 * L / c),
+          1,
+          0.03);
+    check("bars: contact stress plateau / (rho c v / 2)",
+          plateau / A / (rho * c * v / 2),
+          1,
+          0.03);
+    const SolidModel &solid = simulator.solid();
+    const auto [ma, pa]     = body_momentum(solid, 0);
+    const auto [mb, pb]     = body_momentum(solid, 1);
+    check("bars: the moving bar stops: v_a / v", pa[0] / ma / v, 0, 0.03);
+    check("bars: the bar at rest takes its velocity: v_b / v",
+          pb[0] / mb / v,
+          1,
+          0.03);
+    check("bars: energy balance error (relative)",
+          simulator.balance().relative_error,
+          0,
+          1e-3);
+  }
+
+  void
+  incline()
+  {
+    const double       angle = M_PI / 6, g = 9.81, mu = 0.3;
+    const auto         material = material_section(2000, 2e9, 0.25);
+    std::ostringstream gravity;
+    gravity << std::setprecision(17) << g * std::sin(angle) << ", 0, "
+            << -g * std::cos(angle);
+    Simulator simulator(write_prm(
+      "incline",
+      "subsection Simulation\n  set End time = 0.02\n  set Gravity = "
+        + gravity.str() + "\nend\n" + output_section("incline")
+        + "subsection Contact\n  set Friction coefficient = 0.3\n"
+          "  set Restitution coefficient = 0.5\nend\n"
+          "subsection Bodies\n  set Names = slab, block\n"
+        + box("slab",
+              "0, 0, -0.02",
+              "0.3, 0.1, 0",
+              "30, 10, 2",
+              "    subsection Boundary conditions\n"
+              "      set Fixed velocity components = 4: xyz\n    end\n",
+              material)
+        + box("block",
+              "0.02, 0.025, 0",
+              "0.07, 0.075, 0.05",
+              "5, 5, 5",
+              "",
+              material)
+        + "end\n"));
+    // Least-squares slope of the block's velocity over the last 12 ms (the
+    // first ones settle the block onto its springs).
+    double st = 0, sv = 0, stt = 0, stv = 0, n = 0;
+    while (simulator.advance())
+    {
+      const double t = simulator.time();
+      if (t < 0.008)
+        continue;
+      const auto [m, p] = body_momentum(simulator.solid(), 1);
+      const double vx   = p[0] / m;
+      st += t;
+      sv += vx;
+      stt += t * t;
+      stv += t * vx;
+      ++n;
+    }
+    const double slope = (n * stv - st * sv) / (n * stt - st * st);
+    check("incline: acceleration / (g (sin a - mu cos a))",
+          slope / (g * (std::sin(angle) - mu * std::cos(angle))),
+          1,
+          0.03);
+  }
+
+  void
+  ball_on_plate()
+  {
+    Simulator         simulator(write_prm(
+      "ball",
+      "subsection Simulation\n  set End time = 3e-4\nend\n"
+        + output_section("ball")
+        + "subsection Bodies\n  set Names = plate, ball\n"
+        + box("plate",
+              "-0.05, -0.05, -0.01",
+              "0.05, 0.05, 0",
+              "20, 20, 2",
+              "    subsection Boundary conditions\n"
+                      "      set Fixed velocity components = 0: xyz, 1: xyz, 2: "
+                      "xyz, 3: xyz\n    end\n",
+              material_section(7800, 2e11, 0.3))
+        + "  subsection ball\n    set Mesh = sphere\n    set Radius = 0.02\n"
+                  "    set Refinements = 1\n    set Translation = 0, 0, 0.0201\n"
+                  "    set Velocity = 0, 0, -5\n"
+        + material_section(1100, 5e8, 0.35) + "  end\nend\n"));
+    const SolidModel &solid    = simulator.solid();
+    double            altitude = std::numeric_limits<double>::max();
+    for (unsigned int e = 0; e < solid.n_elements(); ++e)
+      if (solid.element_body[e] == 1)
+      {
+        const auto &c       = solid.connectivity[e];
+        double      largest = 0;
+        for (unsigned int k = 0; k < 4; ++k)
+        {
+          dealii::Tensor<1, 3> u, w;
+          for (unsigned int d = 0; d < 3; ++d)
+          {
+            const double a = solid.reference_position[3 * c[(k + 1) % 4] + d];
+            u[d] = solid.reference_position[3 * c[(k + 2) % 4] + d] - a;
+            w[d] = solid.reference_position[3 * c[(k + 3) % 4] + d] - a;
+          }
+          largest = std::max(largest, 0.5 * cross_product_3d(u, w).norm());
+        }
+        altitude = std::min(altitude, 3 * solid.reference_volume[e] / largest);
+      }
+    double worst_error = 0, deepest = 0, largest_force = 0;
+    while (simulator.advance())
+    {
+      const auto b  = simulator.balance();
+      worst_error   = std::max(worst_error, std::abs(b.relative_error));
+      deepest       = std::max(deepest, b.max_penetration);
+      largest_force = std::max(largest_force, b.surface_contact_force);
+    }
+    const auto [m, p] = body_momentum(solid, 1);
+    check_true("ball: it hit the plate and bounced back up",
+               largest_force > 0 && p[2] > 0);
+    check("ball: largest energy balance error (relative)",
+          worst_error,
+          0,
+          0.02);
+    check("ball: deepest penetration / smallest altitude of the ball",
+          deepest / altitude,
+          0,
+          0.02);
+  }
+
+  void
+  self_contact()
+  {
+    const double h = 0.005;
+    Simulator    simulator(write_prm(
+      "self",
+      "subsection Simulation\n  set End time = 5e-3\n  set Gravity = 0, 0, "
+         "0\nend\n"
+        + output_section("self")
+        + "subsection Contact\n  set Friction coefficient = 0\nend\n"
+             "subsection Bodies\n  set Names = bar\n"
+             "  subsection bar\n    set Mesh = box\n"
+             "    set Box lower corner = -0.0525, 0, 0\n"
+             "    set Box upper corner = 0.0525, 0.01, 0.01\n"
+             "    set Box subdivisions = 21, 2, 2\n"
+             "    set Initial velocity function = x < 0 ? 1 : -1; 0; 0\n"
+             "    subsection Material\n      set Library material = granite\n"
+             "      set Tensile strength = 100e6\n"
+             "    end\n  end\nend\n"));
+    SolidModel  &solid = simulator.solid();
+    check_true("self contact: the intact bar's surface is closed, no slave "
+               "node",
+               !simulator.contact().nodes_are_slaves(*simulator.surface()));
+    // The middle layer of hexahedra fails: its tetrahedra's vertices all
+    // lie on its faces, shared with the halves; no particle is born.
+    for (unsigned int e = 0; e < solid.n_elements(); ++e)
+    {
+      double centre = 0;
+      for (const unsigned int n : solid.connectivity[e])
+        centre += solid.reference_position[3 * n] / 4;
+      if (std::abs(centre) < h / 2)
+        solid.failed[e] = 1;
+    }
+    simulator.fracture()->collect_failures(solid);
+    const auto births = simulator.fracture()->convert(solid, 0);
+    check_true("self contact: the cut opens the surface; no particle",
+               births.empty()
+                 && simulator.contact().nodes_are_slaves(*simulator.surface()));
+
+    const auto left_momentum = [&]()
+    {
+      double p = 0;
+      for (unsigned int n = 0; n < solid.n_owned_nodes(); ++n)
+        if (solid.reference_position[3 * n] < 0)
+          p += solid.mass.local_element(3 * n)
+               * solid.velocity.local_element(3 * n);
+      return p;
+    };
+    const double before  = left_momentum();
+    double       deepest = 0, largest_force = 0;
+    while (simulator.advance())
+    {
+      const auto b  = simulator.balance();
+      deepest       = std::max(deepest, b.max_penetration);
+      largest_force = std::max(largest_force, b.surface_contact_force);
+    }
+    // The gap between the halves at the end.
+    double left = -1, right = 1;
+    for (unsigned int n = 0; n < solid.n_owned_nodes(); ++n)
+    {
+      const double x = solid.position.local_element(3 * n);
+      if (solid.reference_position[3 * n] < 0)
+        left = std::max(left, x);
+      else
+        right = std::min(right, x);
+    }
+    check_true("self contact: the halves collided and are apart again",
+               largest_force > 0 && right > left);
+    check("self contact: left half's momentum after / before",
+          left_momentum() / before,
+          -1,
+          0.05);
+    check("self contact: deepest penetration / element size",
+          deepest / h,
+          0,
+          0.01);
+  }
+
+  void
+  single_body()
+  {
+    Simulator simulator(
+      write_prm("single",
+                "subsection Simulation\n  set End time = 1e-4\nend\n"
+                  + output_section("single")
+                  + "subsection Bodies\n  set Names = cube\n"
+                  + box("cube",
+                        "0, 0, 0",
+                        "0.1, 0.1, 0.1",
+                        "2, 2, 2",
+                        "",
+                        material_section(1000, 1e9, 0.3))
+                  + "end\n"));
+    simulator.run();
+    check_true("a single intact body has no master segments and no search",
+               simulator.surface() == nullptr
+                 && simulator.contact().n_searches() == 0);
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  bars();
+  incline();
+  ball_on_plate();
+  self_contact();
+  single_body();
+}
