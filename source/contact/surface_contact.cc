@@ -170,7 +170,7 @@ namespace hyfrac
       "from the start (a body that folds), 'never'.");
     prm.declare_entry(
       "Search skin",
-      "0.5",
+      "0.25",
       Patterns::Double(0),
       "Margin of the contact candidate lists, as a fraction of the mean "
       "segment size (dimensionless): the lists are rebuilt when a surface "
@@ -522,6 +522,19 @@ namespace hyfrac
           d2 += std::pow(p[d] - centre[3 * s + d], 2);
         if (d2 > search[s] * search[s])
           continue;
+        // Within reach of the narrow phase, with the skin: at most R deep
+        // (or in front), and beside the triangle by at most a quarter of
+        // that.
+        const double reach = segment_reach[s];
+        Projection   h;
+        if (!project(p,
+                     x + 3 * sg.nodes[0],
+                     x + 3 * sg.nodes[1],
+                     x + 3 * sg.nodes[2],
+                     h)
+            || std::abs(h.gap) > reach + skin
+            || h.lateral > 0.25 * reach + skin)
+          continue;
         if (node)
         {
           if (std::find(sg.global_nodes.begin(),
@@ -570,6 +583,59 @@ namespace hyfrac
       std::size_t(256));
   }
 
+  void
+  SurfaceContact::update_frames(const SolidModel      &solid,
+                                const BoundarySurface &surface)
+  {
+    const auto         &segments = surface.segments();
+    const double *const x        = solid.position.begin();
+    planes.resize(segments.size());
+    duals.resize(segments.size());
+    parallel::apply_to_subranges(
+      std::size_t(0),
+      segments.size(),
+      [&](const std::size_t begin, const std::size_t end)
+      {
+        for (std::size_t s = begin; s < end; ++s)
+        {
+          const auto   &sg = segments[s];
+          SegmentPlane &g  = planes[s];
+          SegmentDual  &h  = duals[s];
+          const double *a = x + 3 * sg.nodes[0], *b = x + 3 * sg.nodes[1],
+                       *c = x + 3 * sg.nodes[2];
+          double u[3], w[3];
+          for (unsigned int d = 0; d < 3; ++d)
+          {
+            g.origin[d] = a[d];
+            u[d]        = b[d] - a[d];
+            w[d]        = c[d] - a[d];
+          }
+          const auto cross = [](const double *e, const double *f, double *out)
+          {
+            out[0] = e[1] * f[2] - e[2] * f[1];
+            out[1] = e[2] * f[0] - e[0] * f[2];
+            out[2] = e[0] * f[1] - e[1] * f[0];
+          };
+          cross(u, w, g.normal);
+          const double twice_area
+            = std::sqrt(g.normal[0] * g.normal[0] + g.normal[1] * g.normal[1]
+                        + g.normal[2] * g.normal[2]);
+          const double scale = twice_area > 0 ? 1 / twice_area : 0;
+          for (double &c : g.normal)
+            c *= scale;
+          // w_b = (q x w) . n / 2A = q . (w x n) / 2A, w_c = q . (n x u) / 2A.
+          cross(w, g.normal, h.b);
+          cross(g.normal, u, h.c);
+          for (unsigned int d = 0; d < 3; ++d)
+          {
+            h.b[d] *= scale;
+            h.c[d] *= scale;
+          }
+        }
+      },
+      std::size_t(1024));
+  }
+
   std::vector<SurfaceContact::Hit>
   SurfaceContact::find_hits(const SolidModel      &solid,
                             const BoundarySurface &surface,
@@ -591,64 +657,90 @@ namespace hyfrac
             continue;
           const double *p = slave_position(cloud, i);
           Hit           best;
-          best.distance2 = std::numeric_limits<double>::max();
-          best.key       = no_segment;
-          for (unsigned int k = candidate_start[i]; k < candidate_start[i + 1];
-               ++k)
+          best.distance2      = std::numeric_limits<double>::max();
+          best.key            = no_segment;
+          const auto consider = [&](const unsigned int s, const Projection &h)
           {
-            const unsigned int s  = candidates[k];
-            const auto        &sg = segments[s];
-            Projection         h;
-            if (!project(p,
-                         x + 3 * sg.nodes[0],
-                         x + 3 * sg.nodes[1],
-                         x + 3 * sg.nodes[2],
-                         h))
-              continue;
-            // Behind the plane, not deeper than the segment's size, and
-            // over the triangle, or beside it by at most a quarter of the
-            // depth: where a slightly bent surface leaves gaps between the
-            // triangles' prisms (the dead zones of node-to-segment
-            // contact) and at the edge of a face.
-            if (h.gap >= 0 || h.gap < -segment_reach[s]
-                || h.lateral > -0.5 * h.gap)
-              continue;
-            const double distance2 = h.gap * h.gap + h.lateral * h.lateral;
+            const double distance2  = h.gap * h.gap + h.lateral * h.lateral;
+            const std::uint64_t key = segments[s].key;
             if (distance2 > best.distance2
-                || (distance2 == best.distance2 && sg.key > best.key))
-              continue;
+                || (distance2 == best.distance2 && key > best.key))
+              return;
             best.distance2 = distance2;
             best.segment   = s;
-            best.key       = sg.key;
+            best.key       = key;
             best.gap       = h.gap;
             std::copy_n(h.weights, 3, best.weights);
             std::copy_n(h.normal, 3, best.normal);
+          };
+          // Behind the plane, not deeper than the segment's size, and over
+          // the triangle; failing that, beside it by at most a quarter of
+          // the depth: where a slightly bent surface leaves gaps between
+          // the triangles' prisms (the dead zones of node-to-segment
+          // contact) and at the edge of a face. Most candidates fail the
+          // first tests, on the plane alone.
+          bool beside_pending = false;
+          for (unsigned int k = candidate_start[i]; k < candidate_start[i + 1];
+               ++k)
+          {
+            const unsigned int  s = candidates[k];
+            const SegmentPlane &g = planes[s];
+            const double        q[3]
+              = {p[0] - g.origin[0], p[1] - g.origin[1], p[2] - g.origin[2]};
+            const double gap
+              = g.normal[0] * q[0] + g.normal[1] * q[1] + g.normal[2] * q[2];
+            if (!(gap < 0) || gap < -segment_reach[s])
+              continue;
+            const SegmentDual &dual = duals[s];
+            const double       wb
+              = dual.b[0] * q[0] + dual.b[1] * q[1] + dual.b[2] * q[2];
+            const double wc
+              = dual.c[0] * q[0] + dual.c[1] * q[1] + dual.c[2] * q[2];
+            const double w[3] = {1 - wb - wc, wb, wc};
+            // On an edge or a vertex up to rounding (meshes that match
+            // across the contact put every slave there) is inside.
+            constexpr double rounding = -1e-12;
+            if (w[0] >= rounding && w[1] >= rounding && w[2] >= rounding)
+            {
+              Projection h;
+              h.gap     = gap;
+              h.lateral = 0;
+              for (unsigned int a = 0; a < 3; ++a)
+                h.weights[a] = std::max(w[a], 0.0);
+              const double sum = h.weights[0] + h.weights[1] + h.weights[2];
+              for (double &weight : h.weights)
+                weight /= sum;
+              std::copy_n(g.normal, 3, h.normal);
+              consider(s, h);
+            }
+            else
+              beside_pending = true;
           }
+          if (best.key == no_segment && beside_pending)
+            for (unsigned int k = candidate_start[i];
+                 k < candidate_start[i + 1];
+                 ++k)
+            {
+              const unsigned int s  = candidates[k];
+              const auto        &sg = segments[s];
+              Projection         h;
+              if (project(p,
+                          x + 3 * sg.nodes[0],
+                          x + 3 * sg.nodes[1],
+                          x + 3 * sg.nodes[2],
+                          h)
+                  && h.gap < 0 && h.gap >= -segment_reach[s]
+                  && h.lateral <= -0.25 * h.gap)
+                consider(s, h);
+            }
           if (best.key == no_segment)
             continue;
-          best.slave = i;
-          best.rank  = rank;
-          // Behind the plane at the previous step, positions x - dt v.
-          const auto   &sg = segments[best.segment];
-          const double *vs = i < nodes.size() ? nodes[i].v
-                                              : cloud->velocity.data()
+          best.slave              = i;
+          best.rank               = rank;
+          const auto   &sg        = segments[best.segment];
+          const double *vs        = i < nodes.size() ? nodes[i].v
+                                                     : cloud->velocity.data()
                                                   + 3 * (i - nodes.size());
-          double        previous[4][3];
-          for (unsigned int d = 0; d < 3; ++d)
-          {
-            previous[3][d] = p[d] - previous_step * vs[d];
-            for (unsigned int a = 0; a < 3; ++a)
-              previous[a][d] = x[3 * sg.nodes[a] + d]
-                               - previous_step * v[3 * sg.nodes[a] + d];
-          }
-          Projection before;
-          best.previous_gap       = project(previous[3],
-                                      previous[0],
-                                      previous[1],
-                                      previous[2],
-                                      before)
-                                      ? before.gap
-                                      : 0.0;
           best.point_inverse_mass = 0;
           for (unsigned int d = 0; d < 3; ++d)
             best.point_velocity[d] = 0;
@@ -661,7 +753,31 @@ namespace hyfrac
               best.point_velocity[d] += best.weights[a] * v[3 * n + d];
           }
           best.element_step = element_step[sg.element];
+          best.previous_gap = 0;
           out.push_back(best);
+          // Where the slave was against this plane at the previous step
+          // (positions x - dt v), for a new contact only.
+          const std::uint64_t last_key
+            = i < nodes.size() ? nodes[i].key
+                               : cloud->surface_key[i - nodes.size()];
+          if (last_key == best.key)
+            continue;
+          double previous[4][3];
+          for (unsigned int d = 0; d < 3; ++d)
+          {
+            previous[3][d] = p[d] - previous_step * vs[d];
+            for (unsigned int a = 0; a < 3; ++a)
+              previous[a][d] = x[3 * sg.nodes[a] + d]
+                               - previous_step * v[3 * sg.nodes[a] + d];
+          }
+          Projection before;
+          out.back().previous_gap = project(previous[3],
+                                            previous[0],
+                                            previous[1],
+                                            previous[2],
+                                            before)
+                                      ? before.gap
+                                      : 0.0;
         }
       });
   }
@@ -693,6 +809,8 @@ namespace hyfrac
     if (search_is_stale(surface, cloud, with_nodes))
       build_candidates(solid, surface, cloud, with_nodes);
 
+    if (!candidates.empty())
+      update_frames(solid, surface);
     std::vector<Hit> hits = find_hits(solid, surface, cloud, previous_step);
     if (n_ranks > 1)
     {

@@ -162,6 +162,23 @@ namespace hyfrac
       double        element_step;
     };
 
+    /// A segment's plane this step (a vertex and the unit normal, zero for
+    /// a degenerate triangle), and the dual vectors giving the barycentric
+    /// weights of its other two vertices, w = d . (p - a): the narrow
+    /// phase's first test reads only the plane.
+    struct SegmentPlane
+    {
+      double origin[3];
+      double normal[3];
+    };
+    struct SegmentDual
+    {
+      double b[3];
+      double c[3];
+    };
+
+    void
+    update_frames(const SolidModel &solid, const BoundarySurface &surface);
     void
     gather_node_slaves(const SolidModel &solid);
     bool
@@ -183,7 +200,7 @@ namespace hyfrac
 
     Law          body_law, debris_law;
     double       penalty_factor = 0.1;
-    double       skin_factor    = 0.5;
+    double       skin_factor    = 0.25;
     SelfContact  self_contact   = SelfContact::automatic;
     unsigned int n_bodies       = 1;
     unsigned int rank           = 0;
@@ -202,6 +219,8 @@ namespace hyfrac
     std::vector<unsigned int> candidate_start, candidates;
     std::vector<double>       built_position; ///< slaves' at the build
     std::vector<double>       segment_reach;  ///< depth limit, per segment
+    std::vector<SegmentPlane> planes;
+    std::vector<SegmentDual>  duals;
     bool                      built         = false;
     bool                      built_nodes   = false;
     unsigned int              built_surface = 0;
