@@ -282,24 +282,31 @@ namespace hyfrac
   SurfaceContact::gather_node_slaves(const SolidModel &solid)
   {
     std::vector<NodeSlave> local(solid.surface_nodes.size());
-    for (std::size_t k = 0; k < local.size(); ++k)
-    {
-      const unsigned int n = solid.surface_nodes[k];
-      NodeSlave         &s = local[k];
-      s.global             = solid.global_node_index(n);
-      s.key                = node_key[n];
-      s.offset             = node_offset[n];
-      s.gap                = node_gap[n];
-      for (unsigned int d = 0; d < 3; ++d)
+    parallel::apply_to_subranges(
+      std::size_t(0),
+      local.size(),
+      [&](const std::size_t begin, const std::size_t end)
       {
-        s.x[d] = solid.position.local_element(3 * n + d);
-        s.v[d] = solid.velocity.local_element(3 * n + d);
-      }
-      s.mass  = solid.mass.local_element(3 * n);
-      s.body  = solid.node_body[n];
-      s.rank  = rank;
-      s.local = n;
-    }
+        for (std::size_t k = begin; k < end; ++k)
+        {
+          const unsigned int n = solid.surface_nodes[k];
+          NodeSlave         &s = local[k];
+          s.global             = solid.global_node_index(n);
+          s.key                = node_key[n];
+          s.offset             = node_offset[n];
+          s.gap                = node_gap[n];
+          for (unsigned int d = 0; d < 3; ++d)
+          {
+            s.x[d] = solid.position.local_element(3 * n + d);
+            s.v[d] = solid.velocity.local_element(3 * n + d);
+          }
+          s.mass  = solid.mass.local_element(3 * n);
+          s.body  = solid.node_body[n];
+          s.rank  = rank;
+          s.local = n;
+        }
+      },
+      std::size_t(2048));
     nodes = n_ranks == 1 ? std::move(local)
                          : all_gather_records(solid.communicator, local);
   }
@@ -623,6 +630,7 @@ namespace hyfrac
           const double scale = twice_area > 0 ? 1 / twice_area : 0;
           for (double &c : g.normal)
             c *= scale;
+          g.reach = segment_reach[s];
           // w_b = (q x w) . n / 2A = q . (w x n) / 2A, w_c = q . (n x u) / 2A.
           cross(w, g.normal, h.b);
           cross(g.normal, u, h.c);
@@ -689,7 +697,7 @@ namespace hyfrac
               = {p[0] - g.origin[0], p[1] - g.origin[1], p[2] - g.origin[2]};
             const double gap
               = g.normal[0] * q[0] + g.normal[1] * q[1] + g.normal[2] * q[2];
-            if (!(gap < 0) || gap < -segment_reach[s])
+            if (!(gap < 0) || gap < -g.reach)
               continue;
             const SegmentDual &dual = duals[s];
             const double       wb

@@ -163,13 +163,14 @@ namespace hyfrac
     };
 
     /// A segment's plane this step (a vertex and the unit normal, zero for
-    /// a degenerate triangle), and the dual vectors giving the barycentric
-    /// weights of its other two vertices, w = d . (p - a): the narrow
-    /// phase's first test reads only the plane.
+    /// a degenerate triangle, and its depth limit), and the dual vectors giving
+    /// the barycentric weights of its other two vertices, w = d . (p - a): the
+    /// narrow phase's first test reads only the plane.
     struct SegmentPlane
     {
       double origin[3];
       double normal[3];
+      double reach; ///< the depth limit R (from the last list build)
     };
     struct SegmentDual
     {
