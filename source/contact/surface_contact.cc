@@ -32,6 +32,39 @@ namespace hyfrac
       double normal[3];
     };
 
+    void
+    cross(const double *e, const double *f, double *out)
+    {
+      out[0] = e[1] * f[2] - e[2] * f[1];
+      out[1] = e[2] * f[0] - e[0] * f[2];
+      out[2] = e[0] * f[1] - e[1] * f[0];
+    }
+
+    /// The unit normal (b - a) x (c - a) / |...| of a triangle into @p n
+    /// (0 if degenerate), with its edges u = b - a, w = c - a; returns
+    /// twice its area.
+    double
+    unit_normal(const double *a,
+                const double *b,
+                const double *c,
+                double       *u,
+                double       *w,
+                double       *n)
+    {
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        u[d] = b[d] - a[d];
+        w[d] = c[d] - a[d];
+      }
+      cross(u, w, n);
+      const double twice_area
+        = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      const double scale = twice_area > 0 ? 1 / twice_area : 0;
+      for (unsigned int d = 0; d < 3; ++d)
+        n[d] *= scale;
+      return twice_area;
+    }
+
     /// False for a degenerate triangle.
     bool
     project(const double *p,
@@ -40,23 +73,13 @@ namespace hyfrac
             const double *c,
             Projection   &out)
     {
-      double u[3], w[3], q[3];
-      for (unsigned int d = 0; d < 3; ++d)
-      {
-        u[d] = b[d] - a[d];
-        w[d] = c[d] - a[d];
-        q[d] = p[d] - a[d];
-      }
-      double *n = out.normal;
-      n[0]      = u[1] * w[2] - u[2] * w[1];
-      n[1]      = u[2] * w[0] - u[0] * w[2];
-      n[2]      = u[0] * w[1] - u[1] * w[0];
-      const double twice_area
-        = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      double       u[3], w[3], q[3];
+      double      *n          = out.normal;
+      const double twice_area = unit_normal(a, b, c, u, w, n);
       if (!(twice_area > 0))
         return false;
       for (unsigned int d = 0; d < 3; ++d)
-        n[d] /= twice_area;
+        q[d] = p[d] - a[d];
       out.gap = n[0] * q[0] + n[1] * q[1] + n[2] * q[2];
       double proj[3], to_b[3], to_c[3];
       for (unsigned int d = 0; d < 3; ++d)
@@ -227,7 +250,13 @@ namespace hyfrac
   bool
   SurfaceContact::nodes_are_slaves(const BoundarySurface &surface) const
   {
-    return n_bodies > 1 || self_contact == SelfContact::always
+    return n_bodies > 1 || self_contact_on(surface);
+  }
+
+  bool
+  SurfaceContact::self_contact_on(const BoundarySurface &surface) const
+  {
+    return self_contact == SelfContact::always
            || (self_contact == SelfContact::automatic && surface.opened());
   }
 
@@ -246,20 +275,15 @@ namespace hyfrac
       double      largest = 0;
       for (unsigned int k = 0; k < 4; ++k)
       {
-        const double *a = x + 3 * c[(k + 1) % 4], *b = x + 3 * c[(k + 2) % 4],
-                     *cc = x + 3 * c[(k + 3) % 4];
-        double u[3], w[3];
-        for (unsigned int d = 0; d < 3; ++d)
-        {
-          u[d] = b[d] - a[d];
-          w[d] = cc[d] - a[d];
-        }
-        const double n[3] = {u[1] * w[2] - u[2] * w[1],
-                             u[2] * w[0] - u[0] * w[2],
-                             u[0] * w[1] - u[1] * w[0]};
-        largest
-          = std::max(largest,
-                     0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]));
+        double u[3], w[3], n[3];
+        largest = std::max(largest,
+                           0.5
+                             * unit_normal(x + 3 * c[(k + 1) % 4],
+                                           x + 3 * c[(k + 2) % 4],
+                                           x + 3 * c[(k + 3) % 4],
+                                           u,
+                                           w,
+                                           n));
       }
       const double speed
         = solid.materials[solid.element_body[e]]->reference_step_speed();
@@ -358,9 +382,7 @@ namespace hyfrac
     const double *const x        = solid.position.begin();
     const std::size_t   n_nodes  = nodes.size();
     const std::size_t   n_slaves = n_nodes + (cloud ? cloud->size() : 0);
-    const bool          self
-      = self_contact == SelfContact::always
-        || (self_contact == SelfContact::automatic && surface.opened());
+    const bool          self     = self_contact_on(surface);
 
     // The slave nodes' normals: the area-weighted mean of the normals of
     // their segments on every rank.
@@ -369,20 +391,10 @@ namespace hyfrac
     {
       SolidModel::Vector sum;
       sum.reinit(solid.mass);
-      for (const auto &s : segments)
-      {
-        Projection   face;
-        const double origin[3] = {0, 0, 0};
-        if (!project(origin,
-                     x + 3 * s.nodes[0],
-                     x + 3 * s.nodes[1],
-                     x + 3 * s.nodes[2],
-                     face))
-          continue;
-        for (const unsigned int n : s.nodes)
+      for (std::size_t s = 0; s < segments.size(); ++s)
+        for (const unsigned int n : segments[s].nodes)
           for (unsigned int d = 0; d < 3; ++d)
-            sum.local_element(3 * n + d) += face.normal[d];
-      }
+            sum.local_element(3 * n + d) += planes[s].normal[d];
       sum.compress(VectorOperation::add);
       std::vector<double> mine(3 * solid.surface_nodes.size());
       for (std::size_t k = 0; k < solid.surface_nodes.size(); ++k)
@@ -404,7 +416,7 @@ namespace hyfrac
     // limit) and unit normal. A slave can touch a segment within this
     // build's life if it is within sqrt(2) R + skin of its centre.
     const std::size_t   n_segments = segments.size();
-    std::vector<double> centre(3 * n_segments), normal(3 * n_segments);
+    std::vector<double> centre(3 * n_segments);
     segment_reach.assign(n_segments, 0.0);
     double size_sum = 0;
     for (std::size_t s = 0; s < n_segments; ++s)
@@ -422,13 +434,7 @@ namespace hyfrac
         segment_reach[s] = std::max(segment_reach[s], std::sqrt(r2));
       }
       size_sum += segment_reach[s];
-      Projection face;
-      if (project(c,
-                  x + 3 * sg.nodes[0],
-                  x + 3 * sg.nodes[1],
-                  x + 3 * sg.nodes[2],
-                  face))
-        std::copy(face.normal, face.normal + 3, &normal[3 * s]);
+      planes[s].reach = segment_reach[s];
     }
     const double total_segments
       = Utilities::MPI::sum(double(n_segments), solid.communicator);
@@ -554,10 +560,9 @@ namespace hyfrac
           // Facing each other, within about 80 degrees of head-on (not
           // merely by round-off, as a face's own neighbours at right
           // angles would be).
-          const double *m = &node_normal[3 * i];
-          if (m[0] * normal[3 * s] + m[1] * normal[3 * s + 1]
-                + m[2] * normal[3 * s + 2]
-              > -0.2)
+          const double *m      = &node_normal[3 * i];
+          const double *normal = planes[s].normal;
+          if (m[0] * normal[0] + m[1] * normal[1] + m[2] * normal[2] > -0.2)
             continue;
         }
         f(s);
@@ -608,29 +613,14 @@ namespace hyfrac
           const auto   &sg = segments[s];
           SegmentPlane &g  = planes[s];
           SegmentDual  &h  = duals[s];
-          const double *a = x + 3 * sg.nodes[0], *b = x + 3 * sg.nodes[1],
-                       *c = x + 3 * sg.nodes[2];
-          double u[3], w[3];
-          for (unsigned int d = 0; d < 3; ++d)
-          {
-            g.origin[d] = a[d];
-            u[d]        = b[d] - a[d];
-            w[d]        = c[d] - a[d];
-          }
-          const auto cross = [](const double *e, const double *f, double *out)
-          {
-            out[0] = e[1] * f[2] - e[2] * f[1];
-            out[1] = e[2] * f[0] - e[0] * f[2];
-            out[2] = e[0] * f[1] - e[1] * f[0];
-          };
-          cross(u, w, g.normal);
-          const double twice_area
-            = std::sqrt(g.normal[0] * g.normal[0] + g.normal[1] * g.normal[1]
-                        + g.normal[2] * g.normal[2]);
+          const double *a  = x + 3 * sg.nodes[0];
+          std::copy_n(a, 3, g.origin);
+          double       u[3], w[3];
+          const double twice_area = unit_normal(
+            a, x + 3 * sg.nodes[1], x + 3 * sg.nodes[2], u, w, g.normal);
           const double scale = twice_area > 0 ? 1 / twice_area : 0;
-          for (double &c : g.normal)
-            c *= scale;
-          g.reach = segment_reach[s];
+          // Set by the list build (a new segment has none until then).
+          g.reach = s < segment_reach.size() ? segment_reach[s] : 0;
           // w_b = (q x w) . n / 2A = q . (w x n) / 2A, w_c = q . (n x u) / 2A.
           cross(w, g.normal, h.b);
           cross(g.normal, u, h.c);
@@ -814,11 +804,13 @@ namespace hyfrac
       gather_node_slaves(solid);
     else
       nodes.clear();
-    if (search_is_stale(surface, cloud, with_nodes))
-      build_candidates(solid, surface, cloud, with_nodes);
-
-    if (!candidates.empty())
+    // The segments' planes serve the list build (normals) and the narrow
+    // phase.
+    const bool stale = search_is_stale(surface, cloud, with_nodes);
+    if (stale || !candidates.empty())
       update_frames(solid, surface);
+    if (stale)
+      build_candidates(solid, surface, cloud, with_nodes);
     std::vector<Hit> hits = find_hits(solid, surface, cloud, previous_step);
     if (n_ranks > 1)
     {

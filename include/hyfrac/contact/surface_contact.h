@@ -170,7 +170,7 @@ namespace hyfrac
     {
       double origin[3];
       double normal[3];
-      double reach; ///< the depth limit R (from the last list build)
+      double reach; ///< the depth limit R (set by the list build)
     };
     struct SegmentDual
     {
@@ -178,6 +178,9 @@ namespace hyfrac
       double c[3];
     };
 
+    /// Self contact is on (its mode, and whether the surface has opened).
+    bool
+    self_contact_on(const BoundarySurface &surface) const;
     void
     update_frames(const SolidModel &solid, const BoundarySurface &surface);
     void
