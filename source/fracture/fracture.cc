@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <deal.II/base/mpi.h>
 #include <hyfrac/base/all_gather.h>
+#include <hyfrac/base/rotation.h>
 #include <hyfrac/fracture/fracture.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/solid/solid_model.h>
@@ -15,6 +16,25 @@ namespace hyfrac
     sphere_radius(const double volume)
     {
       return std::cbrt(3 * std::abs(volume) / (4 * M_PI));
+    }
+
+    /**
+     * A particle's local frame from the mean deformation gradient of the
+     * elements it came from, each taken when it failed: the rotation of its
+     * polar decomposition times the cube root of its volume ratio, so that
+     * the neighbourhood of the particle is drawn rotated and scaled as the
+     * material was when it broke, and rigid afterwards (a particle has no
+     * spin). A mean that is inverted gives the identity.
+     */
+    std::array<double, 9>
+    birth_frame(const std::array<double, 9> &mean_deformation)
+    {
+      std::array<double, 9> frame = polar_rotation(mean_deformation);
+      const double          j     = determinant(mean_deformation);
+      const double          k     = j > 0 ? std::cbrt(j) : 1;
+      for (double &m : frame)
+        m *= k;
+      return frame;
     }
   } // namespace
 
@@ -55,7 +75,7 @@ namespace hyfrac
           ++intact_elements_at_node[n];
     failed_sums.assign(conversion_rule == Rule::node ? solid.n_local_nodes()
                                                      : 0,
-                       {{0, 0, 0, 0, std::numeric_limits<double>::max()}});
+                       FailedSums());
   }
 
   bool
@@ -75,7 +95,8 @@ namespace hyfrac
                  0,
                  solid.damage[e],
                  std::numeric_limits<double>::max(),
-                 0};
+                 0,
+                 {}};
         // The shape at failure: shortest edge, and the inradius 3 V / A.
         const auto   &c = solid.connectivity[e];
         const double *x = solid.position.begin();
@@ -109,6 +130,16 @@ namespace hyfrac
           r.pressure = solid.hydro_state[e].pressure;
         }
         r.inradius = area > 0 ? 3 * std::abs(r.volume) / area : 0;
+
+        const double *x0 = solid.reference_position.data();
+        Matrix3       current, reference;
+        for (unsigned int i = 0; i < 3; ++i)
+          for (unsigned int k = 0; k < 3; ++k)
+          {
+            current[3 * i + k]   = x[3 * c[k + 1] + i] - x[3 * c[0] + i];
+            reference[3 * i + k] = x0[3 * c[k + 1] + i] - x0[3 * c[0] + i];
+          }
+        r.deformation = multiply(current, inverse(reference));
         mine.push_back(r);
       }
     records.clear();
@@ -159,7 +190,8 @@ namespace hyfrac
                                r.volume,
                                std::max(r.pressure, 0.0),
                                r.damage,
-                               std::min(sphere_radius(r.volume), r.inradius)};
+                               std::min(sphere_radius(r.volume), r.inradius),
+                               birth_frame(r.deformation)};
         double               kinetic = 0;
         for (const unsigned int n : nodes)
           for (unsigned int d = 0; d < 3; ++d)
@@ -188,12 +220,14 @@ namespace hyfrac
         {
           const double v0
             = r.mass / solid.materials[r.body]->reference_density();
-          auto &s = failed_sums[n];
-          s[0] += v0;
-          s[1] += v0 * r.pressure;
-          s[2] += v0 * r.damage;
-          s[3] += 0.25 * r.volume;
-          s[4] = std::min(s[4], r.shortest_edge);
+          FailedSums &s = failed_sums[n];
+          s.v0 += v0;
+          s.pressure += v0 * r.pressure;
+          s.damage += v0 * r.damage;
+          s.volume += 0.25 * r.volume;
+          s.shortest_edge = std::min(s.shortest_edge, r.shortest_edge);
+          for (unsigned int k = 0; k < 9; ++k)
+            s.deformation[k] += v0 * r.deformation[k];
         }
         if (intact_elements_at_node[n] == 0)
           leaving.push_back(n);
@@ -204,7 +238,10 @@ namespace hyfrac
     {
       if (conversion_rule == Rule::node)
       {
-        const auto          &s = failed_sums[n];
+        const FailedSums     &s = failed_sums[n];
+        std::array<double, 9> mean_deformation;
+        for (unsigned int k = 0; k < 9; ++k)
+          mean_deformation[k] = s.deformation[k] / s.v0;
         ParticleCloud::Birth b{solid.global_node_index(n),
                                solid.node_body[n],
                                time,
@@ -212,10 +249,12 @@ namespace hyfrac
                                {},
                                {},
                                solid.mass.local_element(3 * n),
-                               s[3],
-                               std::max(s[1] / s[0], 0.0),
-                               s[2] / s[0],
-                               std::min(sphere_radius(s[3]), 0.5 * s[4])};
+                               s.volume,
+                               std::max(s.pressure / s.v0, 0.0),
+                               s.damage / s.v0,
+                               std::min(sphere_radius(s.volume),
+                                        0.5 * s.shortest_edge),
+                               birth_frame(mean_deformation)};
         for (unsigned int d = 0; d < 3; ++d)
         {
           b.position[d]           = x[3 * n + d];

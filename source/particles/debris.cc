@@ -243,6 +243,8 @@ namespace hyfrac
         birth_contact_loss += kinetic_before - kinetic_after;
         c.mass[j] = total;
         c.volume[j] += b.volume;
+        c.merged_id.push_back(b.id);
+        c.merged_into.push_back(c.id[j]);
         ++n_merged;
         continue;
       }

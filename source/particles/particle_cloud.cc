@@ -27,6 +27,7 @@ namespace hyfrac
       f(c.body, 1);
       f(c.reference_position, 3);
       f(c.birth_position, 3);
+      f(c.birth_frame, 9);
       f(c.interaction_work, 1);
       f(c.friction_work, 1);
       f(c.surface_key, 1);
@@ -59,6 +60,8 @@ namespace hyfrac
         reference_position.push_back(b.reference_position[d]);
         birth_position.push_back(b.position[d]);
       }
+      for (const double m : b.frame)
+        birth_frame.push_back(m);
       mass.push_back(b.mass);
       volume.push_back(b.volume);
       radius.push_back(b.radius);

@@ -12,6 +12,7 @@
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/mesh/body_mesh.h>
 #include <hyfrac/output/frame_output.h>
+#include <hyfrac/output/snapshot_writer.h>
 #include <hyfrac/particles/debris.h>
 #include <hyfrac/simulator/simulator.h>
 #include <iomanip>
@@ -107,6 +108,15 @@ namespace hyfrac
                         Patterns::Bool(),
                         "Write VTU frames and the PVD series; if false, only "
                         "the statistics are written.");
+      prm.declare_entry(
+        "Write snapshots",
+        "auto",
+        Patterns::Selection("auto|true|false"),
+        "Write an HDF5 snapshot per frame (snapshots/snapshot-N.h5: the "
+        "reference mesh, node positions, vertex damage, failure flags and "
+        "the particles with their birth records), which hyfrac-surface "
+        "turns into fragment surfaces. auto: in scenes in which something "
+        "can break.");
       prm.declare_entry("Progress interval",
                         "5",
                         Patterns::Double(0),
@@ -188,6 +198,7 @@ namespace hyfrac
     output_directory  = prm.get("Directory");
     frame_interval    = prm.get_double("Frame interval");
     write_frames      = prm.get_bool("Write frames");
+    snapshot_mode     = prm.get("Write snapshots");
     progress_interval = prm.get_double("Progress interval");
     test_summary      = prm.get_bool("Test summary");
     prm.leave_subsection();
@@ -259,6 +270,10 @@ namespace hyfrac
 
     stats  = Statistics(output_directory + "/statistics.txt");
     frames = std::make_unique<FrameOutput>(output_directory, communicator);
+    if (snapshot_mode == "true"
+        || (snapshot_mode == "auto" && fracture_model != nullptr))
+      snapshots
+        = std::make_unique<SnapshotWriter>(output_directory, communicator);
 
     initial_strain_energy = solid_model->stored_elastic_energy();
     const Balance start   = balance();
@@ -644,7 +659,7 @@ namespace hyfrac
     }
     stats.end_row(Utilities::MPI::this_mpi_process(communicator) == 0);
 
-    if (write_frames)
+    if (write_frames || snapshots)
     {
       const SolidModel &solid = *solid_model;
       auto              v     = solid.velocity;
@@ -660,10 +675,36 @@ namespace hyfrac
         for (std::size_t i = 0; i < c.size(); ++i)
           for (unsigned int d = 0; d < 3; ++d)
             pv[3 * i + d] += half * c.force[3 * i + d] / c.mass[i];
-        frames->write(solid, v, current_time, &c, &pv);
+        if (write_frames)
+          frames->write(solid, v, current_time, &c, &pv);
+        if (snapshots)
+          snapshots->write(solid,
+                           v,
+                           &c,
+                           &pv,
+                           fracture_model->rule() == Fracture::Rule::node
+                             ? "node"
+                             : "element",
+                           current_time,
+                           step_number,
+                           n_snapshots);
       }
       else
-        frames->write(solid, v, current_time);
+      {
+        if (write_frames)
+          frames->write(solid, v, current_time);
+        if (snapshots)
+          snapshots->write(solid,
+                           v,
+                           nullptr,
+                           nullptr,
+                           "none",
+                           current_time,
+                           step_number,
+                           n_snapshots);
+      }
+      if (snapshots)
+        ++n_snapshots;
     }
     while (frame_interval > 0
            && next_frame * frame_interval <= current_time * (1 + 1e-12))

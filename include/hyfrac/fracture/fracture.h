@@ -6,6 +6,7 @@
 #include <hyfrac/base/parameter_file.h>
 #include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/particles/particle_cloud.h>
+#include <limits>
 #include <vector>
 
 namespace hyfrac
@@ -96,6 +97,9 @@ namespace hyfrac
       double        damage;        ///< at failure
       double        shortest_edge; ///< at failure, m
       double        inradius;      ///< at failure, m
+      /// The deformation gradient at failure, row-major: after failure
+      /// the element's nodes move freely and its shape means nothing.
+      std::array<double, 9> deformation;
     };
 
     std::vector<Record> records; ///< of the last collect_failures()
@@ -106,10 +110,18 @@ namespace hyfrac
     std::vector<std::uint8_t> known_failed;
     /// Intact elements around each local node, on all ranks.
     std::vector<unsigned int> intact_elements_at_node;
-    /// Per local node: sums over its failed elements of V0, V0 p, V0 phi
-    /// and V / 4, and their shortest edge (node rule).
-    std::vector<std::array<double, 5>> failed_sums;
-    double                             kinetic_loss = 0;
+    /// Per local node, over its failed elements (node rule).
+    struct FailedSums
+    {
+      double                v0            = 0; ///< sum of V0
+      double                pressure      = 0; ///< sum of V0 p
+      double                damage        = 0; ///< sum of V0 phi
+      double                volume        = 0; ///< sum of V / 4
+      double                shortest_edge = std::numeric_limits<double>::max();
+      std::array<double, 9> deformation{}; ///< sum of V0 F
+    };
+    std::vector<FailedSums> failed_sums;
+    double                  kinetic_loss = 0;
   };
 } // namespace hyfrac
 

@@ -35,6 +35,9 @@ namespace hyfrac
       double                damage;
       /// The radius of the sphere of that volume, or less (see Fracture).
       double radius;
+      /// Maps reference offsets from the particle to offsets in space,
+      /// k R (Fracture says how), row-major.
+      std::array<double, 9> frame;
     };
 
     /// Ids: a node rule particle has the global node index, an element
@@ -79,6 +82,10 @@ namespace hyfrac
     /// frame, fixed at birth.
     std::vector<double> reference_position;
     std::vector<double> birth_position;
+    /// The particle's local frame, fixed at birth (9 per particle,
+    /// row-major): a point of its neighbourhood at reference offset dX from
+    /// the particle is drawn at x + frame dX (the surface reconstruction).
+    std::vector<double> birth_frame;
     /// Work done on the particle by the interaction forces and by the
     /// ground's friction, J.
     std::vector<double> interaction_work;
@@ -90,6 +97,13 @@ namespace hyfrac
     std::vector<double>            surface_offset;
     std::vector<double>            surface_gap;
     static constexpr std::uint64_t no_surface = ~std::uint64_t(0);
+
+    /// Births that joined an existing particle (Debris): the id each
+    /// would have had, and the id of the particle it joined, in the order
+    /// they happened. The surface reconstruction draws their piece with
+    /// that particle.
+    std::vector<std::uint64_t> merged_id;
+    std::vector<std::uint64_t> merged_into;
 
     /// Changes whenever particles are added or removed (their indices
     /// change).

@@ -22,6 +22,7 @@ namespace hyfrac
 {
   class BoundarySurface;
   class FrameOutput;
+  class SnapshotWriter;
   class Fracture;
   class Debris;
 
@@ -184,6 +185,8 @@ namespace hyfrac
     std::string          output_directory;
     double               frame_interval;
     bool                 write_frames;
+    std::string          snapshot_mode;
+    unsigned int         n_snapshots = 0;
     double               progress_interval;
     bool                 test_summary;
 
@@ -192,6 +195,7 @@ namespace hyfrac
     Ground                           ground;
     VelocityConstraints              constraints;
     std::unique_ptr<FrameOutput>     frames;
+    std::unique_ptr<SnapshotWriter>  snapshots;
     std::unique_ptr<Fracture>        fracture_model;
     std::unique_ptr<Debris>          debris_cloud;
     std::unique_ptr<BoundarySurface> boundary_surface;
