@@ -16,7 +16,13 @@ project(hyfrac CXX)
 
 file(GLOB_RECURSE HYFRAC_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/source/*.cc)
-list(REMOVE_ITEM HYFRAC_SOURCES ${CMAKE_SOURCE_DIR}/source/main.cc)
+list(REMOVE_ITEM HYFRAC_SOURCES ${CMAKE_SOURCE_DIR}/source/main.cc
+  ${CMAKE_SOURCE_DIR}/source/hyfrac_surface.cc)
+# The fragment surfaces (source/surface, CGAL) are a library of their own:
+# the simulation does not compile or link CGAL.
+file(GLOB_RECURSE HYFRAC_SURFACE_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/source/surface/*.cc)
+list(REMOVE_ITEM HYFRAC_SOURCES ${HYFRAC_SURFACE_SOURCES})
 
 add_library(hyfrac-core ${HYFRAC_SOURCES})
 target_include_directories(hyfrac-core PUBLIC ${CMAKE_SOURCE_DIR}/include)
@@ -39,6 +45,17 @@ add_executable(hyfrac ${CMAKE_SOURCE_DIR}/source/main.cc)
 target_link_libraries(hyfrac hyfrac-core)
 target_compile_options(hyfrac PRIVATE -Wall -Wextra)
 deal_ii_setup_target(hyfrac)
+
+add_library(hyfrac-surface ${HYFRAC_SURFACE_SOURCES})
+target_link_libraries(hyfrac-surface hyfrac-core)
+target_compile_options(hyfrac-surface PRIVATE -Wall -Wextra)
+deal_ii_setup_target(hyfrac-surface)
+
+add_executable(hyfrac-surface-bin ${CMAKE_SOURCE_DIR}/source/hyfrac_surface.cc)
+set_target_properties(hyfrac-surface-bin PROPERTIES OUTPUT_NAME hyfrac-surface)
+target_link_libraries(hyfrac-surface-bin hyfrac-surface)
+target_compile_options(hyfrac-surface-bin PRIVATE -Wall -Wextra)
+deal_ii_setup_target(hyfrac-surface-bin)
 
 enable_testing()
 add_subdirectory(tests)

@@ -6,7 +6,7 @@
 # Tests that run a scene of prm/ find it through this.
 add_compile_definitions(HYFRAC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 set(TEST_TARGET hyfrac)
-set(TEST_LIBRARIES hyfrac-core)
+set(TEST_LIBRARIES hyfrac-surface hyfrac-core)
 deal_ii_pickup_tests(hyfrac)
 
 file(GLOB _bad_inputs ${CMAKE_CURRENT_SOURCE_DIR}/bad_input/*.prm)

@@ -1,0 +1,767 @@
+#include <algorithm>
+#include <cmath>
+#include <hyfrac/base/input_error.h>
+#include <hyfrac/base/rotation.h>
+#include <hyfrac/output/snapshot.h>
+#include <hyfrac/surface/tetrahedral_splitting.h>
+#include <numeric>
+
+namespace hyfrac
+{
+  namespace
+  {
+    using Vec3 = std::array<double, 3>;
+
+    Vec3
+    minus(const Vec3 &a, const Vec3 &b)
+    {
+      return {{a[0] - b[0], a[1] - b[1], a[2] - b[2]}};
+    }
+    Vec3
+    cross(const Vec3 &a, const Vec3 &b)
+    {
+      return {{a[1] * b[2] - a[2] * b[1],
+               a[2] * b[0] - a[0] * b[2],
+               a[0] * b[1] - a[1] * b[0]}};
+    }
+    double
+    dot(const Vec3 &a, const Vec3 &b)
+    {
+      return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    }
+    double
+    norm(const Vec3 &a)
+    {
+      return std::sqrt(dot(a, a));
+    }
+    Vec3
+    at(const std::vector<double> &v, const std::size_t i)
+    {
+      return {{v[3 * i], v[3 * i + 1], v[3 * i + 2]}};
+    }
+
+    std::uint64_t
+    edge_key(const unsigned int a, const unsigned int b)
+    {
+      return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+    }
+
+    /// The frame of a triangle (equations 12-14): centroid, axes N_x along
+    /// the first edge, N_z normal, N_y = N_z x N_x (rows of @p axes), and
+    /// perimeter.
+    struct TriangleFrame
+    {
+      Vec3    centre;
+      Matrix3 axes;
+      double  perimeter;
+
+      TriangleFrame(const Vec3 &a, const Vec3 &b, const Vec3 &c)
+      {
+        for (unsigned int d = 0; d < 3; ++d)
+          centre[d] = (a[d] + b[d] + c[d]) / 3;
+        const Vec3 u = minus(b, a), w = minus(c, a);
+        perimeter    = norm(u) + norm(w) + norm(minus(c, b));
+        Vec3 z       = cross(u, w);
+        Vec3 x       = u;
+        const double lx = norm(x), lz = norm(z);
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          x[d] /= lx;
+          z[d] /= lz;
+        }
+        const Vec3 y = cross(z, x);
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          axes[d]     = x[d];
+          axes[3 + d] = y[d];
+          axes[6 + d] = z[d];
+        }
+      }
+    };
+
+    /// Union-find with path halving.
+    struct DisjointSets
+    {
+      std::vector<unsigned int> parent;
+      explicit DisjointSets(const std::size_t n)
+          : parent(n)
+      {
+        std::iota(parent.begin(), parent.end(), 0u);
+      }
+      unsigned int
+      find(unsigned int i)
+      {
+        while (parent[i] != i)
+          i = parent[i] = parent[parent[i]];
+        return i;
+      }
+      void
+      join(const unsigned int a, const unsigned int b)
+      {
+        const unsigned int ra = find(a), rb = find(b);
+        // The lower root wins: pieces are numbered by their lowest node.
+        if (ra < rb)
+          parent[rb] = ra;
+        else
+          parent[ra] = rb;
+      }
+    };
+
+    /// A point of the split: a vertex, edge, face or centre of the mesh as
+    /// seen by one piece (each piece has its own copy).
+    struct PointKey
+    {
+      std::uint32_t kind, i, j, k, piece;
+      bool
+      operator==(const PointKey &o) const
+      {
+        return kind == o.kind && i == o.i && j == o.j && k == o.k
+               && piece == o.piece;
+      }
+    };
+    struct PointKeyHash
+    {
+      std::size_t
+      operator()(const PointKey &p) const
+      {
+        std::uint64_t h = 0x9e3779b97f4a7c15ull;
+        for (const std::uint32_t v : {p.kind, p.i, p.j, p.k, p.piece})
+          h = (h ^ v) * 0x100000001b3ull + (h >> 29);
+        return h;
+      }
+    };
+
+    enum PointKind : std::uint32_t
+    {
+      vertex_point,
+      edge_point,
+      face_point,
+      centre_point
+    };
+
+    /// The three vertices of the face opposite local vertex m.
+    std::array<unsigned int, 3>
+    face_vertices(const unsigned int m)
+    {
+      static constexpr unsigned int f[4][3] = {{1, 2, 3},
+                                               {0, 2, 3},
+                                               {0, 1, 3},
+                                               {0, 1, 2}};
+      return {{f[m][0], f[m][1], f[m][2]}};
+    }
+  } // namespace
+
+  TetMesh::TetMesh(const Snapshot &s)
+      : cells(s.n_cells())
+      , neighbours(s.n_cells())
+      , n_nodes(s.n_nodes())
+  {
+    if (n_nodes >= (1u << 21))
+      throw InputError("the surface reconstruction handles meshes of up to "
+                       "2097151 nodes, this one has "
+                       + std::to_string(n_nodes));
+    std::unordered_map<std::uint64_t, std::pair<unsigned int, unsigned int>>
+      open_faces;
+    open_faces.reserve(2 * s.n_cells());
+    for (unsigned int c = 0; c < cells.size(); ++c)
+      for (unsigned int k = 0; k < 4; ++k)
+      {
+        cells[c][k]      = s.cell_nodes[4 * c + k];
+        neighbours[c][k] = none;
+      }
+    for (unsigned int c = 0; c < cells.size(); ++c)
+      for (unsigned int m = 0; m < 4; ++m)
+      {
+        std::array<std::uint64_t, 3> v;
+        const auto                   f = face_vertices(m);
+        for (unsigned int i = 0; i < 3; ++i)
+          v[i] = cells[c][f[i]];
+        std::sort(v.begin(), v.end());
+        // 21 bits per node: meshes of up to 2 million nodes.
+        const std::uint64_t key = (v[0] << 42) | (v[1] << 21) | v[2];
+        const auto [it, inserted] = open_faces.try_emplace(key, c, m);
+        if (!inserted)
+        {
+          neighbours[c][m]                            = it->second.first;
+          neighbours[it->second.first][it->second.second] = c;
+          open_faces.erase(it);
+        }
+      }
+  }
+
+  bool
+  TetMesh::matches(const Snapshot &s) const
+  {
+    if (s.n_cells() != cells.size() || s.n_nodes() != n_nodes)
+      return false;
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      for (unsigned int k = 0; k < 4; ++k)
+        if (s.cell_nodes[4 * c + k] != cells[c][k])
+          return false;
+    return true;
+  }
+
+  SplitPoints::SplitPoints(const Mode mode, const double threshold)
+      : mode(mode)
+      , threshold(threshold)
+  {
+  }
+
+  void
+  SplitPoints::record(const Snapshot &s, const TetMesh &mesh)
+  {
+    seen_failed.resize(mesh.cells.size(), 0);
+    for (std::size_t c = 0; c < mesh.cells.size(); ++c)
+      if (s.cell_failed[c] && !seen_failed[c])
+      {
+        seen_failed[c] = 1;
+        const auto &v  = mesh.cells[c];
+        for (unsigned int i = 0; i < 4; ++i)
+          for (unsigned int j = i + 1; j < 4; ++j)
+          {
+            const unsigned int lo = std::min(v[i], v[j]);
+            const unsigned int hi = std::max(v[i], v[j]);
+            double             t  = 0.5;
+            const double       a = s.node_damage[lo], b = s.node_damage[hi];
+            if (mode == Mode::damage && (a - threshold) * (b - threshold) < 0)
+              t = std::clamp((threshold - a) / (b - a), 0.1, 0.9);
+            lower_to_higher.try_emplace(edge_key(lo, hi), t);
+          }
+      }
+  }
+
+  double
+  SplitPoints::along(const unsigned int a, const unsigned int b) const
+  {
+    const auto   it = lower_to_higher.find(edge_key(a, b));
+    const double t  = it == lower_to_higher.end() ? 0.5 : it->second;
+    return a < b ? t : 1 - t;
+  }
+
+  SplitCase
+  classify(const std::array<unsigned int, 4> &classes)
+  {
+    std::array<unsigned int, 4> sizes{};
+    unsigned int                n_classes = 0;
+    for (unsigned int k = 0; k < 4; ++k)
+    {
+      bool seen = false;
+      for (unsigned int j = 0; j < k; ++j)
+        seen = seen || classes[j] == classes[k];
+      if (seen)
+        continue;
+      for (unsigned int j = k; j < 4; ++j)
+        sizes[n_classes] += classes[j] == classes[k];
+      ++n_classes;
+    }
+    switch (n_classes)
+    {
+      case 1:
+        return SplitCase::whole;
+      case 2:
+        return std::max(sizes[0], sizes[1]) == 3 ? SplitCase::three_one :
+                                                   SplitCase::two_two;
+      case 3:
+        return SplitCase::two_one_one;
+      default:
+        return SplitCase::one_one_one_one;
+    }
+  }
+
+  FragmentSurfaces
+  split_tetrahedra(const Snapshot    &s,
+                   const TetMesh     &mesh,
+                   const SplitPoints &split)
+  {
+    constexpr unsigned int none         = TetMesh::none;
+    const std::size_t      n_nodes      = mesh.n_nodes;
+    const std::size_t      n_cells      = mesh.cells.size();
+    const bool             element_rule = s.conversion_rule == "element";
+    const auto            &cells        = mesh.cells;
+    const auto failed = [&](const unsigned int c) { return s.cell_failed[c]; };
+
+    // Pieces of the intact mesh: its cells joined through shared nodes.
+    std::vector<unsigned int> intact_cells_at(n_nodes, 0);
+    DisjointSets              sets(n_nodes);
+    for (std::size_t c = 0; c < n_cells; ++c)
+      if (!failed(c))
+        for (unsigned int k = 0; k < 4; ++k)
+        {
+          ++intact_cells_at[cells[c][k]];
+          sets.join(cells[c][0], cells[c][k]);
+        }
+    FragmentSurfaces          out;
+    std::vector<unsigned int> owner_of_node(n_nodes, none);
+    std::vector<unsigned int> root_piece(n_nodes, none);
+    for (unsigned int n = 0; n < n_nodes; ++n)
+      if (intact_cells_at[n] > 0)
+      {
+        unsigned int &piece = root_piece[sets.find(n)];
+        if (piece == none)
+        {
+          piece = out.pieces.size();
+          out.pieces.push_back(
+            {FragmentSurfaces::Piece::Kind::body, s.node_body[n], n});
+        }
+        owner_of_node[n] = piece;
+      }
+    const unsigned int n_body_pieces = out.pieces.size();
+
+    // Pieces of the particles; with the element rule, owners of cells.
+    std::vector<unsigned int>                  owner_of_cell;
+    std::unordered_map<unsigned int, unsigned> particle_of_origin;
+    for (unsigned int p = 0; p < s.n_particles(); ++p)
+    {
+      out.pieces.push_back({FragmentSurfaces::Piece::Kind::particle,
+                            s.particle_body[p],
+                            s.particle_origin[p]});
+      particle_of_origin[s.particle_origin[p]] = p;
+    }
+    if (element_rule)
+    {
+      owner_of_cell.assign(n_cells, none);
+      for (unsigned int p = 0; p < s.n_particles(); ++p)
+        owner_of_cell[s.particle_origin[p]] = n_body_pieces + p;
+    }
+    else
+    {
+      for (unsigned int p = 0; p < s.n_particles(); ++p)
+        if (intact_cells_at[s.particle_origin[p]] == 0)
+          owner_of_node[s.particle_origin[p]] = n_body_pieces + p;
+      for (std::size_t m = 0; m < s.merged_origin.size(); ++m)
+        if (const auto host = particle_of_origin.find(s.merged_into[m]);
+            host != particle_of_origin.end()
+            && intact_cells_at[s.merged_origin[m]] == 0)
+          owner_of_node[s.merged_origin[m]] = n_body_pieces + host->second;
+    }
+    // The piece that vertex k's corner region of cell c belongs to.
+    const auto owner = [&](const unsigned int c, const unsigned int k)
+    {
+      if (element_rule && failed(c))
+        return owner_of_cell[c];
+      return owner_of_node[cells[c][k]];
+    };
+
+    // Edges of voided cells are split; the rest of the intact surface
+    // keeps its own triangles.
+    std::unordered_map<std::uint64_t, bool> split_edge;
+    for (std::size_t c = 0; c < n_cells; ++c)
+      if (failed(c))
+        for (unsigned int i = 0; i < 4; ++i)
+          for (unsigned int j = i + 1; j < 4; ++j)
+            split_edge[edge_key(cells[c][i], cells[c][j])] = true;
+    const auto is_split = [&](const unsigned int a, const unsigned int b)
+    { return split_edge.count(edge_key(a, b)) > 0; };
+
+    // Base triangles for the node rule: the boundary faces (faces of intact
+    // cells with no intact cell across), the first one at each node and at
+    // each edge.
+    std::vector<std::array<unsigned int, 3>>        boundary_faces;
+    std::vector<unsigned int>                       base_at_node;
+    std::unordered_map<std::uint64_t, unsigned int> base_at_edge;
+    if (!element_rule)
+    {
+      base_at_node.assign(n_nodes, none);
+      for (std::size_t c = 0; c < n_cells; ++c)
+        if (!failed(c))
+          for (unsigned int m = 0; m < 4; ++m)
+            if (const unsigned int n = mesh.neighbours[c][m];
+                n != none && failed(n))
+            {
+              const auto                  f = face_vertices(m);
+              std::array<unsigned int, 3> v{
+                {cells[c][f[0]], cells[c][f[1]], cells[c][f[2]]}};
+              const unsigned int index = boundary_faces.size();
+              boundary_faces.push_back(v);
+              for (unsigned int i = 0; i < 3; ++i)
+              {
+                if (base_at_node[v[i]] == none)
+                  base_at_node[v[i]] = index;
+                base_at_edge.try_emplace(edge_key(v[i], v[(i + 1) % 3]),
+                                         index);
+              }
+            }
+      // Mesh-boundary faces serve as base triangles where no face between
+      // intact and voided cells touches the node.
+      for (std::size_t c = 0; c < n_cells; ++c)
+        if (!failed(c))
+          for (unsigned int m = 0; m < 4; ++m)
+            if (mesh.neighbours[c][m] == none)
+            {
+              const auto                  f = face_vertices(m);
+              std::array<unsigned int, 3> v{
+                {cells[c][f[0]], cells[c][f[1]], cells[c][f[2]]}};
+              const unsigned int index = boundary_faces.size();
+              boundary_faces.push_back(v);
+              for (unsigned int i = 0; i < 3; ++i)
+              {
+                if (base_at_node[v[i]] == none)
+                  base_at_node[v[i]] = index;
+                base_at_edge.try_emplace(edge_key(v[i], v[(i + 1) % 3]),
+                                         index);
+              }
+            }
+    }
+
+    const auto X = [&](const unsigned int n)
+    { return at(s.node_reference_position, n); };
+    const auto x = [&](const unsigned int n)
+    { return at(s.node_position, n); };
+
+    // The virtual tetrahedron of piece p in cell c: where p draws the cell.
+    const auto virtual_cell = [&](const unsigned int c, const unsigned int p)
+    {
+      const auto           &v = cells[c];
+      std::array<Vec3, 4>   y;
+      if (p >= n_body_pieces)
+      {
+        // A particle: its neighbourhood as it was at birth, carried rigidly.
+        const unsigned int i  = p - n_body_pieces;
+        const Vec3         xp = at(s.particle_position, i);
+        const Vec3         x0 = at(s.particle_reference_position, i);
+        const double      *f  = &s.particle_birth_frame[9 * i];
+        for (unsigned int k = 0; k < 4; ++k)
+        {
+          const Vec3 d = minus(X(v[k]), x0);
+          for (unsigned int r = 0; r < 3; ++r)
+            y[k][r] = xp[r] + f[3 * r] * d[0] + f[3 * r + 1] * d[1]
+                      + f[3 * r + 2] * d[2];
+        }
+        return y;
+      }
+      std::vector<unsigned int> members;
+      for (unsigned int k = 0; k < 4; ++k)
+        if (owner_of_node[v[k]] == p)
+          members.push_back(k);
+      if (!failed(c) || members.size() == 4)
+      {
+        for (unsigned int k = 0; k < 4; ++k)
+          y[k] = x(v[k]);
+        return y;
+      }
+      // The base triangle (equations 12-14): the cell's own face when three
+      // of its nodes are in the piece, else a boundary face through the
+      // piece's edge, else through its node.
+      std::array<unsigned int, 3> base{{none, none, none}};
+      if (members.size() == 3)
+        base = {{v[members[0]], v[members[1]], v[members[2]]}};
+      else
+      {
+        unsigned int face = none;
+        if (members.size() == 2)
+          if (const auto it =
+                base_at_edge.find(edge_key(v[members[0]], v[members[1]]));
+              it != base_at_edge.end())
+            face = it->second;
+        for (unsigned int i = 0; i < members.size() && face == none; ++i)
+          face = base_at_node[v[members[i]]];
+        if (face != none)
+          base = boundary_faces[face];
+      }
+      for (const unsigned int k : members)
+        y[k] = x(v[k]);
+      if (base[0] == none)
+      {
+        // No boundary face at all: carried by the first member's motion.
+        const Vec3 shift = minus(x(v[members[0]]), X(v[members[0]]));
+        for (unsigned int k = 0; k < 4; ++k)
+          if (owner_of_node[v[k]] != p)
+            for (unsigned int r = 0; r < 3; ++r)
+              y[k][r] = X(v[k])[r] + shift[r];
+        return y;
+      }
+      const TriangleFrame t0(X(base[0]), X(base[1]), X(base[2]));
+      const TriangleFrame t(x(base[0]), x(base[1]), x(base[2]));
+      const double        k_ratio = t.perimeter / t0.perimeter;
+      for (unsigned int k = 0; k < 4; ++k)
+        if (owner_of_node[v[k]] != p)
+        {
+          // dd0 in the initial triangle's frame, back out through the
+          // deformed one: dd_t = k R_t^T R_0 dd_0.
+          const Vec3 d0 = minus(X(v[k]), t0.centre);
+          Vec3       local;
+          for (unsigned int r = 0; r < 3; ++r)
+            local[r] = t0.axes[3 * r] * d0[0] + t0.axes[3 * r + 1] * d0[1]
+                       + t0.axes[3 * r + 2] * d0[2];
+          for (unsigned int r = 0; r < 3; ++r)
+            y[k][r] = t.centre[r]
+                      + k_ratio
+                          * (t.axes[r] * local[0] + t.axes[3 + r] * local[1]
+                             + t.axes[6 + r] * local[2]);
+        }
+      return y;
+    };
+
+    // Points, one per key, placed by the first cell that asks for them.
+    std::unordered_map<PointKey, unsigned int, PointKeyHash> point_index;
+    point_index.reserve(16 * boundary_faces.size() + 1024);
+    struct CellPoints
+    {
+      unsigned int        c, p;
+      std::array<Vec3, 4> y;
+      bool                placed = false;
+    };
+    const auto point = [&](CellPoints                    &cp,
+                           const PointKey                &key,
+                           const std::array<double, 4>   &w)
+    {
+      const auto [it, inserted] = point_index.try_emplace(key, 0);
+      if (!inserted)
+        return it->second;
+      if (!cp.placed)
+      {
+        cp.y      = virtual_cell(cp.c, cp.p);
+        cp.placed = true;
+      }
+      it->second = out.point_damage.size();
+      double damage = 0;
+      for (unsigned int r = 0; r < 3; ++r)
+        out.points.push_back(w[0] * cp.y[0][r] + w[1] * cp.y[1][r]
+                             + w[2] * cp.y[2][r] + w[3] * cp.y[3][r]);
+      for (unsigned int k = 0; k < 4; ++k)
+        damage += w[k] * s.node_damage[cells[cp.c][k]];
+      out.point_damage.push_back(damage);
+      return it->second;
+    };
+
+    std::vector<std::vector<std::array<unsigned int, 3>>> piece_triangles(
+      out.pieces.size());
+
+    for (unsigned int c = 0; c < n_cells; ++c)
+    {
+      const auto &v = cells[c];
+      if (!failed(c))
+      {
+        bool exposed = false;
+        for (unsigned int m = 0; m < 4; ++m)
+          exposed = exposed || mesh.neighbours[c][m] == none
+                    || (element_rule && failed(mesh.neighbours[c][m]));
+        if (!exposed)
+          continue;
+      }
+      std::array<unsigned int, 4> o;
+      for (unsigned int k = 0; k < 4; ++k)
+        o[k] = owner(c, k);
+      if (failed(c))
+      {
+        std::array<unsigned int, 4> classes = o;
+        for (unsigned int k = 0; k < 4; ++k)
+          if (classes[k] == none)
+            classes[k] = none - 1 - k; // a lost vertex is a class of its own
+        ++out.split_cases[static_cast<unsigned int>(classify(classes))];
+      }
+
+      // Barycentric weights of the split points of this cell.
+      std::array<std::array<double, 4>, 16> edge_w; // [4 i + j]
+      for (unsigned int i = 0; i < 4; ++i)
+        for (unsigned int j = 0; j < 4; ++j)
+          if (i != j)
+          {
+            edge_w[4 * i + j]    = {};
+            const double t       = split.along(v[i], v[j]);
+            edge_w[4 * i + j][i] = 1 - t;
+            edge_w[4 * i + j][j] = t;
+          }
+      const auto face_w = [&](const unsigned int a,
+                              const unsigned int b,
+                              const unsigned int d)
+      {
+        std::array<double, 4> w{};
+        for (unsigned int r = 0; r < 4; ++r)
+          w[r] = (edge_w[4 * a + b][r] + edge_w[4 * b + d][r]
+                  + edge_w[4 * d + a][r])
+                 / 3;
+        return w;
+      };
+      std::array<double, 4> centre_w{};
+      for (unsigned int m = 0; m < 4; ++m)
+      {
+        const auto f = face_vertices(m);
+        const auto w = face_w(f[0], f[1], f[2]);
+        for (unsigned int r = 0; r < 4; ++r)
+          centre_w[r] += 0.25 * w[r];
+      }
+      const auto sorted3 = [](unsigned int a, unsigned int b, unsigned int d)
+      {
+        if (a > b)
+          std::swap(a, b);
+        if (b > d)
+          std::swap(b, d);
+        if (a > b)
+          std::swap(a, b);
+        return std::array<unsigned int, 3>{{a, b, d}};
+      };
+
+      std::vector<CellPoints> per_piece;
+      per_piece.reserve(4); // at most four pieces: references stay valid
+      const auto              cell_points = [&](const unsigned int p)
+        -> CellPoints &
+      {
+        for (auto &cp : per_piece)
+          if (cp.p == p)
+            return cp;
+        per_piece.push_back({c, p, {}, false});
+        return per_piece.back();
+      };
+      const auto vertex_pt = [&](CellPoints &cp, const unsigned int k)
+      {
+        std::array<double, 4> w{};
+        w[k] = 1;
+        return point(cp, {vertex_point, v[k], 0, 0, cp.p}, w);
+      };
+      const auto edge_pt =
+        [&](CellPoints &cp, const unsigned int i, const unsigned int j)
+      {
+        return point(cp,
+                     {edge_point,
+                      std::min(v[i], v[j]),
+                      std::max(v[i], v[j]),
+                      0,
+                      cp.p},
+                     edge_w[4 * i + j]);
+      };
+      const auto face_pt = [&](CellPoints        &cp,
+                               const unsigned int a,
+                               const unsigned int b,
+                               const unsigned int d)
+      {
+        const auto k = sorted3(v[a], v[b], v[d]);
+        return point(cp, {face_point, k[0], k[1], k[2], cp.p}, face_w(a, b, d));
+      };
+      const auto centre_pt = [&](CellPoints &cp)
+      { return point(cp, {centre_point, c, 0, 0, cp.p}, centre_w); };
+
+      const Vec3 centroid = [&]
+      {
+        Vec3 m{};
+        for (unsigned int k = 0; k < 4; ++k)
+          for (unsigned int r = 0; r < 3; ++r)
+            m[r] += 0.25 * X(v[k])[r];
+        return m;
+      }();
+
+      // The faces of the cell: the part of each vertex whose piece differs
+      // across the face.
+      for (unsigned int m = 0; m < 4; ++m)
+      {
+        auto f = face_vertices(m);
+        // Outward order in the reference configuration.
+        if (dot(cross(minus(X(v[f[1]]), X(v[f[0]])),
+                      minus(X(v[f[2]]), X(v[f[0]]))),
+                minus(X(v[f[0]]), centroid))
+            < 0)
+          std::swap(f[1], f[2]);
+        const unsigned int n = mesh.neighbours[c][m];
+        std::array<unsigned int, 3> across{{none, none, none}};
+        if (n != none)
+          for (unsigned int i = 0; i < 3; ++i)
+            for (unsigned int k = 0; k < 4; ++k)
+              if (cells[n][k] == v[f[i]])
+                across[i] = owner(n, k);
+        if (!failed(c))
+        {
+          // Between intact cells nothing; towards a voided cell the node
+          // rule's corner regions continue the piece.
+          if (n != none && !(element_rule && failed(n)))
+            continue;
+          CellPoints &cp = cell_points(o[0]);
+          const bool  plain =
+            !is_split(v[f[0]], v[f[1]]) && !is_split(v[f[1]], v[f[2]])
+            && !is_split(v[f[2]], v[f[0]]);
+          if (plain)
+          {
+            piece_triangles[cp.p].push_back({{vertex_pt(cp, f[0]),
+                                              vertex_pt(cp, f[1]),
+                                              vertex_pt(cp, f[2])}});
+            continue;
+          }
+          // A fan around the face point over the face's boundary, with the
+          // split points of the split edges.
+          std::vector<unsigned int> ring;
+          for (unsigned int i = 0; i < 3; ++i)
+          {
+            const unsigned int a = f[i], b = f[(i + 1) % 3];
+            ring.push_back(vertex_pt(cp, a));
+            if (is_split(v[a], v[b]))
+              ring.push_back(edge_pt(cp, a, b));
+          }
+          const unsigned int centre = face_pt(cp, f[0], f[1], f[2]);
+          for (std::size_t i = 0; i < ring.size(); ++i)
+            piece_triangles[cp.p].push_back(
+              {{centre, ring[i], ring[(i + 1) % ring.size()]}});
+          continue;
+        }
+        for (unsigned int i = 0; i < 3; ++i)
+        {
+          if (o[f[i]] == none || o[f[i]] == across[i])
+            continue;
+          const unsigned int a = f[i], b = f[(i + 1) % 3], p = f[(i + 2) % 3];
+          CellPoints        &cp = cell_points(o[a]);
+          const unsigned int fc = face_pt(cp, f[0], f[1], f[2]);
+          const unsigned int va = vertex_pt(cp, a);
+          piece_triangles[cp.p].push_back({{fc, edge_pt(cp, p, a), va}});
+          piece_triangles[cp.p].push_back({{fc, va, edge_pt(cp, a, b)}});
+        }
+      }
+
+      if (!failed(c))
+        continue;
+      // Inside a voided cell: between the corner regions of vertices of
+      // different pieces, the quad (edge, face, centre, face) from each side.
+      for (unsigned int i = 0; i < 4; ++i)
+      {
+        if (o[i] == none)
+          continue;
+        for (unsigned int j = 0; j < 4; ++j)
+        {
+          if (j == i || o[j] == o[i])
+            continue;
+          unsigned int l = 0;
+          while (l == i || l == j)
+            ++l;
+          unsigned int q = l + 1;
+          while (q == i || q == j)
+            ++q;
+          CellPoints        &cp = cell_points(o[i]);
+          const unsigned int e  = edge_pt(cp, i, j);
+          unsigned int       f1 = face_pt(cp, i, j, l);
+          unsigned int       f2 = face_pt(cp, i, j, q);
+          // Outward from vertex i's region: towards vertex j.
+          const auto ref = [&](const std::array<double, 4> &w)
+          {
+            Vec3 r{};
+            for (unsigned int k = 0; k < 4; ++k)
+              for (unsigned int d = 0; d < 3; ++d)
+                r[d] += w[k] * X(v[k])[d];
+            return r;
+          };
+          const Vec3 re = ref(edge_w[4 * i + j]), r1 = ref(face_w(i, j, l)),
+                     r2 = ref(face_w(i, j, q));
+          if (dot(cross(minus(r1, re), minus(r2, re)),
+                  minus(X(v[j]), X(v[i])))
+              < 0)
+            std::swap(f1, f2);
+          const unsigned int ct = centre_pt(cp);
+          piece_triangles[cp.p].push_back({{e, f1, f2}});
+          piece_triangles[cp.p].push_back({{f1, ct, f2}});
+        }
+      }
+    }
+
+    // Triangles grouped by piece; pieces without any dropped.
+    std::vector<FragmentSurfaces::Piece> pieces;
+    for (unsigned int p = 0; p < out.pieces.size(); ++p)
+      if (!piece_triangles[p].empty())
+      {
+        FragmentSurfaces::Piece piece = out.pieces[p];
+        piece.first_triangle          = out.triangles.size();
+        piece.n_triangles             = piece_triangles[p].size();
+        out.triangles.insert(out.triangles.end(),
+                             piece_triangles[p].begin(),
+                             piece_triangles[p].end());
+        pieces.push_back(piece);
+      }
+    out.pieces = std::move(pieces);
+    return out;
+  }
+} // namespace hyfrac
