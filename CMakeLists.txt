@@ -22,6 +22,9 @@ list(REMOVE_ITEM HYFRAC_SOURCES ${CMAKE_SOURCE_DIR}/source/main.cc
 # the simulation does not compile or link CGAL.
 file(GLOB_RECURSE HYFRAC_SURFACE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/source/surface/*.cc)
+# Its parameters are the scene's, declared by the simulation too.
+list(REMOVE_ITEM HYFRAC_SURFACE_SOURCES
+  ${CMAKE_SOURCE_DIR}/source/surface/surface_parameters.cc)
 list(REMOVE_ITEM HYFRAC_SOURCES ${HYFRAC_SURFACE_SOURCES})
 
 add_library(hyfrac-core ${HYFRAC_SOURCES})

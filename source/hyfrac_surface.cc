@@ -1,1 +1,80 @@
-int main(){}
+// hyfrac-surface: the fragment surfaces of a run (doc/surface.md).
+//
+//   hyfrac-surface scene.prm    the scene's snapshots -> surfaces
+//
+// It reads the scene's parameter file for the output directory and the
+// "Surface reconstruction" section. Bad input ends with one line on stderr
+// naming the file or parameter, and exit status 1; anything else, 3.
+
+#include <deal.II/base/exceptions.h>
+#include <deal.II/base/mpi.h>
+#include <hyfrac/base/input_error.h>
+#include <hyfrac/simulator/simulator.h>
+#include <hyfrac/surface/reconstruction.h>
+#include <iomanip>
+#include <iostream>
+
+int
+main(int argc, char **argv)
+{
+  using namespace dealii;
+  // One process: the frames are shared among threads.
+  Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  deal_II_exceptions::disable_abort_on_exception();
+  deal_II_exceptions::suppress_stacktrace_in_exceptions();
+
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.size() != 1 || args[0] == "--help" || args[0] == "-h")
+  {
+    (args.size() == 1 ? std::cout : std::cerr)
+      << "usage: hyfrac-surface <scene.prm>\n";
+    return args.size() == 1 ? 0 : 1;
+  }
+  try
+  {
+    const hyfrac::ParameterFile file(args[0]);
+    ParameterHandler            prm;
+    hyfrac::Simulator::read_parameters(file, prm);
+    prm.enter_subsection("Output");
+    const std::string directory = prm.get("Directory");
+    prm.leave_subsection();
+    hyfrac::SurfaceParameters parameters;
+    parameters.parse_parameters(prm, file);
+
+    hyfrac::Reconstruction reconstruction(directory, parameters);
+    const auto             summaries = reconstruction.run();
+    double                 split = 0, total = 0;
+    std::size_t            triangles = 0;
+    for (const auto &s : summaries)
+    {
+      split += s.seconds_split + s.seconds_process;
+      total += s.seconds_total;
+      triangles += s.triangles_simplified;
+    }
+    const auto &last = summaries.back();
+    std::cout << "hyfrac-surface: " << summaries.size() << " frames of "
+              << directory << "; last frame " << last.frame << ": "
+              << last.body_pieces << " body pieces, " << last.particles
+              << " particles, " << last.triangles_split << " -> "
+              << last.triangles_simplified << " triangles; " << std::fixed
+              << std::setprecision(3) << split / summaries.size()
+              << " s per frame reconstructing, " << total / summaries.size()
+              << " s with reading and writing; surfaces in " << directory
+              << "/surfaces.pvd" << std::endl;
+    if (last.not_closed > 0)
+      std::cout << "hyfrac-surface: warning: " << last.not_closed
+                << " pieces of the last frame are not closed" << std::endl;
+  }
+  catch (const hyfrac::InputError &e)
+  {
+    std::cerr << "hyfrac-surface: error: " << e.what() << std::endl;
+    return 1;
+  }
+  catch (const std::exception &e)
+  {
+    std::cerr << "hyfrac-surface: failed: " << hyfrac::one_line(e.what())
+              << std::endl;
+    return 3;
+  }
+  return 0;
+}

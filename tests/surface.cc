@@ -6,10 +6,11 @@
 // 2. One particle inside an intact body: two pieces; the particle's surface
 //    has 6 triangles per tetrahedron around its node (24 in a Kuhn mesh).
 // 3. Random failures (85 % of the cells with the node rule, particles
-//    wherever all cells of a node failed; 40 % with the element rule): every piece closed, manifold and outward (CGAL), and in
-//    the reference configuration the volumes add up to the mesh volume
-//    within 1e-9 (the corner regions tile every voided cell), with midpoint
-//    and with damage-driven split points, node and element rule.
+//    wherever all cells of a node failed; 40 % with the element rule): every
+//    piece closed, manifold and outward (CGAL), and in the reference
+//    configuration the volumes add up to the mesh volume within 1e-9 (the
+//    corner regions tile every voided cell), with midpoint and with
+//    damage-driven split points, node and element rule.
 // 4. Rigid motion of everything (body, particles and their birth frames):
 //    every point moves by the same rotation and translation (round-off).
 // 5. Coherence: a second frame with other displacements and no new
@@ -50,8 +51,8 @@ namespace
         }
     s.node_position = s.node_reference_position;
     s.node_velocity.assign(s.node_position.size(), 0);
-    const unsigned int axes[6][3] = {
-      {0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+    const unsigned int axes[6][3]
+      = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
     for (unsigned int k = 0; k < n; ++k)
       for (unsigned int j = 0; j < n; ++j)
         for (unsigned int i = 0; i < n; ++i)
@@ -108,8 +109,9 @@ namespace
           double centre[3] = {0, 0, 0};
           for (unsigned int k = 0; k < 4; ++k)
             for (unsigned int d = 0; d < 3; ++d)
-              centre[d] +=
-                0.25 * s.node_reference_position[3 * s.cell_nodes[4 * c + k] + d];
+              centre[d]
+                += 0.25
+                   * s.node_reference_position[3 * s.cell_nodes[4 * c + k] + d];
           add(c, centre);
         }
       return;
@@ -130,8 +132,8 @@ namespace
   {
     bool         all_closed = true, all_manifold = true, all_outward = true;
     bool         particles_manifold = true;
-    double       volume     = 0;
-    unsigned int pieces     = 0, particles = 0;
+    double       volume             = 0;
+    unsigned int pieces = 0, particles = 0;
   };
 
   Verdict
@@ -149,8 +151,8 @@ namespace
       if (f.pieces[i].kind == FragmentSurfaces::Piece::Kind::particle)
         v.particles_manifold = v.particles_manifold && c.manifold;
       ++v.pieces;
-      v.particles +=
-        f.pieces[i].kind == FragmentSurfaces::Piece::Kind::particle;
+      v.particles
+        += f.pieces[i].kind == FragmentSurfaces::Piece::Kind::particle;
     }
     return v;
   }
@@ -248,15 +250,15 @@ namespace
       for (const auto mode :
            {SplitPoints::Mode::midpoint, SplitPoints::Mode::damage})
       {
-        const std::string name =
-          rule + " rule, "
-          + (mode == SplitPoints::Mode::midpoint ? "midpoint" : "damage")
-          + " split";
+        const std::string name
+          = rule + " rule, "
+            + (mode == SplitPoints::Mode::midpoint ? "midpoint" : "damage")
+            + " split";
         // Enough failures for many particles under either rule.
-        const Snapshot s =
-          random_failures(5, rule == "node" ? 0.85 : 0.4, 7, rule);
-        const TetMesh  mesh(s);
-        SplitPoints    split(mode, 0.5);
+        const Snapshot s
+          = random_failures(5, rule == "node" ? 0.85 : 0.4, 7, rule);
+        const TetMesh mesh(s);
+        SplitPoints   split(mode, 0.5);
         split.record(s, mesh);
         const FragmentSurfaces f = split_tetrahedra(s, mesh, split);
         const Verdict          v = judge(f);
@@ -268,8 +270,8 @@ namespace
         check_true(name + ": every piece closed and outward, "
                      + (rule == "node" ? "all" : "particles") + " manifold",
                    v.all_closed && v.all_outward && v.particles > 10
-                     && (rule == "node" ? v.all_manifold :
-                                          v.particles_manifold));
+                     && (rule == "node" ? v.all_manifold
+                                        : v.particles_manifold));
         check(name + ": volumes add up to the mesh", v.volume, 1, 1e-9);
       }
   }
@@ -301,11 +303,11 @@ namespace
     {
       for (std::size_t p = 0; p < points.size() / 3; ++p)
       {
-        const double x[3] = {points[3 * p], points[3 * p + 1], points[3 * p + 2]};
+        const double x[3]
+          = {points[3 * p], points[3 * p + 1], points[3 * p + 2]};
         for (unsigned int i = 0; i < 3; ++i)
-          points[3 * p + i] =
-            r[3 * i] * x[0] + r[3 * i + 1] * x[1] + r[3 * i + 2] * x[2]
-            + shift[i];
+          points[3 * p + i] = r[3 * i] * x[0] + r[3 * i + 1] * x[1]
+                              + r[3 * i + 2] * x[2] + shift[i];
       }
     };
     Snapshot moved = s;
@@ -314,7 +316,7 @@ namespace
     for (std::size_t p = 0; p < moved.n_particles(); ++p)
       for (unsigned int k = 0; k < 9; ++k)
         moved.particle_birth_frame[9 * p + k] = r[k];
-    const FragmentSurfaces g = split_tetrahedra(moved, mesh, split);
+    const FragmentSurfaces g        = split_tetrahedra(moved, mesh, split);
     std::vector<double>    expected = f.points;
     move(expected);
     double deviation = 0;
@@ -331,7 +333,7 @@ namespace
       x += u(random);
     for (double &x : later.particle_position)
       x += u(random);
-    const FragmentSurfaces h = split_tetrahedra(later, mesh, split);
+    const FragmentSurfaces h           = split_tetrahedra(later, mesh, split);
     bool                   same_pieces = h.pieces.size() == f.pieces.size();
     for (unsigned int p = 0; same_pieces && p < f.pieces.size(); ++p)
       same_pieces = h.pieces[p].n_triangles == f.pieces[p].n_triangles

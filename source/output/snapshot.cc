@@ -4,12 +4,16 @@
 #include <hdf5.h>
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/output/snapshot.h>
+#include <mutex>
 #include <regex>
 
 namespace hyfrac
 {
   namespace
   {
+    // Debian's HDF5 is not built thread-safe: one call at a time.
+    std::mutex hdf5_mutex;
+
     // The HDF5 C interface directly: deal.II's wrapper checks its return
     // codes with debug-mode assertions only, and a corrupt snapshot must be
     // reported in a Release build too.
@@ -288,6 +292,7 @@ namespace hyfrac
   {
     // HDF5 prints its own error stack on stderr otherwise; the messages
     // here say what failed.
+    const std::lock_guard<std::mutex> lock(hdf5_mutex);
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     const std::string temporary = file_name + ".part";
     {
@@ -342,6 +347,7 @@ namespace hyfrac
   Snapshot
   Snapshot::read(const std::string &file_name)
   {
+    const std::lock_guard<std::mutex> lock(hdf5_mutex);
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     Reader   r(file_name);
     Snapshot s;
@@ -406,6 +412,15 @@ namespace hyfrac
     s.merged_origin     = r.dataset<unsigned int>("/merged/origin", m);
     s.merged_into       = r.dataset<unsigned int>("/merged/into", m);
     return s;
+  }
+
+  double
+  Snapshot::read_time(const std::string &file_name)
+  {
+    const std::lock_guard<std::mutex> lock(hdf5_mutex);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    Reader r(file_name);
+    return r.attribute<double>("time");
   }
 
   std::vector<std::string>

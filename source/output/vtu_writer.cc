@@ -120,6 +120,25 @@ namespace hyfrac
   }
 
   std::string
+  vtu_triangle_contents(
+    const std::vector<double>                      &points,
+    const std::vector<std::array<unsigned int, 3>> &triangles,
+    const std::vector<VtuField>                    &point_data,
+    const std::vector<VtuField>                    &cell_data)
+  {
+    std::vector<std::int64_t> connectivity;
+    connectivity.reserve(3 * triangles.size());
+    for (const auto &t : triangles)
+      connectivity.insert(connectivity.end(), t.begin(), t.end());
+    return unstructured_grid(points,
+                             connectivity,
+                             3,
+                             5, // VTK_TRIANGLE
+                             point_data,
+                             cell_data);
+  }
+
+  std::string
   vtu_point_contents(const std::vector<double>   &points,
                      const std::vector<VtuField> &point_data)
   {

@@ -15,6 +15,7 @@
 #include <hyfrac/output/snapshot_writer.h>
 #include <hyfrac/particles/debris.h>
 #include <hyfrac/simulator/simulator.h>
+#include <hyfrac/surface/surface_parameters.h>
 #include <iomanip>
 #include <set>
 #include <sstream>
@@ -152,6 +153,24 @@ namespace hyfrac
     Fracture::declare_parameters(prm);
     Debris::declare_parameters(prm);
     SurfaceContact::declare_parameters(prm);
+    SurfaceParameters::declare_parameters(prm);
+  }
+
+  void
+  Simulator::read_parameters(const ParameterFile &file, ParameterHandler &prm)
+  {
+    // First pass: only the names of the bodies and planes, which decide
+    // what the second, strict pass declares.
+    ParameterHandler names_prm;
+    declare_parameters(names_prm, {}, {});
+    file.parse(names_prm, /*skip_undefined=*/true);
+    const auto bodies = body_names(names_prm);
+    const auto planes = Ground::plane_names(names_prm);
+    check_names(bodies, file, {"Bodies"}, "Names", true);
+    check_names(planes, file, {"Ground"}, "Planes", false);
+
+    declare_parameters(prm, bodies, planes);
+    file.parse(prm, /*skip_undefined=*/false);
   }
 
   void
@@ -168,19 +187,10 @@ namespace hyfrac
       , file(parameter_file)
       , pcout(std::cout, Utilities::MPI::this_mpi_process(communicator) == 0)
   {
-    // First pass: only the names of the bodies and planes, which decide
-    // what the second, strict pass declares.
-    ParameterHandler names_prm;
-    declare_parameters(names_prm, {}, {});
-    file.parse(names_prm, /*skip_undefined=*/true);
-    const auto bodies = body_names(names_prm);
-    const auto planes = Ground::plane_names(names_prm);
-    check_names(bodies, file, {"Bodies"}, "Names", true);
-    check_names(planes, file, {"Ground"}, "Planes", false);
-
     ParameterHandler prm;
-    declare_parameters(prm, bodies, planes);
-    file.parse(prm, /*skip_undefined=*/false);
+    read_parameters(file, prm);
+    const auto bodies = body_names(prm);
+    const auto planes = Ground::plane_names(prm);
 
     prm.enter_subsection("Simulation");
     end_time   = prm.get_double("End time");

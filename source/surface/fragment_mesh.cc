@@ -17,9 +17,9 @@ namespace hyfrac
 {
   namespace
   {
-    using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-    using Point  = Kernel::Point_3;
-    using Mesh   = CGAL::Surface_mesh<Point>;
+    using Kernel  = CGAL::Exact_predicates_inexact_constructions_kernel;
+    using Point   = Kernel::Point_3;
+    using Mesh    = CGAL::Surface_mesh<Point>;
     namespace PMP = CGAL::Polygon_mesh_processing;
     namespace SMS = CGAL::Surface_mesh_simplification;
 
@@ -33,11 +33,11 @@ namespace hyfrac
         unsigned int         i = 0;
         for (const auto v : CGAL::vertices_around_face(m.halfedge(f), m))
           p[i++] = m.point(v);
-        volume += CGAL::to_double(CGAL::scalar_product(
-                    p[0] - CGAL::ORIGIN,
-                    CGAL::cross_product(p[1] - CGAL::ORIGIN,
-                                        p[2] - CGAL::ORIGIN)))
-                  / 6;
+        volume
+          += CGAL::to_double(CGAL::scalar_product(
+               p[0] - CGAL::ORIGIN,
+               CGAL::cross_product(p[1] - CGAL::ORIGIN, p[2] - CGAL::ORIGIN)))
+             / 6;
       }
       return volume;
     }
@@ -48,8 +48,8 @@ namespace hyfrac
                     const SurfaceProcessing &processing)
   {
     ProcessedSurfaces result;
-    FragmentSurfaces &out  = result.surfaces;
-    out.split_cases        = in.split_cases;
+    FragmentSurfaces &out   = result.surfaces;
+    out.split_cases         = in.split_cases;
     result.triangles_before = in.triangles.size();
     std::vector<Mesh::Vertex_index> vertex_of(in.point_damage.size());
 
@@ -57,8 +57,8 @@ namespace hyfrac
     {
       const FragmentSurfaces::Piece &piece = in.pieces[p];
       Mesh                           m;
-      auto damage = m.add_property_map<Mesh::Vertex_index, double>("v:damage")
-                      .first;
+      auto                           damage
+        = m.add_property_map<Mesh::Vertex_index, double>("v:damage").first;
       std::vector<unsigned int> used;
       bool                      manifold = true;
       for (unsigned int t = piece.first_triangle;
@@ -79,10 +79,9 @@ namespace hyfrac
            ++t)
       {
         const auto &tri = in.triangles[t];
-        manifold = m.add_face(vertex_of[tri[0]],
-                              vertex_of[tri[1]],
-                              vertex_of[tri[2]])
-                   != Mesh::null_face();
+        manifold
+          = m.add_face(vertex_of[tri[0]], vertex_of[tri[1]], vertex_of[tri[2]])
+            != Mesh::null_face();
       }
       // A vertex whose faces form two fans that meet only at it is not
       // manifold: walking around it from its halfedge misses a fan.
@@ -103,7 +102,7 @@ namespace hyfrac
         }
       }
 
-      PieceCheck check;
+      PieceCheck              check;
       FragmentSurfaces::Piece processed = piece;
       processed.first_triangle          = out.triangles.size();
       if (!manifold)
@@ -164,9 +163,8 @@ namespace hyfrac
           && (processing.simplification_length > 0
               || processing.smoothing_iterations > 0))
       {
-        auto sharp = m.add_property_map<Mesh::Edge_index, bool>("e:sharp",
-                                                                 false)
-                       .first;
+        auto sharp
+          = m.add_property_map<Mesh::Edge_index, bool>("e:sharp", false).first;
         PMP::detect_sharp_edges(m, processing.feature_angle, sharp);
         if (processing.simplification_length > 0)
         {
@@ -184,20 +182,19 @@ namespace hyfrac
           m.collect_garbage();
         }
         if (processing.smoothing_iterations > 0)
-          PMP::angle_and_area_smoothing(
-            m,
-            CGAL::parameters::number_of_iterations(
-              processing.smoothing_iterations)
-              .use_area_smoothing(false)
-              .use_safety_constraints(true)
-              .edge_is_constrained_map(sharp));
+          PMP::angle_and_area_smoothing(m,
+                                        CGAL::parameters::number_of_iterations(
+                                          processing.smoothing_iterations)
+                                          .use_area_smoothing(false)
+                                          .use_safety_constraints(true)
+                                          .edge_is_constrained_map(sharp));
       }
 
-      check.manifold  = CGAL::is_valid_polygon_mesh(m);
-      check.closed    = CGAL::is_closed(m);
-      check.volume    = check.closed ? signed_volume(m) : 0;
-      check.outward   = check.closed && check.volume > 0
-                      && PMP::is_outward_oriented(m);
+      check.manifold = CGAL::is_valid_polygon_mesh(m);
+      check.closed   = CGAL::is_closed(m);
+      check.volume   = check.closed ? signed_volume(m) : 0;
+      check.outward
+        = check.closed && check.volume > 0 && PMP::is_outward_oriented(m);
       check.triangles = m.number_of_faces();
 
       std::vector<unsigned int> index(m.number_of_vertices());

@@ -60,9 +60,9 @@ namespace hyfrac
         for (unsigned int d = 0; d < 3; ++d)
           centre[d] = (a[d] + b[d] + c[d]) / 3;
         const Vec3 u = minus(b, a), w = minus(c, a);
-        perimeter    = norm(u) + norm(w) + norm(minus(c, b));
-        Vec3 z       = cross(u, w);
-        Vec3 x       = u;
+        perimeter       = norm(u) + norm(w) + norm(minus(c, b));
+        Vec3         z  = cross(u, w);
+        Vec3         x  = u;
         const double lx = norm(x), lz = norm(z);
         for (unsigned int d = 0; d < 3; ++d)
         {
@@ -143,10 +143,8 @@ namespace hyfrac
     std::array<unsigned int, 3>
     face_vertices(const unsigned int m)
     {
-      static constexpr unsigned int f[4][3] = {{1, 2, 3},
-                                               {0, 2, 3},
-                                               {0, 1, 3},
-                                               {0, 1, 2}};
+      static constexpr unsigned int f[4][3]
+        = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
       return {{f[m][0], f[m][1], f[m][2]}};
     }
   } // namespace
@@ -178,11 +176,11 @@ namespace hyfrac
           v[i] = cells[c][f[i]];
         std::sort(v.begin(), v.end());
         // 21 bits per node: meshes of up to 2 million nodes.
-        const std::uint64_t key = (v[0] << 42) | (v[1] << 21) | v[2];
+        const std::uint64_t key   = (v[0] << 42) | (v[1] << 21) | v[2];
         const auto [it, inserted] = open_faces.try_emplace(key, c, m);
         if (!inserted)
         {
-          neighbours[c][m]                            = it->second.first;
+          neighbours[c][m]                                = it->second.first;
           neighbours[it->second.first][it->second.second] = c;
           open_faces.erase(it);
         }
@@ -259,8 +257,8 @@ namespace hyfrac
       case 1:
         return SplitCase::whole;
       case 2:
-        return std::max(sizes[0], sizes[1]) == 3 ? SplitCase::three_one :
-                                                   SplitCase::two_two;
+        return std::max(sizes[0], sizes[1]) == 3 ? SplitCase::three_one
+                                                 : SplitCase::two_two;
       case 3:
         return SplitCase::two_one_one;
       default:
@@ -377,8 +375,7 @@ namespace hyfrac
               {
                 if (base_at_node[v[i]] == none)
                   base_at_node[v[i]] = index;
-                base_at_edge.try_emplace(edge_key(v[i], v[(i + 1) % 3]),
-                                         index);
+                base_at_edge.try_emplace(edge_key(v[i], v[(i + 1) % 3]), index);
               }
             }
       // Mesh-boundary faces serve as base triangles where no face between
@@ -397,22 +394,20 @@ namespace hyfrac
               {
                 if (base_at_node[v[i]] == none)
                   base_at_node[v[i]] = index;
-                base_at_edge.try_emplace(edge_key(v[i], v[(i + 1) % 3]),
-                                         index);
+                base_at_edge.try_emplace(edge_key(v[i], v[(i + 1) % 3]), index);
               }
             }
     }
 
-    const auto X = [&](const unsigned int n)
-    { return at(s.node_reference_position, n); };
-    const auto x = [&](const unsigned int n)
-    { return at(s.node_position, n); };
+    const auto X
+      = [&](const unsigned int n) { return at(s.node_reference_position, n); };
+    const auto x = [&](const unsigned int n) { return at(s.node_position, n); };
 
     // The virtual tetrahedron of piece p in cell c: where p draws the cell.
     const auto virtual_cell = [&](const unsigned int c, const unsigned int p)
     {
-      const auto           &v = cells[c];
-      std::array<Vec3, 4>   y;
+      const auto         &v = cells[c];
+      std::array<Vec3, 4> y;
       if (p >= n_body_pieces)
       {
         // A particle: its neighbourhood as it was at birth, carried rigidly.
@@ -449,8 +444,8 @@ namespace hyfrac
       {
         unsigned int face = none;
         if (members.size() == 2)
-          if (const auto it =
-                base_at_edge.find(edge_key(v[members[0]], v[members[1]]));
+          if (const auto it
+              = base_at_edge.find(edge_key(v[members[0]], v[members[1]]));
               it != base_at_edge.end())
             face = it->second;
         for (unsigned int i = 0; i < members.size() && face == none; ++i)
@@ -501,9 +496,8 @@ namespace hyfrac
       std::array<Vec3, 4> y;
       bool                placed = false;
     };
-    const auto point = [&](CellPoints                    &cp,
-                           const PointKey                &key,
-                           const std::array<double, 4>   &w)
+    const auto point
+      = [&](CellPoints &cp, const PointKey &key, const std::array<double, 4> &w)
     {
       const auto [it, inserted] = point_index.try_emplace(key, 0);
       if (!inserted)
@@ -513,7 +507,7 @@ namespace hyfrac
         cp.y      = virtual_cell(cp.c, cp.p);
         cp.placed = true;
       }
-      it->second = out.point_damage.size();
+      it->second    = out.point_damage.size();
       double damage = 0;
       for (unsigned int r = 0; r < 3; ++r)
         out.points.push_back(w[0] * cp.y[0][r] + w[1] * cp.y[1][r]
@@ -562,9 +556,8 @@ namespace hyfrac
             edge_w[4 * i + j][i] = 1 - t;
             edge_w[4 * i + j][j] = t;
           }
-      const auto face_w = [&](const unsigned int a,
-                              const unsigned int b,
-                              const unsigned int d)
+      const auto face_w
+        = [&](const unsigned int a, const unsigned int b, const unsigned int d)
       {
         std::array<double, 4> w{};
         for (unsigned int r = 0; r < 4; ++r)
@@ -594,8 +587,7 @@ namespace hyfrac
 
       std::vector<CellPoints> per_piece;
       per_piece.reserve(4); // at most four pieces: references stay valid
-      const auto              cell_points = [&](const unsigned int p)
-        -> CellPoints &
+      const auto cell_points = [&](const unsigned int p) -> CellPoints &
       {
         for (auto &cp : per_piece)
           if (cp.p == p)
@@ -609,16 +601,13 @@ namespace hyfrac
         w[k] = 1;
         return point(cp, {vertex_point, v[k], 0, 0, cp.p}, w);
       };
-      const auto edge_pt =
-        [&](CellPoints &cp, const unsigned int i, const unsigned int j)
+      const auto edge_pt
+        = [&](CellPoints &cp, const unsigned int i, const unsigned int j)
       {
-        return point(cp,
-                     {edge_point,
-                      std::min(v[i], v[j]),
-                      std::max(v[i], v[j]),
-                      0,
-                      cp.p},
-                     edge_w[4 * i + j]);
+        return point(
+          cp,
+          {edge_point, std::min(v[i], v[j]), std::max(v[i], v[j]), 0, cp.p},
+          edge_w[4 * i + j]);
       };
       const auto face_pt = [&](CellPoints        &cp,
                                const unsigned int a,
@@ -628,8 +617,9 @@ namespace hyfrac
         const auto k = sorted3(v[a], v[b], v[d]);
         return point(cp, {face_point, k[0], k[1], k[2], cp.p}, face_w(a, b, d));
       };
-      const auto centre_pt = [&](CellPoints &cp)
-      { return point(cp, {centre_point, c, 0, 0, cp.p}, centre_w); };
+      const auto centre_pt = [&](CellPoints &cp) {
+        return point(cp, {centre_point, c, 0, 0, cp.p}, centre_w);
+      };
 
       const Vec3 centroid = [&]
       {
@@ -651,7 +641,7 @@ namespace hyfrac
                 minus(X(v[f[0]]), centroid))
             < 0)
           std::swap(f[1], f[2]);
-        const unsigned int n = mesh.neighbours[c][m];
+        const unsigned int          n = mesh.neighbours[c][m];
         std::array<unsigned int, 3> across{{none, none, none}};
         if (n != none)
           for (unsigned int i = 0; i < 3; ++i)
@@ -664,10 +654,10 @@ namespace hyfrac
           // rule's corner regions continue the piece.
           if (n != none && !(element_rule && failed(n)))
             continue;
-          CellPoints &cp = cell_points(o[0]);
-          const bool  plain =
-            !is_split(v[f[0]], v[f[1]]) && !is_split(v[f[1]], v[f[2]])
-            && !is_split(v[f[2]], v[f[0]]);
+          CellPoints &cp    = cell_points(o[0]);
+          const bool  plain = !is_split(v[f[0]], v[f[1]])
+                             && !is_split(v[f[1]], v[f[2]])
+                             && !is_split(v[f[2]], v[f[0]]);
           if (plain)
           {
             piece_triangles[cp.p].push_back({{vertex_pt(cp, f[0]),
@@ -737,8 +727,7 @@ namespace hyfrac
           };
           const Vec3 re = ref(edge_w[4 * i + j]), r1 = ref(face_w(i, j, l)),
                      r2 = ref(face_w(i, j, q));
-          if (dot(cross(minus(r1, re), minus(r2, re)),
-                  minus(X(v[j]), X(v[i])))
+          if (dot(cross(minus(r1, re), minus(r2, re)), minus(X(v[j]), X(v[i])))
               < 0)
             std::swap(f1, f2);
           const unsigned int ct = centre_pt(cp);

@@ -94,6 +94,10 @@ namespace hyfrac
     static Snapshot
     read(const std::string &file_name);
 
+    /// The time of the snapshot in @p file_name, from its attributes only.
+    static double
+    read_time(const std::string &file_name);
+
     /// The snapshot files in @p directory, in frame order.
     static std::vector<std::string>
     list(const std::string &directory);

@@ -28,6 +28,14 @@ namespace hyfrac
                const std::vector<VtuField>                    &cell_data);
 
   /// Points only (one VTK_VERTEX cell each), as for particles.
+  /// A triangulated surface (VTK_TRIANGLE cells) in the same format.
+  std::string
+  vtu_triangle_contents(
+    const std::vector<double>                      &points,
+    const std::vector<std::array<unsigned int, 3>> &triangles,
+    const std::vector<VtuField>                    &point_data,
+    const std::vector<VtuField>                    &cell_data);
+
   std::string
   vtu_point_contents(const std::vector<double>   &points,
                      const std::vector<VtuField> &point_data);

@@ -53,6 +53,12 @@ namespace hyfrac
                        const std::vector<std::string> &body_names,
                        const std::vector<std::string> &plane_names);
 
+    /// Declares and reads every parameter of the scene in @p file (two
+    /// passes: the names of bodies and planes decide what is declared);
+    /// throws InputError naming the file, line and parameter.
+    static void
+    read_parameters(const ParameterFile &file, dealii::ParameterHandler &prm);
+
     /// Every parameter with its documentation and default, as
     /// --print-parameters shows it.
     static void
