@@ -29,3 +29,14 @@ add_test(NAME hyfrac/bad_input/missing_parameter_file
   COMMAND bash -c "! $<TARGET_FILE:hyfrac> no/such/scene.prm 2> stderr && [ $(wc -l < stderr) -eq 1 ] && grep -q 'hyfrac: error: no/such/scene.prm: cannot open the parameter file' stderr"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(hyfrac/bad_input/missing_parameter_file PROPERTIES LABELS hyfrac)
+
+# hyfrac-surface on a parameter file that does not exist, and on a scene
+# that was never run: one line each naming what is missing, exit status 1.
+add_test(NAME hyfrac/bad_input/surface_missing_parameter_file
+  COMMAND bash -c "! $<TARGET_FILE:hyfrac-surface-bin> no/such/scene.prm 2> stderr && [ $(wc -l < stderr) -eq 1 ] && grep -q 'hyfrac-surface: error: no/such/scene.prm: cannot open the parameter file' stderr"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_test(NAME hyfrac/bad_input/surface_without_snapshots
+  COMMAND bash -c "printf 'subsection Output\\n  set Directory = never_run\\nend\\n' > never_run.prm && ! $<TARGET_FILE:hyfrac-surface-bin> never_run.prm 2> stderr && [ $(wc -l < stderr) -eq 1 ] && grep -q 'hyfrac-surface: error: never_run/snapshots: no snapshots' stderr"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(hyfrac/bad_input/surface_missing_parameter_file
+  hyfrac/bad_input/surface_without_snapshots PROPERTIES LABELS hyfrac)

@@ -16,8 +16,12 @@
 // 5. Coherence: a second frame with other displacements and no new
 //    failures has the same pieces and triangles, index for index.
 // 6. Snapshots: a write-read round trip is exact; a truncated file, a
-//    missing dataset and a wrong version each give a message naming the
-//    file.
+//    missing dataset and a file that is no HDF5 each give a message naming
+//    the file.
+// 7. A whole run (prm/granite_drop.prm: a granite block dropped on a
+//    corner, 5000 tetrahedra, 21 frames) and hyfrac-surface on its
+//    snapshots: every piece of every frame closed and manifold, one piece
+//    per particle, and the same files with 1 and 2 threads.
 
 #include "tests.h"
 
@@ -26,6 +30,7 @@
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/output/snapshot.h>
 #include <hyfrac/surface/fragment_mesh.h>
+#include <hyfrac/surface/reconstruction.h>
 #include <random>
 
 using namespace hyfrac;
@@ -420,6 +425,108 @@ namespace
                  message("nowhere.h5") == "nowhere.h5: no such snapshot file");
     }
   }
+  std::string
+  file_contents(const std::string &name)
+  {
+    std::ifstream      in(name, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+  void
+  whole_run()
+  {
+    // The scene as shipped, its output here ("output" is the test's log).
+    const std::string directory = "granite_run";
+    {
+      std::string prm =
+        file_contents(HYFRAC_SOURCE_DIR "/prm/granite_drop.prm");
+      const std::string entry = "set Directory = output/granite_drop";
+      prm.replace(prm.find(entry), entry.size(), "set Directory = " + directory);
+      Simulator simulator(write_prm("granite_run", prm));
+      simulator.run();
+    }
+    SurfaceParameters parameters;
+    parameters.split_mode            = SplitPoints::Mode::damage;
+    parameters.simplification_length = 0.2;
+    parameters.threads               = 1;
+    const auto one = Reconstruction(directory, parameters).run();
+    const std::string last =
+      file_contents(directory + "/surfaces/surface-00020.vtu");
+    parameters.threads = 2;
+    const auto two     = Reconstruction(directory, parameters).run();
+    check_true("whole run: same surfaces with 1 and 2 threads",
+               !last.empty()
+                 && last
+                      == file_contents(directory
+                                       + "/surfaces/surface-00020.vtu"));
+
+    bool         closed = true, one_piece_per_particle = true;
+    unsigned int particles = 0, triangles = 0;
+    for (const auto &frame : one)
+    {
+      closed = closed && frame.not_closed == 0 && frame.not_manifold == 0;
+      const Snapshot s =
+        Snapshot::read(directory + "/snapshots/snapshot-"
+                       + std::string(5 - std::to_string(frame.frame).size(),
+                                     '0')
+                       + std::to_string(frame.frame) + ".h5");
+      one_piece_per_particle =
+        one_piece_per_particle && frame.particles == s.n_particles();
+      particles = frame.particles;
+      triangles = frame.triangles_split;
+    }
+    std::cout << one.size() << " frames; last: " << one.back().particles
+              << " particles, " << one.back().body_pieces << " body pieces, "
+              << one.back().triangles_split << " -> "
+              << one.back().triangles_simplified << " triangles, split cases "
+              << one.back().split_cases[0] << ',' << one.back().split_cases[1]
+              << ',' << one.back().split_cases[2] << ','
+              << one.back().split_cases[3] << ',' << one.back().split_cases[4]
+              << std::endl;
+    check_true("whole run: 21 frames, particles at the end",
+               one.size() == 21 && particles > 50 && triangles > 0);
+    check_true("whole run: every piece of every frame closed and manifold",
+               closed);
+    check_true("whole run: one piece per particle", one_piece_per_particle);
+    check_true("whole run: series and log written",
+               std::filesystem::exists(directory + "/surfaces.pvd")
+                 && std::filesystem::exists(directory
+                                            + "/surfaces/log.txt"));
+
+    const auto message = [](const std::string       &where,
+                            const SurfaceParameters &p)
+    {
+      try
+      {
+        Reconstruction(where, p).run();
+      }
+      catch (const InputError &e)
+      {
+        return std::string(e.what());
+      }
+      return std::string("no error");
+    };
+    check_true("no snapshots: named",
+               message("nothing", parameters)
+                 == "nothing/snapshots: no snapshots (run the scene "
+                    "with Output/Write snapshots = true)");
+    SurfaceParameters beyond = parameters;
+    beyond.first_frame       = 30;
+    const std::string m      = message(directory, beyond);
+    std::cout << m << std::endl;
+    check_true("frames that do not exist: named",
+               m.rfind("Surface reconstruction: frames 30 to 20 asked for", 0)
+                 == 0);
+    std::ofstream(directory + "/snapshots/snapshot-00021.h5") << "broken";
+    const std::string b = message(directory, parameters);
+    std::cout << b << std::endl;
+    check_true("broken snapshot: named",
+               b == directory + "/snapshots/snapshot-00021.h5: not an HDF5 "
+                                "file");
+    std::filesystem::remove(directory + "/snapshots/snapshot-00021.h5");
+  }
 } // namespace
 
 int
@@ -431,4 +538,5 @@ main(int argc, char **argv)
   random_tiling();
   rigid_motion_and_coherence();
   snapshot_files();
+  whole_run();
 }

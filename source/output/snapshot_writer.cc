@@ -40,7 +40,18 @@ namespace hyfrac
       , communicator(communicator)
   {
     if (Utilities::MPI::this_mpi_process(communicator) == 0)
+    {
       std::filesystem::create_directories(this->directory);
+      // Snapshots of an earlier run in the same directory would join this
+      // run's series (the reconstruction lists the directory): they go.
+      for (const auto &entry :
+           std::filesystem::directory_iterator(this->directory))
+      {
+        const std::string name = entry.path().filename().string();
+        if (name.rfind("snapshot-", 0) == 0)
+          std::filesystem::remove(entry.path());
+      }
+    }
     MPI_Barrier(communicator);
   }
 

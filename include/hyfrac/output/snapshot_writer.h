@@ -15,7 +15,8 @@ namespace hyfrac
    * Writes the run's snapshots (Snapshot, one HDF5 file per frame, in
    * "<output directory>/snapshots/"): every rank sends its owned nodes and
    * elements, rank 0 writes the file in global numbering, so that a
-   * snapshot does not depend on the number of ranks.
+   * snapshot does not depend on the number of ranks. A new run removes the
+   * snapshots an earlier run left in the directory.
    */
   class SnapshotWriter
   {
