@@ -13,11 +13,17 @@
 #include <hyfrac/surface/reconstruction.h>
 #include <iomanip>
 #include <iostream>
+#include <malloc.h>
 
 int
 main(int argc, char **argv)
 {
   using namespace dealii;
+  // Every frame allocates and frees the same large arrays; glibc would give
+  // them back to the system and take them again, page fault by page fault
+  // (a third of the time of a frame of the vase). Keep them.
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   // One process: the frames are shared among threads.
   Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   deal_II_exceptions::disable_abort_on_exception();

@@ -440,10 +440,12 @@ namespace
     // The scene as shipped, its output here ("output" is the test's log).
     const std::string directory = "granite_run";
     {
-      std::string prm =
-        file_contents(HYFRAC_SOURCE_DIR "/prm/granite_drop.prm");
+      std::string prm
+        = file_contents(HYFRAC_SOURCE_DIR "/prm/granite_drop.prm");
       const std::string entry = "set Directory = output/granite_drop";
-      prm.replace(prm.find(entry), entry.size(), "set Directory = " + directory);
+      prm.replace(prm.find(entry),
+                  entry.size(),
+                  "set Directory = " + directory);
       Simulator simulator(write_prm("granite_run", prm));
       simulator.run();
     }
@@ -451,29 +453,27 @@ namespace
     parameters.split_mode            = SplitPoints::Mode::damage;
     parameters.simplification_length = 0.2;
     parameters.threads               = 1;
-    const auto one = Reconstruction(directory, parameters).run();
-    const std::string last =
-      file_contents(directory + "/surfaces/surface-00020.vtu");
+    const auto        one = Reconstruction(directory, parameters).run();
+    const std::string last
+      = file_contents(directory + "/surfaces/surface-00020.vtu");
     parameters.threads = 2;
     const auto two     = Reconstruction(directory, parameters).run();
-    check_true("whole run: same surfaces with 1 and 2 threads",
-               !last.empty()
-                 && last
-                      == file_contents(directory
-                                       + "/surfaces/surface-00020.vtu"));
+    check_true(
+      "whole run: same surfaces with 1 and 2 threads",
+      !last.empty()
+        && last == file_contents(directory + "/surfaces/surface-00020.vtu"));
 
     bool         closed = true, one_piece_per_particle = true;
     unsigned int particles = 0, triangles = 0;
     for (const auto &frame : one)
     {
       closed = closed && frame.not_closed == 0 && frame.not_manifold == 0;
-      const Snapshot s =
-        Snapshot::read(directory + "/snapshots/snapshot-"
-                       + std::string(5 - std::to_string(frame.frame).size(),
-                                     '0')
-                       + std::to_string(frame.frame) + ".h5");
-      one_piece_per_particle =
-        one_piece_per_particle && frame.particles == s.n_particles();
+      const Snapshot s = Snapshot::read(
+        directory + "/snapshots/snapshot-"
+        + std::string(5 - std::to_string(frame.frame).size(), '0')
+        + std::to_string(frame.frame) + ".h5");
+      one_piece_per_particle
+        = one_piece_per_particle && frame.particles == s.n_particles();
       particles = frame.particles;
       triangles = frame.triangles_split;
     }
@@ -492,11 +492,10 @@ namespace
     check_true("whole run: one piece per particle", one_piece_per_particle);
     check_true("whole run: series and log written",
                std::filesystem::exists(directory + "/surfaces.pvd")
-                 && std::filesystem::exists(directory
-                                            + "/surfaces/log.txt"));
+                 && std::filesystem::exists(directory + "/surfaces/log.txt"));
 
-    const auto message = [](const std::string       &where,
-                            const SurfaceParameters &p)
+    const auto message
+      = [](const std::string &where, const SurfaceParameters &p)
     {
       try
       {
@@ -523,8 +522,10 @@ namespace
     const std::string b = message(directory, parameters);
     std::cout << b << std::endl;
     check_true("broken snapshot: named",
-               b == directory + "/snapshots/snapshot-00021.h5: not an HDF5 "
-                                "file");
+               b
+                 == directory
+                      + "/snapshots/snapshot-00021.h5: not an HDF5 "
+                        "file");
     std::filesystem::remove(directory + "/snapshots/snapshot-00021.h5");
   }
 } // namespace

@@ -52,6 +52,7 @@ namespace hyfrac
     out.split_cases         = in.split_cases;
     result.triangles_before = in.triangles.size();
     std::vector<Mesh::Vertex_index> vertex_of(in.point_damage.size());
+    std::vector<unsigned int>       owner(in.point_damage.size(), ~0u);
 
     for (unsigned int p = 0; p < in.pieces.size(); ++p)
     {
@@ -59,21 +60,23 @@ namespace hyfrac
       Mesh                           m;
       auto                           damage
         = m.add_property_map<Mesh::Vertex_index, double>("v:damage").first;
-      std::vector<unsigned int> used;
-      bool                      manifold = true;
+      bool manifold = true;
+      // The piece's points, in the order the triangles name them.
+      m.reserve(piece.n_triangles / 2 + 2,
+                3 * piece.n_triangles / 2,
+                piece.n_triangles);
       for (unsigned int t = piece.first_triangle;
            t < piece.first_triangle + piece.n_triangles;
            ++t)
         for (const unsigned int i : in.triangles[t])
-          used.push_back(i);
-      std::sort(used.begin(), used.end());
-      used.erase(std::unique(used.begin(), used.end()), used.end());
-      for (const unsigned int i : used)
-      {
-        vertex_of[i] = m.add_vertex(
-          Point(in.points[3 * i], in.points[3 * i + 1], in.points[3 * i + 2]));
-        damage[vertex_of[i]] = in.point_damage[i];
-      }
+          if (owner[i] != p)
+          {
+            owner[i]             = p;
+            vertex_of[i]         = m.add_vertex(Point(in.points[3 * i],
+                                              in.points[3 * i + 1],
+                                              in.points[3 * i + 2]));
+            damage[vertex_of[i]] = in.point_damage[i];
+          }
       for (unsigned int t = piece.first_triangle;
            t < piece.first_triangle + piece.n_triangles && manifold;
            ++t)
@@ -159,9 +162,24 @@ namespace hyfrac
         continue;
       }
 
-      if (CGAL::is_closed(m)
-          && (processing.simplification_length > 0
-              || processing.smoothing_iterations > 0))
+      const bool modify = processing.simplification_length > 0
+                          || processing.smoothing_iterations > 0;
+      if (!modify)
+      {
+        // As split: the mesh is valid by construction (every face added,
+        // one fan per vertex); the points and triangles go out as they
+        // came, in the same order.
+        check.manifold = true;
+        check.closed   = CGAL::is_closed(m);
+        check.volume   = check.closed ? signed_volume(m) : 0;
+        check.outward
+          = check.closed && check.volume > 0 && PMP::is_outward_oriented(m);
+        check.triangles = piece.n_triangles;
+        result.checks.push_back(check);
+        continue;
+      }
+
+      if (CGAL::is_closed(m))
       {
         auto sharp
           = m.add_property_map<Mesh::Edge_index, bool>("e:sharp", false).first;
@@ -217,7 +235,14 @@ namespace hyfrac
       out.pieces.push_back(processed);
       result.checks.push_back(check);
     }
-    result.triangles_after = out.triangles.size();
+    if (processing.simplification_length <= 0
+        && processing.smoothing_iterations == 0)
+    {
+      const std::vector<PieceCheck> checks = std::move(result.checks);
+      result.surfaces                      = in;
+      result.checks                        = checks;
+    }
+    result.triangles_after = result.surfaces.triangles.size();
     return result;
   }
 } // namespace hyfrac

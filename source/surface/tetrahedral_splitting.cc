@@ -5,6 +5,7 @@
 #include <hyfrac/output/snapshot.h>
 #include <hyfrac/surface/tetrahedral_splitting.h>
 #include <numeric>
+#include <unordered_map>
 
 namespace hyfrac
 {
@@ -107,38 +108,6 @@ namespace hyfrac
       }
     };
 
-    /// A point of the split: a vertex, edge, face or centre of the mesh as
-    /// seen by one piece (each piece has its own copy).
-    struct PointKey
-    {
-      std::uint32_t kind, i, j, k, piece;
-      bool
-      operator==(const PointKey &o) const
-      {
-        return kind == o.kind && i == o.i && j == o.j && k == o.k
-               && piece == o.piece;
-      }
-    };
-    struct PointKeyHash
-    {
-      std::size_t
-      operator()(const PointKey &p) const
-      {
-        std::uint64_t h = 0x9e3779b97f4a7c15ull;
-        for (const std::uint32_t v : {p.kind, p.i, p.j, p.k, p.piece})
-          h = (h ^ v) * 0x100000001b3ull + (h >> 29);
-        return h;
-      }
-    };
-
-    enum PointKind : std::uint32_t
-    {
-      vertex_point,
-      edge_point,
-      face_point,
-      centre_point
-    };
-
     /// The three vertices of the face opposite local vertex m.
     std::array<unsigned int, 3>
     face_vertices(const unsigned int m)
@@ -185,6 +154,38 @@ namespace hyfrac
           open_faces.erase(it);
         }
       }
+
+    cell_faces.resize(cells.size());
+    for (unsigned int c = 0; c < cells.size(); ++c)
+      for (unsigned int m = 0; m < 4; ++m)
+      {
+        const unsigned int n = neighbours[c][m];
+        if (n != none && n < c)
+        {
+          // The neighbour numbered it: find the face there.
+          for (unsigned int k = 0; k < 4; ++k)
+            if (neighbours[n][k] == c)
+              cell_faces[c][m] = cell_faces[n][k];
+        }
+        else
+          cell_faces[c][m] = n_faces++;
+      }
+
+    std::unordered_map<std::uint64_t, unsigned int> edge_index;
+    edge_index.reserve(2 * cells.size());
+    cell_edges.resize(cells.size());
+    for (unsigned int c = 0; c < cells.size(); ++c)
+      for (unsigned int i = 0; i < 4; ++i)
+        for (unsigned int j = i + 1; j < 4; ++j)
+        {
+          const unsigned int a = std::min(cells[c][i], cells[c][j]);
+          const unsigned int b = std::max(cells[c][i], cells[c][j]);
+          const auto [it, inserted]
+            = edge_index.try_emplace(edge_key(a, b), edge_nodes.size());
+          if (inserted)
+            edge_nodes.push_back({{a, b}});
+          cell_edges[c][local_edge(i, j)] = it->second;
+        }
   }
 
   bool
@@ -209,31 +210,23 @@ namespace hyfrac
   SplitPoints::record(const Snapshot &s, const TetMesh &mesh)
   {
     seen_failed.resize(mesh.cells.size(), 0);
+    fixed.resize(mesh.edge_nodes.size(), 0);
+    lower_to_higher.resize(mesh.edge_nodes.size(), 0.5);
     for (std::size_t c = 0; c < mesh.cells.size(); ++c)
       if (s.cell_failed[c] && !seen_failed[c])
       {
         seen_failed[c] = 1;
-        const auto &v  = mesh.cells[c];
-        for (unsigned int i = 0; i < 4; ++i)
-          for (unsigned int j = i + 1; j < 4; ++j)
+        for (const unsigned int e : mesh.cell_edges[c])
+          if (!fixed[e])
           {
-            const unsigned int lo = std::min(v[i], v[j]);
-            const unsigned int hi = std::max(v[i], v[j]);
-            double             t  = 0.5;
-            const double       a = s.node_damage[lo], b = s.node_damage[hi];
+            fixed[e]       = 1;
+            const double a = s.node_damage[mesh.edge_nodes[e][0]];
+            const double b = s.node_damage[mesh.edge_nodes[e][1]];
             if (mode == Mode::damage && (a - threshold) * (b - threshold) < 0)
-              t = std::clamp((threshold - a) / (b - a), 0.1, 0.9);
-            lower_to_higher.try_emplace(edge_key(lo, hi), t);
+              lower_to_higher[e]
+                = std::clamp((threshold - a) / (b - a), 0.1, 0.9);
           }
       }
-  }
-
-  double
-  SplitPoints::along(const unsigned int a, const unsigned int b) const
-  {
-    const auto   it = lower_to_higher.find(edge_key(a, b));
-    const double t  = it == lower_to_higher.end() ? 0.5 : it->second;
-    return a < b ? t : 1 - t;
   }
 
   SplitCase
@@ -342,24 +335,25 @@ namespace hyfrac
 
     // Edges of voided cells are split; the rest of the intact surface
     // keeps its own triangles.
-    std::unordered_map<std::uint64_t, bool> split_edge;
+    std::vector<std::uint8_t> split_edge(mesh.edge_nodes.size(), 0);
     for (std::size_t c = 0; c < n_cells; ++c)
       if (failed(c))
-        for (unsigned int i = 0; i < 4; ++i)
-          for (unsigned int j = i + 1; j < 4; ++j)
-            split_edge[edge_key(cells[c][i], cells[c][j])] = true;
-    const auto is_split = [&](const unsigned int a, const unsigned int b)
-    { return split_edge.count(edge_key(a, b)) > 0; };
+        for (const unsigned int e : mesh.cell_edges[c])
+          split_edge[e] = 1;
+    const auto is_split
+      = [&](const unsigned int c, const unsigned int i, const unsigned int j)
+    { return split_edge[mesh.cell_edges[c][TetMesh::local_edge(i, j)]] != 0; };
 
     // Base triangles for the node rule: the boundary faces (faces of intact
     // cells with no intact cell across), the first one at each node and at
     // each edge.
-    std::vector<std::array<unsigned int, 3>>        boundary_faces;
-    std::vector<unsigned int>                       base_at_node;
-    std::unordered_map<std::uint64_t, unsigned int> base_at_edge;
+    std::vector<std::array<unsigned int, 3>> boundary_faces;
+    std::vector<unsigned int>                base_at_node;
+    std::vector<unsigned int>                base_at_edge;
     if (!element_rule)
     {
       base_at_node.assign(n_nodes, none);
+      base_at_edge.assign(mesh.edge_nodes.size(), none);
       for (std::size_t c = 0; c < n_cells; ++c)
         if (!failed(c))
           for (unsigned int m = 0; m < 4; ++m)
@@ -375,7 +369,11 @@ namespace hyfrac
               {
                 if (base_at_node[v[i]] == none)
                   base_at_node[v[i]] = index;
-                base_at_edge.try_emplace(edge_key(v[i], v[(i + 1) % 3]), index);
+                unsigned int &at
+                  = base_at_edge[mesh.cell_edges[c][TetMesh::local_edge(
+                    f[i], f[(i + 1) % 3])]];
+                if (at == none)
+                  at = index;
               }
             }
       // Mesh-boundary faces serve as base triangles where no face between
@@ -394,7 +392,11 @@ namespace hyfrac
               {
                 if (base_at_node[v[i]] == none)
                   base_at_node[v[i]] = index;
-                base_at_edge.try_emplace(edge_key(v[i], v[(i + 1) % 3]), index);
+                unsigned int &at
+                  = base_at_edge[mesh.cell_edges[c][TetMesh::local_edge(
+                    f[i], f[(i + 1) % 3])]];
+                if (at == none)
+                  at = index;
               }
             }
     }
@@ -444,10 +446,9 @@ namespace hyfrac
       {
         unsigned int face = none;
         if (members.size() == 2)
-          if (const auto it
-              = base_at_edge.find(edge_key(v[members[0]], v[members[1]]));
-              it != base_at_edge.end())
-            face = it->second;
+          face
+            = base_at_edge[mesh.cell_edges[c][TetMesh::local_edge(members[0],
+                                                                  members[1])]];
         for (unsigned int i = 0; i < members.size() && face == none; ++i)
           face = base_at_node[v[members[i]]];
         if (face != none)
@@ -488,26 +489,46 @@ namespace hyfrac
     };
 
     // Points, one per key, placed by the first cell that asks for them.
-    std::unordered_map<PointKey, unsigned int, PointKeyHash> point_index;
-    point_index.reserve(16 * boundary_faces.size() + 1024);
+    std::size_t n_failed = 0;
+    for (std::size_t c = 0; c < n_cells; ++c)
+      n_failed += failed(c);
+    // Points by what they are: a chain of (piece, point) per vertex, edge,
+    // face and centre of the mesh; most have one or two pieces.
+    const std::size_t         first_edge = n_nodes;
+    const std::size_t         first_face = first_edge + mesh.edge_nodes.size();
+    const std::size_t         first_centre = first_face + mesh.n_faces;
+    std::vector<unsigned int> chain_head(first_centre + n_cells, none);
+    struct Link
+    {
+      unsigned int piece, point, next;
+    };
+    std::vector<Link> links;
+    links.reserve(20 * n_failed + 4 * boundary_faces.size());
+    std::vector<unsigned int> point_piece;
+    point_piece.reserve(links.capacity());
+    out.points.reserve(3 * links.capacity());
+    out.point_damage.reserve(links.capacity());
     struct CellPoints
     {
       unsigned int        c, p;
       std::array<Vec3, 4> y;
       bool                placed = false;
     };
-    const auto point
-      = [&](CellPoints &cp, const PointKey &key, const std::array<double, 4> &w)
+    const auto point = [&](CellPoints                  &cp,
+                           const std::size_t            entity,
+                           const std::array<double, 4> &w)
     {
-      const auto [it, inserted] = point_index.try_emplace(key, 0);
-      if (!inserted)
-        return it->second;
+      for (unsigned int l = chain_head[entity]; l != none; l = links[l].next)
+        if (links[l].piece == cp.p)
+          return links[l].point;
+      const unsigned int next = out.point_damage.size();
+      links.push_back({cp.p, next, chain_head[entity]});
+      chain_head[entity] = links.size() - 1;
       if (!cp.placed)
       {
         cp.y      = virtual_cell(cp.c, cp.p);
         cp.placed = true;
       }
-      it->second    = out.point_damage.size();
       double damage = 0;
       for (unsigned int r = 0; r < 3; ++r)
         out.points.push_back(w[0] * cp.y[0][r] + w[1] * cp.y[1][r]
@@ -515,11 +536,21 @@ namespace hyfrac
       for (unsigned int k = 0; k < 4; ++k)
         damage += w[k] * s.node_damage[cells[cp.c][k]];
       out.point_damage.push_back(damage);
-      return it->second;
+      point_piece.push_back(cp.p);
+      return next;
     };
 
-    std::vector<std::vector<std::array<unsigned int, 3>>> piece_triangles(
-      out.pieces.size());
+    // Triangles as they come, with their piece; sorted by piece at the end.
+    std::vector<std::array<unsigned int, 3>> triangles;
+    std::vector<unsigned int>                triangle_piece;
+    triangles.reserve(30 * n_failed + 2 * boundary_faces.size());
+    triangle_piece.reserve(triangles.capacity());
+    const auto emit
+      = [&](const unsigned int p, const std::array<unsigned int, 3> &t)
+    {
+      triangles.push_back(t);
+      triangle_piece.push_back(p);
+    };
 
     for (unsigned int c = 0; c < n_cells; ++c)
     {
@@ -551,8 +582,14 @@ namespace hyfrac
         for (unsigned int j = 0; j < 4; ++j)
           if (i != j)
           {
-            edge_w[4 * i + j]    = {};
-            const double t       = split.along(v[i], v[j]);
+            edge_w[4 * i + j] = {};
+            const double t
+              = v[i] < v[j]
+                  ? split.from_lower(
+                    mesh.cell_edges[c][TetMesh::local_edge(i, j)])
+                  : 1
+                      - split.from_lower(
+                        mesh.cell_edges[c][TetMesh::local_edge(i, j)]);
             edge_w[4 * i + j][i] = 1 - t;
             edge_w[4 * i + j][j] = t;
           }
@@ -574,17 +611,6 @@ namespace hyfrac
         for (unsigned int r = 0; r < 4; ++r)
           centre_w[r] += 0.25 * w[r];
       }
-      const auto sorted3 = [](unsigned int a, unsigned int b, unsigned int d)
-      {
-        if (a > b)
-          std::swap(a, b);
-        if (b > d)
-          std::swap(b, d);
-        if (a > b)
-          std::swap(a, b);
-        return std::array<unsigned int, 3>{{a, b, d}};
-      };
-
       std::vector<CellPoints> per_piece;
       per_piece.reserve(4); // at most four pieces: references stay valid
       const auto cell_points = [&](const unsigned int p) -> CellPoints &
@@ -599,27 +625,26 @@ namespace hyfrac
       {
         std::array<double, 4> w{};
         w[k] = 1;
-        return point(cp, {vertex_point, v[k], 0, 0, cp.p}, w);
+        return point(cp, v[k], w);
       };
       const auto edge_pt
         = [&](CellPoints &cp, const unsigned int i, const unsigned int j)
       {
-        return point(
-          cp,
-          {edge_point, std::min(v[i], v[j]), std::max(v[i], v[j]), 0, cp.p},
-          edge_w[4 * i + j]);
+        return point(cp,
+                     first_edge + mesh.cell_edges[c][TetMesh::local_edge(i, j)],
+                     edge_w[4 * i + j]);
       };
       const auto face_pt = [&](CellPoints        &cp,
                                const unsigned int a,
                                const unsigned int b,
                                const unsigned int d)
       {
-        const auto k = sorted3(v[a], v[b], v[d]);
-        return point(cp, {face_point, k[0], k[1], k[2], cp.p}, face_w(a, b, d));
+        return point(cp,
+                     first_face + mesh.cell_faces[c][6 - a - b - d],
+                     face_w(a, b, d));
       };
-      const auto centre_pt = [&](CellPoints &cp) {
-        return point(cp, {centre_point, c, 0, 0, cp.p}, centre_w);
-      };
+      const auto centre_pt
+        = [&](CellPoints &cp) { return point(cp, first_centre + c, centre_w); };
 
       const Vec3 centroid = [&]
       {
@@ -655,14 +680,15 @@ namespace hyfrac
           if (n != none && !(element_rule && failed(n)))
             continue;
           CellPoints &cp    = cell_points(o[0]);
-          const bool  plain = !is_split(v[f[0]], v[f[1]])
-                             && !is_split(v[f[1]], v[f[2]])
-                             && !is_split(v[f[2]], v[f[0]]);
+          const bool  plain = !is_split(c, f[0], f[1])
+                             && !is_split(c, f[1], f[2])
+                             && !is_split(c, f[2], f[0]);
           if (plain)
           {
-            piece_triangles[cp.p].push_back({{vertex_pt(cp, f[0]),
-                                              vertex_pt(cp, f[1]),
-                                              vertex_pt(cp, f[2])}});
+            emit(cp.p,
+                 {{vertex_pt(cp, f[0]),
+                   vertex_pt(cp, f[1]),
+                   vertex_pt(cp, f[2])}});
             continue;
           }
           // A fan around the face point over the face's boundary, with the
@@ -672,13 +698,12 @@ namespace hyfrac
           {
             const unsigned int a = f[i], b = f[(i + 1) % 3];
             ring.push_back(vertex_pt(cp, a));
-            if (is_split(v[a], v[b]))
+            if (is_split(c, a, b))
               ring.push_back(edge_pt(cp, a, b));
           }
           const unsigned int centre = face_pt(cp, f[0], f[1], f[2]);
           for (std::size_t i = 0; i < ring.size(); ++i)
-            piece_triangles[cp.p].push_back(
-              {{centre, ring[i], ring[(i + 1) % ring.size()]}});
+            emit(cp.p, {{centre, ring[i], ring[(i + 1) % ring.size()]}});
           continue;
         }
         for (unsigned int i = 0; i < 3; ++i)
@@ -689,8 +714,8 @@ namespace hyfrac
           CellPoints        &cp = cell_points(o[a]);
           const unsigned int fc = face_pt(cp, f[0], f[1], f[2]);
           const unsigned int va = vertex_pt(cp, a);
-          piece_triangles[cp.p].push_back({{fc, edge_pt(cp, p, a), va}});
-          piece_triangles[cp.p].push_back({{fc, va, edge_pt(cp, a, b)}});
+          emit(cp.p, {{fc, edge_pt(cp, p, a), va}});
+          emit(cp.p, {{fc, va, edge_pt(cp, a, b)}});
         }
       }
 
@@ -731,23 +756,56 @@ namespace hyfrac
               < 0)
             std::swap(f1, f2);
           const unsigned int ct = centre_pt(cp);
-          piece_triangles[cp.p].push_back({{e, f1, f2}});
-          piece_triangles[cp.p].push_back({{f1, ct, f2}});
+          emit(cp.p, {{e, f1, f2}});
+          emit(cp.p, {{f1, ct, f2}});
         }
       }
     }
 
-    // Triangles grouped by piece; pieces without any dropped.
+    // Triangles grouped by piece (a counting sort, stable); pieces without
+    // any dropped.
+    std::vector<unsigned int> count(out.pieces.size() + 1, 0);
+    for (const unsigned int p : triangle_piece)
+      ++count[p + 1];
+    for (std::size_t p = 0; p < out.pieces.size(); ++p)
+      count[p + 1] += count[p];
+    // Points grouped by piece too, so that a piece is one stretch of
+    // memory for CGAL and for the files.
+    std::vector<unsigned int> point_count(out.pieces.size() + 1, 0);
+    for (const unsigned int p : point_piece)
+      ++point_count[p + 1];
+    for (std::size_t p = 0; p < out.pieces.size(); ++p)
+      point_count[p + 1] += point_count[p];
+    std::vector<unsigned int> new_index(point_piece.size());
+    {
+      std::vector<double> points(out.points.size());
+      std::vector<double> damage(out.point_damage.size());
+      for (std::size_t i = 0; i < point_piece.size(); ++i)
+      {
+        const unsigned int j = point_count[point_piece[i]]++;
+        new_index[i]         = j;
+        damage[j]            = out.point_damage[i];
+        for (unsigned int d = 0; d < 3; ++d)
+          points[3 * j + d] = out.points[3 * i + d];
+      }
+      out.points.swap(points);
+      out.point_damage.swap(damage);
+    }
+    out.triangles.resize(triangles.size());
+    {
+      std::vector<unsigned int> at(count.begin(), count.end() - 1);
+      for (std::size_t t = 0; t < triangles.size(); ++t)
+        out.triangles[at[triangle_piece[t]]++] = {{new_index[triangles[t][0]],
+                                                   new_index[triangles[t][1]],
+                                                   new_index[triangles[t][2]]}};
+    }
     std::vector<FragmentSurfaces::Piece> pieces;
     for (unsigned int p = 0; p < out.pieces.size(); ++p)
-      if (!piece_triangles[p].empty())
+      if (count[p + 1] > count[p])
       {
         FragmentSurfaces::Piece piece = out.pieces[p];
-        piece.first_triangle          = out.triangles.size();
-        piece.n_triangles             = piece_triangles[p].size();
-        out.triangles.insert(out.triangles.end(),
-                             piece_triangles[p].begin(),
-                             piece_triangles[p].end());
+        piece.first_triangle          = count[p];
+        piece.n_triangles             = count[p + 1] - count[p];
         pieces.push_back(piece);
       }
     out.pieces = std::move(pieces);

@@ -3,7 +3,6 @@
 
 #include <array>
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 namespace hyfrac
@@ -21,7 +20,24 @@ namespace hyfrac
     std::vector<std::array<unsigned int, 4>> cells;
     /// The cell across the face opposite vertex k, or none.
     std::vector<std::array<unsigned int, 4>> neighbours;
+    /// Edges numbered once: the nodes of each (lower first), and the edges
+    /// of each cell in the order of local_edge().
+    std::vector<std::array<unsigned int, 2>> edge_nodes;
+    std::vector<std::array<unsigned int, 6>> cell_edges;
+    /// Faces numbered once: the face of each cell opposite vertex k.
+    std::vector<std::array<unsigned int, 4>> cell_faces;
+    std::size_t                              n_faces = 0;
     std::size_t                              n_nodes = 0;
+
+    /// The position in cell_edges of the edge between local vertices
+    /// @p i != @p j.
+    static unsigned int
+    local_edge(const unsigned int i, const unsigned int j)
+    {
+      static constexpr unsigned int table[4][4]
+        = {{6, 0, 1, 2}, {0, 6, 3, 4}, {1, 3, 6, 5}, {2, 4, 5, 6}};
+      return table[i][j];
+    }
 
     explicit TetMesh(const Snapshot &snapshot);
 
@@ -63,15 +79,19 @@ namespace hyfrac
     void
     record(const Snapshot &snapshot, const TetMesh &mesh);
 
-    /// t on the edge from node @p a to node @p b (from @p a).
+    /// t on edge @p e (TetMesh numbering) from its lower node.
     double
-    along(const unsigned int a, const unsigned int b) const;
+    from_lower(const unsigned int e) const
+    {
+      return e < lower_to_higher.size() ? lower_to_higher[e] : 0.5;
+    }
 
   private:
-    Mode                                      mode;
-    double                                    threshold;
-    std::vector<std::uint8_t>                 seen_failed;
-    std::unordered_map<std::uint64_t, double> lower_to_higher;
+    Mode                      mode;
+    double                    threshold;
+    std::vector<std::uint8_t> seen_failed;
+    std::vector<std::uint8_t> fixed;
+    std::vector<double>       lower_to_higher;
   };
 
   /**
