@@ -67,8 +67,9 @@ namespace hyfrac
     const unsigned int                                frame) const
   {
     // The damage at a vertex: the mean over the elements around it,
-    // weighted by their reference volume, failed ones included (they carry
-    // the damage they failed at).
+    // weighted by their reference volume, a failed element counting as 1
+    // (broken; a brittle material has no damage variable before it fails),
+    // so that the field shows where the body broke.
     LinearAlgebra::distributed::Vector<double> weighted(solid.mass),
       weight(solid.mass);
     weighted = 0;
@@ -76,12 +77,12 @@ namespace hyfrac
     std::vector<CellRecord> cells(solid.n_elements());
     for (unsigned int e = 0; e < solid.n_elements(); ++e)
     {
-      const double phi = solid.damage.empty() ? 0 : solid.damage[e];
-      CellRecord  &c   = cells[e];
-      c.global         = solid.element_global_index[e];
-      c.body           = solid.element_body[e];
-      c.failed         = solid.failed.empty() ? 0 : solid.failed[e];
-      c.damage         = phi;
+      CellRecord &c = cells[e];
+      c.global      = solid.element_global_index[e];
+      c.body        = solid.element_body[e];
+      c.failed      = solid.failed.empty() ? 0 : solid.failed[e];
+      c.damage      = solid.damage.empty() ? 0 : solid.damage[e];
+      const double phi = c.failed ? 1 : c.damage;
       for (unsigned int k = 0; k < 4; ++k)
       {
         const unsigned int n = solid.connectivity[e][k];

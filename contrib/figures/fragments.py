@@ -1,0 +1,190 @@
+#!/usr/bin/env python3
+"""Figures of one frame of a run, off-screen with VTK's Python bindings
+(Debian: python3-vtk9; without a display run it under xvfb-run):
+
+  <stem>-spheres-shapes.png  the debris as spheres of their radius next to
+                             the shapes hyfrac-surface rebuilt (paper Fig. 8)
+  <stem>-damage.png          the reconstructed surfaces coloured by damage
+                             (paper Fig. 3)
+
+usage: xvfb-run -a python3 contrib/figures/fragments.py OUTPUT_DIR FRAME STEM
+       [--elevation DEG] [--azimuth DEG]
+
+OUTPUT_DIR is the scene's output directory, after hyfrac and hyfrac-surface.
+"""
+import argparse
+import os
+import sys
+
+import vtk
+
+
+def reader(path):
+    if not os.path.exists(path):
+        sys.exit(f"fragments.py: error: {path}: no such file (run hyfrac "
+                 "and hyfrac-surface first)")
+    r = vtk.vtkXMLUnstructuredGridReader()
+    r.SetFileName(path)
+    r.Update()
+    return r
+
+
+def surface_actor(source, colour=None, array=None, cell_data=True,
+                  value_range=(0, 1)):
+    geometry = vtk.vtkGeometryFilter()
+    geometry.SetInputConnection(source.GetOutputPort())
+    normals = vtk.vtkPolyDataNormals()
+    normals.SetInputConnection(geometry.GetOutputPort())
+    # Sharp fragment edges stay sharp in the shading.
+    normals.SetFeatureAngle(30)
+    normals.SplittingOn()
+    mapper = vtk.vtkPolyDataMapper()
+    mapper.SetInputConnection(normals.GetOutputPort())
+    if array is None:
+        mapper.ScalarVisibilityOff()
+    else:
+        if cell_data:
+            mapper.SetScalarModeToUseCellFieldData()
+        else:
+            mapper.SetScalarModeToUsePointFieldData()
+        mapper.SelectColorArray(array)
+        mapper.SetScalarRange(*value_range)
+        lut = vtk.vtkLookupTable()
+        lut.SetHueRange(0.667, 0.0)
+        lut.Build()
+        mapper.SetLookupTable(lut)
+    actor = vtk.vtkActor()
+    actor.SetMapper(mapper)
+    if colour is not None:
+        actor.GetProperty().SetColor(*colour)
+    return actor
+
+
+def scalar_bar(actor, title):
+    bar = vtk.vtkScalarBarActor()
+    bar.SetLookupTable(actor.GetMapper().GetLookupTable())
+    bar.SetTitle(title)
+    bar.SetNumberOfLabels(3)
+    bar.GetTitleTextProperty().SetColor(0, 0, 0)
+    bar.GetLabelTextProperty().SetColor(0, 0, 0)
+    bar.SetWidth(0.08)
+    bar.SetPosition(0.9, 0.1)
+    return bar
+
+
+def intact_mesh_actor(path, colour):
+    """The frame's mesh without its failed elements."""
+    r = reader(path)
+    threshold = vtk.vtkThreshold()
+    threshold.SetInputConnection(r.GetOutputPort())
+    threshold.SetInputArrayToProcess(0, 0, 0, 1, "failed")
+    threshold.SetLowerThreshold(-0.5)
+    threshold.SetUpperThreshold(0.5)
+    threshold.Update()
+    return surface_actor(threshold, colour)
+
+
+def sphere_actor(path, colour):
+    r = reader(path)
+    r.GetOutput().GetPointData().SetActiveScalars("radius")
+    sphere = vtk.vtkSphereSource()
+    sphere.SetRadius(1)
+    sphere.SetThetaResolution(12)
+    sphere.SetPhiResolution(8)
+    glyph = vtk.vtkGlyph3D()
+    glyph.SetInputConnection(r.GetOutputPort())
+    glyph.SetSourceConnection(sphere.GetOutputPort())
+    glyph.SetScaleModeToScaleByScalar()
+    glyph.SetScaleFactor(1)
+    glyph.OrientOff()
+    mapper = vtk.vtkPolyDataMapper()
+    mapper.SetInputConnection(glyph.GetOutputPort())
+    mapper.ScalarVisibilityOff()
+    actor = vtk.vtkActor()
+    actor.SetMapper(mapper)
+    actor.GetProperty().SetColor(*colour)
+    return actor
+
+
+def render(viewports, file_name, elevation, azimuth, size=(1600, 800)):
+    window = vtk.vtkRenderWindow()
+    window.SetOffScreenRendering(1)
+    window.SetSize(*size)
+    camera = None
+    for k, (actors, title) in enumerate(viewports):
+        renderer = vtk.vtkRenderer()
+        renderer.SetViewport(k / len(viewports), 0, (k + 1) / len(viewports),
+                             1)
+        renderer.SetBackground(1, 1, 1)
+        for a in actors:
+            if isinstance(a, vtk.vtkScalarBarActor):
+                renderer.AddActor2D(a)
+            else:
+                renderer.AddActor(a)
+        text = vtk.vtkTextActor()
+        text.SetInput(title)
+        text.GetTextProperty().SetColor(0, 0, 0)
+        text.GetTextProperty().SetFontSize(22)
+        text.SetPosition(12, 12)
+        renderer.AddActor2D(text)
+        if camera is None:
+            renderer.ResetCamera()
+            camera = renderer.GetActiveCamera()
+            camera.Elevation(elevation)
+            camera.Azimuth(azimuth)
+            renderer.ResetCamera()
+            camera.Zoom(1.2)
+        else:
+            renderer.SetActiveCamera(camera)
+        window.AddRenderer(renderer)
+    window.Render()
+    grab = vtk.vtkWindowToImageFilter()
+    grab.SetInput(window)
+    grab.Update()
+    writer = vtk.vtkPNGWriter()
+    writer.SetFileName(file_name)
+    writer.SetInputConnection(grab.GetOutputPort())
+    writer.Write()
+    print(f"fragments.py: wrote {file_name}")
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("output_directory")
+    parser.add_argument("frame", type=int)
+    parser.add_argument("stem")
+    parser.add_argument("--elevation", type=float, default=-70)
+    parser.add_argument("--azimuth", type=float, default=20)
+    a = parser.parse_args()
+    frame = f"{a.frame:05d}"
+    d = a.output_directory
+    body = (0.85, 0.82, 0.75)
+    debris = (0.75, 0.35, 0.25)
+
+    spheres = [intact_mesh_actor(f"{d}/frames/solution-{frame}.vtu", body),
+               sphere_actor(f"{d}/frames/particles-{frame}.vtu", debris)]
+    surfaces = reader(f"{d}/surfaces/surface-{frame}.vtu")
+    # kind 0: the intact body and broken pieces, 1: particles.
+    body_part = vtk.vtkThreshold()
+    body_part.SetInputConnection(surfaces.GetOutputPort())
+    body_part.SetInputArrayToProcess(0, 0, 0, 1, "kind")
+    body_part.SetLowerThreshold(-0.5)
+    body_part.SetUpperThreshold(0.5)
+    particle_part = vtk.vtkThreshold()
+    particle_part.SetInputConnection(surfaces.GetOutputPort())
+    particle_part.SetInputArrayToProcess(0, 0, 0, 1, "kind")
+    particle_part.SetLowerThreshold(0.5)
+    particle_part.SetUpperThreshold(1.5)
+    shapes = [surface_actor(body_part, body),
+              surface_actor(particle_part, debris)]
+    render([(spheres, "particles as spheres"),
+            (shapes, "reconstructed shapes")],
+           f"{a.stem}-spheres-shapes.png", a.elevation, a.azimuth)
+    damage = surface_actor(surfaces, array="damage", cell_data=False)
+    render([([damage, scalar_bar(damage, "damage")],
+             "damage on the reconstructed surfaces")],
+           f"{a.stem}-damage.png", a.elevation, a.azimuth, size=(900, 800))
+
+
+if __name__ == "__main__":
+    main()
