@@ -2,7 +2,9 @@
 // hand-built snapshots of a Kuhn mesh of the unit cube (n^3 cubes, six
 // tetrahedra each, h = 1 / n):
 //
-// 1. Split cases of Nielson and Franck from the vertex classes, each case.
+// 1. Split cases of Nielson and Franck from the vertex classes, each case,
+//    and on hand-built voided cells whose vertices are particles or belong
+//    to intact cells chosen to make each case.
 // 2. One particle inside an intact body: two pieces; the particle's surface
 //    has 6 triangles per tetrahedron around its node (24 in a Kuhn mesh).
 // 3. Random failures (85 % of the cells with the node rule, particles
@@ -173,10 +175,82 @@ namespace
     check_true("case 1-1-1-1",
                classify({{0, 1, 2, 3}}) == SplitCase::one_one_one_one);
 
-    // One tetrahedron, each case made by particles and lost vertices: the
-    // cell alone (Kuhn cube n = 1 cell 0), failed, particles at chosen
-    // vertices. Its four corner regions are all drawn, so the pieces are
-    // the four vertex regions merged by class.
+    // Hand-built: a voided cell (0, 1, 2, 3) whose vertices are shared with
+    // intact cells, or are particles, chosen for each case.
+    const auto voided_cell_case
+      = [](const std::vector<std::array<unsigned int, 4>> &intact,
+           const std::vector<unsigned int>                &particles)
+    {
+      Snapshot s;
+      s.conversion_rule = "node";
+      std::mt19937                           random(1);
+      std::uniform_real_distribution<double> u(0, 1);
+      for (unsigned int n = 0; n < 12; ++n)
+      {
+        for (unsigned int d = 0; d < 3; ++d)
+          s.node_reference_position.push_back(u(random));
+        s.node_damage.push_back(0);
+        s.node_body.push_back(0);
+      }
+      s.node_position = s.node_reference_position;
+      s.node_velocity.assign(s.node_position.size(), 0);
+      std::vector<std::array<unsigned int, 4>> cells = {{{0, 1, 2, 3}}};
+      cells.insert(cells.end(), intact.begin(), intact.end());
+      for (unsigned int c = 0; c < cells.size(); ++c)
+      {
+        s.cell_nodes.insert(s.cell_nodes.end(),
+                            cells[c].begin(),
+                            cells[c].end());
+        s.cell_body.push_back(0);
+        s.cell_failed.push_back(c == 0);
+        s.cell_damage.push_back(0);
+      }
+      for (const unsigned int n : particles)
+      {
+        s.particle_origin.push_back(n);
+        s.particle_body.push_back(0);
+        for (unsigned int d = 0; d < 3; ++d)
+          for (auto *v : {&s.particle_position,
+                          &s.particle_reference_position,
+                          &s.particle_birth_position})
+            v->push_back(s.node_reference_position[3 * n + d]);
+        for (unsigned int d = 0; d < 3; ++d)
+          s.particle_velocity.push_back(0);
+        for (unsigned int k = 0; k < 9; ++k)
+          s.particle_birth_frame.push_back(k % 4 == 0 ? 1 : 0);
+        for (auto *v : {&s.particle_birth_time,
+                        &s.particle_mass,
+                        &s.particle_volume,
+                        &s.particle_radius,
+                        &s.particle_pressure,
+                        &s.particle_damage})
+          v->push_back(0);
+      }
+      const TetMesh mesh(s);
+      SplitPoints   split;
+      split.record(s, mesh);
+      const auto cases = split_tetrahedra(s, mesh, split).split_cases;
+      for (unsigned int k = 0; k < 5; ++k)
+        if (cases[k] == 1)
+          return k;
+      return 5u;
+    };
+    // All four in one piece (two intact cells joined at node 4).
+    check_true("hand-built: whole",
+               voided_cell_case({{{0, 1, 2, 4}}, {{3, 4, 5, 6}}}, {}) == 0);
+    // Face 1 2 3 on an intact cell, node 0 a particle.
+    check_true("hand-built: 3-1", voided_cell_case({{{1, 2, 3, 4}}}, {0}) == 1);
+    // Edge 0 1 on one intact cell, edge 2 3 on another.
+    check_true("hand-built: 2-2",
+               voided_cell_case({{{0, 1, 4, 5}}, {{2, 3, 6, 7}}}, {}) == 2);
+    // Edge 0 1 on an intact cell, nodes 2 and 3 particles.
+    check_true("hand-built: 2-1-1",
+               voided_cell_case({{{0, 1, 4, 5}}}, {2, 3}) == 3);
+    // Four particles.
+    check_true("hand-built: 1-1-1-1", voided_cell_case({}, {0, 1, 2, 3}) == 4);
+
+    // The Kuhn cube (n = 1) with every cell failed: eight particles, every
+    // cell 1-1-1-1; the corner regions of each particle make its piece.
     Snapshot s = kuhn_cube(1);
     fail(s, {0, 1, 2, 3, 4, 5});
     const TetMesh mesh(s);

@@ -77,11 +77,11 @@ namespace hyfrac
     std::vector<CellRecord> cells(solid.n_elements());
     for (unsigned int e = 0; e < solid.n_elements(); ++e)
     {
-      CellRecord &c = cells[e];
-      c.global      = solid.element_global_index[e];
-      c.body        = solid.element_body[e];
-      c.failed      = solid.failed.empty() ? 0 : solid.failed[e];
-      c.damage      = solid.damage.empty() ? 0 : solid.damage[e];
+      CellRecord &c    = cells[e];
+      c.global         = solid.element_global_index[e];
+      c.body           = solid.element_body[e];
+      c.failed         = solid.failed.empty() ? 0 : solid.failed[e];
+      c.damage         = solid.damage.empty() ? 0 : solid.damage[e];
       const double phi = c.failed ? 1 : c.damage;
       for (unsigned int k = 0; k < 4; ++k)
       {
