@@ -61,7 +61,9 @@ main(int argc, char **argv)
     std::cout << "hyfrac-surface: " << summaries.size() << " frames of "
               << directory << "; last frame " << last.frame << ": "
               << last.body_pieces << " body pieces, " << last.particles
-              << " particles, " << last.triangles_split << " -> "
+              << " particles ("
+              << (last.particles > 0 ? last.particle_triangles / last.particles : 0)
+              << " triangles each), " << last.triangles_split << " -> "
               << last.triangles_simplified << " triangles; " << std::fixed
               << std::setprecision(3) << split / summaries.size()
               << " s per frame reconstructing, " << total / summaries.size()

@@ -234,6 +234,8 @@ namespace hyfrac
             const bool particle
               = raw.pieces[p].kind == FragmentSurfaces::Piece::Kind::particle;
             summary.particles += particle;
+            if (particle)
+              summary.particle_triangles += raw.pieces[p].n_triangles;
             summary.body_pieces += !particle;
             summary.not_closed += !processed.checks[p].closed;
             summary.not_manifold += !processed.checks[p].manifold;
@@ -307,7 +309,7 @@ namespace hyfrac
     log << "# frame time(s) body_pieces particles triangles_split "
            "triangles_simplified cases(whole,3-1,2-2,2-1-1,1-1-1-1) "
            "not_closed not_manifold volume(m^3) split(s) process(s) "
-           "total(s)\n";
+           "total(s) triangles_per_particle\n";
     for (const FrameSummary &s : summaries)
       log << s.frame << ' ' << std::setprecision(9) << s.time << ' '
           << s.body_pieces << ' ' << s.particles << ' ' << s.triangles_split
@@ -316,7 +318,9 @@ namespace hyfrac
           << s.split_cases[3] << ',' << s.split_cases[4] << ' ' << s.not_closed
           << ' ' << s.not_manifold << ' ' << s.volume << ' '
           << std::setprecision(4) << s.seconds_split << ' ' << s.seconds_process
-          << ' ' << s.seconds_total << '\n';
+          << ' ' << s.seconds_total << ' '
+          << (s.particles > 0 ? double(s.particle_triangles) / s.particles : 0)
+          << '\n';
     write_file_atomically(out_directory + "/log.txt", log.str());
     return summaries;
   }
