@@ -62,7 +62,8 @@ main(int argc, char **argv)
               << directory << "; last frame " << last.frame << ": "
               << last.body_pieces << " body pieces, " << last.particles
               << " particles ("
-              << (last.particles > 0 ? last.particle_triangles / last.particles : 0)
+              << (last.particles > 0 ? last.particle_triangles / last.particles
+                                     : 0)
               << " triangles each), " << last.triangles_split << " -> "
               << last.triangles_simplified << " triangles; " << std::fixed
               << std::setprecision(3) << split / summaries.size()

@@ -60,6 +60,8 @@ main(int argc, char **argv)
   {
     hyfrac::Simulator simulator(args[0]);
     simulator.run();
+    if (simulator.stopped_by_signal() != 0)
+      return 128 + simulator.stopped_by_signal();
   }
   catch (const hyfrac::InputError &e)
   {

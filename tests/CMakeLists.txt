@@ -40,3 +40,15 @@ add_test(NAME hyfrac/bad_input/surface_without_snapshots
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(hyfrac/bad_input/surface_missing_parameter_file
   hyfrac/bad_input/surface_without_snapshots PROPERTIES LABELS hyfrac)
+
+# Checkpoint and restart: killed (SIGKILL at a random moment), stopped by a
+# signal, and past a checkpoint cut short; on one rank and on two.
+find_program(MPIEXEC_PROGRAM NAMES mpirun mpiexec)
+add_test(NAME hyfrac/restart
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/restart.sh $<TARGET_FILE:hyfrac>
+          ${CMAKE_SOURCE_DIR}/prm/granite_drop.prm)
+add_test(NAME hyfrac/restart.mpirun=2
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/restart.sh $<TARGET_FILE:hyfrac>
+          ${CMAKE_SOURCE_DIR}/prm/granite_drop.prm ${MPIEXEC_PROGRAM} -np 2)
+set_tests_properties(hyfrac/restart hyfrac/restart.mpirun=2
+  PROPERTIES LABELS hyfrac RUN_SERIAL TRUE)

@@ -1,5 +1,6 @@
 #include <deal.II/base/exceptions.h>
 #include <deal.II/base/mpi.h>
+#include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/solid/solid_model.h>
 
@@ -119,5 +120,23 @@ namespace hyfrac
       return false;
     solid.surface_nodes = std::move(nodes);
     return true;
+  }
+
+  void
+  BoundarySurface::save(CheckpointWriter &out) const
+  {
+    out.put("surface/segments", segment_list);
+    out.put("surface/segment_of_face", segment_of_face);
+    out.put("surface/segments_at_node", segments_at_node);
+    out.put("surface/changes", changes);
+  }
+
+  void
+  BoundarySurface::load(CheckpointReader &in)
+  {
+    in.get("surface/segments", segment_list);
+    in.get("surface/segment_of_face", segment_of_face);
+    in.get("surface/segments_at_node", segments_at_node);
+    in.get("surface/changes", changes);
   }
 } // namespace hyfrac

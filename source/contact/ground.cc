@@ -1,6 +1,7 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/parallel.h>
 #include <deal.II/base/utilities.h>
+#include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/contact/ground.h>
 #include <hyfrac/solid/solid_model.h>
@@ -271,5 +272,19 @@ namespace hyfrac
     r.max_penetration
       = Utilities::MPI::max(r.max_penetration, solid.communicator);
     return r;
+  }
+
+  void
+  Ground::save(CheckpointWriter &out) const
+  {
+    out.put("ground/first_step", first_step);
+    out.put("ground/node_friction_work", node_friction_work);
+  }
+
+  void
+  Ground::load(CheckpointReader &in)
+  {
+    in.get("ground/first_step", first_step);
+    in.get("ground/node_friction_work", node_friction_work);
   }
 } // namespace hyfrac

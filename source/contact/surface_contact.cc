@@ -3,6 +3,7 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/parallel.h>
 #include <hyfrac/base/all_gather.h>
+#include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/contact/ground.h>
 #include <hyfrac/contact/surface_contact.h>
@@ -973,5 +974,28 @@ namespace hyfrac
     r.max_penetration = Utilities::MPI::max(mine.max_penetration, communicator);
     r.normal_force    = Utilities::MPI::sum(mine.normal_force, communicator);
     return r;
+  }
+
+  void
+  SurfaceContact::save(CheckpointWriter &out) const
+  {
+    out.put("contact/node_key", node_key);
+    out.put("contact/node_offset", node_offset);
+    out.put("contact/node_gap", node_gap);
+    out.put("contact/report", mine);
+    out.put("contact/searches", searches);
+  }
+
+  void
+  SurfaceContact::load(CheckpointReader &in)
+  {
+    in.get("contact/node_key", node_key);
+    in.get("contact/node_offset", node_offset);
+    in.get("contact/node_gap", node_gap);
+    in.get("contact/report", mine);
+    in.get("contact/searches", searches);
+    // The candidate lists are built again at the next step: they hold
+    // every segment within reach, so the contacts found are the same.
+    built = false;
   }
 } // namespace hyfrac

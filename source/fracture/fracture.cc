@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <deal.II/base/mpi.h>
 #include <hyfrac/base/all_gather.h>
+#include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/base/rotation.h>
 #include <hyfrac/fracture/fracture.h>
 #include <hyfrac/material/material_model.h>
@@ -282,5 +283,24 @@ namespace hyfrac
               all.end(),
               [](const auto &a, const auto &b) { return a.id < b.id; });
     return all;
+  }
+
+  void
+  Fracture::save(CheckpointWriter &out) const
+  {
+    out.put("fracture/known_failed", known_failed);
+    out.put("fracture/intact_elements_at_node", intact_elements_at_node);
+    out.put("fracture/failed_sums", failed_sums);
+    out.put("fracture/kinetic_loss", kinetic_loss);
+  }
+
+  void
+  Fracture::load(CheckpointReader &in)
+  {
+    in.get("fracture/known_failed", known_failed);
+    in.get("fracture/intact_elements_at_node", intact_elements_at_node);
+    in.get("fracture/failed_sums", failed_sums);
+    in.get("fracture/kinetic_loss", kinetic_loss);
+    records.clear();
   }
 } // namespace hyfrac

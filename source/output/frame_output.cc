@@ -1,6 +1,7 @@
 #include <deal.II/base/utilities.h>
 #include <filesystem>
 #include <hyfrac/base/atomic_file.h>
+#include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/output/frame_output.h>
 #include <hyfrac/output/vtu_writer.h>
@@ -201,5 +202,34 @@ namespace hyfrac
       pvd << "</Collection>\n</VTKFile>\n";
       write_file_atomically(directory + "/solution.pvd", pvd.str());
     }
+  }
+
+  void
+  FrameOutput::save(CheckpointWriter &out) const
+  {
+    std::vector<double>      times;
+    std::vector<std::string> files;
+    for (const Record &r : records)
+    {
+      times.push_back(r.time);
+      files.push_back(r.mesh);
+      files.push_back(r.particles);
+    }
+    out.put("frames/times", times);
+    out.put_strings("frames/files", files);
+  }
+
+  void
+  FrameOutput::load(CheckpointReader &in)
+  {
+    std::vector<double>      times;
+    std::vector<std::string> files;
+    in.get("frames/times", times);
+    in.get_strings("frames/files", files);
+    if (files.size() != 2 * times.size())
+      in.fail("the frame records do not match their times");
+    records.clear();
+    for (std::size_t i = 0; i < times.size(); ++i)
+      records.push_back({times[i], files[2 * i], files[2 * i + 1]});
   }
 } // namespace hyfrac

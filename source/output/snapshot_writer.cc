@@ -35,7 +35,8 @@ namespace hyfrac
   } // namespace
 
   SnapshotWriter::SnapshotWriter(const std::string &directory,
-                                 const MPI_Comm     communicator)
+                                 const MPI_Comm     communicator,
+                                 const bool         fresh_start)
       : directory(directory + "/snapshots")
       , communicator(communicator)
   {
@@ -44,9 +45,12 @@ namespace hyfrac
       std::filesystem::create_directories(this->directory);
       // Snapshots of an earlier run in the same directory would join this
       // run's series (the reconstruction lists the directory): they go.
+      // A resumed run keeps them: it continues their series.
       for (const auto &entry :
            std::filesystem::directory_iterator(this->directory))
       {
+        if (!fresh_start)
+          break;
         const std::string name = entry.path().filename().string();
         if (name.rfind("snapshot-", 0) == 0)
           std::filesystem::remove(entry.path());

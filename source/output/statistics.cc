@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <hyfrac/base/atomic_file.h>
+#include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/output/statistics.h>
 #include <iomanip>
@@ -66,5 +67,31 @@ namespace hyfrac
     if (it == names.end() || rows.empty())
       throw RunError("no statistics column '" + column + "'");
     return rows.back()[it - names.begin()];
+  }
+
+  void
+  Statistics::save(CheckpointWriter &out) const
+  {
+    out.put_strings("statistics/names", names);
+    std::vector<double> flat;
+    for (const auto &row : rows)
+      flat.insert(flat.end(), row.begin(), row.end());
+    out.put("statistics/rows", flat);
+  }
+
+  void
+  Statistics::load(CheckpointReader &in)
+  {
+    std::vector<std::string> saved_names;
+    in.get_strings("statistics/names", saved_names);
+    std::vector<double> flat;
+    in.get("statistics/rows", flat);
+    names = saved_names;
+    rows.clear();
+    if (!names.empty())
+      for (std::size_t i = 0; i + names.size() <= flat.size();
+           i += names.size())
+        rows.emplace_back(flat.begin() + i, flat.begin() + i + names.size());
+    current.assign(names.size(), 0);
   }
 } // namespace hyfrac

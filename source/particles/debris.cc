@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/parallel.h>
+#include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/contact/ground.h>
 #include <hyfrac/material/material_model.h>
@@ -392,5 +393,94 @@ namespace hyfrac
     r.momentum += lost_momentum;
     r.mass += lost_mass;
     return r;
+  }
+
+  void
+  Debris::save(CheckpointWriter &out) const
+  {
+    const ParticleCloud &c = particles;
+    out.put("debris/position", c.position);
+    out.put("debris/velocity", c.velocity);
+    out.put("debris/force", c.force);
+    out.put("debris/interaction_force", c.interaction_force);
+    out.put("debris/mass", c.mass);
+    out.put("debris/volume", c.volume);
+    out.put("debris/radius", c.radius);
+    out.put("debris/pressure", c.pressure);
+    out.put("debris/birth_pressure", c.birth_pressure);
+    out.put("debris/release_rate", c.release_rate);
+    out.put("debris/bulk_modulus", c.bulk_modulus);
+    out.put("debris/damage", c.damage);
+    out.put("debris/birth_time", c.birth_time);
+    out.put("debris/id", c.id);
+    out.put("debris/body", c.body);
+    out.put("debris/reference_position", c.reference_position);
+    out.put("debris/birth_position", c.birth_position);
+    out.put("debris/birth_frame", c.birth_frame);
+    out.put("debris/interaction_work", c.interaction_work);
+    out.put("debris/friction_work", c.friction_work);
+    out.put("debris/surface_key", c.surface_key);
+    out.put("debris/surface_offset", c.surface_offset);
+    out.put("debris/surface_gap", c.surface_gap);
+    out.put("debris/merged_id", c.merged_id);
+    out.put("debris/merged_into", c.merged_into);
+    out.put("debris/revision", c.revision);
+    out.put("debris/n_lost", n_lost);
+    out.put("debris/n_merged", n_merged);
+    out.put("debris/birth_contact_loss", birth_contact_loss);
+    out.put("debris/lost_mass", lost_mass);
+    out.put("debris/lost_energy", lost_energy);
+    out.put("debris/lost_momentum", lost_momentum);
+    out.put("debris/removed_interaction_work", removed_interaction_work);
+    out.put("debris/removed_friction_work", removed_friction_work);
+    out.put("debris/removed_gravity_work", removed_gravity_work);
+    out.put("debris/gravity_now", gravity_now);
+    out.put("debris/lower", lower);
+    out.put("debris/upper", upper);
+  }
+
+  void
+  Debris::load(CheckpointReader &in)
+  {
+    ParticleCloud &c = particles;
+    in.get("debris/position", c.position);
+    in.get("debris/velocity", c.velocity);
+    in.get("debris/force", c.force);
+    in.get("debris/interaction_force", c.interaction_force);
+    in.get("debris/mass", c.mass);
+    in.get("debris/volume", c.volume);
+    in.get("debris/radius", c.radius);
+    in.get("debris/pressure", c.pressure);
+    in.get("debris/birth_pressure", c.birth_pressure);
+    in.get("debris/release_rate", c.release_rate);
+    in.get("debris/bulk_modulus", c.bulk_modulus);
+    in.get("debris/damage", c.damage);
+    in.get("debris/birth_time", c.birth_time);
+    in.get("debris/id", c.id);
+    in.get("debris/body", c.body);
+    in.get("debris/reference_position", c.reference_position);
+    in.get("debris/birth_position", c.birth_position);
+    in.get("debris/birth_frame", c.birth_frame);
+    in.get("debris/interaction_work", c.interaction_work);
+    in.get("debris/friction_work", c.friction_work);
+    in.get("debris/surface_key", c.surface_key);
+    in.get("debris/surface_offset", c.surface_offset);
+    in.get("debris/surface_gap", c.surface_gap);
+    in.get("debris/merged_id", c.merged_id);
+    in.get("debris/merged_into", c.merged_into);
+    in.get("debris/revision", c.revision);
+    in.get("debris/n_lost", n_lost);
+    in.get("debris/n_merged", n_merged);
+    in.get("debris/birth_contact_loss", birth_contact_loss);
+    in.get("debris/lost_mass", lost_mass);
+    in.get("debris/lost_energy", lost_energy);
+    in.get("debris/lost_momentum", lost_momentum);
+    in.get("debris/removed_interaction_work", removed_interaction_work);
+    in.get("debris/removed_friction_work", removed_friction_work);
+    in.get("debris/removed_gravity_work", removed_gravity_work);
+    in.get("debris/gravity_now", gravity_now);
+    in.get("debris/lower", lower);
+    in.get("debris/upper", upper);
+    md.invalidate();
   }
 } // namespace hyfrac

@@ -6,11 +6,14 @@
 #include <filesystem>
 #include <fstream>
 #include <hyfrac/base/atomic_file.h>
+#include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/base/input_error.h>
+#include <hyfrac/base/stop_request.h>
 #include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/fracture/fracture.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/mesh/body_mesh.h>
+#include <hyfrac/output/checkpoints.h>
 #include <hyfrac/output/frame_output.h>
 #include <hyfrac/output/snapshot_writer.h>
 #include <hyfrac/particles/debris.h>
@@ -149,6 +152,32 @@ namespace hyfrac
     }
     prm.leave_subsection();
 
+    prm.enter_subsection("Checkpoints");
+    {
+      prm.declare_entry(
+        "Interval",
+        "0",
+        Patterns::Double(0),
+        "Simulated time between checkpoints (s); 0: none at intervals. A "
+        "checkpoint (checkpoints/step-N/, the two latest kept) holds the "
+        "whole state; SIGTERM or SIGINT always writes one at the end of the "
+        "current step and stops the run.");
+      prm.declare_entry("Wall interval",
+                        "0",
+                        Patterns::Double(0),
+                        "Wall-clock time between checkpoints (s); 0: none.");
+      prm.declare_entry(
+        "Resume computation",
+        "false",
+        Patterns::Selection("false|true|auto"),
+        "true: continue from the latest valid checkpoint in the output "
+        "directory (an error if there is none); auto: the same, or from the "
+        "start if there is none; false: from the start. A resumed run "
+        "appends to the frames and statistics of the run it continues, and "
+        "needs the same number of MPI ranks.");
+    }
+    prm.leave_subsection();
+
     Ground::declare_parameters(prm, planes);
     Fracture::declare_parameters(prm);
     Debris::declare_parameters(prm);
@@ -211,6 +240,12 @@ namespace hyfrac
     snapshot_mode     = prm.get("Write snapshots");
     progress_interval = prm.get_double("Progress interval");
     test_summary      = prm.get_bool("Test summary");
+    prm.leave_subsection();
+
+    prm.enter_subsection("Checkpoints");
+    checkpoint_interval      = prm.get_double("Interval");
+    checkpoint_wall_interval = prm.get_double("Wall interval");
+    resume_mode              = prm.get("Resume computation");
     prm.leave_subsection();
 
     prm.enter_subsection("Bodies");
@@ -278,16 +313,40 @@ namespace hyfrac
     }
     initial_mass = solid_model->mesh_mass();
 
-    stats  = Statistics(output_directory + "/statistics.txt");
-    frames = std::make_unique<FrameOutput>(output_directory, communicator);
+    stats       = Statistics(output_directory + "/statistics.txt");
+    frames      = std::make_unique<FrameOutput>(output_directory, communicator);
+    checkpoints = std::make_unique<Checkpoints>(output_directory, communicator);
+    std::string resume_from;
+    if (resume_mode != "false")
+    {
+      std::string skipped;
+      resume_from = checkpoints->latest_valid(skipped);
+      if (!skipped.empty())
+        pcout << "hyfrac: skipped checkpoints: " << skipped << std::endl;
+      if (resume_from.empty() && resume_mode == "true")
+        file.error({"Checkpoints"},
+                   "Resume computation",
+                   "no valid checkpoint in " + output_directory
+                     + "/checkpoints to resume from");
+    }
     if (snapshot_mode == "true"
         || (snapshot_mode == "auto" && fracture_model != nullptr))
-      snapshots
-        = std::make_unique<SnapshotWriter>(output_directory, communicator);
+      snapshots = std::make_unique<SnapshotWriter>(output_directory,
+                                                   communicator,
+                                                   resume_from.empty());
 
     initial_strain_energy = solid_model->stored_elastic_energy();
     const Balance start   = balance();
     initial_energy        = start.kinetic_energy + start.strain_energy;
+    if (!resume_from.empty())
+    {
+      checkpoints->read(resume_from,
+                        [this](CheckpointReader &in) { load_state(in); });
+      pcout << "hyfrac: resumed from " << resume_from
+            << " at t = " << current_time << " s, step " << step_number
+            << std::endl;
+    }
+    install_stop_handlers();
 
     pcout << "hyfrac: " << parameter_file << ": " << body_parameters.size()
           << " bod" << (body_parameters.size() == 1 ? "y" : "ies") << ", "
@@ -299,6 +358,108 @@ namespace hyfrac
   }
 
   Simulator::~Simulator() = default;
+
+  void
+  Simulator::save_state(CheckpointWriter &out) const
+  {
+    out.put("simulator/time", current_time);
+    out.put("simulator/step", step_number);
+    out.put("simulator/previous_step", previous_step);
+    out.put("simulator/next_step", next_step);
+    out.put("simulator/last_stable", last_stable);
+    out.put("simulator/initial_strain_energy", initial_strain_energy);
+    out.put("simulator/initial_energy", initial_energy);
+    out.put("simulator/initial_mass", initial_mass);
+    out.put("simulator/next_frame", next_frame);
+    out.put("simulator/next_checkpoint", next_checkpoint);
+    out.put("simulator/n_snapshots", n_snapshots);
+    out.put("simulator/conversion_momentum_error", conversion_momentum_error);
+    out.put("simulator/conversion_contact_loss", conversion_contact_loss);
+    solid_model->save(out);
+    ground.save(out);
+    constraints.save(out);
+    if (boundary_surface)
+    {
+      boundary_surface->save(out);
+      surface_contact.save(out);
+    }
+    if (fracture_model)
+      fracture_model->save(out);
+    if (debris_cloud)
+      debris_cloud->save(out);
+    frames->save(out);
+    stats.save(out);
+  }
+
+  void
+  Simulator::load_state(CheckpointReader &in)
+  {
+    in.get("simulator/time", current_time);
+    in.get("simulator/step", step_number);
+    in.get("simulator/previous_step", previous_step);
+    in.get("simulator/next_step", next_step);
+    in.get("simulator/last_stable", last_stable);
+    in.get("simulator/initial_strain_energy", initial_strain_energy);
+    in.get("simulator/initial_energy", initial_energy);
+    in.get("simulator/initial_mass", initial_mass);
+    in.get("simulator/next_frame", next_frame);
+    in.get("simulator/next_checkpoint", next_checkpoint);
+    in.get("simulator/n_snapshots", n_snapshots);
+    in.get("simulator/conversion_momentum_error", conversion_momentum_error);
+    in.get("simulator/conversion_contact_loss", conversion_contact_loss);
+    solid_model->load(in);
+    ground.load(in);
+    constraints.load(in);
+    if (boundary_surface)
+    {
+      boundary_surface->load(in);
+      surface_contact.load(in);
+    }
+    if (fracture_model)
+      fracture_model->load(in);
+    if (debris_cloud)
+      debris_cloud->load(in);
+    frames->load(in);
+    stats.load(in);
+  }
+
+  bool
+  Simulator::checkpoint_if_due()
+  {
+    const double wall = wall_timer.wall_time();
+    int          due  = 0;
+    if (checkpoint_interval > 0
+        && current_time >= next_checkpoint * checkpoint_interval * (1 - 1e-12))
+      due = 1;
+    if (checkpoint_wall_interval > 0
+        && wall - last_checkpoint_wall >= checkpoint_wall_interval)
+      due = 1;
+    int stop = stop_signal();
+    if (Utilities::MPI::n_mpi_processes(communicator) > 1)
+    {
+      // Wall clocks and signals differ between ranks: all or none.
+      due  = Utilities::MPI::max(due, communicator);
+      stop = Utilities::MPI::max(stop, communicator);
+    }
+    if (due == 0 && stop == 0)
+      return true;
+    while (checkpoint_interval > 0
+           && next_checkpoint * checkpoint_interval
+                <= current_time * (1 + 1e-12))
+      ++next_checkpoint;
+    last_checkpoint_wall = wall;
+    const std::string where
+      = checkpoints->write(step_number,
+                           [this](CheckpointWriter &out) { save_state(out); });
+    if (stop == 0)
+      return true;
+    stopped_by = stop;
+    pcout << "hyfrac: stopped by signal " << stop << " at t = " << current_time
+          << " s, step " << step_number << "; checkpoint " << where
+          << " (continue with Checkpoints/Resume computation = auto)"
+          << std::endl;
+    return false;
+  }
 
   void
   Simulator::set_initial_conditions(const std::vector<BodyMesh> &meshes)
@@ -797,8 +958,8 @@ namespace hyfrac
   {
     wall_timer.restart();
     while (advance())
-    {
-    }
+      if (!checkpoint_if_due())
+        return;
     print_progress(true);
     const double       wall = wall_timer.wall_time();
     std::ostringstream summary;

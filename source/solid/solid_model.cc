@@ -6,6 +6,7 @@
 #include <deal.II/fe/fe_simplex_p.h>
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/grid/tria.h>
+#include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/mesh/body_mesh.h>
 #include <hyfrac/solid/solid_model.h>
@@ -471,5 +472,86 @@ namespace hyfrac
       energy += volume[e]
                 * materials[element_body[e]]->elastic_energy_density(stress[e]);
     return Utilities::MPI::sum(energy, communicator);
+  }
+
+  namespace
+  {
+    std::vector<double>
+    owned_values(const SolidModel::Vector &v)
+    {
+      return std::vector<double>(v.begin(), v.end());
+    }
+
+    void
+    restore(CheckpointReader   &in,
+            const std::string  &name,
+            SolidModel::Vector &v,
+            const bool          ghosts)
+    {
+      std::vector<double> values;
+      in.get(name, values);
+      if (values.size() != v.locally_owned_size())
+        in.fail("block '" + name + "' does not fit this mesh and partition");
+      std::copy(values.begin(), values.end(), v.begin());
+      if (ghosts)
+        v.update_ghost_values();
+    }
+  } // namespace
+
+  void
+  SolidModel::save(CheckpointWriter &out) const
+  {
+    out.put("solid/elements", connectivity.size());
+    out.put("solid/nodes", local_nodes);
+    out.put("solid/position", owned_values(position));
+    out.put("solid/velocity", owned_values(velocity));
+    out.put("solid/force", owned_values(force));
+    out.put("solid/mass", owned_values(mass));
+    out.put("solid/stress", stress);
+    out.put("solid/volume", volume);
+    out.put("solid/stress_work", stress_work);
+    out.put("solid/element_force", element_force);
+    out.put("solid/plastic_state", plastic_state);
+    out.put("solid/hydro_state", hydro_state);
+    out.put("solid/damage", damage);
+    out.put("solid/failed", failed);
+    out.put("solid/nodal_volume_ratio", nodal_volume_ratio);
+    out.put("solid/reference_nodal_volume", reference_nodal_volume);
+    out.put("solid/intact_volume", intact_volume);
+    out.put("solid/failed_in_reference", failed_in_reference);
+    out.put("solid/surface_nodes", surface_nodes);
+  }
+
+  void
+  SolidModel::load(CheckpointReader &in)
+  {
+    std::size_t  elements = 0;
+    unsigned int nodes    = 0;
+    in.get("solid/elements", elements);
+    in.get("solid/nodes", nodes);
+    if (elements != connectivity.size() || nodes != local_nodes)
+      in.fail("written for another mesh or partition ("
+              + std::to_string(elements) + " elements, " + std::to_string(nodes)
+              + " nodes on this rank; here "
+              + std::to_string(connectivity.size()) + " and "
+              + std::to_string(local_nodes) + ")");
+    restore(in, "solid/position", position, true);
+    restore(in, "solid/velocity", velocity, true);
+    restore(in, "solid/force", force, false);
+    restore(in, "solid/mass", mass, true);
+    in.get("solid/stress", stress);
+    in.get("solid/volume", volume);
+    in.get("solid/stress_work", stress_work);
+    in.get("solid/element_force", element_force);
+    in.get("solid/plastic_state", plastic_state);
+    in.get("solid/hydro_state", hydro_state);
+    in.get("solid/damage", damage);
+    in.get("solid/failed", failed);
+    in.get("solid/nodal_volume_ratio", nodal_volume_ratio);
+    in.get("solid/reference_nodal_volume", reference_nodal_volume);
+    in.get("solid/intact_volume", intact_volume);
+    in.get("solid/failed_in_reference", failed_in_reference);
+    in.get("solid/surface_nodes", surface_nodes);
+    update_inverse_mass();
   }
 } // namespace hyfrac

@@ -1,5 +1,6 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/lac/vector.h>
+#include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/mesh/body.h>
 #include <hyfrac/solid/solid_model.h>
 #include <hyfrac/solid/velocity_constraints.h>
@@ -90,5 +91,19 @@ namespace hyfrac
     for (const double w : reaction_work)
       sum += w;
     return Utilities::MPI::sum(sum, solid.communicator);
+  }
+
+  void
+  VelocityConstraints::save(CheckpointWriter &out) const
+  {
+    out.put("constraints/old_velocity", old_velocity);
+    out.put("constraints/reaction_work", reaction_work);
+  }
+
+  void
+  VelocityConstraints::load(CheckpointReader &in)
+  {
+    in.get("constraints/old_velocity", old_velocity);
+    in.get("constraints/reaction_work", reaction_work);
   }
 } // namespace hyfrac

@@ -7,6 +7,8 @@
 
 namespace hyfrac
 {
+  class CheckpointWriter;
+  class CheckpointReader;
   class SolidModel;
 
   /**
@@ -70,6 +72,12 @@ namespace hyfrac
     {
       return changes > 0;
     }
+
+    /// The state a restart needs: written into a checkpoint, read back.
+    void
+    save(CheckpointWriter &out) const;
+    void
+    load(CheckpointReader &in);
 
   private:
     void

@@ -8,6 +8,8 @@
 
 namespace hyfrac
 {
+  class CheckpointWriter;
+  class CheckpointReader;
   class SolidModel;
 
   /// The damping ratio zeta of a linear spring-dashpot whose coefficient of
@@ -129,6 +131,12 @@ namespace hyfrac
     /// The nodes of @p solid as contact points.
     Points
     node_points(const SolidModel &solid) const;
+
+    /// The state a restart needs: written into a checkpoint, read back.
+    void
+    save(CheckpointWriter &out) const;
+    void
+    load(CheckpointReader &in);
 
   private:
     struct Plane

@@ -8,6 +8,8 @@
 
 namespace hyfrac
 {
+  class CheckpointWriter;
+  class CheckpointReader;
   class BoundarySurface;
   class SolidModel;
   struct ParticleCloud;
@@ -116,6 +118,12 @@ namespace hyfrac
     {
       return searches;
     }
+
+    /// The state a restart needs: written into a checkpoint, read back.
+    void
+    save(CheckpointWriter &out) const;
+    void
+    load(CheckpointReader &in);
 
   private:
     enum class SelfContact

@@ -11,6 +11,8 @@
 
 namespace hyfrac
 {
+  class CheckpointWriter;
+  class CheckpointReader;
   class SolidModel;
 
   /**
@@ -84,6 +86,12 @@ namespace hyfrac
     {
       return kinetic_loss;
     }
+
+    /// The state a restart needs: written into a checkpoint, read back.
+    void
+    save(CheckpointWriter &out) const;
+    void
+    load(CheckpointReader &in);
 
   private:
     /// What every rank learns about an element that failed.

@@ -8,6 +8,8 @@
 
 namespace hyfrac
 {
+  class CheckpointWriter;
+  class CheckpointReader;
   class SolidModel;
   struct ParticleCloud;
 
@@ -51,6 +53,12 @@ namespace hyfrac
     {
       return records.size();
     }
+
+    /// The state a restart needs: written into a checkpoint, read back.
+    void
+    save(CheckpointWriter &out) const;
+    void
+    load(CheckpointReader &in);
 
   private:
     std::string directory;

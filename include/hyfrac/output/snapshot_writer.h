@@ -21,7 +21,10 @@ namespace hyfrac
   class SnapshotWriter
   {
   public:
-    SnapshotWriter(const std::string &directory, const MPI_Comm communicator);
+    /// With @p fresh_start, removes the snapshots an earlier run left.
+    SnapshotWriter(const std::string &directory,
+                   const MPI_Comm     communicator,
+                   const bool         fresh_start = true);
 
     /// Collective. @p velocity holds the nodal velocities at @p time;
     /// @p conversion_rule is "node", "element" or "none".

@@ -7,6 +7,8 @@
 
 namespace hyfrac
 {
+  class CheckpointWriter;
+  class CheckpointReader;
   /**
    * The statistics file of a run, "<output directory>/statistics.txt": one
    * row per frame, named columns announced in a header of '#' lines (the
@@ -40,6 +42,12 @@ namespace hyfrac
     {
       return names;
     }
+
+    /// The state a restart needs: written into a checkpoint, read back.
+    void
+    save(CheckpointWriter &out) const;
+    void
+    load(CheckpointReader &in);
 
   private:
     std::string                      file_name;

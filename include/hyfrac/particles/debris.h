@@ -9,6 +9,8 @@
 
 namespace hyfrac
 {
+  class CheckpointWriter;
+  class CheckpointReader;
   class Ground;
   class SolidModel;
 
@@ -121,6 +123,12 @@ namespace hyfrac
     double               lost_mass          = 0;
     double               lost_energy        = 0;
     dealii::Tensor<1, 3> lost_momentum;
+
+    /// The state a restart needs: written into a checkpoint, read back.
+    void
+    save(CheckpointWriter &out) const;
+    void
+    load(CheckpointReader &in);
 
   private:
     ParticleCloud       particles;

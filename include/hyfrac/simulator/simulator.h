@@ -22,6 +22,9 @@ namespace hyfrac
 {
   class BoundarySurface;
   class FrameOutput;
+  class Checkpoints;
+  class CheckpointWriter;
+  class CheckpointReader;
   class SnapshotWriter;
   class Fracture;
   class Debris;
@@ -65,9 +68,17 @@ namespace hyfrac
     print_parameters(std::ostream &out);
 
     /// Runs to the end time (or the step limit), writing frames, statistics
-    /// and progress.
+    /// and progress; stops early, after a checkpoint, when SIGTERM or SIGINT
+    /// asks.
     void
     run();
+
+    /// The signal that stopped the run, or 0.
+    int
+    stopped_by_signal() const
+    {
+      return stopped_by;
+    }
 
     /// Energies and momentum now, summed over all ranks.
     struct Balance
@@ -170,6 +181,14 @@ namespace hyfrac
 
     double
     next_time_step(const double stable_step) const;
+    /// Writes a checkpoint if one is due or a signal asked to stop; false
+    /// if the run must stop.
+    bool
+    checkpoint_if_due();
+    void
+    save_state(CheckpointWriter &out) const;
+    void
+    load_state(CheckpointReader &in);
     void
     write_frame();
     void
@@ -202,6 +221,13 @@ namespace hyfrac
     VelocityConstraints              constraints;
     std::unique_ptr<FrameOutput>     frames;
     std::unique_ptr<SnapshotWriter>  snapshots;
+    std::unique_ptr<Checkpoints>     checkpoints;
+    double                           checkpoint_interval      = 0;
+    double                           checkpoint_wall_interval = 0;
+    std::string                      resume_mode;
+    unsigned int                     next_checkpoint      = 1;
+    double                           last_checkpoint_wall = 0;
+    int                              stopped_by           = 0;
     std::unique_ptr<Fracture>        fracture_model;
     std::unique_ptr<Debris>          debris_cloud;
     std::unique_ptr<BoundarySurface> boundary_surface;

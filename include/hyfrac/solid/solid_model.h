@@ -28,6 +28,8 @@ namespace dealii
 
 namespace hyfrac
 {
+  class CheckpointWriter;
+  class CheckpointReader;
   class MaterialModel;
   struct BodyMesh;
 
@@ -237,6 +239,12 @@ namespace hyfrac
     std::vector<std::shared_ptr<MaterialModel>> materials; ///< per body
 
     ElementFailure failure;
+
+    /// The state a restart needs: written into a checkpoint, read back.
+    void
+    save(CheckpointWriter &out) const;
+    void
+    load(CheckpointReader &in);
 
   private:
     /// Sums a quarter of @p per_element over the elements of each node, on

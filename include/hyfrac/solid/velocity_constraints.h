@@ -8,6 +8,8 @@
 
 namespace hyfrac
 {
+  class CheckpointWriter;
+  class CheckpointReader;
   class SolidModel;
   struct BodyParameters;
 
@@ -45,6 +47,12 @@ namespace hyfrac
     /// Sum over all ranks of the reactions' work since the start, J.
     double
     work(const SolidModel &solid) const;
+
+    /// The state a restart needs: written into a checkpoint, read back.
+    void
+    save(CheckpointWriter &out) const;
+    void
+    load(CheckpointReader &in);
 
   private:
     struct Node

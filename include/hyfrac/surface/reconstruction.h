@@ -27,14 +27,14 @@ namespace hyfrac
   public:
     struct FrameSummary
     {
-      unsigned int                frame;
-      double                      time;
-      unsigned int                body_pieces          = 0;
-      unsigned int                particles            = 0;
-      std::size_t                 triangles_split      = 0;
-      std::size_t                 triangles_simplified = 0;
+      unsigned int frame;
+      double       time;
+      unsigned int body_pieces          = 0;
+      unsigned int particles            = 0;
+      std::size_t  triangles_split      = 0;
+      std::size_t  triangles_simplified = 0;
       /// Of the particles' pieces, before simplification.
-      std::size_t particle_triangles = 0;
+      std::size_t                 particle_triangles = 0;
       std::array<unsigned int, 5> split_cases{};
       unsigned int                not_closed      = 0;
       unsigned int                not_manifold    = 0;

@@ -1,0 +1,103 @@
+#!/usr/bin/env bash
+# Checkpoint and restart (issue 8), on prm/granite_drop.prm (a brittle block
+# breaking on the floor: fracture, debris particles, contact; 21 frames):
+#  1. the run, uninterrupted;
+#  2. the same run with checkpoints every 1e-4 s, killed with SIGKILL at a
+#     random moment, then resumed (Resume computation = auto) to the end:
+#     the statistics (every energy, mass and count of every frame) agree with
+#     the uninterrupted run's to 1e-9 relative and the frame series lists
+#     the same frames, none twice;
+#  3. SIGTERM (SIGUSR1 through mpirun): the run stops at the end of the
+#     step with a checkpoint and exit status 143 (138); resumed, the same
+#     result again;
+#  4. the latest checkpoint cut short (as if the run died while writing
+#     it): it is detected and the one before is used; the same result.
+# usage: restart.sh HYFRAC SCENE [MPIRUN_PREFIX...]
+set -u
+hyfrac="$1"
+scene="$2"
+shift 2
+launcher=("$@")
+work="$(mktemp -d)"
+trap 'pkill -9 -f "$work/" 2>/dev/null; rm -rf "$work"' EXIT
+cd "$work"
+cp "$(dirname "$scene")"/*.geo . 2>/dev/null
+fail() { echo "FAILED: $*"; exit 1; }
+
+make_scene() {
+  sed "s#set Directory = .*#set Directory = $work/$1#" "$scene" > "$1.prm"
+  printf 'subsection Checkpoints\n  set Interval = 1e-4\n  set Resume computation = auto\nend\n' >> "$1.prm"
+}
+same_as_full() {
+  numdiff -r 1e-9 -a 1e-30 -q full/statistics.txt "$1/statistics.txt" \
+    > /dev/null || fail "$1: statistics differ from the uninterrupted run"
+  diff <(sed "s#$1/##" "$1/solution.pvd") <(sed "s#full/##" full/solution.pvd) \
+    > /dev/null || fail "$1: the frame series differs"
+  frames=$(grep -c 'part="0"' "$1/solution.pvd")
+  unique=$(grep 'part="0"' "$1/solution.pvd" | sort -u | wc -l)
+  [ "$frames" -eq "$unique" ] || fail "$1: a frame is listed twice"
+  echo "$1: same statistics and $frames frames as the uninterrupted run"
+}
+
+sed "s#set Directory = .*#set Directory = $work/full#" "$scene" > full.prm
+"${launcher[@]}" "$hyfrac" full.prm > full.log 2>&1 || fail "uninterrupted run"
+
+# Waits until run $1 has written its first checkpoint, then a random time
+# more (up to about two checkpoint intervals), so that the signal falls
+# anywhere in the run, a checkpoint being written included.
+wait_then() {
+  for i in $(seq 1 400); do
+    ls "$1"/checkpoints/step-* > /dev/null 2>&1 && break
+    sleep 0.01
+  done
+  sleep "0.$(printf '%02d' $(( RANDOM % 25 )))"
+}
+
+# 2. SIGKILL at a random moment.
+make_scene killed
+DEAL_II_NUM_THREADS=1 "${launcher[@]}" "$hyfrac" killed.prm > killed1.log 2>&1 &
+wait_then killed
+pkill -9 -f "killed.prm"; wait 2>/dev/null
+echo "killed: checkpoints $(ls killed/checkpoints 2>/dev/null | tr '\n' ' ')"
+"${launcher[@]}" "$hyfrac" killed.prm > killed2.log 2>&1 \
+  || fail "resumed run: $(tail -1 killed2.log)"
+same_as_full killed
+
+# 3. SIGTERM (SIGUSR1 through mpirun, which kills on SIGTERM): a clean stop
+# with a checkpoint, exit status 128 + the signal.
+signal=TERM; expected=143
+[ ${#launcher[@]} -gt 0 ] && { signal=USR1; expected=138; }
+make_scene stopped
+DEAL_II_NUM_THREADS=1 "${launcher[@]}" "$hyfrac" stopped.prm > stopped1.log 2>&1 &
+pid=$!
+wait_then stopped
+# To the process started (mpirun passes it on to the ranks).
+kill -$signal $pid
+wait $pid
+status=$?
+if grep -q "stopped by signal" stopped1.log; then
+  # mpirun reports a rank's non-zero status as its own, or as 1.
+  [ "$status" -eq $expected ] || [ ${#launcher[@]} -gt 0 -a "$status" -ne 0 ] \
+    || fail "SIG$signal: exit status $status, expected $expected"
+  echo "SIG$signal: $(grep 'stopped by signal' stopped1.log | head -1)"
+else
+  echo "SIG$signal came after the end of the run (status $status)"
+fi
+"${launcher[@]}" "$hyfrac" stopped.prm > stopped2.log 2>&1 \
+  || fail "resumed after SIGTERM: $(tail -1 stopped2.log)"
+same_as_full stopped
+
+# 4. The latest checkpoint cut short: the one before is used.
+make_scene cut
+sed -i 's/set End time = .*/set End time = 5e-4/' cut.prm
+"${launcher[@]}" "$hyfrac" cut.prm > cut1.log 2>&1 || fail "first half"
+latest=$(ls -d cut/checkpoints/step-* | sort | tail -1)
+for f in "$latest"/rank-*.bin; do truncate -s 1000 "$f"; done
+sed -i 's/set End time = .*/set End time = 1e-3/' cut.prm
+"${launcher[@]}" "$hyfrac" cut.prm > cut2.log 2>&1 \
+  || fail "resumed past a broken checkpoint: $(tail -1 cut2.log)"
+grep -q "skipped checkpoints: .*$(basename "$latest").*cut short" cut2.log \
+  || fail "the broken checkpoint was not reported"
+grep -q "resumed from" cut2.log || fail "did not resume from the one before"
+same_as_full cut
+echo OK
