@@ -52,3 +52,11 @@ add_test(NAME hyfrac/restart.mpirun=2
           ${CMAKE_SOURCE_DIR}/prm/granite_drop.prm ${MPIEXEC_PROGRAM} -np 2)
 set_tests_properties(hyfrac/restart hyfrac/restart.mpirun=2
   PROPERTIES LABELS hyfrac RUN_SERIAL TRUE)
+
+# The stability matrix, small (contrib/stability/matrix.py --quick): every
+# run finishes with finite statistics or stops with a one-line reason.
+find_program(PYTHON3_PROGRAM NAMES python3)
+add_test(NAME hyfrac/stability_matrix
+  COMMAND ${PYTHON3_PROGRAM} ${CMAKE_SOURCE_DIR}/contrib/stability/matrix.py
+          --quick --check --hyfrac $<TARGET_FILE:hyfrac>)
+set_tests_properties(hyfrac/stability_matrix PROPERTIES LABELS hyfrac)

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <hyfrac/base/atomic_file.h>
+#include <hyfrac/base/all_gather.h>
 #include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/base/stop_request.h>
@@ -77,6 +78,23 @@ namespace hyfrac
                         "0, 0, -9.81",
                         vector_pattern(),
                         "Acceleration of gravity (m/s^2).");
+      prm.declare_entry(
+        "Smallest time step fraction",
+        "1e-3",
+        Patterns::Double(0, 1),
+        "The run stops, naming the element with the smallest altitude, when "
+        "the time step falls below this fraction of the first step "
+        "(doc/stability.md): an element crushed flat would otherwise stall "
+        "the run at ever smaller steps. 0: no limit.");
+      prm.declare_entry(
+        "Energy growth limit",
+        "10",
+        Patterns::Double(1),
+        "The run stops, naming the fastest node, when the kinetic energy "
+        "exceeds this many times the most that the initial energy, gravity "
+        "and the prescribed velocities can have supplied by then "
+        "(doc/stability.md): a numerical instability, caught within one "
+        "step, before it writes garbage.");
       prm.declare_entry("Maximum number of steps",
                         "0",
                         Patterns::Integer(0),
@@ -228,6 +246,8 @@ namespace hyfrac
       file.error({"Simulation"}, "CFL factor", "must be positive");
     gravity   = ParameterFile::get_vector(prm, "Gravity");
     max_steps = prm.get_integer("Maximum number of steps");
+    smallest_step_fraction = prm.get_double("Smallest time step fraction");
+    energy_growth_limit    = prm.get_double("Energy growth limit");
     if (const unsigned int threads = prm.get_integer("Number of threads");
         threads > 0)
       MultithreadInfo::set_thread_limit(threads);
@@ -338,6 +358,19 @@ namespace hyfrac
     initial_strain_energy = solid_model->stored_elastic_energy();
     const Balance start   = balance();
     initial_energy        = start.kinetic_energy + start.strain_energy;
+    total_mass            = initial_mass;
+    {
+      double fastest = 0;
+      for (unsigned int i = 0; i < solid_model->n_owned_nodes(); ++i)
+      {
+        double v2 = 0;
+        for (unsigned int d = 0; d < 3; ++d)
+          v2 += std::pow(solid_model->velocity.local_element(3 * i + d), 2);
+        fastest = std::max(fastest, v2);
+      }
+      fastest_initial_speed =
+        std::sqrt(Utilities::MPI::max(fastest, communicator));
+    }
     if (!resume_from.empty())
     {
       checkpoints->read(resume_from,
@@ -375,6 +408,7 @@ namespace hyfrac
     out.put("simulator/n_snapshots", n_snapshots);
     out.put("simulator/conversion_momentum_error", conversion_momentum_error);
     out.put("simulator/conversion_contact_loss", conversion_contact_loss);
+    out.put("simulator/first_step", first_step);
     solid_model->save(out);
     ground.save(out);
     constraints.save(out);
@@ -407,6 +441,7 @@ namespace hyfrac
     in.get("simulator/n_snapshots", n_snapshots);
     in.get("simulator/conversion_momentum_error", conversion_momentum_error);
     in.get("simulator/conversion_contact_loss", conversion_contact_loss);
+    in.get("simulator/first_step", first_step);
     solid_model->load(in);
     ground.load(in);
     constraints.load(in);
@@ -631,6 +666,7 @@ namespace hyfrac
     current_time += next_step;
     previous_step = next_step;
     ++step_number;
+    check_energy_growth();
   }
 
   void
@@ -684,10 +720,159 @@ namespace hyfrac
     // time modulates the step periodically, and that parametric forcing
     // made an elastic drop test at a CFL factor of 0.9 blow up; frames are
     // written at the first step at or past their time instead.
+    if (step_number > 0 && dt < smallest_step_fraction * first_step)
+      report_step_collapse(dt);
     const double left = end_time - current_time;
     if (left > 0 && left < dt)
       dt = left;
     return dt;
+  }
+
+  void
+  Simulator::report_step_collapse(const double dt) const
+  {
+    // The element with the smallest altitude now (the step is set by it,
+    // or by its neighbours): found only here, never in a normal step.
+    const SolidModel &solid = *solid_model;
+    const double     *x     = solid.position.begin();
+    struct Smallest
+    {
+      double       altitude;
+      unsigned int body, element;
+    } mine{std::numeric_limits<double>::max(), 0, 0};
+    for (unsigned int e = 0; e < solid.n_elements(); ++e)
+    {
+      if (!solid.failed.empty() && solid.failed[e])
+        continue;
+      const auto  &c = solid.connectivity[e];
+      Tensor<1, 3> p[4];
+      for (unsigned int k = 0; k < 4; ++k)
+        for (unsigned int d = 0; d < 3; ++d)
+          p[k][d] = x[3 * c[k] + d];
+      const double volume =
+        std::abs((p[1] - p[0]) * cross_product_3d(p[2] - p[0], p[3] - p[0]))
+        / 6;
+      for (unsigned int k = 0; k < 4; ++k)
+      {
+        const Tensor<1, 3> &a = p[(k + 1) % 4], &b = p[(k + 2) % 4],
+                           &q = p[(k + 3) % 4];
+        const double area = 0.5 * cross_product_3d(b - a, q - a).norm();
+        if (area > 0 && 3 * volume / area < mine.altitude)
+          mine = {3 * volume / area,
+                  solid.element_body[e],
+                  solid.element_index_in_body[e]};
+      }
+    }
+    Smallest smallest = mine;
+    for (const Smallest &s : all_gather_records(communicator,
+                                                std::vector<Smallest>{mine}))
+      if (s.altitude < smallest.altitude)
+        smallest = s;
+    std::ostringstream message;
+    message << "at t = " << current_time << " s, step " << step_number
+            << ": the time step fell to " << dt << " s, below "
+            << smallest_step_fraction << " of the first step (" << first_step
+            << " s; Simulation/Smallest time step fraction): body '"
+            << body_parameters[smallest.body].name << "', element "
+            << smallest.element << ", field 'volume': smallest altitude "
+            << smallest.altitude << " m";
+    throw RunError(message.str());
+  }
+
+  void
+  Simulator::check_energy_growth() const
+  {
+    const SolidModel &solid   = *solid_model;
+    double            kinetic = 0, fastest = 0;
+    unsigned int      fastest_node = 0;
+    for (unsigned int n = 0; n < solid.n_owned_nodes(); ++n)
+    {
+      double v2 = 0;
+      for (unsigned int d = 0; d < 3; ++d)
+        v2 += std::pow(solid.velocity.local_element(3 * n + d), 2);
+      kinetic += 0.5 * solid.mass.local_element(3 * n) * v2;
+      if (v2 > fastest)
+      {
+        fastest      = v2;
+        fastest_node = n;
+      }
+    }
+    // The debris' pressure potential is a source of its own (particles born
+    // compressed push apart): its work counts as supplied.
+    double       debris_work = 0, fastest_particle = 0;
+    unsigned int fastest_particle_body = 0;
+    if (debris_cloud)
+    {
+      const ParticleCloud &c = debris_cloud->cloud();
+      double               particles = 0;
+      for (std::size_t i = 0; i < c.size(); ++i)
+      {
+        const double v2 = std::pow(c.velocity[3 * i], 2)
+                          + std::pow(c.velocity[3 * i + 1], 2)
+                          + std::pow(c.velocity[3 * i + 2], 2);
+        particles += 0.5 * c.mass[i] * v2;
+        debris_work += c.interaction_work[i];
+        if (v2 > fastest_particle)
+        {
+          fastest_particle      = v2;
+          fastest_particle_body = c.body[i];
+        }
+      }
+      // Every rank holds every particle: one share each.
+      kinetic += particles / Utilities::MPI::n_mpi_processes(communicator);
+    }
+    kinetic = Utilities::MPI::sum(kinetic, communicator);
+    // Gravity can have done at most M |g| (v0 t + |g| t^2 / 2) by now.
+    const double g = gravity.norm(), t = current_time;
+    const double budget = std::abs(initial_energy)
+                          + total_mass * g * (fastest_initial_speed * t
+                                              + 0.5 * g * t * t)
+                          + std::abs(constraints.work(solid))
+                          + std::abs(debris_work);
+    if (std::isfinite(kinetic) && kinetic <= energy_growth_limit * budget)
+      return;
+    // The same decision on every rank: particles are on all of them, nodes
+    // are not.
+    if (fastest_particle > 0
+        && !(fastest_particle <= Utilities::MPI::max(fastest, communicator)))
+    {
+      std::ostringstream message;
+      message << "at t = " << current_time << " s, step " << step_number
+              << ": runaway energy: the kinetic energy " << kinetic
+              << " J is more than " << energy_growth_limit
+              << " times what can have been supplied (" << budget
+              << " J; Simulation/Energy growth limit): body '"
+              << body_parameters[fastest_particle_body].name
+              << "', a debris particle, field 'velocity' "
+              << std::sqrt(fastest_particle) << " m/s";
+      throw RunError(message.str());
+    }
+    // Which node: the fastest one on any rank.
+    struct Fastest
+    {
+      double       speed;
+      unsigned int body, node;
+    } mine{std::sqrt(fastest),
+           solid.n_owned_nodes() > 0 ? solid.node_body[fastest_node] : 0,
+           static_cast<unsigned int>(
+             solid.n_owned_nodes() > 0 ? solid.global_node_index(fastest_node) :
+                                         0)};
+    Fastest worst = mine;
+    for (const Fastest &f :
+         all_gather_records(communicator, std::vector<Fastest>{mine}))
+      if (!(f.speed <= worst.speed))
+        worst = f;
+    std::ostringstream message;
+    message << "at t = " << current_time << " s, step " << step_number
+            << ": runaway energy: the kinetic energy " << kinetic
+            << " J is more than " << energy_growth_limit
+            << " times what the initial energy, gravity and the prescribed "
+               "velocities can have supplied ("
+            << budget
+            << " J; Simulation/Energy growth limit): body '"
+            << body_parameters[worst.body].name << "', node " << worst.node
+            << ", field 'velocity' " << worst.speed << " m/s";
+    throw RunError(message.str());
   }
 
   Simulator::Balance
@@ -928,7 +1113,10 @@ namespace hyfrac
       stable = last_stable;
     last_stable = stable;
     if (step_number == 0)
+    {
       ground.initialize(*solid_model, cfl_factor * stable);
+      first_step = cfl_factor * std::min(stable, ground.stable_time_step());
+    }
     next_step = next_time_step(stable);
     add_body_forces();
     lap("body and ground forces");

@@ -195,6 +195,10 @@ namespace hyfrac
     set_initial_conditions(const std::vector<BodyMesh> &meshes);
     void
     report_element_failure() const;
+    [[noreturn]] void
+    report_step_collapse(const double dt) const;
+    void
+    check_energy_growth() const;
     void
     print_progress(const bool last);
 
@@ -207,6 +211,11 @@ namespace hyfrac
     double               cfl_factor;
     dealii::Tensor<1, 3> gravity;
     unsigned int         max_steps;
+    double               smallest_step_fraction = 1e-3;
+    double               energy_growth_limit    = 10;
+    double               first_step             = 0;
+    double               total_mass             = 0;
+    double               fastest_initial_speed  = 0;
     std::string          output_directory;
     double               frame_interval;
     bool                 write_frames;
