@@ -60,3 +60,9 @@ add_test(NAME hyfrac/stability_matrix
   COMMAND ${PYTHON3_PROGRAM} ${CMAKE_SOURCE_DIR}/contrib/stability/matrix.py
           --quick --check --hyfrac $<TARGET_FILE:hyfrac>)
 set_tests_properties(hyfrac/stability_matrix PROPERTIES LABELS hyfrac)
+
+# The step-collapse guard: exit status 2, one line naming where.
+add_test(NAME hyfrac/guards/step_collapse
+  COMMAND bash -c "$<TARGET_FILE:hyfrac> ${CMAKE_CURRENT_SOURCE_DIR}/guards/step_collapse.prm > /dev/null 2> stderr; [ $? -eq 2 ] && [ $(wc -l < stderr) -eq 1 ] && grep -q \"hyfrac: run failed: at t = .* s, step .*: the time step fell to .* s, below 0.999 of the first step .*: body 'cube', element [0-9]*, field 'volume': smallest altitude\" stderr"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(hyfrac/guards/step_collapse PROPERTIES LABELS hyfrac)
