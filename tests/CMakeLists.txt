@@ -66,3 +66,7 @@ add_test(NAME hyfrac/guards/step_collapse
   COMMAND bash -c "$<TARGET_FILE:hyfrac> ${CMAKE_CURRENT_SOURCE_DIR}/guards/step_collapse.prm > /dev/null 2> stderr; [ $? -eq 2 ] && [ $(wc -l < stderr) -eq 1 ] && grep -q \"hyfrac: run failed: at t = .* s, step .*: the time step fell to .* s, below 0.999 of the first step .*: body 'cube', element [0-9]*, field 'volume': smallest altitude\" stderr"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(hyfrac/guards/step_collapse PROPERTIES LABELS hyfrac)
+add_test(NAME hyfrac/bad_input/surface_corrupt_snapshot
+  COMMAND bash -c "mkdir -p corrupt_run/snapshots && echo garbage > corrupt_run/snapshots/snapshot-00000.h5 && printf 'subsection Output\\n  set Directory = corrupt_run\\nend\\n' > corrupt_run.prm && ! $<TARGET_FILE:hyfrac-surface-bin> corrupt_run.prm 2> stderr && [ $(wc -l < stderr) -eq 1 ] && grep -q 'hyfrac-surface: error: corrupt_run/snapshots/snapshot-00000.h5: not an HDF5 file' stderr"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(hyfrac/bad_input/surface_corrupt_snapshot PROPERTIES LABELS hyfrac)
