@@ -26,17 +26,17 @@ set_tests_properties(hyfrac/parameters_doc PROPERTIES LABELS hyfrac)
 
 # A parameter file that does not exist: one line naming it, exit status 1.
 add_test(NAME hyfrac/bad_input/missing_parameter_file
-  COMMAND bash -c "! $<TARGET_FILE:hyfrac> no/such/scene.prm 2> stderr && [ $(wc -l < stderr) -eq 1 ] && grep -q 'hyfrac: error: no/such/scene.prm: cannot open the parameter file' stderr"
+  COMMAND bash -c "! $<TARGET_FILE:hyfrac> no/such/scene.prm 2> stderr_missing_parameter_file && [ $(wc -l < stderr_missing_parameter_file) -eq 1 ] && grep -q 'hyfrac: error: no/such/scene.prm: cannot open the parameter file' stderr_missing_parameter_file"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(hyfrac/bad_input/missing_parameter_file PROPERTIES LABELS hyfrac)
 
 # hyfrac-surface on a parameter file that does not exist, and on a scene
 # that was never run: one line each naming what is missing, exit status 1.
 add_test(NAME hyfrac/bad_input/surface_missing_parameter_file
-  COMMAND bash -c "! $<TARGET_FILE:hyfrac-surface-bin> no/such/scene.prm 2> stderr && [ $(wc -l < stderr) -eq 1 ] && grep -q 'hyfrac-surface: error: no/such/scene.prm: cannot open the parameter file' stderr"
+  COMMAND bash -c "! $<TARGET_FILE:hyfrac-surface-bin> no/such/scene.prm 2> stderr_surface_missing_parameter_file && [ $(wc -l < stderr_surface_missing_parameter_file) -eq 1 ] && grep -q 'hyfrac-surface: error: no/such/scene.prm: cannot open the parameter file' stderr_surface_missing_parameter_file"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 add_test(NAME hyfrac/bad_input/surface_without_snapshots
-  COMMAND bash -c "printf 'subsection Output\\n  set Directory = never_run\\nend\\n' > never_run.prm && ! $<TARGET_FILE:hyfrac-surface-bin> never_run.prm 2> stderr && [ $(wc -l < stderr) -eq 1 ] && grep -q 'hyfrac-surface: error: never_run/snapshots: no snapshots' stderr"
+  COMMAND bash -c "printf 'subsection Output\\n  set Directory = never_run\\nend\\n' > never_run.prm && ! $<TARGET_FILE:hyfrac-surface-bin> never_run.prm 2> stderr_surface_without_snapshots && [ $(wc -l < stderr_surface_without_snapshots) -eq 1 ] && grep -q 'hyfrac-surface: error: never_run/snapshots: no snapshots' stderr_surface_without_snapshots"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(hyfrac/bad_input/surface_missing_parameter_file
   hyfrac/bad_input/surface_without_snapshots PROPERTIES LABELS hyfrac)
@@ -63,10 +63,10 @@ set_tests_properties(hyfrac/stability_matrix PROPERTIES LABELS hyfrac)
 
 # The step-collapse guard: exit status 2, one line naming where.
 add_test(NAME hyfrac/guards/step_collapse
-  COMMAND bash -c "$<TARGET_FILE:hyfrac> ${CMAKE_CURRENT_SOURCE_DIR}/guards/step_collapse.prm > /dev/null 2> stderr; [ $? -eq 2 ] && [ $(wc -l < stderr) -eq 1 ] && grep -q \"hyfrac: run failed: at t = .* s, step .*: the time step fell to .* s, below 0.999 of the first step .*: body 'cube', element [0-9]*, field 'volume': smallest altitude\" stderr"
+  COMMAND bash -c "$<TARGET_FILE:hyfrac> ${CMAKE_CURRENT_SOURCE_DIR}/guards/step_collapse.prm > /dev/null 2> stderr_step_collapse; [ $? -eq 2 ] && [ $(wc -l < stderr_step_collapse) -eq 1 ] && grep -q \"hyfrac: run failed: at t = .* s, step .*: the time step fell to .* s, below 0.999 of the first step .*: body 'cube', element [0-9]*, field 'volume': smallest altitude\" stderr_step_collapse"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(hyfrac/guards/step_collapse PROPERTIES LABELS hyfrac)
 add_test(NAME hyfrac/bad_input/surface_corrupt_snapshot
-  COMMAND bash -c "mkdir -p corrupt_run/snapshots && echo garbage > corrupt_run/snapshots/snapshot-00000.h5 && printf 'subsection Output\\n  set Directory = corrupt_run\\nend\\n' > corrupt_run.prm && ! $<TARGET_FILE:hyfrac-surface-bin> corrupt_run.prm 2> stderr && [ $(wc -l < stderr) -eq 1 ] && grep -q 'hyfrac-surface: error: corrupt_run/snapshots/snapshot-00000.h5: not an HDF5 file' stderr"
+  COMMAND bash -c "mkdir -p corrupt_run/snapshots && echo garbage > corrupt_run/snapshots/snapshot-00000.h5 && printf 'subsection Output\\n  set Directory = corrupt_run\\nend\\n' > corrupt_run.prm && ! $<TARGET_FILE:hyfrac-surface-bin> corrupt_run.prm 2> stderr_surface_corrupt_snapshot && [ $(wc -l < stderr_surface_corrupt_snapshot) -eq 1 ] && grep -q 'hyfrac-surface: error: corrupt_run/snapshots/snapshot-00000.h5: not an HDF5 file' stderr_surface_corrupt_snapshot"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(hyfrac/bad_input/surface_corrupt_snapshot PROPERTIES LABELS hyfrac)
