@@ -537,17 +537,17 @@ namespace hyfrac
         if (d2 > search[s] * search[s])
           continue;
         // Within reach of the narrow phase, with the skin: at most R deep
-        // (or in front), and beside the triangle by at most a quarter of
-        // that.
-        const double reach = segment_reach[s];
-        Projection   h;
-        if (!project(p,
-                     x + 3 * sg.nodes[0],
-                     x + 3 * sg.nodes[1],
-                     x + 3 * sg.nodes[2],
-                     h)
-            || std::abs(h.gap) > reach + skin
-            || h.lateral > 0.25 * reach + skin)
+        // (or in front), on this step's plane of the segment. A slave beside
+        // the triangle by more than a quarter of that cannot be a hit before
+        // the next build either, but telling costs a projection on the
+        // triangle, several times this test: the narrow phase rejects it on
+        // the plane at no cost (the same hits, and most builds in a fracture
+        // scene, where every failure rebuilds the lists).
+        const SegmentPlane &g   = planes[s];
+        const double        gap = g.normal[0] * (p[0] - g.origin[0])
+                           + g.normal[1] * (p[1] - g.origin[1])
+                           + g.normal[2] * (p[2] - g.origin[2]);
+        if (std::abs(gap) > segment_reach[s] + skin)
           continue;
         if (node)
         {
@@ -569,31 +569,32 @@ namespace hyfrac
         f(s);
       }
     };
-    // Two passes (count, fill), each over all threads in its own slots.
-    parallel::apply_to_subranges(
-      std::size_t(0),
+    // One pass: each chunk of slaves lists its candidates in slave order
+    // and the chunks join in order (the same lists on any number of
+    // threads); counting then gives each slave's start.
+    struct Entry
+    {
+      unsigned int slave, segment;
+    };
+    const std::vector<Entry> found = in_order<Entry>(
       n_slaves,
-      [&](const std::size_t begin, const std::size_t end)
+      [&](const std::size_t   begin,
+          const std::size_t   end,
+          std::vector<Entry> &out)
       {
         for (std::size_t i = begin; i < end; ++i)
-          visit(i, [&](unsigned int) { ++candidate_start[i + 1]; });
-      },
-      std::size_t(256));
+          visit(i,
+                [&](const unsigned int s) {
+                  out.push_back({static_cast<unsigned int>(i), s});
+                });
+      });
+    for (const Entry &e : found)
+      ++candidate_start[e.slave + 1];
     for (std::size_t i = 0; i < n_slaves; ++i)
       candidate_start[i + 1] += candidate_start[i];
-    candidates.resize(candidate_start[n_slaves]);
-    parallel::apply_to_subranges(
-      std::size_t(0),
-      n_slaves,
-      [&](const std::size_t begin, const std::size_t end)
-      {
-        for (std::size_t i = begin; i < end; ++i)
-        {
-          unsigned int k = candidate_start[i];
-          visit(i, [&](const unsigned int s) { candidates[k++] = s; });
-        }
-      },
-      std::size_t(256));
+    candidates.resize(found.size());
+    for (std::size_t k = 0; k < found.size(); ++k)
+      candidates[k] = found[k].segment;
   }
 
   void

@@ -5,8 +5,8 @@
 #include <deal.II/lac/vector.h>
 #include <filesystem>
 #include <fstream>
-#include <hyfrac/base/atomic_file.h>
 #include <hyfrac/base/all_gather.h>
+#include <hyfrac/base/atomic_file.h>
 #include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/base/stop_request.h>
@@ -244,8 +244,8 @@ namespace hyfrac
     cfl_factor = prm.get_double("CFL factor");
     if (!(cfl_factor > 0))
       file.error({"Simulation"}, "CFL factor", "must be positive");
-    gravity   = ParameterFile::get_vector(prm, "Gravity");
-    max_steps = prm.get_integer("Maximum number of steps");
+    gravity                = ParameterFile::get_vector(prm, "Gravity");
+    max_steps              = prm.get_integer("Maximum number of steps");
     smallest_step_fraction = prm.get_double("Smallest time step fraction");
     energy_growth_limit    = prm.get_double("Energy growth limit");
     if (const unsigned int threads = prm.get_integer("Number of threads");
@@ -368,8 +368,8 @@ namespace hyfrac
           v2 += std::pow(solid_model->velocity.local_element(3 * i + d), 2);
         fastest = std::max(fastest, v2);
       }
-      fastest_initial_speed =
-        std::sqrt(Utilities::MPI::max(fastest, communicator));
+      fastest_initial_speed
+        = std::sqrt(Utilities::MPI::max(fastest, communicator));
     }
     if (!resume_from.empty())
     {
@@ -749,14 +749,14 @@ namespace hyfrac
       for (unsigned int k = 0; k < 4; ++k)
         for (unsigned int d = 0; d < 3; ++d)
           p[k][d] = x[3 * c[k] + d];
-      const double volume =
-        std::abs((p[1] - p[0]) * cross_product_3d(p[2] - p[0], p[3] - p[0]))
-        / 6;
+      const double volume
+        = std::abs((p[1] - p[0]) * cross_product_3d(p[2] - p[0], p[3] - p[0]))
+          / 6;
       for (unsigned int k = 0; k < 4; ++k)
       {
         const Tensor<1, 3> &a = p[(k + 1) % 4], &b = p[(k + 2) % 4],
                            &q = p[(k + 3) % 4];
-        const double area = 0.5 * cross_product_3d(b - a, q - a).norm();
+        const double area     = 0.5 * cross_product_3d(b - a, q - a).norm();
         if (area > 0 && 3 * volume / area < mine.altitude)
           mine = {3 * volume / area,
                   solid.element_body[e],
@@ -764,8 +764,8 @@ namespace hyfrac
       }
     }
     Smallest smallest = mine;
-    for (const Smallest &s : all_gather_records(communicator,
-                                                std::vector<Smallest>{mine}))
+    for (const Smallest &s :
+         all_gather_records(communicator, std::vector<Smallest>{mine}))
       if (s.altitude < smallest.altitude)
         smallest = s;
     std::ostringstream message;
@@ -803,7 +803,7 @@ namespace hyfrac
     unsigned int fastest_particle_body = 0;
     if (debris_cloud)
     {
-      const ParticleCloud &c = debris_cloud->cloud();
+      const ParticleCloud &c         = debris_cloud->cloud();
       double               particles = 0;
       for (std::size_t i = 0; i < c.size(); ++i)
       {
@@ -824,11 +824,10 @@ namespace hyfrac
     kinetic = Utilities::MPI::sum(kinetic, communicator);
     // Gravity can have done at most M |g| (v0 t + |g| t^2 / 2) by now.
     const double g = gravity.norm(), t = current_time;
-    const double budget = std::abs(initial_energy)
-                          + total_mass * g * (fastest_initial_speed * t
-                                              + 0.5 * g * t * t)
-                          + std::abs(constraints.work(solid))
-                          + std::abs(debris_work);
+    const double budget
+      = std::abs(initial_energy)
+        + total_mass * g * (fastest_initial_speed * t + 0.5 * g * t * t)
+        + std::abs(constraints.work(solid)) + std::abs(debris_work);
     if (std::isfinite(kinetic) && kinetic <= energy_growth_limit * budget)
       return;
     // The same decision on every rank: particles are on all of them, nodes
@@ -854,9 +853,9 @@ namespace hyfrac
       unsigned int body, node;
     } mine{std::sqrt(fastest),
            solid.n_owned_nodes() > 0 ? solid.node_body[fastest_node] : 0,
-           static_cast<unsigned int>(
-             solid.n_owned_nodes() > 0 ? solid.global_node_index(fastest_node) :
-                                         0)};
+           static_cast<unsigned int>(solid.n_owned_nodes() > 0
+                                       ? solid.global_node_index(fastest_node)
+                                       : 0)};
     Fastest worst = mine;
     for (const Fastest &f :
          all_gather_records(communicator, std::vector<Fastest>{mine}))
@@ -868,8 +867,7 @@ namespace hyfrac
             << " J is more than " << energy_growth_limit
             << " times what the initial energy, gravity and the prescribed "
                "velocities can have supplied ("
-            << budget
-            << " J; Simulation/Energy growth limit): body '"
+            << budget << " J; Simulation/Energy growth limit): body '"
             << body_parameters[worst.body].name << "', node " << worst.node
             << ", field 'velocity' " << worst.speed << " m/s";
     throw RunError(message.str());
