@@ -80,6 +80,30 @@ namespace
     return s;
   }
 
+  /// A particle at rest at @p x, born there undeformed (identity frame).
+  void
+  add_particle(Snapshot &s, const unsigned int origin, const double *x)
+  {
+    s.particle_origin.push_back(origin);
+    s.particle_body.push_back(0);
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      s.particle_position.push_back(x[d]);
+      s.particle_reference_position.push_back(x[d]);
+      s.particle_birth_position.push_back(x[d]);
+      s.particle_velocity.push_back(0);
+    }
+    for (unsigned int k = 0; k < 9; ++k)
+      s.particle_birth_frame.push_back(k % 4 == 0 ? 1 : 0);
+    for (auto *v : {&s.particle_birth_time,
+                    &s.particle_mass,
+                    &s.particle_volume,
+                    &s.particle_radius,
+                    &s.particle_pressure,
+                    &s.particle_damage})
+      v->push_back(0);
+  }
+
   /// Fails @p cells and adds the particles the rule creates, each with the
   /// identity frame (born undeformed).
   void
@@ -88,26 +112,7 @@ namespace
     for (const unsigned int c : cells)
       s.cell_failed[c] = 1;
     const auto add = [&s](const unsigned int origin, const double *x)
-    {
-      s.particle_origin.push_back(origin);
-      s.particle_body.push_back(0);
-      for (unsigned int d = 0; d < 3; ++d)
-      {
-        s.particle_position.push_back(x[d]);
-        s.particle_reference_position.push_back(x[d]);
-        s.particle_birth_position.push_back(x[d]);
-        s.particle_velocity.push_back(0);
-      }
-      for (unsigned int k = 0; k < 9; ++k)
-        s.particle_birth_frame.push_back(k % 4 == 0 ? 1 : 0);
-      for (auto *v : {&s.particle_birth_time,
-                      &s.particle_mass,
-                      &s.particle_volume,
-                      &s.particle_radius,
-                      &s.particle_pressure,
-                      &s.particle_damage})
-        v->push_back(0);
-    };
+    { add_particle(s, origin, x); };
     if (s.conversion_rule == "element")
     {
       for (unsigned int c = 0; c < s.n_cells(); ++c)
@@ -206,26 +211,7 @@ namespace
         s.cell_damage.push_back(0);
       }
       for (const unsigned int n : particles)
-      {
-        s.particle_origin.push_back(n);
-        s.particle_body.push_back(0);
-        for (unsigned int d = 0; d < 3; ++d)
-          for (auto *v : {&s.particle_position,
-                          &s.particle_reference_position,
-                          &s.particle_birth_position})
-            v->push_back(s.node_reference_position[3 * n + d]);
-        for (unsigned int d = 0; d < 3; ++d)
-          s.particle_velocity.push_back(0);
-        for (unsigned int k = 0; k < 9; ++k)
-          s.particle_birth_frame.push_back(k % 4 == 0 ? 1 : 0);
-        for (auto *v : {&s.particle_birth_time,
-                        &s.particle_mass,
-                        &s.particle_volume,
-                        &s.particle_radius,
-                        &s.particle_pressure,
-                        &s.particle_damage})
-          v->push_back(0);
-      }
+        add_particle(s, n, &s.node_reference_position[3 * n]);
       const TetMesh mesh(s);
       SplitPoints   split;
       split.record(s, mesh);

@@ -354,12 +354,17 @@ namespace hyfrac
     {
       base_at_node.assign(n_nodes, none);
       base_at_edge.assign(mesh.edge_nodes.size(), none);
-      for (std::size_t c = 0; c < n_cells; ++c)
-        if (!failed(c))
-          for (unsigned int m = 0; m < 4; ++m)
-            if (const unsigned int n = mesh.neighbours[c][m];
-                n != none && failed(n))
+      // Faces between intact and voided cells first; the mesh's own
+      // boundary serves where no such face touches the node.
+      const auto add_faces = [&](const bool towards_voided)
+      {
+        for (std::size_t c = 0; c < n_cells; ++c)
+          if (!failed(c))
+            for (unsigned int m = 0; m < 4; ++m)
             {
+              const unsigned int n = mesh.neighbours[c][m];
+              if (towards_voided ? !(n != none && failed(n)) : n != none)
+                continue;
               const auto                  f = face_vertices(m);
               std::array<unsigned int, 3> v{
                 {cells[c][f[0]], cells[c][f[1]], cells[c][f[2]]}};
@@ -376,29 +381,9 @@ namespace hyfrac
                   at = index;
               }
             }
-      // Mesh-boundary faces serve as base triangles where no face between
-      // intact and voided cells touches the node.
-      for (std::size_t c = 0; c < n_cells; ++c)
-        if (!failed(c))
-          for (unsigned int m = 0; m < 4; ++m)
-            if (mesh.neighbours[c][m] == none)
-            {
-              const auto                  f = face_vertices(m);
-              std::array<unsigned int, 3> v{
-                {cells[c][f[0]], cells[c][f[1]], cells[c][f[2]]}};
-              const unsigned int index = boundary_faces.size();
-              boundary_faces.push_back(v);
-              for (unsigned int i = 0; i < 3; ++i)
-              {
-                if (base_at_node[v[i]] == none)
-                  base_at_node[v[i]] = index;
-                unsigned int &at
-                  = base_at_edge[mesh.cell_edges[c][TetMesh::local_edge(
-                    f[i], f[(i + 1) % 3])]];
-                if (at == none)
-                  at = index;
-              }
-            }
+      };
+      add_faces(true);
+      add_faces(false);
     }
 
     const auto X
