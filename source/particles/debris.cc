@@ -395,92 +395,60 @@ namespace hyfrac
     return r;
   }
 
+  template <typename Archive, typename Self>
+  void
+  Debris::transfer(Archive &a, Self &self)
+  {
+    a("debris/position", self.particles.position);
+    a("debris/velocity", self.particles.velocity);
+    a("debris/force", self.particles.force);
+    a("debris/interaction_force", self.particles.interaction_force);
+    a("debris/mass", self.particles.mass);
+    a("debris/volume", self.particles.volume);
+    a("debris/radius", self.particles.radius);
+    a("debris/pressure", self.particles.pressure);
+    a("debris/birth_pressure", self.particles.birth_pressure);
+    a("debris/release_rate", self.particles.release_rate);
+    a("debris/bulk_modulus", self.particles.bulk_modulus);
+    a("debris/damage", self.particles.damage);
+    a("debris/birth_time", self.particles.birth_time);
+    a("debris/id", self.particles.id);
+    a("debris/body", self.particles.body);
+    a("debris/reference_position", self.particles.reference_position);
+    a("debris/birth_position", self.particles.birth_position);
+    a("debris/birth_frame", self.particles.birth_frame);
+    a("debris/interaction_work", self.particles.interaction_work);
+    a("debris/friction_work", self.particles.friction_work);
+    a("debris/surface_key", self.particles.surface_key);
+    a("debris/surface_offset", self.particles.surface_offset);
+    a("debris/surface_gap", self.particles.surface_gap);
+    a("debris/merged_id", self.particles.merged_id);
+    a("debris/merged_into", self.particles.merged_into);
+    a("debris/revision", self.particles.revision);
+    a("debris/n_lost", self.n_lost);
+    a("debris/n_merged", self.n_merged);
+    a("debris/birth_contact_loss", self.birth_contact_loss);
+    a("debris/lost_mass", self.lost_mass);
+    a("debris/lost_energy", self.lost_energy);
+    a("debris/lost_momentum", self.lost_momentum);
+    a("debris/removed_interaction_work", self.removed_interaction_work);
+    a("debris/removed_friction_work", self.removed_friction_work);
+    a("debris/removed_gravity_work", self.removed_gravity_work);
+    a("debris/gravity_now", self.gravity_now);
+    a("debris/lower", self.lower);
+    a("debris/upper", self.upper);
+  }
+
   void
   Debris::save(CheckpointWriter &out) const
   {
-    const ParticleCloud &c = particles;
-    out.put("debris/position", c.position);
-    out.put("debris/velocity", c.velocity);
-    out.put("debris/force", c.force);
-    out.put("debris/interaction_force", c.interaction_force);
-    out.put("debris/mass", c.mass);
-    out.put("debris/volume", c.volume);
-    out.put("debris/radius", c.radius);
-    out.put("debris/pressure", c.pressure);
-    out.put("debris/birth_pressure", c.birth_pressure);
-    out.put("debris/release_rate", c.release_rate);
-    out.put("debris/bulk_modulus", c.bulk_modulus);
-    out.put("debris/damage", c.damage);
-    out.put("debris/birth_time", c.birth_time);
-    out.put("debris/id", c.id);
-    out.put("debris/body", c.body);
-    out.put("debris/reference_position", c.reference_position);
-    out.put("debris/birth_position", c.birth_position);
-    out.put("debris/birth_frame", c.birth_frame);
-    out.put("debris/interaction_work", c.interaction_work);
-    out.put("debris/friction_work", c.friction_work);
-    out.put("debris/surface_key", c.surface_key);
-    out.put("debris/surface_offset", c.surface_offset);
-    out.put("debris/surface_gap", c.surface_gap);
-    out.put("debris/merged_id", c.merged_id);
-    out.put("debris/merged_into", c.merged_into);
-    out.put("debris/revision", c.revision);
-    out.put("debris/n_lost", n_lost);
-    out.put("debris/n_merged", n_merged);
-    out.put("debris/birth_contact_loss", birth_contact_loss);
-    out.put("debris/lost_mass", lost_mass);
-    out.put("debris/lost_energy", lost_energy);
-    out.put("debris/lost_momentum", lost_momentum);
-    out.put("debris/removed_interaction_work", removed_interaction_work);
-    out.put("debris/removed_friction_work", removed_friction_work);
-    out.put("debris/removed_gravity_work", removed_gravity_work);
-    out.put("debris/gravity_now", gravity_now);
-    out.put("debris/lower", lower);
-    out.put("debris/upper", upper);
+    transfer(out, *this);
   }
 
   void
   Debris::load(CheckpointReader &in)
   {
-    ParticleCloud &c = particles;
-    in.get("debris/position", c.position);
-    in.get("debris/velocity", c.velocity);
-    in.get("debris/force", c.force);
-    in.get("debris/interaction_force", c.interaction_force);
-    in.get("debris/mass", c.mass);
-    in.get("debris/volume", c.volume);
-    in.get("debris/radius", c.radius);
-    in.get("debris/pressure", c.pressure);
-    in.get("debris/birth_pressure", c.birth_pressure);
-    in.get("debris/release_rate", c.release_rate);
-    in.get("debris/bulk_modulus", c.bulk_modulus);
-    in.get("debris/damage", c.damage);
-    in.get("debris/birth_time", c.birth_time);
-    in.get("debris/id", c.id);
-    in.get("debris/body", c.body);
-    in.get("debris/reference_position", c.reference_position);
-    in.get("debris/birth_position", c.birth_position);
-    in.get("debris/birth_frame", c.birth_frame);
-    in.get("debris/interaction_work", c.interaction_work);
-    in.get("debris/friction_work", c.friction_work);
-    in.get("debris/surface_key", c.surface_key);
-    in.get("debris/surface_offset", c.surface_offset);
-    in.get("debris/surface_gap", c.surface_gap);
-    in.get("debris/merged_id", c.merged_id);
-    in.get("debris/merged_into", c.merged_into);
-    in.get("debris/revision", c.revision);
-    in.get("debris/n_lost", n_lost);
-    in.get("debris/n_merged", n_merged);
-    in.get("debris/birth_contact_loss", birth_contact_loss);
-    in.get("debris/lost_mass", lost_mass);
-    in.get("debris/lost_energy", lost_energy);
-    in.get("debris/lost_momentum", lost_momentum);
-    in.get("debris/removed_interaction_work", removed_interaction_work);
-    in.get("debris/removed_friction_work", removed_friction_work);
-    in.get("debris/removed_gravity_work", removed_gravity_work);
-    in.get("debris/gravity_now", gravity_now);
-    in.get("debris/lower", lower);
-    in.get("debris/upper", upper);
+    transfer(in, *this);
     md.invalidate();
   }
 } // namespace hyfrac

@@ -392,23 +392,30 @@ namespace hyfrac
 
   Simulator::~Simulator() = default;
 
+  template <typename Archive, typename Self>
+  void
+  Simulator::transfer(Archive &a, Self &self)
+  {
+    a("simulator/time", self.current_time);
+    a("simulator/step", self.step_number);
+    a("simulator/previous_step", self.previous_step);
+    a("simulator/next_step", self.next_step);
+    a("simulator/last_stable", self.last_stable);
+    a("simulator/initial_strain_energy", self.initial_strain_energy);
+    a("simulator/initial_energy", self.initial_energy);
+    a("simulator/initial_mass", self.initial_mass);
+    a("simulator/next_frame", self.next_frame);
+    a("simulator/next_checkpoint", self.next_checkpoint);
+    a("simulator/n_snapshots", self.n_snapshots);
+    a("simulator/conversion_momentum_error", self.conversion_momentum_error);
+    a("simulator/conversion_contact_loss", self.conversion_contact_loss);
+    a("simulator/first_step", self.first_step);
+  }
+
   void
   Simulator::save_state(CheckpointWriter &out) const
   {
-    out.put("simulator/time", current_time);
-    out.put("simulator/step", step_number);
-    out.put("simulator/previous_step", previous_step);
-    out.put("simulator/next_step", next_step);
-    out.put("simulator/last_stable", last_stable);
-    out.put("simulator/initial_strain_energy", initial_strain_energy);
-    out.put("simulator/initial_energy", initial_energy);
-    out.put("simulator/initial_mass", initial_mass);
-    out.put("simulator/next_frame", next_frame);
-    out.put("simulator/next_checkpoint", next_checkpoint);
-    out.put("simulator/n_snapshots", n_snapshots);
-    out.put("simulator/conversion_momentum_error", conversion_momentum_error);
-    out.put("simulator/conversion_contact_loss", conversion_contact_loss);
-    out.put("simulator/first_step", first_step);
+    transfer(out, *this);
     solid_model->save(out);
     ground.save(out);
     constraints.save(out);
@@ -428,20 +435,7 @@ namespace hyfrac
   void
   Simulator::load_state(CheckpointReader &in)
   {
-    in.get("simulator/time", current_time);
-    in.get("simulator/step", step_number);
-    in.get("simulator/previous_step", previous_step);
-    in.get("simulator/next_step", next_step);
-    in.get("simulator/last_stable", last_stable);
-    in.get("simulator/initial_strain_energy", initial_strain_energy);
-    in.get("simulator/initial_energy", initial_energy);
-    in.get("simulator/initial_mass", initial_mass);
-    in.get("simulator/next_frame", next_frame);
-    in.get("simulator/next_checkpoint", next_checkpoint);
-    in.get("simulator/n_snapshots", n_snapshots);
-    in.get("simulator/conversion_momentum_error", conversion_momentum_error);
-    in.get("simulator/conversion_contact_loss", conversion_contact_loss);
-    in.get("simulator/first_step", first_step);
+    transfer(in, *this);
     solid_model->load(in);
     ground.load(in);
     constraints.load(in);

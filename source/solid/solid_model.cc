@@ -498,6 +498,25 @@ namespace hyfrac
     }
   } // namespace
 
+  template <typename Archive, typename Self>
+  void
+  SolidModel::transfer(Archive &a, Self &self)
+  {
+    a("solid/stress", self.stress);
+    a("solid/volume", self.volume);
+    a("solid/stress_work", self.stress_work);
+    a("solid/element_force", self.element_force);
+    a("solid/plastic_state", self.plastic_state);
+    a("solid/hydro_state", self.hydro_state);
+    a("solid/damage", self.damage);
+    a("solid/failed", self.failed);
+    a("solid/nodal_volume_ratio", self.nodal_volume_ratio);
+    a("solid/reference_nodal_volume", self.reference_nodal_volume);
+    a("solid/intact_volume", self.intact_volume);
+    a("solid/failed_in_reference", self.failed_in_reference);
+    a("solid/surface_nodes", self.surface_nodes);
+  }
+
   void
   SolidModel::save(CheckpointWriter &out) const
   {
@@ -507,19 +526,7 @@ namespace hyfrac
     out.put("solid/velocity", owned_values(velocity));
     out.put("solid/force", owned_values(force));
     out.put("solid/mass", owned_values(mass));
-    out.put("solid/stress", stress);
-    out.put("solid/volume", volume);
-    out.put("solid/stress_work", stress_work);
-    out.put("solid/element_force", element_force);
-    out.put("solid/plastic_state", plastic_state);
-    out.put("solid/hydro_state", hydro_state);
-    out.put("solid/damage", damage);
-    out.put("solid/failed", failed);
-    out.put("solid/nodal_volume_ratio", nodal_volume_ratio);
-    out.put("solid/reference_nodal_volume", reference_nodal_volume);
-    out.put("solid/intact_volume", intact_volume);
-    out.put("solid/failed_in_reference", failed_in_reference);
-    out.put("solid/surface_nodes", surface_nodes);
+    transfer(out, *this);
   }
 
   void
@@ -539,19 +546,7 @@ namespace hyfrac
     restore(in, "solid/velocity", velocity, true);
     restore(in, "solid/force", force, false);
     restore(in, "solid/mass", mass, true);
-    in.get("solid/stress", stress);
-    in.get("solid/volume", volume);
-    in.get("solid/stress_work", stress_work);
-    in.get("solid/element_force", element_force);
-    in.get("solid/plastic_state", plastic_state);
-    in.get("solid/hydro_state", hydro_state);
-    in.get("solid/damage", damage);
-    in.get("solid/failed", failed);
-    in.get("solid/nodal_volume_ratio", nodal_volume_ratio);
-    in.get("solid/reference_nodal_volume", reference_nodal_volume);
-    in.get("solid/intact_volume", intact_volume);
-    in.get("solid/failed_in_reference", failed_in_reference);
-    in.get("solid/surface_nodes", surface_nodes);
+    transfer(in, *this);
     update_inverse_mass();
   }
 } // namespace hyfrac

@@ -40,6 +40,15 @@ namespace hyfrac
       block(name, sizeof(T), 1, &value);
     }
 
+    /// The same as put(): one list of blocks serves saving and loading
+    /// (a module's transfer(archive, self) names each block once).
+    template <typename T>
+    void
+    operator()(const std::string &name, const T &value)
+    {
+      put(name, value);
+    }
+
     /// Text: the strings, each ended by a zero byte.
     void
     put_strings(const std::string &name, const std::vector<std::string> &v)
@@ -114,6 +123,14 @@ namespace hyfrac
         }
         else
           current += c;
+    }
+
+    /// The same as get() (see CheckpointWriter::operator()).
+    template <typename T>
+    void
+    operator()(const std::string &name, T &value)
+    {
+      get(name, value);
     }
 
     /// Verifies that a file is a complete, uncorrupted checkpoint part.

@@ -131,6 +131,11 @@ namespace hyfrac
     load(CheckpointReader &in);
 
   private:
+    /// The blocks of save() and load(), named once.
+    template <typename Archive, typename Self>
+    static void
+    transfer(Archive &a, Self &self);
+
     ParticleCloud       particles;
     MolecularDynamics   md;
     bool                automatic_domain = true;

@@ -187,6 +187,10 @@ namespace hyfrac
     checkpoint_if_due();
     void
     save_state(CheckpointWriter &out) const;
+    /// The simulator's own blocks of save_state() and load_state().
+    template <typename Archive, typename Self>
+    static void
+    transfer(Archive &a, Self &self);
     void
     load_state(CheckpointReader &in);
     void

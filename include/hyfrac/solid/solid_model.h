@@ -247,6 +247,11 @@ namespace hyfrac
     load(CheckpointReader &in);
 
   private:
+    /// The std::vector blocks of save() and load(), named once.
+    template <typename Archive, typename Self>
+    static void
+    transfer(Archive &a, Self &self);
+
     /// Sums a quarter of @p per_element over the elements of each node, on
     /// all ranks, into @p per_node (local nodes, ghosts included).
     void
