@@ -5,8 +5,8 @@
 #include <hyfrac/base/atomic_file.h>
 #include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/base/input_error.h>
+#include <hyfrac/base/numbered_files.h>
 #include <hyfrac/output/checkpoints.h>
-#include <regex>
 #include <sstream>
 
 namespace hyfrac
@@ -21,22 +21,12 @@ namespace hyfrac
       return directory + "/rank-" + Utilities::int_to_string(rank, 4) + ".bin";
     }
 
-    /// The complete checkpoints in @p directory, latest first.
+    /// The checkpoints in @p directory, latest first.
     std::vector<std::pair<unsigned long, std::string>>
     listed(const std::string &directory)
     {
-      std::vector<std::pair<unsigned long, std::string>> found;
-      std::error_code                                    error;
-      const std::regex pattern("step-([0-9]+)");
-      for (const auto &entry :
-           std::filesystem::directory_iterator(directory, error))
-      {
-        std::smatch       match;
-        const std::string name = entry.path().filename().string();
-        if (std::regex_match(name, match, pattern))
-          found.emplace_back(std::stoul(match[1]), entry.path().string());
-      }
-      std::sort(found.rbegin(), found.rend());
+      auto found = numbered_files(directory, "step-", "");
+      std::reverse(found.begin(), found.end());
       return found;
     }
   } // namespace

@@ -3,9 +3,9 @@
 #include <filesystem>
 #include <hdf5.h>
 #include <hyfrac/base/input_error.h>
+#include <hyfrac/base/numbered_files.h>
 #include <hyfrac/output/snapshot.h>
 #include <mutex>
-#include <regex>
 
 namespace hyfrac
 {
@@ -423,27 +423,14 @@ namespace hyfrac
     return r.attribute<double>("time");
   }
 
-  std::vector<std::string>
+  std::vector<std::pair<unsigned long, std::string>>
   Snapshot::list(const std::string &directory)
   {
-    std::vector<std::pair<unsigned long, std::string>> found;
-    const std::regex pattern("snapshot-([0-9]+)\\.h5");
-    std::error_code  error;
-    for (const auto &entry :
-         std::filesystem::directory_iterator(directory, error))
-    {
-      std::smatch       match;
-      const std::string name = entry.path().filename().string();
-      if (std::regex_match(name, match, pattern))
-        found.emplace_back(std::stoul(match[1]), entry.path().string());
-    }
-    if (error)
+    std::string why;
+    const auto  found = numbered_files(directory, "snapshot-", ".h5", &why);
+    if (!why.empty())
       throw InputError(directory + ": cannot read the snapshot directory ("
-                       + error.message() + ")");
-    std::sort(found.begin(), found.end());
-    std::vector<std::string> files;
-    for (const auto &f : found)
-      files.push_back(f.second);
-    return files;
+                       + why + ")");
+    return found;
   }
 } // namespace hyfrac

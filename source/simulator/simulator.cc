@@ -466,9 +466,11 @@ namespace hyfrac
     int stop = stop_signal();
     if (Utilities::MPI::n_mpi_processes(communicator) > 1)
     {
-      // Wall clocks and signals differ between ranks: all or none.
-      due  = Utilities::MPI::max(due, communicator);
-      stop = Utilities::MPI::max(stop, communicator);
+      // Wall clocks and signals differ between ranks: all or none, in one
+      // reduction (a stop writes a checkpoint whether one is due or not).
+      const int both = Utilities::MPI::max(2 * stop + due, communicator);
+      stop           = both / 2;
+      due            = both % 2;
     }
     if (due == 0 && stop == 0)
       return true;

@@ -7,13 +7,13 @@
 #include <filesystem>
 #include <hyfrac/base/atomic_file.h>
 #include <hyfrac/base/input_error.h>
+#include <hyfrac/base/numbered_files.h>
 #include <hyfrac/output/snapshot.h>
 #include <hyfrac/output/vtu_writer.h>
 #include <hyfrac/surface/fragment_mesh.h>
 #include <hyfrac/surface/reconstruction.h>
 #include <iomanip>
 #include <mutex>
-#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -35,15 +35,6 @@ namespace hyfrac
       char name[64];
       std::snprintf(name, sizeof(name), "%s-%05u", stem.c_str(), frame);
       return name;
-    }
-
-    unsigned int
-    frame_of(const std::string &file)
-    {
-      std::smatch       match;
-      const std::string name = std::filesystem::path(file).filename().string();
-      std::regex_match(name, match, std::regex("[a-z]+-([0-9]+)\\..*"));
-      return std::stoul(match[1]);
     }
 
     double
@@ -155,10 +146,10 @@ namespace hyfrac
       throw InputError(snapshot_directory
                        + ": no snapshots (run the scene with Output/Write "
                          "snapshots = true)");
-    const std::vector<std::string> files = Snapshot::list(snapshot_directory);
+    const auto files = Snapshot::list(snapshot_directory);
     if (files.empty())
       throw InputError(snapshot_directory + ": no snapshot files in it");
-    const unsigned int last_available = frame_of(files.back());
+    const unsigned int last_available = files.back().first;
     const unsigned int last
       = parameters.last_frame < 0 ? last_available : parameters.last_frame;
     if (last > last_available || parameters.first_frame > last)
@@ -166,30 +157,29 @@ namespace hyfrac
                        + std::to_string(parameters.first_frame) + " to "
                        + std::to_string(last) + " asked for, the snapshots in "
                        + snapshot_directory + " go from "
-                       + std::to_string(frame_of(files[0])) + " to "
+                       + std::to_string(files[0].first) + " to "
                        + std::to_string(last_available));
 
-    const Snapshot first = Snapshot::read(files[0]);
+    const Snapshot first = Snapshot::read(files[0].second);
     const TetMesh  mesh(first);
     const double   edge = mean_edge(first);
     SplitPoints    split(parameters.split_mode, parameters.damage_threshold);
     const auto     check_mesh = [&](const Snapshot &s, const std::string &f)
     {
       if (!mesh.matches(s))
-        throw InputError(f + ": its mesh is not the one of " + files[0]
+        throw InputError(f + ": its mesh is not the one of " + files[0].second
                          + " (snapshots of different runs?)");
     };
     std::vector<std::string> wanted;
-    for (const std::string &f : files)
+    for (const auto &[frame, f] : files)
     {
-      const unsigned int frame = frame_of(f);
       if (frame > last)
         break;
       // The split points are fixed when an edge first fails: every frame
       // up to the last one counts, in order.
       if (parameters.split_mode == SplitPoints::Mode::damage)
       {
-        const Snapshot s = f == files[0] ? first : Snapshot::read(f);
+        const Snapshot s = f == files[0].second ? first : Snapshot::read(f);
         check_mesh(s, f);
         split.record(s, mesh);
       }
@@ -279,21 +269,14 @@ namespace hyfrac
     // ones', at the time of its snapshot.
     if (parameters.write_vtu)
     {
-      std::vector<std::pair<unsigned int, std::string>> series;
-      for (const auto &entry :
-           std::filesystem::directory_iterator(out_directory))
-      {
-        const std::string name = entry.path().filename().string();
-        if (std::regex_match(name, std::regex("surface-[0-9]+\\.vtu")))
-          series.emplace_back(frame_of(name), name);
-      }
-      std::sort(series.begin(), series.end());
+      const auto series = numbered_files(out_directory, "surface-", ".vtu");
       std::ostringstream pvd;
       pvd << std::setprecision(12)
           << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" "
              "version=\"0.1\">\n<Collection>\n";
-      for (const auto &[frame, name] : series)
+      for (const auto &[frame, path] : series)
       {
+        const std::string name = std::filesystem::path(path).filename();
         const std::string snapshot
           = snapshot_directory + "/" + frame_name("snapshot", frame) + ".h5";
         if (!std::filesystem::exists(snapshot))

@@ -2,6 +2,7 @@
 #define hyfrac_output_snapshot_h
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hyfrac
@@ -98,8 +99,9 @@ namespace hyfrac
     static double
     read_time(const std::string &file_name);
 
-    /// The snapshot files in @p directory, in frame order.
-    static std::vector<std::string>
+    /// The snapshot files in @p directory as (frame, path), in frame
+    /// order.
+    static std::vector<std::pair<unsigned long, std::string>>
     list(const std::string &directory);
   };
 } // namespace hyfrac
