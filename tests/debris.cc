@@ -161,8 +161,7 @@ namespace
     const auto  &surface   = *simulator->surface();
     check_true("node rule: the intact cube has 12 master segments and 8 "
                "surface nodes",
-               surface.segments().size() == 12
-                 && solid.surface_nodes.size() == 8);
+               surface.n_segments() == 12 && solid.surface_nodes.size() == 8);
 
     std::vector<ParticleCloud::Birth> all = fail(*simulator, {0});
     check_true("node rule: corner tet 0 failed: vertex 1 alone becomes a "
@@ -171,12 +170,12 @@ namespace
                vertices(all) == std::vector<unsigned int>{1}
                  && std::abs(all[0].mass - unit) <= 1e-15 * unit
                  && std::abs(all[0].velocity[0] - (1 + 300 * L)) < 1e-12
-                 && surface.segments().size() == 10
+                 && surface.n_segments() == 10
                  && solid.surface_nodes.size() == 7);
     auto births = fail(*simulator, {4});
     check_true("node rule: the central tet failed too: no new particle "
                "(its vertices keep corner tets), 12 segments",
-               births.empty() && surface.segments().size() == 12);
+               births.empty() && surface.n_segments() == 12);
     births = fail(*simulator, {1, 2, 3});
     all.insert(all.end(), births.begin(), births.end());
     double corner = 0, central = 0;
@@ -193,7 +192,7 @@ namespace
                "no segment and no surface node is left",
                vertices(all)
                    == std::vector<unsigned int>{0, 1, 2, 3, 4, 5, 6, 7}
-                 && surface.segments().empty() && solid.surface_nodes.empty());
+                 && surface.n_segments() == 0 && solid.surface_nodes.empty());
     check("node rule: corner particles' mass / (rho L^3 / 24) - 1 (largest)",
           corner,
           0,

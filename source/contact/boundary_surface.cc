@@ -12,6 +12,8 @@ namespace hyfrac
   BoundarySurface::build(const SolidModel &solid)
   {
     segment_list.clear();
+    free_slots.clear();
+    n_live = 0;
     segment_of_face.assign(4 * solid.n_elements(), invalid_unsigned_int);
     segments_at_node.assign(solid.n_local_nodes(), 0);
     const auto &cells = solid.global_cells;
@@ -54,8 +56,20 @@ namespace hyfrac
       std::swap(s.nodes[1], s.nodes[2]);
     for (unsigned int i = 0; i < 3; ++i)
       s.global_nodes[i] = solid.global_node_index(s.nodes[i]);
-    segment_of_face[4 * e + k] = segment_list.size();
-    segment_list.push_back(s);
+    // A free slot first: the indices of the other segments never change,
+    // so the contact's candidate lists survive a failure.
+    if (free_slots.empty())
+    {
+      segment_of_face[4 * e + k] = segment_list.size();
+      segment_list.push_back(s);
+    }
+    else
+    {
+      segment_of_face[4 * e + k]      = free_slots.back();
+      segment_list[free_slots.back()] = s;
+      free_slots.pop_back();
+    }
+    ++n_live;
     for (const unsigned int n : s.nodes)
       ++segments_at_node[n];
   }
@@ -68,16 +82,14 @@ namespace hyfrac
       return;
     for (const unsigned int n : segment_list[i].nodes)
       --segments_at_node[n];
-    // Swap-remove: the order stays a function of the failure history, the
+    // The slot stays, empty, until a new segment takes it (last freed,
+    // first taken): the order is a function of the failure history, the
     // same on any number of threads.
-    const Segment last = segment_list.back();
-    segment_list.pop_back();
-    if (i < segment_list.size())
-    {
-      segment_list[i]                               = last;
-      segment_of_face[4 * last.element + last.face] = i;
-    }
+    segment_list[i].element    = invalid_unsigned_int;
+    segment_list[i].key        = no_key;
     segment_of_face[4 * e + k] = invalid_unsigned_int;
+    free_slots.push_back(i);
+    --n_live;
   }
 
   bool
@@ -122,6 +134,15 @@ namespace hyfrac
     return true;
   }
 
+  unsigned int
+  BoundarySurface::index_of(const SolidModel   &solid,
+                            const std::uint64_t key) const
+  {
+    const unsigned int e = solid.global_cells.local_element[key / 4];
+    return e == invalid_unsigned_int ? invalid_unsigned_int
+                                     : segment_of_face[4 * e + key % 4];
+  }
+
   void
   BoundarySurface::save(CheckpointWriter &out) const
   {
@@ -129,6 +150,8 @@ namespace hyfrac
     out.put("surface/segment_of_face", segment_of_face);
     out.put("surface/segments_at_node", segments_at_node);
     out.put("surface/changes", changes);
+    out.put("surface/free_slots", free_slots);
+    out.put("surface/n_live", n_live);
   }
 
   void
@@ -138,5 +161,7 @@ namespace hyfrac
     in.get("surface/segment_of_face", segment_of_face);
     in.get("surface/segments_at_node", segments_at_node);
     in.get("surface/changes", changes);
+    in.get("surface/free_slots", free_slots);
+    in.get("surface/n_live", n_live);
   }
 } // namespace hyfrac

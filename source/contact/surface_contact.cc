@@ -131,6 +131,29 @@ namespace hyfrac
       return true;
     }
 
+    /// A lower bound of the squared distance, in its plane, from a point
+    /// with barycentric weights @p w to a triangle, from the dual vectors
+    /// @p b and @p c of its vertices 1 and 2 (vertex 0's is -(b + c)): the
+    /// distance to the line of the edge opposite a vertex with a negative
+    /// weight is -w_a h_a, and 1 / h_a is the length of a's dual vector.
+    /// Costs a fraction of the projection on the triangle.
+    double
+    beside_distance2(const double *b, const double *c, const double *w)
+    {
+      const double        d0[3]  = {-b[0] - c[0], -b[1] - c[1], -b[2] - c[2]};
+      const double *const d[3]   = {d0, b, c};
+      double              lower2 = 0;
+      for (unsigned int a = 0; a < 3; ++a)
+        if (w[a] < 0)
+        {
+          const double length2
+            = d[a][0] * d[a][0] + d[a][1] * d[a][1] + d[a][2] * d[a][2];
+          if (length2 > 0)
+            lower2 = std::max(lower2, w[a] * w[a] / length2);
+        }
+      return lower2;
+    }
+
     /// Runs @p work(begin, end, out) over fixed chunks of [0, n) on all
     /// threads and concatenates the outputs in chunk order: the same
     /// result on any number of threads.
@@ -156,6 +179,128 @@ namespace hyfrac
       return all;
     }
   } // namespace
+
+
+  /// A uniform grid (bucket sort) of segments: each goes into every cell
+  /// its search sphere's box overlaps, so a point looks only at its own
+  /// cell.
+  class SegmentGrid
+  {
+  public:
+    SegmentGrid() = default;
+
+    void
+    save(CheckpointWriter &out) const
+    {
+      out.put(
+        "contact/grid/box",
+        std::vector<double>{
+          lower[0], lower[1], lower[2], upper[0], upper[1], upper[2], width});
+      out.put("contact/grid/dims", std::vector<std::size_t>(dims, dims + 3));
+      out.put("contact/grid/cell_start", cell_start);
+      out.put("contact/grid/entries", entries);
+    }
+
+    void
+    load(CheckpointReader &in)
+    {
+      std::vector<double>      box;
+      std::vector<std::size_t> n;
+      in.get("contact/grid/box", box);
+      in.get("contact/grid/dims", n);
+      in.get("contact/grid/cell_start", cell_start);
+      in.get("contact/grid/entries", entries);
+      std::copy_n(box.begin(), 3, lower);
+      std::copy_n(box.begin() + 3, 3, upper);
+      width = box[6];
+      std::copy_n(n.begin(), 3, dims);
+    }
+
+    SegmentGrid(const std::vector<unsigned int> &members,
+                const std::vector<double>       &centre,
+                const std::vector<double>       &search)
+    {
+      double mean_search = 0;
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        lower[d] = std::numeric_limits<double>::max();
+        upper[d] = -lower[d];
+      }
+      for (const unsigned int s : members)
+      {
+        mean_search += search[s] / members.size();
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          lower[d] = std::min(lower[d], centre[3 * s + d] - search[s]);
+          upper[d] = std::max(upper[d], centre[3 * s + d] + search[s]);
+        }
+      }
+      if (members.empty())
+        return;
+      width        = 2 * mean_search;
+      double cells = 1;
+      for (unsigned int d = 0; d < 3; ++d)
+        cells *= (upper[d] - lower[d]) / width + 1;
+      // Sparse scenes (bodies far apart) would make most cells empty.
+      const double most = 8.0 * members.size() + 64;
+      if (cells > most)
+        width *= std::cbrt(cells / most);
+      for (unsigned int d = 0; d < 3; ++d)
+        dims[d] = static_cast<std::size_t>((upper[d] - lower[d]) / width) + 1;
+      const std::size_t n_cells = dims[0] * dims[1] * dims[2];
+      cell_start.assign(n_cells + 1, 0);
+      const auto for_cells = [&](const unsigned int s, const auto &f)
+      {
+        std::size_t from[3], to[3];
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          from[d] = coordinate(centre[3 * s + d] - search[s], d);
+          to[d]   = coordinate(centre[3 * s + d] + search[s], d);
+        }
+        for (std::size_t k = from[2]; k <= to[2]; ++k)
+          for (std::size_t j = from[1]; j <= to[1]; ++j)
+            for (std::size_t i = from[0]; i <= to[0]; ++i)
+              f(i + dims[0] * (j + dims[1] * k));
+      };
+      for (const unsigned int s : members)
+        for_cells(s, [&](const std::size_t c) { ++cell_start[c + 1]; });
+      for (std::size_t c = 0; c < n_cells; ++c)
+        cell_start[c + 1] += cell_start[c];
+      entries.resize(cell_start[n_cells]);
+      std::vector<unsigned int> fill(cell_start.begin(), cell_start.end() - 1);
+      for (const unsigned int s : members)
+        for_cells(s, [&](const std::size_t c) { entries[fill[c]++] = s; });
+    }
+
+    /// Calls @p f(s) for the segments s of the cell of @p p.
+    template <typename Function>
+    void
+    for_each(const double *p, const Function &f) const
+    {
+      for (unsigned int d = 0; d < 3; ++d)
+        if (!(p[d] >= lower[d] && p[d] <= upper[d]))
+          return;
+      const std::size_t c
+        = coordinate(p[0], 0)
+          + dims[0] * (coordinate(p[1], 1) + dims[1] * coordinate(p[2], 2));
+      for (unsigned int e = cell_start[c]; e < cell_start[c + 1]; ++e)
+        f(entries[e]);
+    }
+
+  private:
+    std::size_t
+    coordinate(const double v, const unsigned int d) const
+    {
+      const double c = std::floor((v - lower[d]) / width);
+      return static_cast<std::size_t>(std::clamp(c, 0.0, double(dims[d] - 1)));
+    }
+
+    // An empty box until built: no point is in it.
+    double                    lower[3] = {1, 1, 1}, upper[3] = {0, 0, 0};
+    double                    width   = 1;
+    std::size_t               dims[3] = {1, 1, 1};
+    std::vector<unsigned int> cell_start, entries;
+  };
 
 
   void
@@ -336,16 +481,30 @@ namespace hyfrac
                          : all_gather_records(solid.communicator, local);
   }
 
-  bool
-  SurfaceContact::search_is_stale(const BoundarySurface &surface,
-                                  const ParticleCloud   *cloud,
-                                  const bool             with_nodes) const
+  SurfaceContact::Search
+  SurfaceContact::search_state(const SolidModel      &solid,
+                               const BoundarySurface &surface,
+                               const ParticleCloud   *cloud,
+                               const bool             with_nodes) const
   {
     if (!built || built_nodes != with_nodes
-        || built_surface != surface.revision()
+        || built_self != self_contact_on(surface))
+      return Search::rebuild;
+    // The slaves' indices change with the surface and the particles: a
+    // patch first, then the test of how far they moved.
+    if (built_surface != surface.revision()
         || built_cloud != (cloud ? cloud->revision : 0)
         || built_n_nodes != nodes.size())
-      return true;
+      return Search::patch;
+    return moved_too_far(solid, cloud, with_nodes) ? Search::rebuild
+                                                   : Search::current;
+  }
+
+  bool
+  SurfaceContact::moved_too_far(const SolidModel    &solid,
+                                const ParticleCloud *cloud,
+                                const bool           with_nodes) const
+  {
     // Every rank sees the same slaves: the same answer on every rank.
     const std::size_t   n = built_position.size() / 3;
     std::vector<double> largest
@@ -366,9 +525,22 @@ namespace hyfrac
                            }
                            out.push_back(l);
                          });
-    const double moved2 = largest.empty()
-                            ? 0.0
-                            : *std::max_element(largest.begin(), largest.end());
+    double moved2 = largest.empty()
+                      ? 0.0
+                      : *std::max_element(largest.begin(), largest.end());
+    if (!with_nodes)
+    {
+      // The segments move too, and their nodes are not slaves here: each
+      // rank tracks its own, and all take the largest.
+      for (const unsigned int node : solid.surface_nodes)
+        for (unsigned int d = 0, k = 3 * node; d < 3; ++d, ++k)
+          moved2 = std::max(moved2,
+                            std::pow(solid.position.local_element(k)
+                                       - built_node_position[k],
+                                     2));
+      if (n_ranks > 1)
+        moved2 = Utilities::MPI::max(moved2, solid.communicator);
+    }
     return std::sqrt(moved2) > 0.5 * skin;
   }
 
@@ -376,26 +548,29 @@ namespace hyfrac
   SurfaceContact::build_candidates(const SolidModel      &solid,
                                    const BoundarySurface &surface,
                                    const ParticleCloud   *cloud,
-                                   const bool             with_nodes)
+                                   const bool             with_nodes,
+                                   const bool             patch)
   {
-    ++searches;
+    ++(patch ? patches : searches);
     const auto         &segments = surface.segments();
     const double *const x        = solid.position.begin();
     const std::size_t   n_nodes  = nodes.size();
     const std::size_t   n_slaves = n_nodes + (cloud ? cloud->size() : 0);
+    const std::size_t   n_slots  = segments.size();
     const bool          self     = self_contact_on(surface);
+    constexpr auto      invalid  = numbers::invalid_unsigned_int;
 
-    // The slave nodes' normals: the area-weighted mean of the normals of
-    // their segments on every rank.
+    // The slave nodes' normals: the mean of the unit normals of their
+    // segments on every rank.
     std::vector<double> node_normal;
     if (with_nodes)
     {
       SolidModel::Vector sum;
       sum.reinit(solid.mass);
-      for (std::size_t s = 0; s < segments.size(); ++s)
+      for (std::size_t s = 0; s < n_slots; ++s)
         for (const unsigned int n : segments[s].nodes)
           for (unsigned int d = 0; d < 3; ++d)
-            sum.local_element(3 * n + d) += planes[s].normal[d];
+            sum.local_element(3 * n + d) += frames[s].normal[d];
       sum.compress(VectorOperation::add);
       std::vector<double> mine(3 * solid.surface_nodes.size());
       for (std::size_t k = 0; k < solid.surface_nodes.size(); ++k)
@@ -413,169 +588,221 @@ namespace hyfrac
                                  : all_gather_records(solid.communicator, mine);
     }
 
-    // Segments: centre, size R (largest distance to a vertex: the depth
-    // limit) and unit normal. A slave can touch a segment within this
-    // build's life if it is within sqrt(2) R + skin of its centre.
-    const std::size_t   n_segments = segments.size();
-    std::vector<double> centre(3 * n_segments);
-    segment_reach.assign(n_segments, 0.0);
-    double size_sum = 0;
-    for (std::size_t s = 0; s < n_segments; ++s)
+    // The slots that changed since the last build or patch: their new
+    // segments are listed, and the nodes of the old and the new ones (on
+    // any rank) took a new normal and get new lists.
+    std::vector<bool>          fresh(n_slots, !patch);
+    std::vector<std::uint64_t> dirty;
+    if (patch)
     {
+      for (std::size_t s = 0; s < n_slots; ++s)
+      {
+        const bool had
+          = s < built_keys.size() && built_keys[s] != BoundarySurface::no_key;
+        if (had && built_keys[s] == segments[s].key)
+          continue;
+        if (had)
+          dirty.insert(dirty.end(),
+                       built_segment_nodes.begin() + 3 * s,
+                       built_segment_nodes.begin() + 3 * s + 3);
+        if (surface.alive(s))
+        {
+          fresh[s] = true;
+          added.push_back(s);
+          dirty.insert(dirty.end(),
+                       segments[s].global_nodes.begin(),
+                       segments[s].global_nodes.end());
+        }
+      }
+      if (n_ranks > 1)
+        dirty = all_gather_records(solid.communicator, dirty);
+      std::sort(dirty.begin(), dirty.end());
+      dirty.erase(std::unique(dirty.begin(), dirty.end()), dirty.end());
+    }
+    else
+      added.clear();
+
+    // Segments: centre now, size R (largest distance to a vertex when
+    // listed: the depth limit). A slave can touch a segment within a
+    // build's life if it is within sqrt(2) R + skin of its centre. A patch
+    // comes after the points have moved up to half the skin, and then they
+    // may move as much again: twice the skin. The full build's grid holds
+    // every segment as far as a patch's query can need it, the centres
+    // having moved half the skin too.
+    std::vector<double> centre(3 * n_slots);
+    segment_reach.resize(n_slots, 0.0);
+    double size_sum = 0;
+    for (std::size_t s = 0; s < n_slots; ++s)
+    {
+      if (!surface.alive(s))
+        continue;
       const auto &sg = segments[s];
       double     *c  = &centre[3 * s];
       for (const unsigned int node : sg.nodes)
         for (unsigned int d = 0; d < 3; ++d)
           c[d] += x[3 * node + d] / 3;
-      for (const unsigned int node : sg.nodes)
+      if (fresh[s])
       {
-        double r2 = 0;
-        for (unsigned int d = 0; d < 3; ++d)
-          r2 += std::pow(x[3 * node + d] - c[d], 2);
-        segment_reach[s] = std::max(segment_reach[s], std::sqrt(r2));
+        segment_reach[s] = 0;
+        for (const unsigned int node : sg.nodes)
+        {
+          double r2 = 0;
+          for (unsigned int d = 0; d < 3; ++d)
+            r2 += std::pow(x[3 * node + d] - c[d], 2);
+          segment_reach[s] = std::max(segment_reach[s], std::sqrt(r2));
+        }
       }
       size_sum += segment_reach[s];
-      planes[s].reach = segment_reach[s];
+      frames[s].reach = segment_reach[s];
     }
-    const double total_segments
-      = Utilities::MPI::sum(double(n_segments), solid.communicator);
-    const double mean_size
-      = total_segments > 0
-          ? Utilities::MPI::sum(size_sum, solid.communicator) / total_segments
-          : 0;
-    skin = skin_factor * mean_size;
-
-    built         = true;
-    built_nodes   = with_nodes;
-    built_surface = surface.revision();
-    built_cloud   = cloud ? cloud->revision : 0;
-    built_n_nodes = n_nodes;
-    built_position.resize(3 * n_slaves);
-    for (std::size_t i = 0; i < n_slaves; ++i)
-      std::copy_n(slave_position(cloud, i), 3, &built_position[3 * i]);
-    candidate_start.assign(n_slaves + 1, 0);
-    candidates.clear();
-    if (n_segments == 0 || n_slaves == 0)
-      return;
-
-    // Bucket sort: each segment goes into every cell its search sphere's
-    // box overlaps, so a slave looks only at its own cell.
-    std::vector<double> search(n_segments);
-    double              lower[3], upper[3], mean_search = 0;
-    for (unsigned int d = 0; d < 3; ++d)
+    if (!patch)
     {
-      lower[d] = std::numeric_limits<double>::max();
-      upper[d] = -lower[d];
+      const double total
+        = Utilities::MPI::sum(double(surface.n_segments()), solid.communicator);
+      skin = total > 0
+               ? skin_factor * Utilities::MPI::sum(size_sum, solid.communicator)
+                   / total
+               : 0;
     }
-    for (std::size_t s = 0; s < n_segments; ++s)
+    const double        margin = patch ? 2 * skin : skin;
+    std::vector<double> search(n_slots);
+    for (std::size_t s = 0; s < n_slots; ++s)
+      search[s] = std::sqrt(2.0) * segment_reach[s] + margin;
+    if (!patch)
     {
-      search[s] = std::sqrt(2.0) * segment_reach[s] + skin;
-      mean_search += search[s] / n_segments;
-      for (unsigned int d = 0; d < 3; ++d)
-      {
-        lower[d] = std::min(lower[d], centre[3 * s + d] - search[s]);
-        upper[d] = std::max(upper[d], centre[3 * s + d] + search[s]);
-      }
-    }
-    double width = 2 * mean_search, cells = 1;
-    for (unsigned int d = 0; d < 3; ++d)
-      cells *= (upper[d] - lower[d]) / width + 1;
-    // Sparse scenes (bodies far apart) would make most cells empty.
-    if (cells > 8.0 * n_segments + 64)
-      width *= std::cbrt(cells / (8.0 * n_segments + 64));
-    std::size_t dims[3];
-    for (unsigned int d = 0; d < 3; ++d)
-      dims[d] = static_cast<std::size_t>((upper[d] - lower[d]) / width) + 1;
-    const auto coordinate = [&](const double v, const unsigned int d)
-    {
-      const double c = std::floor((v - lower[d]) / width);
-      return static_cast<std::size_t>(std::clamp(c, 0.0, double(dims[d] - 1)));
-    };
-    const std::size_t         n_cells = dims[0] * dims[1] * dims[2];
-    std::vector<unsigned int> cell_start(n_cells + 1, 0), cell_entries;
-    const auto for_cells = [&](const std::size_t s, const auto &f)
-    {
-      std::size_t from[3], to[3];
-      for (unsigned int d = 0; d < 3; ++d)
-      {
-        from[d] = coordinate(centre[3 * s + d] - search[s], d);
-        to[d]   = coordinate(centre[3 * s + d] + search[s], d);
-      }
-      for (std::size_t k = from[2]; k <= to[2]; ++k)
-        for (std::size_t j = from[1]; j <= to[1]; ++j)
-          for (std::size_t i = from[0]; i <= to[0]; ++i)
-            f(i + dims[0] * (j + dims[1] * k));
-    };
-    for (std::size_t s = 0; s < n_segments; ++s)
-      for_cells(s, [&](const std::size_t c) { ++cell_start[c + 1]; });
-    for (std::size_t c = 0; c < n_cells; ++c)
-      cell_start[c + 1] += cell_start[c];
-    cell_entries.resize(cell_start[n_cells]);
-    {
-      std::vector<unsigned int> fill(cell_start.begin(), cell_start.end() - 1);
-      for (std::size_t s = 0; s < n_segments; ++s)
-        for_cells(s, [&](const std::size_t c) { cell_entries[fill[c]++] = s; });
-    }
-
-    const auto visit = [&](const std::size_t i, const auto &f)
-    {
-      const double *p = slave_position(cloud, i);
-      for (unsigned int d = 0; d < 3; ++d)
-        if (p[d] < lower[d] || p[d] > upper[d])
-          return;
-      const std::size_t c
-        = coordinate(p[0], 0)
-          + dims[0] * (coordinate(p[1], 1) + dims[1] * coordinate(p[2], 2));
-      const NodeSlave *node = i < n_nodes ? &nodes[i] : nullptr;
-      for (unsigned int e = cell_start[c]; e < cell_start[c + 1]; ++e)
-      {
-        const unsigned int s  = cell_entries[e];
-        const auto        &sg = segments[s];
-        double             d2 = 0;
-        for (unsigned int d = 0; d < 3; ++d)
-          d2 += std::pow(p[d] - centre[3 * s + d], 2);
-        if (d2 > search[s] * search[s])
-          continue;
-        // Within reach of the narrow phase, with the skin: at most R deep
-        // (or in front), on this step's plane of the segment. A slave beside
-        // the triangle by more than a quarter of that cannot be a hit before
-        // the next build either, but telling costs a projection on the
-        // triangle, several times this test: the narrow phase rejects it on
-        // the plane at no cost (the same hits, and most builds in a fracture
-        // scene, where every failure rebuilds the lists).
-        const SegmentPlane &g   = planes[s];
-        const double        gap = g.normal[0] * (p[0] - g.origin[0])
-                           + g.normal[1] * (p[1] - g.origin[1])
-                           + g.normal[2] * (p[2] - g.origin[2]);
-        if (std::abs(gap) > segment_reach[s] + skin)
-          continue;
-        if (node)
+      std::vector<unsigned int> live;
+      std::vector<double>       reach(n_slots);
+      for (std::size_t s = 0; s < n_slots; ++s)
+        if (surface.alive(s))
         {
-          if (std::find(sg.global_nodes.begin(),
-                        sg.global_nodes.end(),
-                        node->global)
-              != sg.global_nodes.end())
-            continue;
-          if (!self && solid.element_body[sg.element] == node->body)
-            continue;
-          // Facing each other, within about 80 degrees of head-on (not
-          // merely by round-off, as a face's own neighbours at right
-          // angles would be).
-          const double *m      = &node_normal[3 * i];
-          const double *normal = planes[s].normal;
-          if (m[0] * normal[0] + m[1] * normal[1] + m[2] * normal[2] > -0.2)
-            continue;
+          live.push_back(s);
+          reach[s] = std::sqrt(2.0) * segment_reach[s] + 2.5 * skin;
         }
-        f(s);
+      grid = std::make_shared<const SegmentGrid>(live, centre, reach);
+    }
+    // The segments new since the full build, with the patch's reach.
+    const SegmentGrid news(added, centre, search);
+
+    // Slaves by name: node slaves by (rank, local index), increasing in
+    // the gathered order, then particles by id.
+    std::vector<std::uint64_t> ids(n_slaves);
+    for (std::size_t i = 0; i < n_nodes; ++i)
+      ids[i] = (std::uint64_t(nodes[i].rank) << 32) | nodes[i].local;
+    for (std::size_t i = n_nodes; i < n_slaves; ++i)
+      ids[i] = cloud->id[i - n_nodes];
+    // Where each slave was in the lists (invalid: new, or its node's
+    // surroundings changed).
+    std::vector<unsigned int> previous(n_slaves, invalid);
+    if (patch)
+    {
+      const std::size_t old_nodes = built_n_nodes;
+      for (std::size_t i = 0, j = 0; i < n_nodes; ++i)
+      {
+        while (j < old_nodes && slave_ids[j] < ids[i])
+          ++j;
+        if (j < old_nodes && slave_ids[j] == ids[i]
+            && !std::binary_search(dirty.begin(), dirty.end(), nodes[i].global))
+          previous[i] = j;
       }
+      // Particles are appended at birth and rarely removed: by position
+      // if the old ones are where they were, else by id.
+      const std::size_t old_particles = slave_ids.size() - old_nodes;
+      const std::size_t n_particles   = n_slaves - n_nodes;
+      bool              in_place      = old_particles <= n_particles;
+      for (std::size_t j = 0; j < old_particles && in_place; ++j)
+        in_place = slave_ids[old_nodes + j] == ids[n_nodes + j];
+      if (in_place)
+        for (std::size_t j = 0; j < old_particles; ++j)
+          previous[n_nodes + j] = old_nodes + j;
+      else
+      {
+        std::vector<std::pair<std::uint64_t, unsigned int>> old(old_particles);
+        for (std::size_t j = 0; j < old_particles; ++j)
+          old[j] = {slave_ids[old_nodes + j], old_nodes + j};
+        std::sort(old.begin(), old.end());
+        for (std::size_t i = n_nodes; i < n_slaves; ++i)
+        {
+          const auto it = std::lower_bound(old.begin(),
+                                           old.end(),
+                                           std::make_pair(ids[i], 0u));
+          if (it != old.end() && it->first == ids[i])
+            previous[i] = it->second;
+        }
+      }
+    }
+
+    const auto visit = [&](const std::size_t  i,
+                           const SegmentGrid &in,
+                           const bool         only_fresh,
+                           const auto        &f)
+    {
+      const double    *p    = slave_position(cloud, i);
+      const NodeSlave *node = i < n_nodes ? &nodes[i] : nullptr;
+      in.for_each(
+        p,
+        [&](const unsigned int s)
+        {
+          if (only_fresh ? !fresh[s] : !surface.alive(s))
+            return;
+          const auto &sg = segments[s];
+          double      d2 = 0;
+          for (unsigned int d = 0; d < 3; ++d)
+            d2 += std::pow(p[d] - centre[3 * s + d], 2);
+          if (d2 > search[s] * search[s])
+            return;
+          // Within reach of the narrow phase, with the margin: at
+          // most R deep (or in front), on this step's plane of the
+          // segment.
+          const SegmentFrame &g   = frames[s];
+          const double        gap = g.normal[0] * (p[0] - g.origin[0])
+                             + g.normal[1] * (p[1] - g.origin[1])
+                             + g.normal[2] * (p[2] - g.origin[2]);
+          if (std::abs(gap) > segment_reach[s] + margin)
+            return;
+          // Nor beside it by more than a quarter of the depth it
+          // may reach, once the slave has moved the margin
+          // against it.
+          const double q[3]
+            = {p[0] - g.origin[0], p[1] - g.origin[1], p[2] - g.origin[2]};
+          const double wb   = g.b[0] * q[0] + g.b[1] * q[1] + g.b[2] * q[2];
+          const double wc   = g.c[0] * q[0] + g.c[1] * q[1] + g.c[2] * q[2];
+          const double w[3] = {1 - wb - wc, wb, wc};
+          const double allowed
+            = 0.25 * std::min(segment_reach[s], std::abs(gap) + margin)
+              + margin;
+          if (beside_distance2(g.b, g.c, w) > allowed * allowed)
+            return;
+          if (node)
+          {
+            if (std::find(sg.global_nodes.begin(),
+                          sg.global_nodes.end(),
+                          node->global)
+                != sg.global_nodes.end())
+              return;
+            if (!self && solid.element_body[sg.element] == node->body)
+              return;
+            // Facing each other, within about 80 degrees of head-on
+            // (not merely by round-off, as a face's own neighbours at
+            // right angles would be).
+            const double *m = &node_normal[3 * i];
+            if (m[0] * g.normal[0] + m[1] * g.normal[1] + m[2] * g.normal[2]
+                > -0.2)
+              return;
+          }
+          f(s);
+        });
     };
+
     // One pass: each chunk of slaves lists its candidates in slave order
     // and the chunks join in order (the same lists on any number of
-    // threads); counting then gives each slave's start.
+    // threads); counting then gives each slave's start. A slave that keeps
+    // its list adds the segments new in this patch; any other is listed
+    // against them all (a segment may come twice: no harm).
     struct Entry
     {
       unsigned int slave, segment;
     };
+    std::vector<double>      position(3 * n_slaves);
     const std::vector<Entry> found = in_order<Entry>(
       n_slaves,
       [&](const std::size_t   begin,
@@ -583,11 +810,50 @@ namespace hyfrac
           std::vector<Entry> &out)
       {
         for (std::size_t i = begin; i < end; ++i)
-          visit(i,
-                [&](const unsigned int s) {
-                  out.push_back({static_cast<unsigned int>(i), s});
-                });
+        {
+          const auto take = [&](const unsigned int s) {
+            out.push_back({static_cast<unsigned int>(i), s});
+          };
+          const unsigned int j = previous[i];
+          if (j == invalid)
+          {
+            std::copy_n(slave_position(cloud, i), 3, &position[3 * i]);
+            visit(i, *grid, false, take);
+            if (patch)
+              visit(i, news, false, take);
+            continue;
+          }
+          std::copy_n(&built_position[3 * j], 3, &position[3 * i]);
+          for (unsigned int k = candidate_start[j]; k < candidate_start[j + 1];
+               ++k)
+            if (surface.alive(candidates[k]))
+              take(candidates[k]);
+          visit(i, news, true, take);
+        }
       });
+
+    built          = true;
+    built_nodes    = with_nodes;
+    built_self     = self;
+    built_surface  = surface.revision();
+    built_cloud    = cloud ? cloud->revision : 0;
+    built_n_nodes  = n_nodes;
+    built_position = std::move(position);
+    slave_ids      = std::move(ids);
+    if (!patch)
+      built_node_position.assign(solid.position.begin(),
+                                 solid.position.begin()
+                                   + 3 * solid.n_owned_nodes());
+    built_keys.resize(n_slots);
+    built_segment_nodes.resize(3 * n_slots);
+    for (std::size_t s = 0; s < n_slots; ++s)
+    {
+      built_keys[s] = segments[s].key;
+      std::copy_n(segments[s].global_nodes.begin(),
+                  3,
+                  &built_segment_nodes[3 * s]);
+    }
+    candidate_start.assign(n_slaves + 1, 0);
     for (const Entry &e : found)
       ++candidate_start[e.slave + 1];
     for (std::size_t i = 0; i < n_slaves; ++i)
@@ -603,8 +869,7 @@ namespace hyfrac
   {
     const auto         &segments = surface.segments();
     const double *const x        = solid.position.begin();
-    planes.resize(segments.size());
-    duals.resize(segments.size());
+    frames.resize(segments.size());
     parallel::apply_to_subranges(
       std::size_t(0),
       segments.size(),
@@ -612,24 +877,29 @@ namespace hyfrac
       {
         for (std::size_t s = begin; s < end; ++s)
         {
+          SegmentFrame &g = frames[s];
+          if (!surface.alive(s))
+          {
+            // No plane: never a hit, never a normal.
+            g = SegmentFrame{};
+            continue;
+          }
           const auto   &sg = segments[s];
-          SegmentPlane &g  = planes[s];
-          SegmentDual  &h  = duals[s];
           const double *a  = x + 3 * sg.nodes[0];
           std::copy_n(a, 3, g.origin);
           double       u[3], w[3];
           const double twice_area = unit_normal(
             a, x + 3 * sg.nodes[1], x + 3 * sg.nodes[2], u, w, g.normal);
           const double scale = twice_area > 0 ? 1 / twice_area : 0;
-          // Set by the list build (a new segment has none until then).
+          // Set by the list build, which follows a change of the segments.
           g.reach = s < segment_reach.size() ? segment_reach[s] : 0;
           // w_b = (q x w) . n / 2A = q . (w x n) / 2A, w_c = q . (n x u) / 2A.
-          cross(w, g.normal, h.b);
-          cross(g.normal, u, h.c);
+          cross(w, g.normal, g.b);
+          cross(g.normal, u, g.c);
           for (unsigned int d = 0; d < 3; ++d)
           {
-            h.b[d] *= scale;
-            h.c[d] *= scale;
+            g.b[d] *= scale;
+            g.c[d] *= scale;
           }
         }
       },
@@ -679,23 +949,22 @@ namespace hyfrac
           // the triangles' prisms (the dead zones of node-to-segment
           // contact) and at the edge of a face. Most candidates fail the
           // first tests, on the plane alone.
-          bool beside_pending = false;
+          constexpr unsigned int max_beside = 16;
+          unsigned int           beside[max_beside], n_beside = 0;
+          bool                   too_many = false;
           for (unsigned int k = candidate_start[i]; k < candidate_start[i + 1];
                ++k)
           {
             const unsigned int  s = candidates[k];
-            const SegmentPlane &g = planes[s];
+            const SegmentFrame &g = frames[s];
             const double        q[3]
               = {p[0] - g.origin[0], p[1] - g.origin[1], p[2] - g.origin[2]};
             const double gap
               = g.normal[0] * q[0] + g.normal[1] * q[1] + g.normal[2] * q[2];
             if (!(gap < 0) || gap < -g.reach)
               continue;
-            const SegmentDual &dual = duals[s];
-            const double       wb
-              = dual.b[0] * q[0] + dual.b[1] * q[1] + dual.b[2] * q[2];
-            const double wc
-              = dual.c[0] * q[0] + dual.c[1] * q[1] + dual.c[2] * q[2];
+            const double wb   = g.b[0] * q[0] + g.b[1] * q[1] + g.b[2] * q[2];
+            const double wc   = g.c[0] * q[0] + g.c[1] * q[1] + g.c[2] * q[2];
             const double w[3] = {1 - wb - wc, wb, wc};
             // On an edge or a vertex up to rounding (meshes that match
             // across the contact put every slave there) is inside.
@@ -714,25 +983,40 @@ namespace hyfrac
               consider(s, h);
             }
             else
-              beside_pending = true;
+            {
+              // Most slaves beside a triangle are too far beside it to
+              // need the projection.
+              const bool near = beside_distance2(g.b, g.c, w)
+                                <= 0.0625 * gap * gap * (1 + 1e-9);
+              if (near && n_beside < max_beside)
+                beside[n_beside++] = s;
+              else if (near)
+                too_many = true;
+            }
           }
-          if (best.key == no_segment && beside_pending)
+          const auto try_beside = [&](const unsigned int s)
+          {
+            if (!surface.alive(s))
+              return;
+            const auto &sg = segments[s];
+            Projection  h;
+            if (project(p,
+                        x + 3 * sg.nodes[0],
+                        x + 3 * sg.nodes[1],
+                        x + 3 * sg.nodes[2],
+                        h)
+                && h.gap < 0 && h.gap >= -segment_reach[s]
+                && h.lateral <= -0.25 * h.gap)
+              consider(s, h);
+          };
+          if (best.key == no_segment && too_many)
             for (unsigned int k = candidate_start[i];
                  k < candidate_start[i + 1];
                  ++k)
-            {
-              const unsigned int s  = candidates[k];
-              const auto        &sg = segments[s];
-              Projection         h;
-              if (project(p,
-                          x + 3 * sg.nodes[0],
-                          x + 3 * sg.nodes[1],
-                          x + 3 * sg.nodes[2],
-                          h)
-                  && h.gap < 0 && h.gap >= -segment_reach[s]
-                  && h.lateral <= -0.25 * h.gap)
-                consider(s, h);
-            }
+              try_beside(candidates[k]);
+          else if (best.key == no_segment)
+            for (unsigned int k = 0; k < n_beside; ++k)
+              try_beside(beside[k]);
           if (best.key == no_segment)
             continue;
           best.slave              = i;
@@ -808,11 +1092,14 @@ namespace hyfrac
       nodes.clear();
     // The segments' planes serve the list build (normals) and the narrow
     // phase.
-    const bool stale = search_is_stale(surface, cloud, with_nodes);
-    if (stale || !candidates.empty())
+    const Search state = search_state(solid, surface, cloud, with_nodes);
+    if (state != Search::current || !candidates.empty())
       update_frames(solid, surface);
-    if (stale)
-      build_candidates(solid, surface, cloud, with_nodes);
+    if (state != Search::current)
+      build_candidates(
+        solid, surface, cloud, with_nodes, state == Search::patch);
+    if (state == Search::patch && moved_too_far(solid, cloud, with_nodes))
+      build_candidates(solid, surface, cloud, with_nodes, false);
     std::vector<Hit> hits = find_hits(solid, surface, cloud, previous_step);
     if (n_ranks > 1)
     {
@@ -977,26 +1264,59 @@ namespace hyfrac
     return r;
   }
 
+  template <typename Archive, typename Self>
+  void
+  SurfaceContact::transfer(Archive &a, Self &self)
+  {
+    a("contact/node_key", self.node_key);
+    a("contact/node_offset", self.node_offset);
+    a("contact/node_gap", self.node_gap);
+    a("contact/report", self.mine);
+    a("contact/searches", self.searches);
+    a("contact/patches", self.patches);
+    // The lists as they are: a patched list may differ from a new one in
+    // the slaves it filtered by their normals, and the run goes on as if
+    // never stopped.
+    a("contact/built", self.built);
+    a("contact/built_nodes", self.built_nodes);
+    a("contact/built_self", self.built_self);
+    a("contact/built_surface", self.built_surface);
+    a("contact/built_cloud", self.built_cloud);
+    a("contact/built_n_nodes", self.built_n_nodes);
+    a("contact/skin", self.skin);
+    a("contact/candidate_start", self.candidate_start);
+    a("contact/candidates", self.candidates);
+    a("contact/built_position", self.built_position);
+    a("contact/slave_ids", self.slave_ids);
+    a("contact/built_node_position", self.built_node_position);
+    a("contact/built_keys", self.built_keys);
+    a("contact/built_segment_nodes", self.built_segment_nodes);
+    a("contact/added", self.added);
+    a("contact/segment_reach", self.segment_reach);
+  }
+
   void
   SurfaceContact::save(CheckpointWriter &out) const
   {
-    out.put("contact/node_key", node_key);
-    out.put("contact/node_offset", node_offset);
-    out.put("contact/node_gap", node_gap);
-    out.put("contact/report", mine);
-    out.put("contact/searches", searches);
+    transfer(out, *this);
+    const bool has_grid = grid != nullptr;
+    out.put("contact/has_grid", has_grid);
+    if (has_grid)
+      grid->save(out);
   }
 
   void
   SurfaceContact::load(CheckpointReader &in)
   {
-    in.get("contact/node_key", node_key);
-    in.get("contact/node_offset", node_offset);
-    in.get("contact/node_gap", node_gap);
-    in.get("contact/report", mine);
-    in.get("contact/searches", searches);
-    // The candidate lists are built again at the next step: they hold
-    // every segment within reach, so the contacts found are the same.
-    built = false;
+    transfer(in, *this);
+    bool has_grid = false;
+    in.get("contact/has_grid", has_grid);
+    grid.reset();
+    if (has_grid)
+    {
+      auto g = std::make_shared<SegmentGrid>();
+      g->load(in);
+      grid = g;
+    }
   }
 } // namespace hyfrac

@@ -19,7 +19,8 @@ namespace hyfrac
    *
    * It is kept current incrementally: when an element fails, its own
    * segments go and the faces of its intact neighbours that it covered come
-   * in, at a cost proportional to the number of failures, never a rebuild.
+   * in, at a cost proportional to the number of failures, never a rebuild;
+   * the other segments keep their indices.
    * Each rank holds the segments of its own elements; a failure on another
    * rank reaches it through the failure records every rank sees. A node is
    * a surface node when a segment of any rank has it.
@@ -52,11 +53,36 @@ namespace hyfrac
     remove_cells(SolidModel                      &solid,
                  const std::vector<unsigned int> &newly_failed);
 
+    /// Names no segment: the key of an empty slot.
+    static constexpr std::uint64_t no_key = ~std::uint64_t(0);
+
+    /// The segments, by slot: a slot whose segment has gone stays empty
+    /// (element invalid, key no_key) until a new segment takes it, so that a
+    /// segment keeps its index for life.
     const std::vector<Segment> &
     segments() const
     {
       return segment_list;
     }
+
+    /// Whether slot @p s holds a segment.
+    bool
+    alive(const std::size_t s) const
+    {
+      return segment_list[s].key != no_key;
+    }
+
+    /// The number of segments (slots that hold one).
+    std::size_t
+    n_segments() const
+    {
+      return n_live;
+    }
+
+    /// The index in segments() of the segment named @p key, or
+    /// numbers::invalid_unsigned_int if it is not one now.
+    unsigned int
+    index_of(const SolidModel &solid, const std::uint64_t key) const;
 
     /// Changes with every change of the segments (on any rank).
     unsigned int
@@ -92,6 +118,8 @@ namespace hyfrac
     /// invalid.
     std::vector<unsigned int> segment_of_face;
     std::vector<unsigned int> segments_at_node;
+    std::vector<unsigned int> free_slots;
+    std::size_t               n_live  = 0;
     unsigned int              changes = 0;
   };
 } // namespace hyfrac

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <hyfrac/base/parameter_file.h>
+#include <memory>
 #include <mpi.h>
 #include <vector>
 
@@ -13,6 +14,7 @@ namespace hyfrac
   class BoundarySurface;
   class SolidModel;
   struct ParticleCloud;
+  class SegmentGrid;
 
   /**
    * Contact of slave points with the master segments of the intact mesh
@@ -112,11 +114,17 @@ namespace hyfrac
     bool
     nodes_are_slaves(const BoundarySurface &surface) const;
 
-    /// Number of candidate-list builds so far.
+    /// Number of candidate-list builds so far, and of patches (the lists
+    /// kept where the surface and the particles did not change).
     unsigned int
     n_searches() const
     {
       return searches;
+    }
+    unsigned int
+    n_patches() const
+    {
+      return patches;
     }
 
     /// The state a restart needs: written into a checkpoint, read back.
@@ -126,6 +134,11 @@ namespace hyfrac
     load(CheckpointReader &in);
 
   private:
+    /// Names each block of a checkpoint once, for save() and load().
+    template <typename Archive, typename Self>
+    static void
+    transfer(Archive &archive, Self &self);
+
     enum class SelfContact
     {
       automatic,
@@ -170,18 +183,16 @@ namespace hyfrac
       double        element_step;
     };
 
-    /// A segment's plane this step (a vertex and the unit normal, zero for
-    /// a degenerate triangle, and its depth limit), and the dual vectors giving
-    /// the barycentric weights of its other two vertices, w = d . (p - a): the
-    /// narrow phase's first test reads only the plane.
-    struct SegmentPlane
+    /// A segment's frame this step: its plane (a vertex and the unit
+    /// normal, zero for a degenerate triangle or an empty slot), its depth
+    /// limit, and the dual vectors giving the barycentric weights of its
+    /// other two vertices, w = d . (p - a); one record, as the narrow phase
+    /// reads them together.
+    struct SegmentFrame
     {
       double origin[3];
       double normal[3];
-      double reach; ///< the depth limit R (set by the list build)
-    };
-    struct SegmentDual
-    {
+      double reach; ///< the depth limit R (set when the segment is listed)
       double b[3];
       double c[3];
     };
@@ -193,15 +204,31 @@ namespace hyfrac
     update_frames(const SolidModel &solid, const BoundarySurface &surface);
     void
     gather_node_slaves(const SolidModel &solid);
+    /// Whether the candidate lists hold: current; to be patched (the
+    /// surface or the particles changed); to be built again.
+    enum class Search
+    {
+      current,
+      patch,
+      rebuild
+    };
+    Search
+    search_state(const SolidModel      &solid,
+                 const BoundarySurface &surface,
+                 const ParticleCloud   *cloud,
+                 const bool             with_nodes) const;
+    /// Whether some slave (or segment) has moved half the skin since its
+    /// list was built.
     bool
-    search_is_stale(const BoundarySurface &surface,
-                    const ParticleCloud   *cloud,
-                    const bool             with_nodes) const;
+    moved_too_far(const SolidModel    &solid,
+                  const ParticleCloud *cloud,
+                  const bool           with_nodes) const;
     void
     build_candidates(const SolidModel      &solid,
                      const BoundarySurface &surface,
                      const ParticleCloud   *cloud,
-                     const bool             with_nodes);
+                     const bool             with_nodes,
+                     const bool             patch);
     std::vector<Hit>
     find_hits(const SolidModel      &solid,
               const BoundarySurface &surface,
@@ -229,17 +256,34 @@ namespace hyfrac
     // The candidate segments of slave i (nodes first, then particles):
     // candidates[candidate_start[i] .. candidate_start[i + 1]).
     std::vector<unsigned int> candidate_start, candidates;
-    std::vector<double>       built_position; ///< slaves' at the build
-    std::vector<double>       segment_reach;  ///< depth limit, per segment
-    std::vector<SegmentPlane> planes;
-    std::vector<SegmentDual>  duals;
-    bool                      built         = false;
-    bool                      built_nodes   = false;
-    unsigned int              built_surface = 0;
-    unsigned int              built_cloud   = 0;
-    std::size_t               built_n_nodes = 0;
-    double                    skin          = 0;
-    unsigned int              searches      = 0;
+    /// Each slave's position when its list was built (or built anew in a
+    /// patch).
+    std::vector<double> built_position;
+    /// The slaves of the lists: node slaves by (rank, local index), in
+    /// increasing order, then the particles' ids.
+    std::vector<std::uint64_t> slave_ids;
+    /// The owned nodes' positions at the last full build (the segments'
+    /// motion when the nodes are not slaves).
+    std::vector<double> built_node_position;
+    /// Per segment slot, at the last build or patch: its key and global
+    /// nodes (3 per slot).
+    std::vector<std::uint64_t> built_keys, built_segment_nodes;
+    /// The grid of the last full build, wide enough for the queries of the
+    /// patches until the next one, and the slots that took a new segment
+    /// since.
+    std::shared_ptr<const SegmentGrid> grid;
+    std::vector<unsigned int>          added;
+    std::vector<double>                segment_reach; ///< per slot
+    std::vector<SegmentFrame>          frames;
+    bool                               built         = false;
+    bool                               built_nodes   = false;
+    bool                               built_self    = false;
+    unsigned int                       built_surface = 0;
+    unsigned int                       built_cloud   = 0;
+    std::size_t                        built_n_nodes = 0;
+    double                             skin          = 0;
+    unsigned int                       searches      = 0;
+    unsigned int                       patches       = 0;
 
     Report mine; ///< this rank's part
   };
