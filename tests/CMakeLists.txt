@@ -70,3 +70,13 @@ add_test(NAME hyfrac/bad_input/surface_corrupt_snapshot
   COMMAND bash -c "mkdir -p corrupt_run/snapshots && echo garbage > corrupt_run/snapshots/snapshot-00000.h5 && printf 'subsection Output\\n  set Directory = corrupt_run\\nend\\n' > corrupt_run.prm && ! $<TARGET_FILE:hyfrac-surface-bin> corrupt_run.prm 2> stderr_surface_corrupt_snapshot && [ $(wc -l < stderr_surface_corrupt_snapshot) -eq 1 ] && grep -q 'hyfrac-surface: error: corrupt_run/snapshots/snapshot-00000.h5: not an HDF5 file' stderr_surface_corrupt_snapshot"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(hyfrac/bad_input/surface_corrupt_snapshot PROPERTIES LABELS hyfrac)
+
+# The coarse variants of the paper's scenes (issue 7), as shipped in prm/,
+# with summaries of ranges (tests/scenes/NAME.ranges and NAME.output).
+foreach(_scene vase_coarse plate_coarse)
+  add_test(NAME hyfrac/scenes/${_scene}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenes/run.sh
+            $<TARGET_FILE:hyfrac> ${CMAKE_SOURCE_DIR}/prm/${_scene}.prm
+            ${CMAKE_CURRENT_SOURCE_DIR}/scenes)
+  set_tests_properties(hyfrac/scenes/${_scene} PROPERTIES LABELS hyfrac)
+endforeach()

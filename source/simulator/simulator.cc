@@ -12,6 +12,7 @@
 #include <hyfrac/base/stop_request.h>
 #include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/fracture/fracture.h>
+#include <hyfrac/fracture/fragments.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/mesh/body_mesh.h>
 #include <hyfrac/output/checkpoints.h>
@@ -150,6 +151,15 @@ namespace hyfrac
         Patterns::Bool(),
         "At the end, write the last statistics row rounded to 5 digits into "
         "a file 'output' in the current directory (for ctest and numdiff).");
+      prm.declare_entry(
+        "Summary ranges",
+        "",
+        Patterns::Anything(),
+        "With Test summary: instead of the whole row, one line per column "
+        "named here saying whether its last value lies in the range given, "
+        "'name: low..high; name: low..high' (for scenes whose exact numbers "
+        "rounding decides, as a fracture run's: counts of fragments and "
+        "particles, bounds on errors).");
     }
     prm.leave_subsection();
 
@@ -260,6 +270,7 @@ namespace hyfrac
     snapshot_mode     = prm.get("Write snapshots");
     progress_interval = prm.get_double("Progress interval");
     test_summary      = prm.get_bool("Test summary");
+    summary_ranges.parse(prm.get("Summary ranges"), file);
     prm.leave_subsection();
 
     prm.enter_subsection("Checkpoints");
@@ -976,7 +987,21 @@ namespace hyfrac
       stats.add("viscous work (J)", solid_model->viscous_work());
     }
     if (!solid_model->failed.empty())
+    {
       stats.add("failed elements", solid_model->n_failed_elements());
+      const FragmentCensus census
+        = FragmentCensus::take(*solid_model,
+                               debris_cloud ? &debris_cloud->cloud() : nullptr);
+      stats.add("fragments", census.piece_mass.size());
+      stats.add("large fragments (>= 1 % of the mass)",
+                census.n_pieces_of_at_least(0.01 * initial_mass));
+      stats.add("largest fragment (mass fraction)",
+                census.piece_mass.empty()
+                  ? 0.0
+                  : census.piece_mass[0] / initial_mass);
+      if (debris_cloud)
+        stats.add("particles inside intact material", census.particles_inside);
+    }
     if (debris_cloud)
     {
       const Debris &debris = *debris_cloud;
@@ -1008,6 +1033,8 @@ namespace hyfrac
       stats.add("eroded energy (J)", Utilities::MPI::sum(eroded, communicator));
     }
     stats.end_row(Utilities::MPI::this_mpi_process(communicator) == 0);
+    if (stats.column("time (s)").size() == 1)
+      summary_ranges.check_columns(stats, file);
 
     if (write_frames || snapshots)
     {
@@ -1159,8 +1186,11 @@ namespace hyfrac
       std::ostringstream out;
       out << std::setprecision(5);
       out << "frames = " << frames->n_frames() << '\n';
-      for (const auto &c : stats.columns())
-        out << c << " = " << stats.last(c) << '\n';
+      if (summary_ranges.empty())
+        for (const auto &c : stats.columns())
+          out << c << " = " << stats.last(c) << '\n';
+      else
+        out << summary_ranges.report(stats);
       write_file_atomically("output", out.str());
     }
   }

@@ -10,6 +10,7 @@
 #include <hyfrac/contact/surface_contact.h>
 #include <hyfrac/mesh/body.h>
 #include <hyfrac/output/statistics.h>
+#include <hyfrac/output/summary_ranges.h>
 #include <hyfrac/solid/solid_model.h>
 #include <hyfrac/solid/velocity_constraints.h>
 #include <iosfwd>
@@ -227,6 +228,7 @@ namespace hyfrac
     unsigned int         n_snapshots = 0;
     double               progress_interval;
     bool                 test_summary;
+    SummaryRanges        summary_ranges;
 
     std::vector<BodyParameters>      body_parameters;
     std::unique_ptr<SolidModel>      solid_model;

@@ -1,0 +1,108 @@
+#!/usr/bin/env python3
+"""The figures of a scene's run (issue 7), off-screen (VTK's Python bindings
+and matplotlib from Debian: python3-vtk9, python3-matplotlib; without a
+display run it under xvfb-run):
+
+  <stem>-series.png   the run at the times given, the intact mesh and the
+                      shapes hyfrac-surface rebuilt for the debris (paper
+                      Fig. 7)
+  <stem>-energy.png   energies against time from statistics.txt
+
+usage: xvfb-run -a python3 contrib/figures/scene.py OUTPUT_DIR STEM
+       --times 3e-3,6e-3 [--elevation DEG] [--azimuth DEG]
+
+OUTPUT_DIR is the scene's output directory, after hyfrac and hyfrac-surface
+(the series needs surfaces/surface-N.vtu of the frames shown).
+"""
+import argparse
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import fragments  # noqa: E402
+
+
+def statistics(path):
+    """Columns of a statistics.txt by name."""
+    if not os.path.exists(path):
+        sys.exit(f"scene.py: error: {path}: no such file (run hyfrac first)")
+    names, rows = [], []
+    with open(path) as f:
+        for line in f:
+            if line.startswith("#"):
+                number, _, name = line[1:].strip().partition(": ")
+                if number.isdigit():
+                    names.append(name)
+            elif line.strip():
+                rows.append([float(v) for v in line.split()])
+    return {n: [r[k] for r in rows] for k, n in enumerate(names)}
+
+
+def energy_plot(stats, file_name, title):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    t = [1e3 * v for v in stats["time (s)"]]
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 7), sharex=True,
+                                      gridspec_kw={"height_ratios": [3, 1]})
+    for name in ["kinetic energy (J)", "strain energy (J)",
+                 "particle kinetic energy (J)", "eroded energy (J)",
+                 "contact energy (J)", "friction work (J)",
+                 "external work (J)"]:
+        if name in stats:
+            top.plot(t, stats[name], label=name.replace(" (J)", ""))
+    top.set_ylabel("energy (J)")
+    top.set_title(title)
+    top.legend(fontsize=8)
+    top.grid(alpha=0.3)
+    bottom.plot(t, [100 * v for v in
+                    stats["energy balance error (relative)"]], "k")
+    bottom.set_ylabel("balance error (%)")
+    bottom.set_xlabel("time (ms)")
+    bottom.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(file_name, dpi=110)
+    print(f"scene.py: wrote {file_name}")
+
+
+def frame_of(stats, time):
+    """The frame nearest to @p time (frames are the statistics rows)."""
+    times = stats["time (s)"]
+    return min(range(len(times)), key=lambda k: abs(times[k] - time))
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("output_directory")
+    parser.add_argument("stem")
+    parser.add_argument("--times", default="")
+    parser.add_argument("--elevation", type=float, default=-75)
+    parser.add_argument("--azimuth", type=float, default=20)
+    parser.add_argument("--title", default="")
+    a = parser.parse_args()
+    d = a.output_directory
+    stats = statistics(f"{d}/statistics.txt")
+    energy_plot(stats, f"{a.stem}-energy.png", a.title)
+    if not a.times:
+        return
+    body = (0.85, 0.82, 0.75)
+    debris = (0.75, 0.35, 0.25)
+    viewports = []
+    for time in [float(v) for v in a.times.split(",")]:
+        frame = f"{frame_of(stats, time):05d}"
+        surfaces = fragments.reader(f"{d}/surfaces/surface-{frame}.vtu")
+        parts = []
+        for low, high, colour in [(-0.5, 0.5, body), (0.5, 1.5, debris)]:
+            part = fragments.vtk.vtkThreshold()
+            part.SetInputConnection(surfaces.GetOutputPort())
+            part.SetInputArrayToProcess(0, 0, 0, 1, "kind")
+            part.SetLowerThreshold(low)
+            part.SetUpperThreshold(high)
+            parts.append(fragments.surface_actor(part, colour))
+        viewports.append((parts, f"t = {1e3 * time:g} ms"))
+    fragments.render(viewports, f"{a.stem}-series.png", a.elevation,
+                     a.azimuth, size=(400 * len(viewports), 700))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,208 @@
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/utilities.h>
+#include <hyfrac/fracture/fragments.h>
+#include <hyfrac/material/material_model.h>
+#include <hyfrac/particles/particle_cloud.h>
+#include <hyfrac/solid/solid_model.h>
+#include <numeric>
+
+namespace hyfrac
+{
+  using dealii::numbers::invalid_unsigned_int;
+
+  namespace
+  {
+    /// Union-find with path halving.
+    unsigned int
+    root(std::vector<unsigned int> &parent, unsigned int c)
+    {
+      while (parent[c] != c)
+      {
+        parent[c] = parent[parent[c]];
+        c         = parent[c];
+      }
+      return c;
+    }
+
+    /// The particles of @p cloud inside this rank's intact elements, deeper
+    /// than a tenth of each altitude: a bucket grid of the elements' boxes,
+    /// then barycentric coordinates.
+    unsigned int
+    count_inside(const SolidModel &solid, const ParticleCloud &cloud)
+    {
+      const double *const       x = solid.position.begin();
+      std::vector<unsigned int> intact;
+      double                    lower[3] = {1e300, 1e300, 1e300},
+             upper[3]                    = {-1e300, -1e300, -1e300};
+      double size                        = 0;
+      for (unsigned int e = 0; e < solid.n_elements(); ++e)
+      {
+        if (solid.failed[e] != 0)
+          continue;
+        intact.push_back(e);
+        double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+        for (const unsigned int n : solid.connectivity[e])
+          for (unsigned int d = 0; d < 3; ++d)
+          {
+            lo[d] = std::min(lo[d], x[3 * n + d]);
+            hi[d] = std::max(hi[d], x[3 * n + d]);
+          }
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          lower[d] = std::min(lower[d], lo[d]);
+          upper[d] = std::max(upper[d], hi[d]);
+          size     = std::max(size, hi[d] - lo[d]);
+        }
+      }
+      if (intact.empty() || cloud.size() == 0)
+        return 0;
+      // Cells as large as the largest element: each element in at most 8.
+      std::size_t dims[3], n_cells = 1;
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        dims[d] = std::min<std::size_t>(
+          static_cast<std::size_t>((upper[d] - lower[d]) / size) + 1,
+          std::size_t(1) << 10);
+        n_cells *= dims[d];
+      }
+      const auto coordinate = [&](const double v, const unsigned int d)
+      {
+        const double c
+          = std::floor((v - lower[d]) / (upper[d] - lower[d]) * dims[d]);
+        return static_cast<std::size_t>(
+          std::clamp(c, 0.0, double(dims[d] - 1)));
+      };
+      std::vector<std::vector<unsigned int>> cells(n_cells);
+      for (const unsigned int e : intact)
+      {
+        std::size_t from[3], to[3];
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          double lo = 1e300, hi = -1e300;
+          for (const unsigned int n : solid.connectivity[e])
+          {
+            lo = std::min(lo, x[3 * n + d]);
+            hi = std::max(hi, x[3 * n + d]);
+          }
+          from[d] = coordinate(lo, d);
+          to[d]   = coordinate(hi, d);
+        }
+        for (std::size_t k = from[2]; k <= to[2]; ++k)
+          for (std::size_t j = from[1]; j <= to[1]; ++j)
+            for (std::size_t i = from[0]; i <= to[0]; ++i)
+              cells[i + dims[0] * (j + dims[1] * k)].push_back(e);
+      }
+      unsigned int inside = 0;
+      for (std::size_t p = 0; p < cloud.size(); ++p)
+      {
+        const double *q = &cloud.position[3 * p];
+        if (q[0] < lower[0] || q[1] < lower[1] || q[2] < lower[2]
+            || q[0] > upper[0] || q[1] > upper[1] || q[2] > upper[2])
+          continue;
+        const auto &list
+          = cells[coordinate(q[0], 0)
+                  + dims[0]
+                      * (coordinate(q[1], 1) + dims[1] * coordinate(q[2], 2))];
+        for (const unsigned int e : list)
+        {
+          // Barycentric coordinates by the signed volumes of the four
+          // sub-tetrahedra with the point in place of a vertex.
+          const auto         &c = solid.connectivity[e];
+          const double *const v[4]
+            = {x + 3 * c[0], x + 3 * c[1], x + 3 * c[2], x + 3 * c[3]};
+          const auto volume = [](const double *a,
+                                 const double *b,
+                                 const double *cc,
+                                 const double *d)
+          {
+            double u[3], w[3], t[3];
+            for (unsigned int k = 0; k < 3; ++k)
+            {
+              u[k] = b[k] - a[k];
+              w[k] = cc[k] - a[k];
+              t[k] = d[k] - a[k];
+            }
+            return u[0] * (w[1] * t[2] - w[2] * t[1])
+                   - u[1] * (w[0] * t[2] - w[2] * t[0])
+                   + u[2] * (w[0] * t[1] - w[1] * t[0]);
+          };
+          const double whole = volume(v[0], v[1], v[2], v[3]);
+          if (whole == 0)
+            continue;
+          bool deep = true;
+          for (unsigned int k = 0; k < 4 && deep; ++k)
+          {
+            const double *w[4] = {v[0], v[1], v[2], v[3]};
+            w[k]               = q;
+            deep               = volume(w[0], w[1], w[2], w[3]) / whole >= 0.1;
+          }
+          if (deep)
+          {
+            ++inside;
+            break;
+          }
+        }
+      }
+      return inside;
+    }
+  } // namespace
+
+  FragmentCensus
+  FragmentCensus::take(const SolidModel &solid, const ParticleCloud *cloud)
+  {
+    const auto        &cells   = solid.global_cells;
+    const unsigned int n_cells = cells.neighbours.size();
+    // Each cell's mass and failure from the rank that owns it.
+    std::vector<double> mass(n_cells, 0.0), broken(n_cells, 0.0);
+    for (unsigned int e = 0; e < solid.n_elements(); ++e)
+    {
+      const unsigned int g = solid.element_global_index[e];
+      mass[g]              = solid.reference_volume[e]
+                * solid.materials[solid.element_body[e]]->reference_density();
+      broken[g] = solid.failed.empty() ? 0.0 : double(solid.failed[e]);
+    }
+    for (std::vector<double> *v : {&mass, &broken})
+      MPI_Allreduce(MPI_IN_PLACE,
+                    v->data(),
+                    v->size(),
+                    MPI_DOUBLE,
+                    MPI_SUM,
+                    solid.communicator);
+
+    std::vector<unsigned int> parent(n_cells);
+    std::iota(parent.begin(), parent.end(), 0u);
+    for (unsigned int g = 0; g < n_cells; ++g)
+      if (broken[g] == 0)
+        for (const unsigned int h : cells.neighbours[g])
+          if (h != invalid_unsigned_int && broken[h] == 0)
+            parent[root(parent, g)] = root(parent, h);
+    std::vector<double> piece(n_cells, 0.0);
+    for (unsigned int g = 0; g < n_cells; ++g)
+      if (broken[g] == 0)
+        piece[root(parent, g)] += mass[g];
+
+    FragmentCensus census;
+    for (unsigned int g = 0; g < n_cells; ++g)
+      if (broken[g] == 0 && root(parent, g) == g)
+        census.piece_mass.push_back(piece[g]);
+    std::sort(census.piece_mass.begin(),
+              census.piece_mass.end(),
+              std::greater<double>());
+    if (cloud != nullptr && !solid.failed.empty())
+      census.particles_inside
+        = dealii::Utilities::MPI::sum(count_inside(solid, *cloud),
+                                      solid.communicator);
+    return census;
+  }
+
+  unsigned int
+  FragmentCensus::n_pieces_of_at_least(const double m) const
+  {
+    return std::count_if(piece_mass.begin(),
+                         piece_mass.end(),
+                         [m](const double p) { return p >= m; });
+  }
+} // namespace hyfrac

@@ -1,0 +1,105 @@
+#include <algorithm>
+#include <hyfrac/base/parameter_file.h>
+#include <hyfrac/output/statistics.h>
+#include <hyfrac/output/summary_ranges.h>
+#include <sstream>
+
+namespace hyfrac
+{
+  namespace
+  {
+    std::string
+    trimmed(const std::string &s)
+    {
+      const auto first = s.find_first_not_of(" \t");
+      if (first == std::string::npos)
+        return "";
+      return s.substr(first, s.find_last_not_of(" \t") - first + 1);
+    }
+  } // namespace
+
+  void
+  SummaryRanges::parse(const std::string &text, const ParameterFile &file)
+  {
+    ranges.clear();
+    std::istringstream in(text);
+    std::string        item;
+    while (std::getline(in, item, ';'))
+    {
+      item = trimmed(item);
+      if (item.empty())
+        continue;
+      const auto bad = [&](const std::string &why)
+      {
+        file.error({"Output"},
+                   "Summary ranges",
+                   "'" + item + "': " + why
+                     + " (write 'name: low..high; name: low..high')");
+      };
+      const auto colon = item.rfind(':');
+      if (colon == std::string::npos)
+        bad("no ':' after the column name");
+      const std::string bounds = trimmed(item.substr(colon + 1));
+      const auto        dots   = bounds.find("..");
+      if (dots == std::string::npos)
+        bad("no '..' between the bounds");
+      Range r;
+      r.name = trimmed(item.substr(0, colon));
+      try
+      {
+        std::size_t used = 0;
+        r.low            = std::stod(bounds.substr(0, dots), &used);
+        if (trimmed(bounds.substr(0, dots)).size() != used)
+          throw std::invalid_argument("");
+        const std::string upper = bounds.substr(dots + 2);
+        r.high                  = std::stod(upper, &used);
+        if (trimmed(upper).size() != trimmed(upper.substr(0, used)).size())
+          throw std::invalid_argument("");
+      }
+      catch (const std::exception &)
+      {
+        bad("the bounds are not numbers");
+      }
+      if (r.name.empty())
+        bad("no column name");
+      if (!(r.low <= r.high))
+        bad("the lower bound is above the upper one");
+      ranges.push_back(r);
+    }
+  }
+
+  void
+  SummaryRanges::check_columns(const Statistics    &stats,
+                               const ParameterFile &file) const
+  {
+    const auto &names = stats.columns();
+    for (const Range &r : ranges)
+      if (std::find(names.begin(), names.end(), r.name) == names.end())
+      {
+        std::string list;
+        for (const auto &n : names)
+          list += (list.empty() ? "" : ", ") + n;
+        file.error({"Output"},
+                   "Summary ranges",
+                   "no statistics column '" + r.name
+                     + "' in this scene; there are: " + list);
+      }
+  }
+
+  std::string
+  SummaryRanges::report(const Statistics &stats) const
+  {
+    std::ostringstream out;
+    out.precision(6);
+    for (const Range &r : ranges)
+    {
+      const double v = stats.last(r.name);
+      if (v >= r.low && v <= r.high)
+        out << r.name << ": in [" << r.low << ", " << r.high << "]\n";
+      else
+        out << r.name << " = " << v << ": outside [" << r.low << ", " << r.high
+            << "]\n";
+    }
+    return out.str();
+  }
+} // namespace hyfrac

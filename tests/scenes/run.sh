@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# A scene of prm/ run as a test (issue 7): the scene as shipped, with its
+# frames off and a summary of ranges instead of exact numbers (rounding
+# decides which element of a fracture run breaks first, so only ranges are
+# stable): tests/scenes/NAME.ranges holds 'column: low..high' lines,
+# tests/scenes/NAME.output the expected summary.
+# usage: run.sh HYFRAC SCENE.prm EXPECTED_DIR [MPIRUN_PREFIX...]
+set -euo pipefail
+hyfrac="$1"
+scene="$2"
+expected="$(cd "$3" && pwd)"
+shift 3
+name="$(basename "$scene" .prm)"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+# The scene's meshes next to its copy.
+cp "$(dirname "$scene")"/*.geo "$(dirname "$scene")"/*.msh "$work"/ 2>/dev/null || true
+ranges="$(grep -v '^ *#' "$expected/$name.ranges" | grep -v '^ *$' | paste -sd ';')"
+{
+  sed "s#set Directory = .*#set Directory = $work/run#" "$scene"
+  printf 'subsection Output\n  set Write frames = false\n  set Write snapshots = false\n'
+  printf '  set Progress interval = 0\n  set Test summary = true\n'
+  printf '  set Summary ranges = %s\nend\n' "$ranges"
+} > "$work/$name.prm"
+cd "$work"
+"$@" "$hyfrac" "$name.prm" > log 2>&1 || { cat log; exit 1; }
+if ! diff output "$expected/$name.output"; then
+  echo "FAILED: $name: the summary (above, <) is not the expected one (>)"
+  exit 1
+fi
