@@ -2,11 +2,12 @@
 # hyfrac's set-up in one command, for a fresh Debian 12 machine:
 #
 #   bash contrib/setup.sh demo    install, build (Release), run the default scene
+#                                 (the coarse vase, prm/vase_coarse.prm)
 #   bash contrib/setup.sh test    install, build (Release), run the default ctest suite
 #   bash contrib/setup.sh build   install and build only
 #
 # Missing Debian packages are installed with apt-get (as root, or through
-# sudo). The build goes to ./build; the demo's output to ./output/demo.
+# sudo). The build goes to ./build; the demo's output to ./output/vase_coarse.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -40,8 +41,9 @@ echo "setup: built build/hyfrac (log: build.log)"
 
 case "$mode" in
   demo)
-    ./build/hyfrac prm/demo.prm
-    echo "setup: open output/demo/solution.pvd in ParaView"
+    ./build/hyfrac prm/vase_coarse.prm
+    echo "setup: open output/vase_coarse/solution.pvd in ParaView;"
+    echo "setup: build/hyfrac-surface prm/vase_coarse.prm rebuilds the fragments' shapes"
     ;;
   test)
     cd build

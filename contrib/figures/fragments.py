@@ -106,11 +106,14 @@ def sphere_actor(path, colour):
     return actor
 
 
-def render(viewports, file_name, elevation, azimuth, size=(1600, 800)):
+def render(viewports, file_name, elevation, azimuth, size=(1600, 800),
+           framing=0, zoom=1.2):
+    """Renders @p viewports side by side with one camera, framed on the
+    viewport @p framing (a time series: its last, the most spread out)."""
     window = vtk.vtkRenderWindow()
     window.SetOffScreenRendering(1)
     window.SetSize(*size)
-    camera = None
+    renderers = []
     for k, (actors, title) in enumerate(viewports):
         renderer = vtk.vtkRenderer()
         renderer.SetViewport(k / len(viewports), 0, (k + 1) / len(viewports),
@@ -127,16 +130,17 @@ def render(viewports, file_name, elevation, azimuth, size=(1600, 800)):
         text.GetTextProperty().SetFontSize(22)
         text.SetPosition(12, 12)
         renderer.AddActor2D(text)
-        if camera is None:
-            renderer.ResetCamera()
-            camera = renderer.GetActiveCamera()
-            camera.Elevation(elevation)
-            camera.Azimuth(azimuth)
-            renderer.ResetCamera()
-            camera.Zoom(1.2)
-        else:
-            renderer.SetActiveCamera(camera)
+        renderers.append(renderer)
         window.AddRenderer(renderer)
+    framed = renderers[framing]
+    framed.ResetCamera()
+    camera = framed.GetActiveCamera()
+    camera.Elevation(elevation)
+    camera.Azimuth(azimuth)
+    framed.ResetCamera()
+    camera.Zoom(zoom)
+    for renderer in renderers:
+        renderer.SetActiveCamera(camera)
     window.Render()
     grab = vtk.vtkWindowToImageFilter()
     grab.SetInput(window)

@@ -101,7 +101,8 @@ def main():
             parts.append(fragments.surface_actor(part, colour))
         viewports.append((parts, f"t = {1e3 * time:g} ms"))
     fragments.render(viewports, f"{a.stem}-series.png", a.elevation,
-                     a.azimuth, size=(400 * len(viewports), 700))
+                     a.azimuth, size=(400 * len(viewports), 700),
+                     framing=len(viewports) - 1, zoom=1.0)
 
 
 if __name__ == "__main__":

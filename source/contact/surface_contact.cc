@@ -1206,17 +1206,42 @@ namespace hyfrac
       if (t2 > limit * limit)
         for (double &c : ft)
           c *= limit / std::sqrt(t2);
-      double force[3], work = 0;
+      double force[3], beyond_spring[3];
       for (unsigned int d = 0; d < 3; ++d)
-        force[d] = fn * h.normal[d] + ft[d];
-      // The work of friction and damping (the force beyond the spring's)
-      // over the step, at the mean of the relative velocity before and
-      // after it, as this force alone changes it: the leapfrog's own
-      // measure of work, exact where the force stops the sliding in one
-      // step.
-      for (unsigned int d = 0; d < 3; ++d)
-        work += (force[d] + k * gap * h.normal[d])
-                * (v_rel[d] + 0.5 * dt * force[d] / mu) * dt;
+      {
+        force[d]         = fn * h.normal[d] + ft[d];
+        beyond_spring[d] = force[d] + k * gap * h.normal[d];
+      }
+      // The work of friction and damping (the force beyond the spring's) is
+      // charged once the step's velocity update is known (charge_work): on
+      // the slave's side by its owner, on the segment's by the segment's
+      // rank.
+      const auto pending = [&](std::vector<PendingWork> &list,
+                               const unsigned int        point,
+                               const double              weight,
+                               const double             *velocity)
+      {
+        PendingWork w;
+        w.point  = point;
+        w.weight = weight;
+        std::copy_n(beyond_spring, 3, w.force);
+        std::copy_n(velocity, 3, w.velocity);
+        list.push_back(w);
+      };
+      if (is_node ? nodes[h.slave].rank == rank : h.rank == rank)
+        pending(is_node ? pending_nodes : pending_particles,
+                is_node ? nodes[h.slave].local : j,
+                1,
+                vs);
+      if (h.rank == rank)
+        for (unsigned int a = 0; a < 3; ++a)
+        {
+          const unsigned int n = segments[h.segment].nodes[a];
+          pending(pending_nodes,
+                  n,
+                  -h.weights[a],
+                  solid.velocity.begin() + 3 * n);
+        }
 
       if (is_node)
       {
@@ -1234,7 +1259,6 @@ namespace hyfrac
         for (unsigned int d = 0; d < 3; ++d)
           f[3 * sg.nodes[a] + d] -= h.weights[a] * force[d];
       mine.spring_energy += 0.5 * k * gap * gap;
-      mine.dissipated += work;
       mine.max_penetration = std::max(mine.max_penetration, -gap);
       if (is_node)
         mine.normal_force += fn;
@@ -1251,6 +1275,34 @@ namespace hyfrac
       for (unsigned int i = 0; i < 3 * solid.n_owned_nodes(); ++i)
         solid.force.local_element(i) += reactions.local_element(i);
     }
+  }
+
+  void
+  SurfaceContact::charge_work(const SolidModel    &solid,
+                              const ParticleCloud *cloud,
+                              const double         dt)
+  {
+    // F . (v_{n-1/2} + v_{n+1/2}) / 2 dt: the leapfrog's own measure of
+    // work, with the velocities every force of the step made, not this
+    // force's alone. The particles' velocities are updated after this: from
+    // their total force.
+    const double *const v    = solid.velocity.begin();
+    double              work = 0;
+    for (const PendingWork &w : pending_nodes)
+      for (unsigned int d = 0; d < 3; ++d)
+        work += w.weight * w.force[d] * 0.5
+                * (w.velocity[d] + v[3 * w.point + d]) * dt;
+    for (const PendingWork &w : pending_particles)
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        const std::size_t k = 3 * w.point + d;
+        const double      v_new
+          = cloud->velocity[k] + dt * cloud->force[k] / cloud->mass[w.point];
+        work += w.weight * w.force[d] * 0.5 * (w.velocity[d] + v_new) * dt;
+      }
+    mine.dissipated += work;
+    pending_nodes.clear();
+    pending_particles.clear();
   }
 
   SurfaceContact::Report

@@ -243,6 +243,9 @@ namespace hyfrac
       : communicator(communicator)
       , file(parameter_file)
       , pcout(std::cout, Utilities::MPI::this_mpi_process(communicator) == 0)
+      , timing_out(timing_text,
+                   Utilities::MPI::this_mpi_process(communicator) == 0)
+      , timer(timing_out, TimerOutput::never, TimerOutput::wall_times)
   {
     ParameterHandler prm;
     read_parameters(file, prm);
@@ -667,6 +670,9 @@ namespace hyfrac
     constraints.apply(solid, current_time + 0.5 * next_step);
     update([&](const unsigned int i) { x[i] += next_step * v[i]; });
     solid.update_ghosts();
+    if (boundary_surface)
+      surface_contact.charge_work(
+        solid, debris_cloud ? &debris_cloud->cloud() : nullptr, dt_average);
     if (debris_cloud)
       debris_cloud->integrate(dt_average, next_step);
 
@@ -1111,22 +1117,21 @@ namespace hyfrac
   bool
   Simulator::advance()
   {
-    const auto lap = [&](const char *name)
+    using Part = TimerOutput::Scope;
+    double stable;
     {
-      part_time[name] += part_timer.wall_time();
-      part_timer.restart();
-    };
-    part_timer.restart();
-    double stable = compute_internal_forces();
-    lap("internal forces");
-    fail_and_convert();
-    lap("fracture");
+      const Part part(timer, "internal forces");
+      stable = compute_internal_forces();
+    }
+    {
+      const Part part(timer, "fracture");
+      fail_and_convert();
+    }
     if (debris_cloud)
     {
-      const double md_stable
-        = debris_cloud->compute_interaction_forces(current_time);
-      stable = std::min(stable, md_stable);
-      lap("debris forces");
+      const Part part(timer, "debris forces");
+      stable = std::min(stable,
+                        debris_cloud->compute_interaction_forces(current_time));
     }
     // When every element has failed nothing limits the step; the nodes
     // keep the last step rather than leap to the end time.
@@ -1139,12 +1144,18 @@ namespace hyfrac
       first_step = cfl_factor * std::min(stable, ground.stable_time_step());
     }
     next_step = next_time_step(stable);
-    add_body_forces();
-    lap("body and ground forces");
-    add_surface_contact_forces();
-    lap("surface contact");
-    add_ground_forces();
-    lap("body and ground forces");
+    {
+      const Part part(timer, "body and ground forces");
+      add_body_forces();
+    }
+    {
+      const Part part(timer, "surface contact");
+      add_surface_contact_forces();
+    }
+    {
+      const Part part(timer, "body and ground forces");
+      add_ground_forces();
+    }
 
     const bool at_end = current_time >= end_time * (1 - 1e-12)
                         || (max_steps > 0 && step_number >= max_steps);
@@ -1152,12 +1163,16 @@ namespace hyfrac
       = frame_interval > 0
         && current_time >= next_frame * frame_interval * (1 - 1e-12);
     if (frame_due || at_end || step_number == 0)
+    {
+      const Part part(timer, "output");
       write_frame();
-    lap("output");
+    }
     if (at_end)
       return false;
-    integrate();
-    lap("integration");
+    {
+      const Part part(timer, "integration");
+      integrate();
+    }
     print_progress(false);
     return true;
   }
@@ -1176,10 +1191,17 @@ namespace hyfrac
             << wall << " s: "
             << double(solid_model->n_global_elements()) * step_number / wall
             << " element-steps/s;";
-    for (const auto &[name, seconds] : part_time)
+    for (const auto &[name, seconds] :
+         timer.get_summary_data(TimerOutput::total_wall_time))
       summary << " " << name << " " << std::setprecision(1) << std::fixed
               << 100 * seconds / wall << " %" << std::defaultfloat;
     pcout << summary.str() << std::endl;
+    // The parts of the step with their spread over the ranks, in a file:
+    // the breakdown of the benchmarks.
+    timer.print_wall_time_statistics(communicator);
+    if (Utilities::MPI::this_mpi_process(communicator) == 0)
+      write_file_atomically(output_directory + "/timing.txt",
+                            summary.str() + "\n" + timing_text.str());
 
     if (test_summary && Utilities::MPI::this_mpi_process(communicator) == 0)
     {

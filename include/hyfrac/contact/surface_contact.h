@@ -96,6 +96,15 @@ namespace hyfrac
                const double           previous_step,
                const double           dt_average);
 
+    /// Charges the friction and damping forces of the last add_forces()
+    /// with their work, after the nodes' velocity update of the step
+    /// (ghosts included) and before the particles' (from their total
+    /// force); @p dt as in add_forces().
+    void
+    charge_work(const SolidModel    &solid,
+                const ParticleCloud *cloud,
+                const double         dt);
+
     /// Summed over ranks: the energy now in the springs, the work of
     /// friction and damping so far (J), the deepest penetration now (m),
     /// the normal force now between bodies (slave nodes only, N).
@@ -284,6 +293,18 @@ namespace hyfrac
     double                             skin          = 0;
     unsigned int                       searches      = 0;
     unsigned int                       patches       = 0;
+
+    /// A force of the last step waiting for its work (charge_work): on
+    /// point (a local node, or a particle), times weight (1 for the slave,
+    /// -w_a for a segment's node), with the point's velocity before.
+    struct PendingWork
+    {
+      unsigned int point;
+      double       weight;
+      double       force[3];
+      double       velocity[3];
+    };
+    std::vector<PendingWork> pending_nodes, pending_particles;
 
     Report mine; ///< this rank's part
   };

@@ -13,9 +13,9 @@
 #include <hyfrac/output/summary_ranges.h>
 #include <hyfrac/solid/solid_model.h>
 #include <hyfrac/solid/velocity_constraints.h>
-#include <iosfwd>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -268,10 +268,12 @@ namespace hyfrac
     unsigned int next_frame            = 0;
 
     dealii::Timer wall_timer;
-    dealii::Timer part_timer;
-    /// Wall time per part of the step (s), summed over the run.
-    std::map<std::string, double> part_time;
-    double                        last_progress = 0;
+    /// Wall time per part of the step, summed over the run (deal.II's
+    /// TimerOutput, without communication until the end).
+    std::ostringstream         timing_text;
+    dealii::ConditionalOStream timing_out;
+    dealii::TimerOutput        timer;
+    double                     last_progress = 0;
   };
 } // namespace hyfrac
 

@@ -273,9 +273,23 @@ namespace hyfrac
             max_rate2 = std::max(max_rate2, rate2);
         };
 
+        // Elements that failed before this step carry nothing and keep
+        // their last state: a lane group of them, or one of the rest, is
+        // skipped (its forces zero; in a shattered scene most of the
+        // mesh).
+        const auto skip = [&](const unsigned int first, const unsigned int n)
+        {
+          for (unsigned int l = 0; l < n; ++l)
+            if (law.template intact<double>(first + l))
+              return false;
+          std::fill_n(forces + 12 * first, 12 * n, 0.0);
+          return true;
+        };
         unsigned int e = e_begin;
         for (; e + n_lanes <= e_end; e += n_lanes)
         {
+          if (skip(e, n_lanes))
+            continue;
           Mat3T<Lanes> edges, dv;
           Sym3T<Lanes> stress;
           Lanes        work_done, inverse_volume, volume, rate2;
@@ -316,6 +330,8 @@ namespace hyfrac
         }
         for (; e < e_end; ++e)
         {
+          if (skip(e, 1))
+            continue;
           Mat3   edges, dv;
           double force[12], volume, rate2;
           gather(e,
