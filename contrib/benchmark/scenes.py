@@ -28,8 +28,8 @@ sys.path.insert(0, os.path.join(root, "contrib", "figures"))
 paper = {"vase": (40400, 13800, 3445, 650, 40e-6, 37.2),
          "plate": (23100, 5400, 644, 220, 50e-6, 21.5)}
 # The frames the figures show (s) and the camera.
-series = {"vase": ([3e-3, 6e-3, 9e-3, 12e-3, 15e-3], -75, 20),
-          "plate": ([1e-3, 3e-3, 6e-3, 11e-3], -60, 30)}
+series = {"vase": ([3e-3, 6e-3, 9e-3, 12e-3, 15e-3], -75, 20, 2.6),
+          "plate": ([1e-3, 3e-3, 6e-3, 11e-3], -60, 30, 1.0)}
 
 
 def statistics(path):
@@ -73,7 +73,7 @@ def main():
     parser.add_argument("--skip-runs", action="store_true")
     parser.add_argument("--skip-surfaces", action="store_true")
     a = parser.parse_args()
-    rows = []
+    rows, stats_of = [], {}
     for scene in a.scenes.split(","):
         out = os.path.join(root, "output", scene)
         log = os.path.join(root, "output", scene + ".log")
@@ -104,7 +104,7 @@ def main():
             os.remove(prm)
             element = statistics(os.path.join(d, "statistics.txt"))
         # The fragment shapes of the frames shown, then the figures.
-        times, elevation, azimuth = series[scene]
+        times, elevation, azimuth, zoom = series[scene]
         shown = [min(range(len(s["time (s)"])),
                      key=lambda k: abs(s["time (s)"][k] - t)) for t in times]
         prm = None if a.skip_surfaces else variant(scene, out,
@@ -120,7 +120,8 @@ def main():
                         os.path.join(root, "contrib", "figures", "scene.py"),
                         out, stem, "--times", ",".join(map(str, times)),
                         "--elevation", str(elevation), "--azimuth",
-                        str(azimuth), "--title", f"prm/{scene}.prm"],
+                        str(azimuth), "--zoom", str(zoom),
+                        "--title", f"prm/{scene}.prm"],
                        check=True)
         subprocess.run(["xvfb-run", "-a", sys.executable,
                         os.path.join(root, "contrib", "figures",
@@ -128,6 +129,7 @@ def main():
                         stem, "--elevation", str(elevation), "--azimuth",
                         str(azimuth)], check=True)
         rows.append((scene, tets, nodes, last, frames, steps, wall, element))
+        stats_of[scene] = s
 
     date = datetime.date.today().isoformat()
     cpu = platform.processor() or platform.machine()
@@ -139,19 +141,32 @@ def main():
                 "interval | wall s per frame |\n|---|---|---|---|---|---|---|\n")
         for scene, tets, nodes, last, frames, steps, wall, element in rows:
             p = paper[scene]
+            alive = int(last["particles"])
+            born = alive + int(last["lost particles"])
             f.write(f"| {scene}, paper | {p[0]} | {p[1]} | {p[2]} | {p[3]} | "
                     f"{1e6 * p[4]:g} us | {p[5]} (CPU, 2.8 GHz Xeon) |\n")
-            f.write(f"| {scene}, hyfrac | {tets} | {nodes} | "
-                    f"{int(last['particles'])} | {frames} | "
+            f.write(f"| {scene}, hyfrac | {tets} | {nodes} | {born} born, "
+                    f"{alive} in the region | {frames} | "
                     f"{1e6 * p[4]:g} us | {wall / frames:.2f} |\n")
-        f.write("\n| | steps | nodes into particles | particles, element "
+        f.write("\n| | steps | nodes turned into particles | particles, element "
                 "rule | fragments (>= 1 % of the mass) | largest fragment | "
                 "particles left inside | mass error | balance error |\n"
                 "|---|---|---|---|---|---|---|---|---|\n")
         for scene, tets, nodes, last, frames, steps, wall, element in rows:
-            el = (str(int(element["particles"][-1])) if element else "-")
+            el = "-"
+            if element:
+                # At the element run's end, against the node rule then.
+                t = element["time (s)"][-1]
+                k = min(range(len(stats_of[scene]["time (s)"])),
+                        key=lambda i: abs(stats_of[scene]["time (s)"][i] - t))
+                node = stats_of[scene]
+                el = (f"{int(element['particles'][-1])} "
+                      f"(node rule {int(node['particles'][k] + node['lost particles'][k])})"
+                      f" at {1e3 * t:g} ms")
+            turned = (last["particles"] + last["lost particles"]
+                      + last["merged births"])
             f.write(f"| {scene} | {steps} | "
-                    f"{100 * last['particles'] / nodes:.0f} % | {el} | "
+                    f"{100 * turned / nodes:.0f} % | {el} | "
                     f"{int(last['fragments'])} "
                     f"({int(last['large fragments (>= 1 % of the mass)'])}) | "
                     f"{100 * last['largest fragment (mass fraction)']:.0f} % | "

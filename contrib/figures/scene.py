@@ -9,7 +9,7 @@ display run it under xvfb-run):
   <stem>-energy.png   energies against time from statistics.txt
 
 usage: xvfb-run -a python3 contrib/figures/scene.py OUTPUT_DIR STEM
-       --times 3e-3,6e-3 [--elevation DEG] [--azimuth DEG]
+       --times 3e-3,6e-3 [--elevation DEG] [--azimuth DEG] [--zoom Z]
 
 OUTPUT_DIR is the scene's output directory, after hyfrac and hyfrac-surface
 (the series needs surfaces/surface-N.vtu of the frames shown).
@@ -79,6 +79,9 @@ def main():
     parser.add_argument("--elevation", type=float, default=-75)
     parser.add_argument("--azimuth", type=float, default=20)
     parser.add_argument("--title", default="")
+    # The camera frames the first shown frame, zoomed by this: the debris
+    # spreads far, the pieces stay near.
+    parser.add_argument("--zoom", type=float, default=0.9)
     a = parser.parse_args()
     d = a.output_directory
     stats = statistics(f"{d}/statistics.txt")
@@ -102,7 +105,7 @@ def main():
         viewports.append((parts, f"t = {1e3 * time:g} ms"))
     fragments.render(viewports, f"{a.stem}-series.png", a.elevation,
                      a.azimuth, size=(400 * len(viewports), 700),
-                     framing=len(viewports) - 1, zoom=1.0)
+                     framing=0, zoom=a.zoom)
 
 
 if __name__ == "__main__":
