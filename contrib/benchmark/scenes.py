@@ -9,7 +9,8 @@ usage: python3 contrib/benchmark/scenes.py [--scenes vase,plate]
        [--skip-element] [--skip-runs] [--skip-surfaces]
 
 Release build, 2 threads (DEAL_II_NUM_THREADS as set). The vase takes
-about 20 minutes, the plate 2; the element-rule runs as long again.
+about 14 minutes and its element-rule run (3 ms) 4, the plate 1 and 2, the
+fragment shapes and figures 2.
 """
 import argparse
 import datetime
@@ -27,6 +28,9 @@ sys.path.insert(0, os.path.join(root, "contrib", "figures"))
 # frames, frame interval (s), CPU s per frame (2.8 GHz Xeon).
 paper = {"vase": (40400, 13800, 3445, 650, 40e-6, 37.2),
          "plate": (23100, 5400, 644, 220, 50e-6, 21.5)}
+# How long the element-rule runs go (s; None: the whole scene): the vase's
+# makes ten times the particles and runs at a third of the speed.
+element_end = {"vase": 3e-3, "plate": None}
 # The frames the figures show (s) and the camera.
 series = {"vase": ([3e-3, 6e-3, 9e-3, 12e-3, 15e-3], -75, 20, 2.6),
           "plate": ([1e-3, 3e-3, 6e-3, 11e-3], -60, 30, 1.0)}
@@ -99,7 +103,10 @@ def main():
                           "subsection Fracture\n  set Conversion rule = "
                           "element\nend\nsubsection Output\n  set Write "
                           "frames = false\n  set Write snapshots = false\n"
-                          "end\n")
+                          "end\n"
+                          + (f"subsection Simulation\n  set End time = "
+                             f"{element_end[scene]}\nend\n"
+                             if element_end[scene] else ""))
             run([a.hyfrac, prm], d + ".log")
             os.remove(prm)
             element = statistics(os.path.join(d, "statistics.txt"))
