@@ -90,7 +90,8 @@ namespace
         + "subsection Bodies\n  set Names = cube\n  subsection cube\n"
           "    set Mesh = "
         + mesh
-        + "\n    set Initial velocity function = 1 + 300*x; 2 - 100*y*z*1e2; "
+        + "\n    set Order for locality = false"
+          "\n    set Initial velocity function = 1 + 300*x; 2 - 100*y*z*1e2; "
           "-3 + 500*x*y\n"
           "    subsection Material\n      set Library material = granite\n"
           "    end\n  end\nend\n"

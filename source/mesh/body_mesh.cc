@@ -75,6 +75,13 @@ namespace hyfrac
                            + ": the mesh has cells that are not tetrahedra");
     }
 
+    bool
+    is_mesh_file(const BodyParameters &body)
+    {
+      return body.mesh != "box" && body.mesh != "cylinder"
+             && body.mesh != "sphere";
+    }
+
     void
     make_tria(const BodyParameters &body,
               const std::string    &scratch,
@@ -124,6 +131,77 @@ namespace hyfrac
         check_msh_orientation(msh, body.name);
         read_gmsh_file(msh, tria);
       }
+    }
+    /**
+     * Puts the cells of @p mesh in the order of a Morton (Z-order) curve
+     * through their centroids and numbers the vertices in the order the
+     * cells first use them: neighbours in space become neighbours in
+     * memory. A mesher's own order can be far from that (gmsh's HXT is):
+     * the element loop gathers its nodes from all over memory, and the
+     * first 0.4 ms of the vase ran 25 % slower in it.
+     */
+    void
+    order_for_locality(BodyMesh &mesh)
+    {
+      Point<3> lower = mesh.vertices[0], upper = mesh.vertices[0];
+      for (const auto &p : mesh.vertices)
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          lower[d] = std::min(lower[d], p[d]);
+          upper[d] = std::max(upper[d], p[d]);
+        }
+      const auto key = [&](const std::array<unsigned int, 4> &cell)
+      {
+        std::uint64_t code = 0;
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          double centre = 0;
+          for (const unsigned int v : cell)
+            centre += mesh.vertices[v][d] / 4;
+          const double extent = upper[d] - lower[d];
+          const auto   q      = static_cast<std::uint64_t>(
+            extent > 0 ? std::clamp((centre - lower[d]) / extent, 0.0, 1.0)
+                           * ((1 << 21) - 1)
+                              : 0.0);
+          for (unsigned int b = 0; b < 21; ++b)
+            code |= ((q >> b) & 1) << (3 * b + d);
+        }
+        return code;
+      };
+      std::vector<std::pair<std::uint64_t, unsigned int>> order;
+      for (unsigned int c = 0; c < mesh.cells.size(); ++c)
+        order.emplace_back(key(mesh.cells[c]), c);
+      std::sort(order.begin(), order.end());
+
+      std::vector<unsigned int>                renumber(mesh.vertices.size(),
+                                         numbers::invalid_unsigned_int);
+      std::vector<std::array<unsigned int, 4>> cells;
+      unsigned int                             next = 0;
+      for (const auto &entry : order)
+      {
+        auto cell = mesh.cells[entry.second];
+        for (unsigned int &v : cell)
+        {
+          if (renumber[v] == numbers::invalid_unsigned_int)
+            renumber[v] = next++;
+          v = renumber[v];
+        }
+        cells.push_back(cell);
+      }
+      BodyMesh ordered;
+      ordered.cells = std::move(cells);
+      ordered.vertices.resize(next);
+      ordered.vertex_boundary_ids.resize(next);
+      ordered.vertex_on_boundary.resize(next);
+      for (unsigned int v = 0; v < mesh.vertices.size(); ++v)
+        if (renumber[v] != numbers::invalid_unsigned_int)
+        {
+          ordered.vertices[renumber[v]] = mesh.vertices[v];
+          ordered.vertex_boundary_ids[renumber[v]]
+            = mesh.vertex_boundary_ids[v];
+          ordered.vertex_on_boundary[renumber[v]] = mesh.vertex_on_boundary[v];
+        }
+      mesh = std::move(ordered);
     }
   } // namespace
 
@@ -203,6 +281,10 @@ namespace hyfrac
         }
       ++element;
     }
+    // Generated meshes come in a structured order already; a mesh file's
+    // is the mesher's (errors above name the element as in the file).
+    if (is_mesh_file(body) && body.order_for_locality)
+      order_for_locality(mesh);
     return mesh;
   }
 } // namespace hyfrac

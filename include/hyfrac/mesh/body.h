@@ -35,7 +35,9 @@ namespace hyfrac
     std::string name;
 
     /// "box", "cylinder", "sphere", or a .msh / .geo file name (resolved).
-    std::string                 mesh;
+    std::string mesh;
+    /// Reorder a mesh file's cells and nodes along a space-filling curve.
+    bool                        order_for_locality = true;
     dealii::Point<3>            box_lower;
     dealii::Point<3>            box_upper;
     std::array<unsigned int, 3> box_subdivisions;
