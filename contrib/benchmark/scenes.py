@@ -23,6 +23,7 @@ import sys
 root = os.path.dirname(os.path.dirname(os.path.dirname(
     os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(root, "contrib", "figures"))
+from scene import statistics  # noqa: E402
 
 # Paper (Zhang et al. 2006, Table 1): tets, nodes, particles at the end,
 # frames, frame interval (s), CPU s per frame (2.8 GHz Xeon).
@@ -34,19 +35,6 @@ element_end = {"vase": 3e-3, "plate": None}
 # The frames the figures show (s) and the camera.
 series = {"vase": ([3e-3, 6e-3, 9e-3, 12e-3, 15e-3], -75, 20, 2.6),
           "plate": ([1e-3, 3e-3, 6e-3, 11e-3], -60, 30, 1.0)}
-
-
-def statistics(path):
-    names, rows = [], []
-    with open(path) as f:
-        for line in f:
-            if line.startswith("#"):
-                number, _, name = line[1:].strip().partition(": ")
-                if number.isdigit():
-                    names.append(name)
-            elif line.strip():
-                rows.append([float(v) for v in line.split()])
-    return {n: [r[k] for r in rows] for k, n in enumerate(names)}
 
 
 def run(command, log):
