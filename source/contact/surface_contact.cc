@@ -859,13 +859,18 @@ namespace hyfrac
     for (std::size_t i = 0; i < n_slaves; ++i)
       candidate_start[i + 1] += candidate_start[i];
     candidates.resize(found.size());
+    listed.assign(n_slots, 0);
     for (std::size_t k = 0; k < found.size(); ++k)
-      candidates[k] = found[k].segment;
+    {
+      candidates[k]            = found[k].segment;
+      listed[found[k].segment] = 1;
+    }
   }
 
   void
   SurfaceContact::update_frames(const SolidModel      &solid,
-                                const BoundarySurface &surface)
+                                const BoundarySurface &surface,
+                                const bool             listed_only)
   {
     const auto         &segments = surface.segments();
     const double *const x        = solid.position.begin();
@@ -877,6 +882,8 @@ namespace hyfrac
       {
         for (std::size_t s = begin; s < end; ++s)
         {
+          if (listed_only && listed[s] == 0)
+            continue;
           SegmentFrame &g = frames[s];
           if (!surface.alive(s))
           {
@@ -1092,9 +1099,10 @@ namespace hyfrac
       nodes.clear();
     // The segments' planes serve the list build (normals) and the narrow
     // phase.
+    // Between builds the narrow phase reads the listed segments only.
     const Search state = search_state(solid, surface, cloud, with_nodes);
     if (state != Search::current || !candidates.empty())
-      update_frames(solid, surface);
+      update_frames(solid, surface, state == Search::current);
     if (state != Search::current)
       build_candidates(
         solid, surface, cloud, with_nodes, state == Search::patch);
@@ -1345,6 +1353,7 @@ namespace hyfrac
     a("contact/built_segment_nodes", self.built_segment_nodes);
     a("contact/added", self.added);
     a("contact/segment_reach", self.segment_reach);
+    a("contact/listed", self.listed);
   }
 
   void

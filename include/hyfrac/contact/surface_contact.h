@@ -210,7 +210,9 @@ namespace hyfrac
     bool
     self_contact_on(const BoundarySurface &surface) const;
     void
-    update_frames(const SolidModel &solid, const BoundarySurface &surface);
+    update_frames(const SolidModel      &solid,
+                  const BoundarySurface &surface,
+                  const bool             listed_only);
     void
     gather_node_slaves(const SolidModel &solid);
     /// Whether the candidate lists hold: current; to be patched (the
@@ -283,16 +285,19 @@ namespace hyfrac
     std::shared_ptr<const SegmentGrid> grid;
     std::vector<unsigned int>          added;
     std::vector<double>                segment_reach; ///< per slot
-    std::vector<SegmentFrame>          frames;
-    bool                               built         = false;
-    bool                               built_nodes   = false;
-    bool                               built_self    = false;
-    unsigned int                       built_surface = 0;
-    unsigned int                       built_cloud   = 0;
-    std::size_t                        built_n_nodes = 0;
-    double                             skin          = 0;
-    unsigned int                       searches      = 0;
-    unsigned int                       patches       = 0;
+    /// Whether a slot is some slave's candidate (its frame is needed
+    /// between builds).
+    std::vector<std::uint8_t> listed;
+    std::vector<SegmentFrame> frames;
+    bool                      built         = false;
+    bool                      built_nodes   = false;
+    bool                      built_self    = false;
+    unsigned int              built_surface = 0;
+    unsigned int              built_cloud   = 0;
+    std::size_t               built_n_nodes = 0;
+    double                    skin          = 0;
+    unsigned int              searches      = 0;
+    unsigned int              patches       = 0;
 
     /// A force of the last step waiting for its work (charge_work): on
     /// point (a local node, or a particle), times weight (1 for the slave,
