@@ -840,7 +840,8 @@ namespace hyfrac
     built_n_nodes  = n_nodes;
     built_position = std::move(position);
     slave_ids      = std::move(ids);
-    if (!patch)
+    // Only needed where the segments' nodes are not slaves.
+    if (!patch && !with_nodes)
       built_node_position.assign(solid.position.begin(),
                                  solid.position.begin()
                                    + 3 * solid.n_owned_nodes());

@@ -33,29 +33,33 @@ namespace hyfrac
     unsigned int
     count_inside(const SolidModel &solid, const ParticleCloud &cloud)
     {
-      const double *const       x = solid.position.begin();
-      std::vector<unsigned int> intact;
-      double                    lower[3] = {1e300, 1e300, 1e300},
-             upper[3]                    = {-1e300, -1e300, -1e300};
-      double size                        = 0;
+      const double *const x = solid.position.begin();
+      // The intact elements and their boxes (lower, upper corner).
+      std::vector<unsigned int>          intact;
+      std::vector<std::array<double, 6>> box;
+      double                             lower[3] = {1e300, 1e300, 1e300},
+             upper[3]                             = {-1e300, -1e300, -1e300};
+      double size                                 = 0;
       for (unsigned int e = 0; e < solid.n_elements(); ++e)
       {
         if (solid.failed[e] != 0)
           continue;
-        intact.push_back(e);
-        double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+        std::array<double, 6> b
+          = {{1e300, 1e300, 1e300, -1e300, -1e300, -1e300}};
         for (const unsigned int n : solid.connectivity[e])
           for (unsigned int d = 0; d < 3; ++d)
           {
-            lo[d] = std::min(lo[d], x[3 * n + d]);
-            hi[d] = std::max(hi[d], x[3 * n + d]);
+            b[d]     = std::min(b[d], x[3 * n + d]);
+            b[d + 3] = std::max(b[d + 3], x[3 * n + d]);
           }
         for (unsigned int d = 0; d < 3; ++d)
         {
-          lower[d] = std::min(lower[d], lo[d]);
-          upper[d] = std::max(upper[d], hi[d]);
-          size     = std::max(size, hi[d] - lo[d]);
+          lower[d] = std::min(lower[d], b[d]);
+          upper[d] = std::max(upper[d], b[d + 3]);
+          size     = std::max(size, b[d + 3] - b[d]);
         }
+        intact.push_back(e);
+        box.push_back(b);
       }
       if (intact.empty() || cloud.size() == 0)
         return 0;
@@ -76,24 +80,18 @@ namespace hyfrac
           std::clamp(c, 0.0, double(dims[d] - 1)));
       };
       std::vector<std::vector<unsigned int>> cells(n_cells);
-      for (const unsigned int e : intact)
+      for (std::size_t k = 0; k < intact.size(); ++k)
       {
         std::size_t from[3], to[3];
         for (unsigned int d = 0; d < 3; ++d)
         {
-          double lo = 1e300, hi = -1e300;
-          for (const unsigned int n : solid.connectivity[e])
-          {
-            lo = std::min(lo, x[3 * n + d]);
-            hi = std::max(hi, x[3 * n + d]);
-          }
-          from[d] = coordinate(lo, d);
-          to[d]   = coordinate(hi, d);
+          from[d] = coordinate(box[k][d], d);
+          to[d]   = coordinate(box[k][d + 3], d);
         }
-        for (std::size_t k = from[2]; k <= to[2]; ++k)
+        for (std::size_t c = from[2]; c <= to[2]; ++c)
           for (std::size_t j = from[1]; j <= to[1]; ++j)
             for (std::size_t i = from[0]; i <= to[0]; ++i)
-              cells[i + dims[0] * (j + dims[1] * k)].push_back(e);
+              cells[i + dims[0] * (j + dims[1] * c)].push_back(intact[k]);
       }
       unsigned int inside = 0;
       for (std::size_t p = 0; p < cloud.size(); ++p)

@@ -43,23 +43,27 @@ namespace hyfrac
       const auto        dots   = bounds.find("..");
       if (dots == std::string::npos)
         bad("no '..' between the bounds");
+      // A bound is a number and nothing else.
+      const auto number = [&](const std::string &text)
+      {
+        const std::string t = trimmed(text);
+        try
+        {
+          std::size_t  used  = 0;
+          const double value = std::stod(t, &used);
+          if (used == t.size())
+            return value;
+        }
+        catch (const std::exception &)
+        {
+        }
+        bad("the bounds are not numbers");
+        return 0.0; // not reached: bad() throws
+      };
       Range r;
       r.name = trimmed(item.substr(0, colon));
-      try
-      {
-        std::size_t used = 0;
-        r.low            = std::stod(bounds.substr(0, dots), &used);
-        if (trimmed(bounds.substr(0, dots)).size() != used)
-          throw std::invalid_argument("");
-        const std::string upper = bounds.substr(dots + 2);
-        r.high                  = std::stod(upper, &used);
-        if (trimmed(upper).size() != trimmed(upper.substr(0, used)).size())
-          throw std::invalid_argument("");
-      }
-      catch (const std::exception &)
-      {
-        bad("the bounds are not numbers");
-      }
+      r.low  = number(bounds.substr(0, dots));
+      r.high = number(bounds.substr(dots + 2));
       if (r.name.empty())
         bad("no column name");
       if (!(r.low <= r.high))
