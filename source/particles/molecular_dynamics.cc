@@ -105,29 +105,38 @@ namespace hyfrac
   {
     if (!release)
       return;
+    // Past 64 e-folds (1.6e-28 of the birth pressure) the pressure is set
+    // to exactly zero: it is far below the round-off of any force sum, and
+    // letting it decay on would make its products with volumes and radii
+    // (about 1e-13 m^4) subnormal, which costs a hundred cycles per
+    // operation on some processors and slowed the whole pair loop 4x.
+    const auto decayed = [](const auto p0, const auto decay)
+    {
+      using T = std::decay_t<decltype(decay)>;
+      return lanes::select<T>(
+        decay < 64.0,
+        p0 * lanes::exp(-lanes::min(decay, lanes::splat<T>(64.0))),
+        T{});
+    };
     const std::size_t n = cloud.size();
     using L             = lanes::Lanes;
     std::size_t i       = 0;
     for (; i + lanes::n_lanes <= n; i += lanes::n_lanes)
     {
-      L age, rate, p0;
+      L decay, p0;
       for (unsigned int l = 0; l < lanes::n_lanes; ++l)
       {
-        age[l]  = time - cloud.birth_time[i + l];
-        rate[l] = cloud.release_rate[i + l];
-        p0[l]   = cloud.birth_pressure[i + l];
+        decay[l] = (time - cloud.birth_time[i + l]) * cloud.release_rate[i + l];
+        p0[l]    = cloud.birth_pressure[i + l];
       }
-      // Past 700 e-folds the pressure is zero to double precision.
-      const L p
-        = p0 * lanes::exp(lanes::max(-age * rate, lanes::splat<L>(-700.0)));
+      const L p = decayed(p0, decay);
       for (unsigned int l = 0; l < lanes::n_lanes; ++l)
         cloud.pressure[i + l] = p[l];
     }
     for (; i < n; ++i)
-      cloud.pressure[i] = cloud.birth_pressure[i]
-                          * std::exp(std::max(-(time - cloud.birth_time[i])
-                                                * cloud.release_rate[i],
-                                              -700.0));
+      cloud.pressure[i]
+        = decayed(cloud.birth_pressure[i],
+                  (time - cloud.birth_time[i]) * cloud.release_rate[i]);
   }
 
   namespace
@@ -207,25 +216,26 @@ namespace hyfrac
       L fx = zero, fy = zero, fz = zero, k = zero, u = zero;
       for (unsigned int n = begin; n < end; n += pair_lanes)
       {
-        const double *p[pair_lanes];
-        for (unsigned int l = 0; l < pair_lanes; ++l)
-          p[l] = packed + stride * list[n + l];
-        const auto field = [&](const unsigned int f)
-        {
-          L v;
-          for (unsigned int l = 0; l < pair_lanes; ++l)
-            v[l] = p[l][f];
-          return v;
-        };
-        const L    dx = xi - field(0), dy = yi - field(1), dz = zi - field(2);
-        const L    rj         = field(3);
+        static_assert(pair_lanes == 4, "one record per lane of four");
+        const double *const a  = packed + stride * list[n],
+                            *b = packed + stride * list[n + 1],
+                            *c = packed + stride * list[n + 2],
+                            *d = packed + stride * list[n + 3];
+        L field[stride];
+        lanes::transpose_load(a, b, c, d, field);
+        if constexpr (!paper)
+          lanes::transpose_load(a + 4, b + 4, c + 4, d + 4, field + 4);
+        else
+          field[5] = L{a[5], b[5], c[5], d[5]};
+        const L    dx = xi - field[0], dy = yi - field[1], dz = zi - field[2];
+        const L    rj         = field[3];
         const L    r2         = dx * dx + dy * dy + dz * dz;
         const L    sigma      = paper ? ri : 0.5 * (ri + rj);
         const L    s2         = sigma * sigma;
-        const L    K          = paper ? Ki : 0.5 * (Ki + field(4));
-        const L    P          = paper ? field(5) * rj * Vi
-                                      : 0.5 * (Pi + field(5))
-                              * lanes::min<L>(Vi * rj, field(6) * ri);
+        const L    K          = paper ? Ki : 0.5 * (Ki + field[4]);
+        const L    P          = paper ? field[5] * rj * Vi
+                                      : 0.5 * (Pi + field[5])
+                              * lanes::min<L>(Vi * rj, field[6] * ri);
         const auto inside     = r2 < pp.cutoff2 * s2;
         const auto contact    = r2 < 4 * s2;
         const L    inverse_r2 = 1 / r2;
@@ -303,11 +313,11 @@ namespace hyfrac
     /// force, stiffness, potential) receiving each particle's sums.
     template <bool energy, typename Out>
     void
-    pair_sums(const MolecularDynamics   &md,
-              const std::vector<double> &packed,
-              const NeighbourList       &lists,
-              const std::size_t          n,
-              const Out                 &out)
+    pair_sums(const MolecularDynamics                              &md,
+              const std::vector<MolecularDynamics::PackedParticle> &packed,
+              const NeighbourList                                  &lists,
+              const std::size_t                                     n,
+              const Out                                            &out)
     {
       const PairParameters pp{4 * md.strength_factor / (md.exponent + 1.0),
                               4 * md.cutoff_factor * md.cutoff_factor,
@@ -330,7 +340,7 @@ namespace hyfrac
                        interact<decltype(gamma)::value,
                                 decltype(paper)::value,
                                 energy>(i,
-                                        packed.data(),
+                                        packed.data()->field,
                                         list,
                                         offsets[i],
                                         offsets[i + 1],
@@ -349,17 +359,17 @@ namespace hyfrac
     /// @p moving_only, when the lists were not rebuilt) only what changes
     /// from step to step, position and pressure.
     void
-    pack(const ParticleCloud             &cloud,
-         const std::vector<unsigned int> &order,
-         std::vector<double>             &packed,
-         const bool                       moving_only = false)
+    pack(const ParticleCloud                            &cloud,
+         const std::vector<unsigned int>                &order,
+         std::vector<MolecularDynamics::PackedParticle> &packed,
+         const bool                                      moving_only = false)
     {
       if (moving_only)
       {
         for (std::size_t q = 0; q < cloud.size(); ++q)
         {
           const unsigned int i = order[q];
-          double            *p = &packed[stride * q];
+          double            *p = packed[q].field;
           for (unsigned int d = 0; d < 3; ++d)
             p[d] = cloud.position[3 * i + d];
           p[5] = cloud.pressure[i];
@@ -369,8 +379,8 @@ namespace hyfrac
       const std::size_t n = cloud.size();
       // Record n is the sentinel that pads the neighbour lists: far away,
       // no pressure, no stiffness.
-      packed.resize(stride * (n + 1));
-      double *sentinel = &packed[stride * n];
+      packed.resize(n + 1);
+      double *sentinel = packed[n].field;
       for (unsigned int f = 0; f < stride; ++f)
         sentinel[f] = 0;
       sentinel[0] = sentinel[1] = sentinel[2] = 1e30;
@@ -378,7 +388,7 @@ namespace hyfrac
       for (std::size_t q = 0; q < n; ++q)
       {
         const unsigned int i = order[q];
-        double            *p = &packed[stride * q];
+        double            *p = packed[q].field;
         for (unsigned int d = 0; d < 3; ++d)
           p[d] = cloud.position[3 * i + d];
         p[3] = cloud.radius[i];
@@ -416,10 +426,7 @@ namespace hyfrac
     const bool rebuild = lists.needs_rebuild(n, cloud.position.data());
     if (rebuild)
       build_lists(cloud, lists);
-    pack(cloud,
-         lists.order(),
-         packed,
-         !rebuild && packed.size() == stride * (n + 1));
+    pack(cloud, lists.order(), packed, !rebuild && packed.size() == n + 1);
     stiffness.resize(n);
     const unsigned int *order = lists.order().data();
     double *const       f     = cloud.interaction_force.data();
@@ -453,9 +460,10 @@ namespace hyfrac
       return 0;
     // The lists may be stale by up to half the skin: still every pair
     // within the cutoff.
-    std::vector<double>  packed_now, energy(n);
-    NeighbourList        fresh;
-    const NeighbourList *use = &lists;
+    std::vector<PackedParticle> packed_now;
+    std::vector<double>         energy(n);
+    NeighbourList               fresh;
+    const NeighbourList        *use = &lists;
     if (lists.needs_rebuild(n, cloud.position.data()))
     {
       build_lists(cloud, fresh);

@@ -114,6 +114,35 @@ namespace hyfrac
         return T{get(0u), get(1u), get(2u), get(3u)};
     }
 
+    /// Four consecutive doubles from each of four records (at @p a to
+    /// @p d), one record per lane: out[f] = {a[f], b[f], c[f], d[f]}.
+    /// Whole-record loads and a 4x4 transpose in registers; lane-by-lane
+    /// loads go through the stack, where the wide reload stalls on store
+    /// forwarding.
+    HYFRAC_INLINE void
+    transpose_load(const double *const a,
+                   const double *const b,
+                   const double *const c,
+                   const double *const d,
+                   Lanes               out[4])
+    {
+      using Index
+        = long long __attribute__((vector_size(4 * sizeof(long long))));
+      Lanes row[n_lanes];
+      __builtin_memcpy(&row[0], a, sizeof(Lanes));
+      __builtin_memcpy(&row[1], b, sizeof(Lanes));
+      __builtin_memcpy(&row[2], c, sizeof(Lanes));
+      __builtin_memcpy(&row[3], d, sizeof(Lanes));
+      const Lanes low01  = __builtin_shuffle(row[0], row[1], Index{0, 4, 2, 6});
+      const Lanes high01 = __builtin_shuffle(row[0], row[1], Index{1, 5, 3, 7});
+      const Lanes low23  = __builtin_shuffle(row[2], row[3], Index{0, 4, 2, 6});
+      const Lanes high23 = __builtin_shuffle(row[2], row[3], Index{1, 5, 3, 7});
+      out[0]             = __builtin_shuffle(low01, low23, Index{0, 1, 4, 5});
+      out[1]             = __builtin_shuffle(high01, high23, Index{0, 1, 4, 5});
+      out[2]             = __builtin_shuffle(low01, low23, Index{2, 3, 6, 7});
+      out[3]             = __builtin_shuffle(high01, high23, Index{2, 3, 6, 7});
+    }
+
     template <typename T>
     HYFRAC_INLINE void
     set(T &x, const unsigned int l, const double value)

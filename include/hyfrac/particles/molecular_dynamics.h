@@ -91,6 +91,14 @@ namespace hyfrac
       return lists;
     }
 
+    /// A particle as the pair loop reads it: x, y, z, r, K, p, V, padding;
+    /// one cache line, aligned to one, so that a neighbour costs one line
+    /// fetch, not two.
+    struct alignas(64) PackedParticle
+    {
+      double field[8];
+    };
+
     bool         paper_form      = false;
     unsigned int exponent        = 12;
     double       strength_factor = 1;
@@ -104,10 +112,9 @@ namespace hyfrac
     void
     build_lists(const ParticleCloud &cloud, NeighbourList &to) const;
 
-    NeighbourList lists;
-    /// Per particle: x, y, z, r, K, p, V, padding (one cache line).
-    std::vector<double> packed;
-    std::vector<double> stiffness; ///< sum of pair stiffnesses, N/m
+    NeighbourList               lists;
+    std::vector<PackedParticle> packed;
+    std::vector<double>         stiffness; ///< sum of pair stiffnesses, N/m
   };
 } // namespace hyfrac
 
