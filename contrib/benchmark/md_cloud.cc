@@ -6,7 +6,8 @@
 // on 1 and 2 threads. Prints "md: <N> particle-steps/s per core" (N from the
 // 1-thread run), the neighbour-list rebuilds and the momentum drift.
 //
-// Usage: md-benchmark [steps (default 1000)]
+// Usage: md-benchmark [steps (default 1000)] [lattice cells per edge
+// (default 37)]
 
 #include <deal.II/base/multithread_info.h>
 #include <deal.II/base/timer.h>
@@ -22,12 +23,13 @@ using namespace hyfrac;
 namespace
 {
   double
-  run(const unsigned int threads, const unsigned int steps)
+  run(const unsigned int threads,
+      const unsigned int steps,
+      const unsigned int cells)
   {
     dealii::MultithreadInfo::set_thread_limit(threads);
     // Granite-like debris: K = 36.7 GPa, rho = 2650 kg/m^3, 1 mm spacing.
     const double       K = 36.7e9, rho = 2650, spacing = 1e-3;
-    const unsigned int cells = 37;
     const double       a     = spacing * std::sqrt(2.0); // cube edge
     const double       sigma = 0.45 * spacing; // contact at 0.9 spacing
     Debris             debris;
@@ -113,9 +115,10 @@ int
 main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  const unsigned int steps = argc > 1 ? std::stoi(argv[1]) : 1000;
-  const double       single = run(1, steps);
-  run(2, steps);
+  const unsigned int steps  = argc > 1 ? std::stoi(argv[1]) : 1000;
+  const unsigned int cells  = argc > 2 ? std::stoi(argv[2]) : 37;
+  const double       single = run(1, steps, cells);
+  run(2, steps, cells);
   std::cout << "md: " << std::setprecision(3) << single
             << " particle-steps/s per core" << std::endl;
 }

@@ -275,10 +275,17 @@ namespace hyfrac
     const std::size_t n = c.size();
     gravity_now         = gravity;
     c.force.resize(3 * n);
-    for (std::size_t i = 0; i < n; ++i)
-      for (unsigned int d = 0; d < 3; ++d)
-        c.force[3 * i + d]
-          = c.interaction_force[3 * i + d] + c.mass[i] * gravity[d];
+    parallel::apply_to_subranges(
+      std::size_t(0),
+      n,
+      [&](const std::size_t begin, const std::size_t end)
+      {
+        for (std::size_t i = begin; i < end; ++i)
+          for (unsigned int d = 0; d < 3; ++d)
+            c.force[3 * i + d]
+              = c.interaction_force[3 * i + d] + c.mass[i] * gravity[d];
+      },
+      std::size_t(4096));
     ground.add_forces({static_cast<unsigned int>(n),
                        nullptr,
                        c.position.data(),

@@ -118,22 +118,29 @@ namespace hyfrac
         p0 * lanes::exp(-lanes::min(decay, lanes::splat<T>(64.0))),
         T{});
     };
-    const std::size_t n = cloud.size();
-    using L             = lanes::Lanes;
-    std::size_t i       = 0;
-    for (; i + lanes::n_lanes <= n; i += lanes::n_lanes)
-    {
-      L decay, p0;
-      for (unsigned int l = 0; l < lanes::n_lanes; ++l)
+    const std::size_t n_blocks = cloud.size() / lanes::n_lanes;
+    parallel::apply_to_subranges(
+      std::size_t(0),
+      n_blocks,
+      [&](const std::size_t begin, const std::size_t end)
       {
-        decay[l] = (time - cloud.birth_time[i + l]) * cloud.release_rate[i + l];
-        p0[l]    = cloud.birth_pressure[i + l];
-      }
-      const L p = decayed(p0, decay);
-      for (unsigned int l = 0; l < lanes::n_lanes; ++l)
-        cloud.pressure[i + l] = p[l];
-    }
-    for (; i < n; ++i)
+        for (std::size_t b = begin; b < end; ++b)
+        {
+          const std::size_t i     = b * lanes::n_lanes;
+          const auto        decay = lanes::from_lanes<lanes::Lanes>(
+            [&](const unsigned int l) {
+              return (time - cloud.birth_time[i + l])
+                     * cloud.release_rate[i + l];
+            });
+          const auto p0 = lanes::from_lanes<lanes::Lanes>(
+            [&](const unsigned int l) { return cloud.birth_pressure[i + l]; });
+          const lanes::Lanes p = decayed(p0, decay);
+          for (unsigned int l = 0; l < lanes::n_lanes; ++l)
+            cloud.pressure[i + l] = p[l];
+        }
+      },
+      std::size_t(1024));
+    for (std::size_t i = n_blocks * lanes::n_lanes; i < cloud.size(); ++i)
       cloud.pressure[i]
         = decayed(cloud.birth_pressure[i],
                   (time - cloud.birth_time[i]) * cloud.release_rate[i]);
@@ -148,28 +155,23 @@ namespace hyfrac
     constexpr unsigned int pair_lanes = lanes::n_lanes;
     using PairLanes                   = lanes::Lanes;
 
-    template <int gamma>
-    inline double
-    power(const double s2, const unsigned int runtime_gamma)
+    /// x^e by squaring: a chain of log2(e) products instead of e (the
+    /// repulsion's power is on the pair loop's critical path).
+    template <unsigned int e, typename T>
+    inline T
+    integer_power(const T x)
     {
-      // (sigma / r)^gamma from (sigma / r)^2.
-      if constexpr (gamma > 0)
-      {
-        double p = 1;
-        for (int k = 0; k < gamma / 2; ++k)
-          p *= s2;
-        if constexpr (gamma % 2 == 1)
-          p *= std::sqrt(s2);
-        return p;
-      }
+      if constexpr (e == 0)
+        return lanes::splat<T>(1.0);
+      else if constexpr (e == 1)
+        return x;
       else
       {
-        double p = 1;
-        for (unsigned int k = 0; k < runtime_gamma / 2; ++k)
-          p *= s2;
-        if (runtime_gamma % 2 == 1)
-          p *= std::sqrt(s2);
-        return p;
+        const T half = integer_power<e / 2>(x);
+        if constexpr (e % 2 == 1)
+          return half * half * x;
+        else
+          return half * half;
       }
     }
 
@@ -248,8 +250,11 @@ namespace hyfrac
         // Zero out of contact: no huge powers, no denormals.
         const L base = select<L>(contact, 4 * s2 * inverse_r2, zero);
         L       sg   = zero + 1.0;
-        for (unsigned int m = 0; m < g / 2; ++m)
-          sg *= base;
+        if constexpr (gamma > 0)
+          sg = integer_power<gamma / 2>(base);
+        else
+          for (unsigned int m = 0; m < g / 2; ++m)
+            sg *= base;
         if (g % 2 == 1)
           sg *= lanes::sqrt(base);
         const L f_soft     = alpha_gamma * (sg * inverse_r - inverse_d);
@@ -364,39 +369,40 @@ namespace hyfrac
          std::vector<MolecularDynamics::PackedParticle> &packed,
          const bool                                      moving_only = false)
     {
-      if (moving_only)
-      {
-        for (std::size_t q = 0; q < cloud.size(); ++q)
-        {
-          const unsigned int i = order[q];
-          double            *p = packed[q].field;
-          for (unsigned int d = 0; d < 3; ++d)
-            p[d] = cloud.position[3 * i + d];
-          p[5] = cloud.pressure[i];
-        }
-        return;
-      }
       const std::size_t n = cloud.size();
-      // Record n is the sentinel that pads the neighbour lists: far away,
-      // no pressure, no stiffness.
-      packed.resize(n + 1);
-      double *sentinel = packed[n].field;
-      for (unsigned int f = 0; f < stride; ++f)
-        sentinel[f] = 0;
-      sentinel[0] = sentinel[1] = sentinel[2] = 1e30;
-      sentinel[3]                             = 1;
-      for (std::size_t q = 0; q < n; ++q)
+      if (!moving_only)
       {
-        const unsigned int i = order[q];
-        double            *p = packed[q].field;
-        for (unsigned int d = 0; d < 3; ++d)
-          p[d] = cloud.position[3 * i + d];
-        p[3] = cloud.radius[i];
-        p[4] = cloud.bulk_modulus[i];
-        p[5] = cloud.pressure[i];
-        p[6] = cloud.volume[i];
-        p[7] = 0;
+        // Record n is the sentinel that pads the neighbour lists: far
+        // away, no pressure, no stiffness.
+        packed.resize(n + 1);
+        double *sentinel = packed[n].field;
+        for (unsigned int f = 0; f < stride; ++f)
+          sentinel[f] = 0;
+        sentinel[0] = sentinel[1] = sentinel[2] = 1e30;
+        sentinel[3]                             = 1;
       }
+      parallel::apply_to_subranges(
+        std::size_t(0),
+        n,
+        [&](const std::size_t begin, const std::size_t end)
+        {
+          for (std::size_t q = begin; q < end; ++q)
+          {
+            const unsigned int i = order[q];
+            double            *p = packed[q].field;
+            for (unsigned int d = 0; d < 3; ++d)
+              p[d] = cloud.position[3 * i + d];
+            p[5] = cloud.pressure[i];
+            if (!moving_only)
+            {
+              p[3] = cloud.radius[i];
+              p[4] = cloud.bulk_modulus[i];
+              p[6] = cloud.volume[i];
+              p[7] = 0;
+            }
+          }
+        },
+        std::size_t(4096));
     }
   } // namespace
 
@@ -420,7 +426,8 @@ namespace hyfrac
   MolecularDynamics::compute_forces(ParticleCloud &cloud)
   {
     const std::size_t n = cloud.size();
-    cloud.interaction_force.assign(3 * n, 0.0);
+    // Every entry is written by the pair loop.
+    cloud.interaction_force.resize(3 * n);
     if (n == 0)
       return std::numeric_limits<double>::max();
     const bool rebuild = lists.needs_rebuild(n, cloud.position.data());

@@ -72,13 +72,26 @@ namespace hyfrac
         sorted[fill[cell_of[i]]++] = i;
     }
 
+    // The candidates' positions and radii in cell order: the visits below
+    // stream through a cell's particles instead of gathering them.
+    sorted_x.resize(4 * n);
+    for (std::size_t q = 0; q < n; ++q)
+    {
+      const unsigned int i = sorted[q];
+      for (unsigned int d = 0; d < 3; ++d)
+        sorted_x[4 * q + d] = x[3 * i + d];
+      sorted_x[4 * q + 3] = radius[i];
+    }
+
     // Two passes over the same candidates: count, then fill; each in
     // parallel over particles, each particle's list in a fixed order.
-    const auto visit = [&](const unsigned int i, const auto &take)
+    const auto visit = [&](const unsigned int q, const auto &take)
     {
-      const int c[3] = {int(cell_coordinate(i, 0)),
-                        int(cell_coordinate(i, 1)),
-                        int(cell_coordinate(i, 2))};
+      const unsigned int  i    = sorted[q];
+      const double *const xq   = &sorted_x[4 * q];
+      const int           c[3] = {int(cell_coordinate(i, 0)),
+                                  int(cell_coordinate(i, 1)),
+                                  int(cell_coordinate(i, 2))};
       for (int dz = -1; dz <= 1; ++dz)
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx)
@@ -92,16 +105,15 @@ namespace hyfrac
             for (unsigned int k = cell_start[cell]; k < cell_start[cell + 1];
                  ++k)
             {
-              const unsigned int j = sorted[k];
-              if (j == i)
+              if (k == q)
                 continue;
-              const double sigma
-                = own_radius ? radius[i] : 0.5 * (radius[i] + radius[j]);
+              const double *const xj = &sorted_x[4 * k];
+              const double sigma = own_radius ? xq[3] : 0.5 * (xq[3] + xj[3]);
               const double limit = reach * sigma + skin;
               double       r2    = 0;
               for (unsigned int d = 0; d < 3; ++d)
               {
-                const double delta = x[3 * i + d] - x[3 * j + d];
+                const double delta = xq[d] - xj[d];
                 r2 += delta * delta;
               }
               if (r2 < limit * limit)
@@ -117,7 +129,7 @@ namespace hyfrac
         for (unsigned int q = begin; q < end; ++q)
         {
           unsigned int count = 0;
-          visit(sorted[q], [&](unsigned int) { ++count; });
+          visit(q, [&](unsigned int) { ++count; });
           // Padded to whole groups of lanes with the sentinel n.
           offset[q + 1] = (count + padding - 1) / padding * padding;
         }
@@ -134,7 +146,7 @@ namespace hyfrac
         for (unsigned int q = begin; q < end; ++q)
         {
           unsigned int k = offset[q];
-          visit(sorted[q], [&](const unsigned int j) { entries[k++] = j; });
+          visit(q, [&](const unsigned int j) { entries[k++] = j; });
           for (; k < offset[q + 1]; ++k)
             entries[k] = n;
         }
@@ -147,13 +159,23 @@ namespace hyfrac
   {
     if (!valid || 3 * n != built_at.size())
       return true;
-    for (std::size_t i = 0; i < 3 * n; i += 3)
-    {
-      const double dx = x[i] - built_at[i], dy = x[i + 1] - built_at[i + 1],
-                   dz = x[i + 2] - built_at[i + 2];
-      if (dx * dx + dy * dy + dz * dz > half_skin2)
-        return true;
-    }
-    return false;
+    const unsigned int moved
+      = dealii::parallel::accumulate_from_subranges<unsigned int>(
+        [&](const std::size_t begin, const std::size_t end)
+        {
+          unsigned int count = 0;
+          for (std::size_t i = 3 * begin; i < 3 * end; i += 3)
+          {
+            const double dx = x[i] - built_at[i],
+                         dy = x[i + 1] - built_at[i + 1],
+                         dz = x[i + 2] - built_at[i + 2];
+            count += dx * dx + dy * dy + dz * dz > half_skin2;
+          }
+          return count;
+        },
+        std::size_t(0),
+        n,
+        4096);
+    return moved > 0;
   }
 } // namespace hyfrac

@@ -114,10 +114,26 @@ namespace hyfrac
         return T{get(0u), get(1u), get(2u), get(3u)};
     }
 
+    /// The 4x4 transpose out[f][l] = in[l][f], in registers.
+    HYFRAC_INLINE void
+    transpose(const Lanes in[4], Lanes out[4])
+    {
+      using Index
+        = long long __attribute__((vector_size(4 * sizeof(long long))));
+      const Lanes low01  = __builtin_shuffle(in[0], in[1], Index{0, 4, 2, 6});
+      const Lanes high01 = __builtin_shuffle(in[0], in[1], Index{1, 5, 3, 7});
+      const Lanes low23  = __builtin_shuffle(in[2], in[3], Index{0, 4, 2, 6});
+      const Lanes high23 = __builtin_shuffle(in[2], in[3], Index{1, 5, 3, 7});
+      out[0]             = __builtin_shuffle(low01, low23, Index{0, 1, 4, 5});
+      out[1]             = __builtin_shuffle(high01, high23, Index{0, 1, 4, 5});
+      out[2]             = __builtin_shuffle(low01, low23, Index{2, 3, 6, 7});
+      out[3]             = __builtin_shuffle(high01, high23, Index{2, 3, 6, 7});
+    }
+
     /// Four consecutive doubles from each of four records (at @p a to
     /// @p d), one record per lane: out[f] = {a[f], b[f], c[f], d[f]}.
-    /// Whole-record loads and a 4x4 transpose in registers; lane-by-lane
-    /// loads go through the stack, where the wide reload stalls on store
+    /// Whole-record loads and a transpose in registers; lane-by-lane loads
+    /// go through the stack, where the wide reload stalls on store
     /// forwarding.
     HYFRAC_INLINE void
     transpose_load(const double *const a,
@@ -126,21 +142,12 @@ namespace hyfrac
                    const double *const d,
                    Lanes               out[4])
     {
-      using Index
-        = long long __attribute__((vector_size(4 * sizeof(long long))));
       Lanes row[n_lanes];
       __builtin_memcpy(&row[0], a, sizeof(Lanes));
       __builtin_memcpy(&row[1], b, sizeof(Lanes));
       __builtin_memcpy(&row[2], c, sizeof(Lanes));
       __builtin_memcpy(&row[3], d, sizeof(Lanes));
-      const Lanes low01  = __builtin_shuffle(row[0], row[1], Index{0, 4, 2, 6});
-      const Lanes high01 = __builtin_shuffle(row[0], row[1], Index{1, 5, 3, 7});
-      const Lanes low23  = __builtin_shuffle(row[2], row[3], Index{0, 4, 2, 6});
-      const Lanes high23 = __builtin_shuffle(row[2], row[3], Index{1, 5, 3, 7});
-      out[0]             = __builtin_shuffle(low01, low23, Index{0, 1, 4, 5});
-      out[1]             = __builtin_shuffle(high01, high23, Index{0, 1, 4, 5});
-      out[2]             = __builtin_shuffle(low01, low23, Index{2, 3, 6, 7});
-      out[3]             = __builtin_shuffle(high01, high23, Index{2, 3, 6, 7});
+      transpose(row, out);
     }
 
     template <typename T>

@@ -84,6 +84,7 @@ namespace hyfrac
     std::vector<unsigned int> cell_of;
     std::vector<unsigned int> cell_start;
     std::vector<unsigned int> sorted;
+    std::vector<double>       sorted_x; ///< x, y, z, r in cell order
   };
 } // namespace hyfrac
 
