@@ -55,7 +55,8 @@ namespace hyfrac
       Patterns::Selection("release|constant"),
       "How a particle's pressure evolves after birth. release: p = p_birth "
       "exp(-(t - t_birth) / tau), tau = b r / c with c = sqrt(K / rho0), as "
-      "release waves unload a free fragment. constant: p = p_birth.");
+      "release waves unload a free fragment (zero after 64 tau). constant: "
+      "p = p_birth.");
     prm.declare_entry("Pressure release time factor",
                       "1",
                       Patterns::Double(0),

@@ -43,9 +43,9 @@ namespace hyfrac
    * Pressure after birth (the paper is silent): a particle is a free piece
    * of failed material, and a free piece unloads as release waves cross it,
    * in about its size over its sound speed. So p(t) = p_birth exp(-(t -
-   * t_birth) / tau) with tau = b r / c and c = sqrt(K / rho0) (release),
-   * b the release time factor; or p stays p_birth (constant). Tension is not
-   * inherited: failed material carries none.
+   * t_birth) / tau) with tau = b r / c and c = sqrt(K / rho0), b the release
+   * time factor, and p = 0 after 64 tau (release); or p stays p_birth
+   * (constant). Tension is not inherited: failed material carries none.
    */
   class MolecularDynamics
   {
