@@ -231,18 +231,20 @@ namespace hyfrac
         else
           field[5] = L{a[5], b[5], c[5], d[5]};
         const L    dx = xi - field[0], dy = yi - field[1], dz = zi - field[2];
-        const L    rj         = field[3];
-        const L    r2         = dx * dx + dy * dy + dz * dz;
-        const L    sigma      = paper ? ri : 0.5 * (ri + rj);
-        const L    s2         = sigma * sigma;
-        const L    K          = paper ? Ki : 0.5 * (Ki + field[4]);
-        const L    P          = paper ? field[5] * rj * Vi
-                                      : 0.5 * (Pi + field[5])
+        const L    rj      = field[3];
+        const L    r2      = dx * dx + dy * dy + dz * dz;
+        const L    sigma   = paper ? ri : 0.5 * (ri + rj);
+        const L    s2      = sigma * sigma;
+        const L    K       = paper ? Ki : 0.5 * (Ki + field[4]);
+        const L    P       = paper ? field[5] * rj * Vi
+                                   : 0.5 * (Pi + field[5])
                               * lanes::min<L>(Vi * rj, field[6] * ri);
-        const auto inside     = r2 < pp.cutoff2 * s2;
-        const auto contact    = r2 < 4 * s2;
-        const L    inverse_r2 = 1 / r2;
-        const L    inverse_r  = lanes::sqrt(inverse_r2);
+        const auto inside  = r2 < pp.cutoff2 * s2;
+        const auto contact = r2 < 4 * s2;
+        // The square root and the division side by side, not one after the
+        // other: the pair's chain of latencies is what bounds the loop.
+        const L inverse_r2 = 1 / r2;
+        const L inverse_r  = lanes::sqrt(r2) * inverse_r2;
         // Contact distance d = 2 sigma; the pressure's cutoff r_c.
         const L inverse_d   = 0.5 / sigma;
         const L inverse_rc2 = inverse_d * inverse_d * (4 / pp.cutoff2);
