@@ -865,16 +865,23 @@ namespace hyfrac
       g = SegmentFrame{};
       return;
     }
-    const auto   &nodes = surface.segments()[s].nodes;
-    const double *a     = x + 3 * nodes[0];
-    std::copy_n(a, 3, g.origin);
-    double       u[3], w[3];
-    const double twice_area
-      = unit_normal(a, x + 3 * nodes[1], x + 3 * nodes[2], u, w, g.normal);
-    const double scale = twice_area > 0 ? 1 / twice_area : 0;
+    const auto &nodes = surface.segments()[s].nodes;
+    plane_frame(x + 3 * nodes[0], x + 3 * nodes[1], x + 3 * nodes[2], g);
     // The reach is set by the list build, which follows a change of the
     // segments.
     g.reach = s < segment_reach.size() ? segment_reach[s] : 0;
+  }
+
+  void
+  SurfaceContact::plane_frame(const double *a,
+                              const double *b,
+                              const double *c,
+                              SegmentFrame &g)
+  {
+    std::copy_n(a, 3, g.origin);
+    double       u[3], w[3];
+    const double twice_area = unit_normal(a, b, c, u, w, g.normal);
+    const double scale      = twice_area > 0 ? 1 / twice_area : 0;
     // w_b = (q x w) . n / 2A = q . (w x n) / 2A, w_c = q . (n x u) / 2A.
     cross(w, g.normal, g.b);
     cross(g.normal, u, g.c);
@@ -903,8 +910,7 @@ namespace hyfrac
   }
 
   void
-  SurfaceContact::update_listed_frames(const SolidModel      &solid,
-                                       const BoundarySurface &surface)
+  SurfaceContact::update_listed_frames(const SolidModel &solid)
   {
     const double *const x = solid.position.begin();
     parallel::apply_to_subranges(
@@ -912,8 +918,21 @@ namespace hyfrac
       listed_frames.size(),
       [&](const std::size_t begin, const std::size_t end)
       {
+        // From what index_listed() copied (the surface's segment records
+        // are in slot order, scattered in memory): the lists are indexed
+        // again whenever the surface changes, so key, nodes and reach are
+        // current.
         for (std::size_t j = begin; j < end; ++j)
-          compute_frame(x, surface, listed_slots[j], listed_frames[j].frame);
+        {
+          ListedFrame &lf = listed_frames[j];
+          if (lf.key == BoundarySurface::no_key)
+            lf.frame = SegmentFrame{};
+          else
+            plane_frame(x + 3 * lf.nodes[0],
+                        x + 3 * lf.nodes[1],
+                        x + 3 * lf.nodes[2],
+                        lf.frame);
+        }
       },
       std::size_t(1024));
   }
@@ -943,7 +962,11 @@ namespace hyfrac
       ListedFrame &lf = listed_frames[j];
       lf.key          = sg.key;
       std::copy_n(sg.nodes.begin(), 3, lf.nodes);
-      lf.element = sg.element;
+      lf.element     = sg.element;
+      lf.frame.reach = surface.alive(listed_slots[j])
+                           && listed_slots[j] < segment_reach.size()
+                         ? segment_reach[listed_slots[j]]
+                         : 0;
     }
   }
 
@@ -1144,7 +1167,7 @@ namespace hyfrac
       build_candidates(solid, surface, cloud, with_nodes, false);
     if (candidate_frame.size() != candidates.size()) // after a restart
       index_listed(surface);
-    update_listed_frames(solid, surface);
+    update_listed_frames(solid);
     std::vector<Hit> hits = find_hits(solid, cloud, previous_step);
     if (n_ranks > 1)
     {

@@ -219,6 +219,13 @@ namespace hyfrac
     /// Self contact is on (its mode, and whether the surface has opened).
     bool
     self_contact_on(const BoundarySurface &surface) const;
+    /// The plane and dual vectors of the triangle (@p a, @p b, @p c) into
+    /// @p g (its reach untouched).
+    static void
+    plane_frame(const double *a,
+                const double *b,
+                const double *c,
+                SegmentFrame &g);
     /// The plane, dual vectors and depth limit of slot @p s at positions
     /// @p x (no plane for an empty slot).
     void
@@ -231,8 +238,7 @@ namespace hyfrac
     update_frames(const SolidModel &solid, const BoundarySurface &surface);
     /// The listed segments' frames (for the narrow phase).
     void
-    update_listed_frames(const SolidModel      &solid,
-                         const BoundarySurface &surface);
+    update_listed_frames(const SolidModel &solid);
     /// listed_slots, candidate_frame and the listed segments' keys, nodes
     /// and elements from the candidate lists.
     void
