@@ -194,9 +194,11 @@ namespace hyfrac
      *
      * Several neighbours at a time in lanes (lists are padded to a
      * multiple of pair_lanes with a far-away sentinel), branch-free: a pair
-     * outside a potential's reach gets a factor 0.
+     * outside a potential's reach gets a factor 0. Without @p pressure
+     * (every particle's pressure zero, as in a released cloud) the pressure
+     * potential is left out, not multiplied by zero.
      */
-    template <int gamma, bool paper, bool energy>
+    template <int gamma, bool paper, bool energy, bool pressure>
     inline void
     interact(const unsigned int        i,
              const double *const       packed,
@@ -261,21 +263,29 @@ namespace hyfrac
         if (g % 2 == 1)
           sg *= lanes::sqrt(base);
         const L f_soft     = alpha_gamma * (sg * inverse_r - inverse_d);
-        const L Pin        = select<L>(inside, P, zero);
-        const L f_pressure = Pin * (inverse_r2 - inverse_rc2);
+        const L Pin        = pressure ? select<L>(inside, P, zero) : zero;
+        const L f_pressure = pressure ? Pin * (inverse_r2 - inverse_rc2) : zero;
         const L f          = (f_soft + f_pressure) * inverse_r; // |F|/r
         fx += f * dx;
         fy += f * dy;
         fz += f * dz;
-        k += alpha_gamma * (g + 1) * sg * inverse_r2
-             + 2 * Pin * inverse_r2 * inverse_r + lanes::abs(f);
+        if constexpr (pressure)
+          k += alpha_gamma * (g + 1) * sg * inverse_r2
+               + 2 * Pin * inverse_r2 * inverse_r + lanes::abs(f);
+        else
+          k += alpha_gamma * (g + 1) * sg * inverse_r2 + lanes::abs(f);
         if constexpr (energy)
         {
           const L rc = pp.cutoff * sigma;
           const L r  = r2 * inverse_r;
-          u += alpha_gamma
-                 * ((sg - 1) * (1.0 / g) + (r - 2 * sigma) * inverse_d)
-               + Pin * (inverse_r - 1 / rc + (r - rc) / (rc * rc));
+          const L soft_energy
+            = alpha_gamma
+              * ((sg - 1) * (1.0 / g) + (r - 2 * sigma) * inverse_d);
+          if constexpr (pressure)
+            u += soft_energy
+                 + Pin * (inverse_r - 1 / rc + (r - rc) / (rc * rc));
+          else
+            u += soft_energy;
         }
       }
       const auto sum = [](const L &x)
@@ -333,33 +343,45 @@ namespace hyfrac
                               md.exponent};
       const unsigned int  *offsets = lists.offsets().data();
       const unsigned int  *list    = lists.neighbours().data();
+      // Whether any particle has a pressure (the pressure potential acts).
+      bool with_pressure = false;
+      for (std::size_t q = 0; q < n && !with_pressure; ++q)
+        with_pressure = packed[q].field[5] != 0;
+      const auto run = [&](auto gamma, auto paper, auto pressure)
+      {
+        parallel::apply_to_subranges(
+          0U,
+          static_cast<unsigned int>(n),
+          [&](const unsigned int begin, const unsigned int end)
+          {
+            for (unsigned int i = begin; i < end; ++i)
+            {
+              double f[3], k, u;
+              interact<decltype(gamma)::value,
+                       decltype(paper)::value,
+                       energy,
+                       decltype(pressure)::value>(i,
+                                                  packed.data()->field,
+                                                  list,
+                                                  offsets[i],
+                                                  offsets[i + 1],
+                                                  pp,
+                                                  f,
+                                                  k,
+                                                  u);
+              out(i, f, k, u);
+            }
+          },
+          512);
+      };
       dispatch(md.exponent,
                md.paper_form,
                [&](auto gamma, auto paper)
                {
-                 parallel::apply_to_subranges(
-                   0U,
-                   static_cast<unsigned int>(n),
-                   [&](const unsigned int begin, const unsigned int end)
-                   {
-                     for (unsigned int i = begin; i < end; ++i)
-                     {
-                       double f[3], k, u;
-                       interact<decltype(gamma)::value,
-                                decltype(paper)::value,
-                                energy>(i,
-                                        packed.data()->field,
-                                        list,
-                                        offsets[i],
-                                        offsets[i + 1],
-                                        pp,
-                                        f,
-                                        k,
-                                        u);
-                       out(i, f, k, u);
-                     }
-                   },
-                   512);
+                 if (with_pressure)
+                   run(gamma, paper, std::true_type());
+                 else
+                   run(gamma, paper, std::false_type());
                });
     }
 
