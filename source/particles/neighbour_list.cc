@@ -2,6 +2,7 @@
 #include <cmath>
 #include <deal.II/base/parallel.h>
 #include <hyfrac/particles/neighbour_list.h>
+#include <mutex>
 
 namespace hyfrac
 {
@@ -121,37 +122,50 @@ namespace hyfrac
             }
           }
     };
+    // One visit per particle: each range of positions fills its own lists,
+    // which are then placed by position. The result does not depend on how
+    // the ranges were cut.
+    struct Range
+    {
+      unsigned int              begin;
+      std::vector<unsigned int> entries; ///< the range's padded lists
+    };
+    std::vector<Range> ranges;
+    std::mutex         ranges_mutex;
     dealii::parallel::apply_to_subranges(
       0U,
       static_cast<unsigned int>(n),
       [&](const unsigned int begin, const unsigned int end)
       {
+        Range range{begin, {}};
+        range.entries.reserve(std::size_t(24) * (end - begin));
         for (unsigned int q = begin; q < end; ++q)
         {
-          unsigned int count = 0;
-          visit(q, [&](unsigned int) { ++count; });
+          const std::size_t first = range.entries.size();
+          visit(q, [&](const unsigned int j) { range.entries.push_back(j); });
           // Padded to whole groups of lanes with the sentinel n.
-          offset[q + 1] = (count + padding - 1) / padding * padding;
+          while ((range.entries.size() - first) % padding != 0)
+            range.entries.push_back(n);
+          offset[q + 1] = range.entries.size() - first;
         }
+        std::lock_guard<std::mutex> lock(ranges_mutex);
+        ranges.push_back(std::move(range));
       },
       1024);
     for (std::size_t i = 0; i < n; ++i)
       offset[i + 1] += offset[i];
     entries.resize(offset[n]);
     dealii::parallel::apply_to_subranges(
-      0U,
-      static_cast<unsigned int>(n),
-      [&](const unsigned int begin, const unsigned int end)
+      std::size_t(0),
+      ranges.size(),
+      [&](const std::size_t begin, const std::size_t end)
       {
-        for (unsigned int q = begin; q < end; ++q)
-        {
-          unsigned int k = offset[q];
-          visit(q, [&](const unsigned int j) { entries[k++] = j; });
-          for (; k < offset[q + 1]; ++k)
-            entries[k] = n;
-        }
+        for (std::size_t r = begin; r < end; ++r)
+          std::copy(ranges[r].entries.begin(),
+                    ranges[r].entries.end(),
+                    entries.begin() + offset[ranges[r].begin]);
       },
-      1024);
+      1);
   }
 
   bool
