@@ -925,9 +925,7 @@ namespace hyfrac
         for (std::size_t j = begin; j < end; ++j)
         {
           ListedFrame &lf = listed_frames[j];
-          if (lf.key == BoundarySurface::no_key)
-            lf.frame = SegmentFrame{};
-          else
+          if (lf.key != BoundarySurface::no_key) // empty: no plane
             plane_frame(x + 3 * lf.nodes[0],
                         x + 3 * lf.nodes[1],
                         x + 3 * lf.nodes[2],
@@ -962,11 +960,13 @@ namespace hyfrac
       ListedFrame &lf = listed_frames[j];
       lf.key          = sg.key;
       std::copy_n(sg.nodes.begin(), 3, lf.nodes);
-      lf.element     = sg.element;
-      lf.frame.reach = surface.alive(listed_slots[j])
-                           && listed_slots[j] < segment_reach.size()
-                         ? segment_reach[listed_slots[j]]
-                         : 0;
+      lf.element = sg.element;
+      // An empty slot keeps no plane; a live one its reach, its plane set
+      // every step (update_listed_frames).
+      lf.frame = SegmentFrame{};
+      if (lf.key != BoundarySurface::no_key
+          && listed_slots[j] < segment_reach.size())
+        lf.frame.reach = segment_reach[listed_slots[j]];
     }
   }
 

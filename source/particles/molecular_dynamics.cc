@@ -328,25 +328,27 @@ namespace hyfrac
   namespace
   {
     /// Runs interact<..., Energy> over all particles in parallel, @p out(i,
-    /// force, stiffness, potential) receiving each particle's sums.
+    /// force, stiffness, potential) receiving each particle's sums; the
+    /// pressure potential only if some particle of @p cloud has a pressure.
     template <bool energy, typename Out>
     void
     pair_sums(const MolecularDynamics                              &md,
+              const ParticleCloud                                  &cloud,
               const std::vector<MolecularDynamics::PackedParticle> &packed,
               const NeighbourList                                  &lists,
-              const std::size_t                                     n,
               const Out                                            &out)
     {
+      const std::size_t    n = cloud.size();
       const PairParameters pp{4 * md.strength_factor / (md.exponent + 1.0),
                               4 * md.cutoff_factor * md.cutoff_factor,
                               2 * md.cutoff_factor,
                               md.exponent};
       const unsigned int  *offsets = lists.offsets().data();
       const unsigned int  *list    = lists.neighbours().data();
-      // Whether any particle has a pressure (the pressure potential acts).
-      bool with_pressure = false;
-      for (std::size_t q = 0; q < n && !with_pressure; ++q)
-        with_pressure = packed[q].field[5] != 0;
+      const bool           with_pressure
+        = std::any_of(cloud.pressure.begin(),
+                      cloud.pressure.end(),
+                      [](const double p) { return p != 0; });
       const auto run = [&](auto gamma, auto paper, auto pressure)
       {
         parallel::apply_to_subranges(
@@ -464,9 +466,9 @@ namespace hyfrac
     double *const       f     = cloud.interaction_force.data();
     pair_sums<false>(
       *this,
+      cloud,
       packed,
       lists,
-      n,
       [&](const unsigned int q, const double *force, const double k, double)
       {
         const unsigned int i = order[q];
@@ -504,9 +506,9 @@ namespace hyfrac
     pack(cloud, use->order(), packed_now);
     pair_sums<true>(
       *this,
+      cloud,
       packed_now,
       *use,
-      n,
       [&](const unsigned int i, const double *, double, const double u)
       { energy[i] = u; });
     double sum = 0;

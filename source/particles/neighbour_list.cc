@@ -84,8 +84,7 @@ namespace hyfrac
       sorted_x[4 * q + 3] = radius[i];
     }
 
-    // Two passes over the same candidates: count, then fill; each in
-    // parallel over particles, each particle's list in a fixed order.
+    // The particle at position q's neighbours, in a fixed order.
     const auto visit = [&](const unsigned int q, const auto &take)
     {
       const unsigned int  i    = sorted[q];
@@ -138,6 +137,7 @@ namespace hyfrac
       [&](const unsigned int begin, const unsigned int end)
       {
         Range range{begin, {}};
+        // Lists are about 20 long with the default skin.
         range.entries.reserve(std::size_t(24) * (end - begin));
         for (unsigned int q = begin; q < end; ++q)
         {

@@ -239,8 +239,8 @@ namespace hyfrac
     /// The listed segments' frames (for the narrow phase).
     void
     update_listed_frames(const SolidModel &solid);
-    /// listed_slots, candidate_frame and the listed segments' keys, nodes
-    /// and elements from the candidate lists.
+    /// listed_slots, candidate_frame and the listed segments' keys, nodes,
+    /// elements and reaches from the candidate lists.
     void
     index_listed(const BoundarySurface &surface);
     void
