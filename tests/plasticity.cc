@@ -343,10 +343,11 @@ namespace
         write_prm("crush_failure",
                   patch_scene("crush_failure", C, 1.5e-3, material)));
       simulator.run();
-      const SolidModel &solid     = simulator.solid();
-      const std::size_t particles = simulator.debris()->cloud().size()
+      const SolidModel        &solid     = simulator.solid();
+      const Simulator::Balance balance   = simulator.balance();
+      const std::size_t        particles = balance.n_particles
                                     + simulator.debris()->n_merged
-                                    + simulator.debris()->n_lost;
+                                    + balance.n_lost_particles;
       std::cout << "crush: " << solid.n_failed_elements() << " of "
                 << solid.n_global_elements() << " failed, " << particles
                 << " of " << solid.n_global_nodes() << " nodes became particles"

@@ -531,6 +531,81 @@ namespace hyfrac
       nodes = all_gather_records(solid.communicator, local);
   }
 
+  void
+  SurfaceContact::gather_particle_slaves(const MPI_Comm       communicator,
+                                         const ParticleCloud &cloud)
+  {
+    struct Record
+    {
+      double        x[3], v[3], mass, offset, gap;
+      std::uint64_t key;
+    };
+    std::vector<Record> mine(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+    {
+      Record &r = mine[i];
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        r.x[d] = cloud.position[3 * i + d];
+        r.v[d] = cloud.velocity[3 * i + d];
+      }
+      r.mass   = cloud.mass[i];
+      r.offset = cloud.surface_offset[i];
+      r.gap    = cloud.surface_gap[i];
+      r.key    = cloud.surface_key[i];
+    }
+    const std::vector<Record> all = all_gather_records(communicator, mine);
+    const std::vector<unsigned int> counts
+      = all_gather_records(communicator,
+                           std::vector<unsigned int>{
+                             static_cast<unsigned int>(mine.size())});
+    particle_begin.assign(1, 0);
+    for (const unsigned int n : counts)
+      particle_begin.push_back(particle_begin.back() + n);
+
+    if (!gathered_particles)
+      gathered_particles = std::make_shared<ParticleCloud>();
+    ParticleCloud    &g = *gathered_particles;
+    const std::size_t n = all.size();
+    g.position.resize(3 * n);
+    g.velocity.resize(3 * n);
+    g.force.assign(3 * n, 0.0);
+    g.mass.resize(n);
+    g.surface_key.resize(n);
+    g.surface_offset.resize(n);
+    g.surface_gap.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      const Record &r = all[i];
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        g.position[3 * i + d] = r.x[d];
+        g.velocity[3 * i + d] = r.v[d];
+      }
+      g.mass[i]           = r.mass;
+      g.surface_offset[i] = r.offset;
+      g.surface_gap[i]    = r.gap;
+      g.surface_key[i]    = r.key;
+    }
+    // Changes whenever any rank's particles do (every change counts up).
+    g.revision = Utilities::MPI::sum(cloud.revision, communicator);
+  }
+
+  void
+  SurfaceContact::scatter_particle_results(ParticleCloud &cloud) const
+  {
+    const ParticleCloud &g     = *gathered_particles;
+    const unsigned int   begin = particle_begin[rank];
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+    {
+      for (unsigned int d = 0; d < 3; ++d)
+        cloud.force[3 * i + d] += g.force[3 * (begin + i) + d];
+      cloud.surface_key[i]    = g.surface_key[begin + i];
+      cloud.surface_offset[i] = g.surface_offset[begin + i];
+      cloud.surface_gap[i]    = g.surface_gap[begin + i];
+    }
+  }
+
   SurfaceContact::Search
   SurfaceContact::search_state(const SolidModel      &solid,
                                const BoundarySurface &surface,
@@ -1249,13 +1324,24 @@ namespace hyfrac
   void
   SurfaceContact::add_forces(SolidModel            &solid,
                              const BoundarySurface &surface,
-                             ParticleCloud         *cloud,
+                             ParticleCloud         *local_cloud,
+                             const bool             cloud_is_distributed,
                              const double           previous_step,
                              const double           dt)
   {
-    mine.spring_energy            = 0;
-    mine.max_penetration          = 0;
-    mine.normal_force             = 0;
+    mine.spring_energy   = 0;
+    mine.max_penetration = 0;
+    mine.normal_force    = 0;
+    // A distributed cloud: every rank sees every particle as a slave,
+    // gathered as the surface nodes are; each particle's force and contact
+    // state go back to its owner at the end.
+    const bool     gathered = local_cloud && cloud_is_distributed;
+    ParticleCloud *cloud    = local_cloud;
+    if (gathered)
+    {
+      gather_particle_slaves(solid.communicator, *local_cloud);
+      cloud = gathered_particles.get();
+    }
     const bool        with_nodes  = nodes_are_slaves(surface);
     const std::size_t n_particles = cloud ? cloud->size() : 0;
     if (!with_nodes && n_particles == 0)
@@ -1405,9 +1491,14 @@ namespace hyfrac
         PendingWork    w;
         std::copy_n(beyond_spring, 3, w.force);
         w.particle = !is_node;
-        w.slave    = (is_node ? nodes[h.slave].rank == rank : h.rank == rank)
-                       ? (is_node ? nodes[h.slave].local : j)
-                       : none;
+        if (is_node)
+          w.slave = nodes[h.slave].rank == rank ? nodes[h.slave].local : none;
+        else if (gathered)
+          w.slave = j >= particle_begin[rank] && j < particle_begin[rank + 1]
+                      ? j - particle_begin[rank]
+                      : none;
+        else
+          w.slave = h.rank == rank ? j : none;
         if (w.slave != none)
           pending_before += beyond_spring[0] * vs[0] + beyond_spring[1] * vs[1]
                             + beyond_spring[2] * vs[2];
@@ -1451,6 +1542,8 @@ namespace hyfrac
       cloud->surface_offset = std::move(particle_offset);
       cloud->surface_gap    = std::move(particle_gap);
     }
+    if (gathered)
+      scatter_particle_results(*local_cloud);
     if (parallel_run)
     {
       reactions.compress(VectorOperation::add);

@@ -1,18 +1,97 @@
 #include <algorithm>
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/parallel.h>
+#include <hyfrac/base/all_gather.h>
 #include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/contact/ground.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/particles/debris.h>
 #include <hyfrac/solid/solid_model.h>
+#include <numeric>
 #include <sstream>
 #include <unordered_map>
 
 namespace hyfrac
 {
   using namespace dealii;
+
+  namespace
+  {
+    double
+    distance(const double *a, const double *b)
+    {
+      double r2 = 0;
+      for (unsigned int d = 0; d < 3; ++d)
+        r2 += std::pow(a[d] - b[d], 2);
+      return std::sqrt(r2);
+    }
+
+    /// Points near a set of births in a hashed grid of cells of a given
+    /// width, over the births' box grown by that width: the points within
+    /// the width of a birth are in its cell or the 26 around it. The box
+    /// of the births is small, so this is cheap even in a big cloud.
+    class NearbyGrid
+    {
+    public:
+      NearbyGrid(const std::vector<ParticleCloud::Birth> &births,
+                 const double                             width)
+          : width(width)
+      {
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          lower[d] = upper[d] = births[0].position[d];
+          for (const auto &b : births)
+          {
+            lower[d] = std::min(lower[d], b.position[d] - width);
+            upper[d] = std::max(upper[d], b.position[d] + width);
+          }
+        }
+      }
+
+      void
+      insert_if_near(const double *x, const unsigned int i)
+      {
+        for (unsigned int d = 0; d < 3; ++d)
+          if (!(x[d] >= lower[d] && x[d] <= upper[d]))
+            return;
+        constexpr int none[3] = {0, 0, 0};
+        cells[key(x, none)].push_back(i);
+      }
+
+      template <typename F>
+      void
+      for_each_near(const double *x, const F &f) const
+      {
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx)
+            {
+              const int  shift[3] = {dx, dy, dz};
+              const auto cell     = cells.find(key(x, shift));
+              if (cell != cells.end())
+                for (const unsigned int i : cell->second)
+                  f(i);
+            }
+      }
+
+    private:
+      std::uint64_t
+      key(const double *x, const int (&shift)[3]) const
+      {
+        std::uint64_t k = 0;
+        for (unsigned int d = 0; d < 3; ++d)
+          k = k * 2097152
+              + std::uint64_t(std::floor((x[d] - lower[d]) / width) + shift[d]
+                              + 1)
+                  % 2097152;
+        return k;
+      }
+
+      double width, lower[3], upper[3];
+      std::unordered_map<std::uint64_t, std::vector<unsigned int>> cells;
+    };
+  } // namespace
 
   void
   Debris::declare_parameters(ParameterHandler &prm)
@@ -132,127 +211,190 @@ namespace hyfrac
   {
     if (births.empty())
       return;
-    ParticleCloud    &c     = particles;
-    const std::size_t first = c.size();
+    // Every rank has every birth: the decisions below (lift, merge, radius)
+    // are taken identically everywhere; each birth is then added by the
+    // rank of its slab, and each energy booked by one rank.
+    ParticleCloud     &c     = particles;
+    const std::size_t  first = c.size();
+    const unsigned int rank
+      = exchange ? Utilities::MPI::this_mpi_process(exchange_communicator) : 0;
 
     // A birth inside the ground starts on it.
-    std::vector<ParticleCloud::Birth> lifted  = births;
-    double                            largest = 0;
-    for (auto &b : lifted)
+    std::vector<ParticleCloud::Birth> lifted = births;
+    std::vector<unsigned int>         owner(lifted.size(), rank);
+    double                            largest_birth = 0;
+    for (std::size_t k = 0; k < lifted.size(); ++k)
     {
+      auto                       &b      = lifted[k];
       const std::array<double, 3> before = b.position;
       // The spring energy the node held is booked by the caller, who sees
       // the ground's springs before and after the conversion.
       ground.lift_out(b.position.data(), b.mass);
-      for (unsigned int d = 0; d < 3; ++d)
-        birth_contact_loss += b.mass * gravity[d] * (b.position[d] - before[d]);
-      largest = std::max(largest, b.radius);
+      if (exchange)
+        owner[k] = exchange->owner(b.position.data());
+      if (owner[k] == rank)
+        for (unsigned int d = 0; d < 3; ++d)
+          birth_contact_loss
+            += b.mass * gravity[d] * (b.position[d] - before[d]);
+      largest_birth = std::max(largest_birth, b.radius);
     }
-    for (std::size_t i = 0; i < first; ++i)
-      largest = std::max(largest, c.radius[i]);
 
-    // Particles near the births, in a hashed grid of cells as wide as the
-    // largest radius could reach (the births' box is small: this is cheap
-    // even in a big cloud).
-    const double width = 2 * largest;
-    double       lower[3], upper[3];
-    for (unsigned int d = 0; d < 3; ++d)
+    // The nearest surface of an existing particle to each birth, over the
+    // ranks (ties: the smaller id). A birth must not overlap one: the
+    // soft-sphere repulsion of a deep overlap holds about K r^3, more than
+    // the kinetic energy of a whole scene. Only the particles that a birth
+    // could overlap matter (closer than the sum of the radii), so each
+    // rank's hashed grid has cells as wide as its own largest radius
+    // could reach.
+    struct Nearest
     {
-      lower[d] = upper[d] = lifted[0].position[d];
-      for (const auto &b : lifted)
+      double        gap;
+      std::uint64_t id;
+      unsigned int  rank, index;
+    };
+    std::vector<Nearest> nearest(lifted.size(),
+                                 {std::numeric_limits<double>::max(),
+                                  ~std::uint64_t(0),
+                                  0,
+                                  numbers::invalid_unsigned_int});
+    {
+      double largest = largest_birth;
+      for (std::size_t i = 0; i < first; ++i)
+        largest = std::max(largest, c.radius[i]);
+      NearbyGrid grid(lifted, 2 * largest);
+      for (std::size_t i = 0; i < first; ++i)
+        grid.insert_if_near(&c.position[3 * i], i);
+      for (std::size_t k = 0; k < lifted.size(); ++k)
+        grid.for_each_near(lifted[k].position.data(),
+                           [&](const unsigned int j)
+                           {
+                             const double g
+                               = distance(lifted[k].position.data(),
+                                          &c.position[3 * j])
+                                 - c.radius[j];
+                             Nearest &n = nearest[k];
+                             if (g < n.gap || (g == n.gap && c.id[j] < n.id))
+                               n = {g, c.id[j], rank, j};
+                           });
+      if (exchange)
       {
-        lower[d] = std::min(lower[d], b.position[d] - width);
-        upper[d] = std::max(upper[d], b.position[d] + width);
+        const std::vector<Nearest> all
+          = all_gather_records(exchange_communicator, nearest);
+        for (std::size_t r = 0; r < all.size() / lifted.size(); ++r)
+          for (std::size_t k = 0; k < lifted.size(); ++k)
+          {
+            const Nearest &n = all[r * lifted.size() + k];
+            if (n.gap < nearest[k].gap
+                || (n.gap == nearest[k].gap && n.id < nearest[k].id))
+              nearest[k] = n;
+          }
       }
     }
-    const auto key = [&](const double *x, const int(&shift)[3])
-    {
-      std::uint64_t k = 0;
-      for (unsigned int d = 0; d < 3; ++d)
-        k = k * 2097152
-            + std::uint64_t(std::floor((x[d] - lower[d]) / width) + shift[d]
-                            + 1)
-                % 2097152;
-      return k;
-    };
-    std::unordered_map<std::uint64_t, std::vector<unsigned int>> grid;
-    const int  none[3] = {0, 0, 0};
-    const auto insert  = [&](const unsigned int i)
-    { grid[key(&c.position[3 * i], none)].push_back(i); };
-    for (std::size_t i = 0; i < first; ++i)
-    {
-      bool inside = true;
-      for (unsigned int d = 0; d < 3; ++d)
-        inside = inside && c.position[3 * i + d] >= lower[d]
-                 && c.position[3 * i + d] <= upper[d];
-      if (inside)
-        insert(i);
-    }
 
-    for (auto &b : lifted)
+    // A birth that joins a particle (or an earlier birth) of @p mass,
+    // @p volume, velocity @p v, position @p x and reference position @p X;
+    // @p book: this rank books the energies.
+    const auto merge = [&](double                     &mass,
+                           double                     &volume,
+                           double                     *v,
+                           const double               *x,
+                           const double               *X,
+                           const ParticleCloud::Birth &b,
+                           const bool                  book)
     {
-      // The nearest surface of another particle: a birth must not overlap
-      // one (the soft-sphere repulsion of a deep overlap holds about K r^3,
-      // more than the kinetic energy of a whole scene).
-      double       gap     = std::numeric_limits<double>::max();
-      unsigned int nearest = numbers::invalid_unsigned_int;
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx)
+      const double total          = mass + b.mass;
+      double       kinetic_before = 0, kinetic_after = 0;
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        const double joint = (mass * v[d] + b.mass * b.velocity[d]) / total;
+        kinetic_before += 0.5
+                          * (mass * std::pow(v[d], 2)
+                             + b.mass * b.velocity[d] * b.velocity[d]);
+        kinetic_after += 0.5 * total * joint * joint;
+        if (book)
+          birth_contact_loss
+            += b.mass * gravity[d]
+               * ((x[d] - X[d]) - (b.position[d] - b.reference_position[d]));
+        v[d] = joint;
+      }
+      if (book)
+        birth_contact_loss += kinetic_before - kinetic_after;
+      mass = total;
+      volume += b.volume;
+    };
+
+    // In birth order, against the existing particles and the births kept
+    // before it (those win ties in that order).
+    std::vector<bool> kept(lifted.size(), false);
+    NearbyGrid        kept_grid(lifted, 2 * largest_birth);
+    for (std::size_t k = 0; k < lifted.size(); ++k)
+    {
+      auto        &b       = lifted[k];
+      double       gap     = nearest[k].gap;
+      unsigned int earlier = numbers::invalid_unsigned_int;
+      kept_grid.for_each_near(
+        b.position.data(),
+        [&](const unsigned int m)
+        {
+          const double g
+            = distance(b.position.data(), lifted[m].position.data())
+              - lifted[m].radius;
+          if (g < gap
+              || (g == gap && earlier != numbers::invalid_unsigned_int
+                  && m < earlier))
           {
-            const int  shift[3] = {dx, dy, dz};
-            const auto cell     = grid.find(key(b.position.data(), shift));
-            if (cell == grid.end())
-              continue;
-            for (const unsigned int j : cell->second)
-            {
-              double r2 = 0;
-              for (unsigned int d = 0; d < 3; ++d)
-                r2 += std::pow(b.position[d] - c.position[3 * j + d], 2);
-              const double g = std::sqrt(r2) - c.radius[j];
-              if (g < gap || (g == gap && j < nearest))
-              {
-                gap     = g;
-                nearest = j;
-              }
-            }
+            gap     = g;
+            earlier = m;
           }
+        });
       if (gap < 0.25 * b.radius)
       {
         // Too deep inside another particle (nodes of a crushed element
         // come within a fraction of an edge): it joins that one, with its
         // mass, volume and momentum. The kinetic energy of their relative
-        // motion and the change of gravity's work are booked as lost.
-        const unsigned int j              = nearest;
-        const double       total          = c.mass[j] + b.mass;
-        double             kinetic_before = 0, kinetic_after = 0;
-        for (unsigned int d = 0; d < 3; ++d)
+        // motion and the change of gravity's work are booked as lost, by
+        // the rank that holds (or will hold) the one joined.
+        const bool into_birth = earlier != numbers::invalid_unsigned_int;
+        const bool here
+          = into_birth ? owner[earlier] == rank : nearest[k].rank == rank;
+        std::uint64_t joined_id = nearest[k].id;
+        if (into_birth)
         {
-          const double v
-            = (c.mass[j] * c.velocity[3 * j + d] + b.mass * b.velocity[d])
-              / total;
-          kinetic_before += 0.5
-                            * (c.mass[j] * std::pow(c.velocity[3 * j + d], 2)
-                               + b.mass * b.velocity[d] * b.velocity[d]);
-          kinetic_after += 0.5 * total * v * v;
-          birth_contact_loss
-            += b.mass * gravity[d]
-               * ((c.position[3 * j + d] - c.reference_position[3 * j + d])
-                  - (b.position[d] - b.reference_position[d]));
-          c.velocity[3 * j + d] = v;
+          auto &t   = lifted[earlier];
+          joined_id = t.id;
+          merge(t.mass,
+                t.volume,
+                t.velocity.data(),
+                t.position.data(),
+                t.reference_position.data(),
+                b,
+                here);
         }
-        birth_contact_loss += kinetic_before - kinetic_after;
-        c.mass[j] = total;
-        c.volume[j] += b.volume;
+        else if (here)
+        {
+          const unsigned int j = nearest[k].index;
+          merge(c.mass[j],
+                c.volume[j],
+                &c.velocity[3 * j],
+                &c.position[3 * j],
+                &c.reference_position[3 * j],
+                b,
+                true);
+        }
         c.merged_id.push_back(b.id);
-        c.merged_into.push_back(c.id[j]);
+        c.merged_into.push_back(joined_id);
         ++n_merged;
         continue;
       }
       b.radius = std::min(b.radius, gap);
-      c.add({b});
-      insert(c.size() - 1);
+      kept[k]  = true;
+      kept_grid.insert_if_near(b.position.data(), k);
     }
+    std::vector<ParticleCloud::Birth> mine;
+    for (std::size_t k = 0; k < lifted.size(); ++k)
+      if (kept[k] && owner[k] == rank)
+        mine.push_back(lifted[k]);
+    c.add(mine);
     md.initialize_particles(c, first, bulk_modulus_of_body, density_of_body);
     md.invalidate();
     exchange_stale = true;
@@ -400,6 +542,13 @@ namespace hyfrac
     }
   }
 
+  template <typename T>
+  T
+  Debris::summed(const T value) const
+  {
+    return exchange ? Utilities::MPI::sum(value, exchange_communicator) : value;
+  }
+
   Debris::Report
   Debris::report(const Tensor<1, 3> &gravity,
                  const Ground       &ground,
@@ -441,7 +590,88 @@ namespace hyfrac
     r.gravity_work += removed_gravity_work;
     r.momentum += lost_momentum;
     r.mass += lost_mass;
+    r.n_particles        = c.size();
+    r.n_lost             = n_lost;
+    r.lost_mass          = lost_mass;
+    r.birth_contact_loss = birth_contact_loss;
+    if (exchange)
+    {
+      // One reduction for the sums.
+      const std::vector<double> mine = {r.kinetic_energy,
+                                        r.interaction_work,
+                                        r.friction_work,
+                                        r.gravity_work,
+                                        r.mass,
+                                        r.spring_energy,
+                                        r.lost_mass,
+                                        r.birth_contact_loss,
+                                        double(r.n_particles),
+                                        double(r.n_lost),
+                                        r.momentum[0],
+                                        r.momentum[1],
+                                        r.momentum[2]};
+      std::vector<double>       sums(mine.size());
+      Utilities::MPI::sum(mine, exchange_communicator, sums);
+      r.kinetic_energy     = sums[0];
+      r.interaction_work   = sums[1];
+      r.friction_work      = sums[2];
+      r.gravity_work       = sums[3];
+      r.mass               = sums[4];
+      r.spring_energy      = sums[5];
+      r.lost_mass          = sums[6];
+      r.birth_contact_loss = sums[7];
+      r.n_particles        = static_cast<std::size_t>(sums[8]);
+      r.n_lost             = static_cast<unsigned int>(sums[9]);
+      for (unsigned int d = 0; d < 3; ++d)
+        r.momentum[d] = sums[10 + d];
+      r.max_penetration
+        = Utilities::MPI::max(r.max_penetration, exchange_communicator);
+    }
     return r;
+  }
+
+  Tensor<1, 3>
+  Debris::momentum() const
+  {
+    const ParticleCloud &c = particles;
+    Tensor<1, 3>         p;
+    for (std::size_t i = 0; i < c.size(); ++i)
+      for (unsigned int d = 0; d < 3; ++d)
+        p[d] += c.mass[i] * c.velocity[3 * i + d];
+    for (unsigned int d = 0; d < 3; ++d)
+      p[d] = summed(p[d]);
+    return p;
+  }
+
+  double
+  Debris::potential_energy() const
+  {
+    return summed(
+      md.potential_energy(particles, exchange ? &ghost_particles : nullptr));
+  }
+
+  const ParticleCloud &
+  Debris::all_particles() const
+  {
+    if (!exchange)
+      return particles;
+    std::vector<unsigned int> every(particles.size());
+    std::iota(every.begin(), every.end(), 0u);
+    ParticleCloud unsorted;
+    unsorted.append_records(
+      all_gather_records(exchange_communicator, particles.records(every)));
+    every.resize(unsorted.size());
+    std::iota(every.begin(), every.end(), 0u);
+    std::sort(every.begin(),
+              every.end(),
+              [&](const unsigned int a, const unsigned int b)
+              { return unsorted.id[a] < unsorted.id[b]; });
+    gathered = ParticleCloud();
+    gathered.append_records(unsorted.records(every));
+    // Every rank keeps every merge.
+    gathered.merged_id   = particles.merged_id;
+    gathered.merged_into = particles.merged_into;
+    return gathered;
   }
 
   template <typename Archive, typename Self>
@@ -499,5 +729,8 @@ namespace hyfrac
   {
     transfer(in, *this);
     md.invalidate();
+    // Each rank holds its own particles again: the slabs and ghosts are
+    // found anew at the next step.
+    exchange_stale = true;
   }
 } // namespace hyfrac

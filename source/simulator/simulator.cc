@@ -339,6 +339,9 @@ namespace hyfrac
     {
       fracture_model->initialize(*solid_model, *boundary_surface);
       debris_cloud->initialize(*solid_model);
+      // Under MPI each rank moves the particles of its slab of space.
+      if (Utilities::MPI::n_mpi_processes(communicator) > 1)
+        debris_cloud->distribute(communicator);
     }
     else
     {
@@ -631,6 +634,7 @@ namespace hyfrac
                                  *boundary_surface,
                                  debris_cloud ? &debris_cloud->cloud()
                                               : nullptr,
+                                 debris_cloud && debris_cloud->distributed(),
                                  previous_step,
                                  0.5 * (previous_step + next_step));
   }
@@ -698,11 +702,7 @@ namespace hyfrac
           += solid.mass.local_element(i) * solid.velocity.local_element(i);
       for (unsigned int d = 0; d < 3; ++d)
         p[d] = Utilities::MPI::sum(p[d], communicator);
-      const ParticleCloud &c = debris_cloud->cloud();
-      for (std::size_t i = 0; i < c.size(); ++i)
-        for (unsigned int d = 0; d < 3; ++d)
-          p[d] += c.mass[i] * c.velocity[3 * i + d];
-      return p;
+      return p + debris_cloud->momentum();
     };
     if (!fracture_model->collect_failures(solid))
       return;
@@ -831,10 +831,16 @@ namespace hyfrac
           fastest_particle_body = c.body[i];
         }
       }
-      // Every rank holds every particle: one share each.
-      kinetic += particles / Utilities::MPI::n_mpi_processes(communicator);
+      // Under MPI each rank holds its own particles (Debris::distribute).
+      kinetic += particles;
     }
-    kinetic = Utilities::MPI::sum(kinetic, communicator);
+    {
+      const std::vector<double> mine = {kinetic, debris_work};
+      std::vector<double>       sums(2);
+      Utilities::MPI::sum(mine, communicator, sums);
+      kinetic     = sums[0];
+      debris_work = sums[1];
+    }
     // Gravity can have done at most M |g| (v0 t + |g| t^2 / 2) by now.
     const double g = gravity.norm(), t = current_time;
     const double budget
@@ -843,8 +849,20 @@ namespace hyfrac
         + std::abs(constraints.work(solid)) + std::abs(debris_work);
     if (std::isfinite(kinetic) && kinetic <= energy_growth_limit * budget)
       return;
-    // The same decision on every rank: particles are on all of them, nodes
-    // are not.
+    // The same decision on every rank: the fastest particle and node of
+    // any rank.
+    struct FastestParticle
+    {
+      double       speed2;
+      unsigned int body;
+    } particle{fastest_particle, fastest_particle_body};
+    for (const FastestParticle &f :
+         all_gather_records(communicator,
+                            std::vector<FastestParticle>{particle}))
+      if (f.speed2 > particle.speed2)
+        particle = f;
+    fastest_particle      = particle.speed2;
+    fastest_particle_body = particle.body;
     if (fastest_particle > 0
         && !(fastest_particle <= Utilities::MPI::max(fastest, communicator)))
     {
@@ -928,7 +946,6 @@ namespace hyfrac
 
     if (debris_cloud)
     {
-      // Every rank holds all particles: no sums over ranks.
       const Debris::Report d = debris_cloud->report(gravity, ground, step);
       b.kinetic_energy += d.kinetic_energy;
       b.external_work += d.gravity_work;
@@ -937,10 +954,13 @@ namespace hyfrac
       b.max_penetration = std::max(b.max_penetration, d.max_penetration);
       b.momentum += d.momentum;
       b.particle_mass           = d.mass;
+      b.n_particles             = d.n_particles;
+      b.n_lost_particles        = d.n_lost;
+      b.lost_particle_mass      = d.lost_mass;
       b.debris_interaction_work = d.interaction_work;
       b.conversion_loss
         = Utilities::MPI::sum(fracture_model->conversion_loss(), communicator)
-          + debris_cloud->birth_contact_loss + conversion_contact_loss;
+          + d.birth_contact_loss + conversion_contact_loss;
     }
 
     if (boundary_surface)
@@ -995,9 +1015,8 @@ namespace hyfrac
     if (!solid_model->failed.empty())
     {
       stats.add("failed elements", solid_model->n_failed_elements());
-      const FragmentCensus census
-        = FragmentCensus::take(*solid_model,
-                               debris_cloud ? &debris_cloud->cloud() : nullptr);
+      const FragmentCensus census = FragmentCensus::take(
+        *solid_model, debris_cloud ? &debris_cloud->all_particles() : nullptr);
       stats.add("fragments", census.piece_mass.size());
       stats.add("large fragments (>= 1 % of the mass)",
                 census.n_pieces_of_at_least(0.01 * initial_mass));
@@ -1011,12 +1030,12 @@ namespace hyfrac
     if (debris_cloud)
     {
       const Debris &debris = *debris_cloud;
-      stats.add("particles", debris.cloud().size());
-      stats.add("lost particles", debris.n_lost);
+      stats.add("particles", b.n_particles);
+      stats.add("lost particles", b.n_lost_particles);
       stats.add("merged births", debris.n_merged);
       stats.add("mesh mass (kg)", b.mesh_mass);
       stats.add("particle mass (kg)", b.particle_mass);
-      stats.add("lost mass (kg)", debris.lost_mass);
+      stats.add("lost mass (kg)", b.lost_particle_mass);
       stats.add("mass error (relative)",
                 (b.mesh_mass + b.particle_mass - initial_mass) / initial_mass);
       double               particle_kinetic = 0;
@@ -1025,9 +1044,10 @@ namespace hyfrac
         for (unsigned int d = 0; d < 3; ++d)
           particle_kinetic
             += 0.5 * c.mass[i] * c.velocity[3 * i + d] * c.velocity[3 * i + d];
+      if (debris.distributed())
+        particle_kinetic = Utilities::MPI::sum(particle_kinetic, communicator);
       stats.add("particle kinetic energy (J)", particle_kinetic);
-      stats.add("debris potential energy (J)",
-                debris.dynamics().potential_energy(c));
+      stats.add("debris potential energy (J)", debris.potential_energy());
       stats.add("debris interaction work (J)", b.debris_interaction_work);
       stats.add("conversion energy loss (J)", b.conversion_loss);
       stats.add("conversion momentum error (kg m/s)",
@@ -1053,7 +1073,7 @@ namespace hyfrac
       v.update_ghost_values();
       if (debris_cloud)
       {
-        const ParticleCloud &c = debris_cloud->cloud();
+        const ParticleCloud &c = debris_cloud->all_particles();
         std::vector<double>  pv(c.velocity);
         for (std::size_t i = 0; i < c.size(); ++i)
           for (unsigned int d = 0; d < 3; ++d)

@@ -60,10 +60,10 @@ namespace hyfrac
    * narrow phase runs every step on the candidates. Both are linear in the
    * number of slaves and segments and run on all threads; contacts are
    * applied in slave order, so the result does not depend on the number of
-   * threads. Under MPI every rank sees every slave (the surface nodes are
-   * gathered, the particles are replicated) and tests them against its own
-   * segments; the contacts found are gathered and each slave keeps the same
-   * one on every rank (doc/contact.md: what this costs).
+   * threads. Under MPI every rank sees every slave (the surface nodes and
+   * the particles of a distributed cloud are gathered) and tests them
+   * against its own segments; the contacts found are gathered and each slave
+   * keeps the same one on every rank (doc/contact.md: what this costs).
    */
   class SurfaceContact
   {
@@ -86,13 +86,15 @@ namespace hyfrac
     /**
      * Adds the contact forces of step n to the forces of the slave nodes,
      * of the particles of @p cloud (may be null) and of the segments'
-     * nodes. @p previous_step brought the points where they are;
-     * @p dt_average is the velocity update's step.
+     * nodes. @p cloud_is_distributed: each rank holds its own particles
+     * (Debris::distribute), not all of them. @p previous_step brought the
+     * points where they are; @p dt_average is the velocity update's step.
      */
     void
     add_forces(SolidModel            &solid,
                const BoundarySurface &surface,
                ParticleCloud         *cloud,
+               const bool             cloud_is_distributed,
                const double           previous_step,
                const double           dt_average);
 
@@ -303,6 +305,18 @@ namespace hyfrac
     std::vector<double> element_step;
 
     std::vector<NodeSlave> nodes; ///< this step's, in rank order
+    /// A distributed cloud's particles as this step's slaves, gathered
+    /// from every rank in rank order (position, velocity, mass, contact
+    /// state; the force starts at zero), rank r's from
+    /// particle_begin[r] on.
+    std::shared_ptr<ParticleCloud> gathered_particles;
+    std::vector<unsigned int>      particle_begin;
+    void
+    gather_particle_slaves(const MPI_Comm       communicator,
+                           const ParticleCloud &cloud);
+    /// The gathered particles' forces and contact states to their owner.
+    void
+    scatter_particle_results(ParticleCloud &cloud) const;
     /// The contact state of the owned nodes (see NodeSlave).
     std::vector<std::uint64_t> node_key;
     std::vector<double>        node_offset;

@@ -70,11 +70,24 @@ namespace hyfrac
     /// (ParticleExchange): the particles now held, the same on every rank,
     /// are cut to each rank's own. Slabs and ghosts are found again
     /// whenever the neighbour lists expire on some rank, or particles were
-    /// added or removed. (The simulator still runs the cloud replicated:
-    /// births, surface contact, output and checkpoints read every
-    /// particle on every rank; doc/debris.md.)
+    /// added or removed. Births go to the rank of their slab; report(),
+    /// momentum() and potential_energy() sum over the ranks; a checkpoint
+    /// holds each rank's own particles.
     void
     distribute(const MPI_Comm communicator);
+
+    bool
+    distributed() const
+    {
+      return exchange != nullptr;
+    }
+
+    /// Every particle of every rank, on every rank: the cloud itself unless
+    /// distributed; then a gathered copy in the order of the ids (the same
+    /// order whatever the number of ranks), for output and the fragment
+    /// census, not for a step.
+    const ParticleCloud &
+    all_particles() const;
 
     /// The ghosts of this rank (empty unless distributed).
     const GhostParticles &
@@ -95,16 +108,21 @@ namespace hyfrac
     void
     integrate(const double dt_average, const double dt_next);
 
-    /// Energies and momentum of the particles (every rank holds them all).
+    /// Energies, momentum and counts of the particles, summed over the
+    /// ranks.
     struct Report
     {
-      double               kinetic_energy   = 0;
-      double               interaction_work = 0;
-      double               friction_work    = 0;
-      double               gravity_work     = 0;
-      double               mass             = 0;
-      double               spring_energy    = 0;
-      double               max_penetration  = 0;
+      std::size_t          n_particles        = 0;
+      unsigned int         n_lost             = 0;
+      double               lost_mass          = 0;
+      double               birth_contact_loss = 0;
+      double               kinetic_energy     = 0;
+      double               interaction_work   = 0;
+      double               friction_work      = 0;
+      double               gravity_work       = 0;
+      double               mass               = 0;
+      double               spring_energy      = 0;
+      double               max_penetration    = 0;
       dealii::Tensor<1, 3> momentum;
     };
     /// @p step the velocity update's step (the leapfrog energy, as for the
@@ -113,6 +131,15 @@ namespace hyfrac
     report(const dealii::Tensor<1, 3> &gravity,
            const Ground               &ground,
            const double                step) const;
+
+    /// sum m v of the particles (v the leapfrog's v_{n-1/2}), over the
+    /// ranks.
+    dealii::Tensor<1, 3>
+    momentum() const;
+
+    /// The pair potential energy of the cloud, over the ranks (J).
+    double
+    potential_energy() const;
 
     const ParticleCloud &
     cloud() const
@@ -135,15 +162,9 @@ namespace hyfrac
       return md;
     }
 
-    /// Particles that left the region so far, their mass (kg), and the
-    /// kinetic energy and work they took with them (J), momentum (kg m/s).
-    unsigned int n_lost = 0;
-    /// Births that joined an existing particle (see add()).
-    unsigned int         n_merged           = 0;
-    double               birth_contact_loss = 0;
-    double               lost_mass          = 0;
-    double               lost_energy        = 0;
-    dealii::Tensor<1, 3> lost_momentum;
+    /// Births that joined an existing particle (see add()); every rank
+    /// counts all of them.
+    unsigned int n_merged = 0;
 
     /// The state a restart needs: written into a checkpoint, read back.
     void
@@ -169,11 +190,26 @@ namespace hyfrac
     double              lower[3], upper[3];
     std::vector<double> bulk_modulus_of_body;
     std::vector<double> density_of_body;
-    /// The removed particles' share of interaction and friction work, J.
+    /// This rank's share (all of it unless distributed): the particles
+    /// that left the region so far, their mass (kg), the kinetic energy
+    /// and the work they took with them (J), their momentum (kg m/s); the
+    /// energy taken out by births (add()), J.
+    unsigned int         n_lost      = 0;
+    double               lost_mass   = 0;
+    double               lost_energy = 0;
+    dealii::Tensor<1, 3> lost_momentum;
+    double               birth_contact_loss       = 0;
     double               removed_interaction_work = 0;
     double               removed_friction_work    = 0;
     double               removed_gravity_work     = 0;
     dealii::Tensor<1, 3> gravity_now;
+    /// all_particles() of a distributed cloud.
+    mutable ParticleCloud gathered;
+
+    /// The sum of @p value over the ranks if distributed.
+    template <typename T>
+    T
+    summed(const T value) const;
   };
 } // namespace hyfrac
 

@@ -12,11 +12,8 @@ namespace hyfrac
    * as flat arrays, one entry per particle (three for vectors), so that the
    * molecular-dynamics loops stream through memory.
    *
-   * Every rank holds every particle and advances it identically (the cloud
-   * is replicated): births are exchanged once, forces need no
-   * communication, and the result does not depend on the number of ranks.
-   * Its cost does not shrink with more ranks; doc/debris.md says when that
-   * matters.
+   * A cloud holds the particles of one rank: under MPI those of its slab of
+   * space (Debris::distribute, ParticleExchange).
    */
   struct ParticleCloud
   {

@@ -98,8 +98,13 @@ namespace hyfrac
       double debris_interaction_work = 0;
       double conversion_loss         = 0;
       /// Of the mesh and the particles (including lost ones), kg.
-      double               mesh_mass     = 0;
-      double               particle_mass = 0;
+      double mesh_mass     = 0;
+      double particle_mass = 0;
+      /// Particles now and lost so far (out of the region), the lost ones'
+      /// mass (kg).
+      std::size_t          n_particles        = 0;
+      unsigned int         n_lost_particles   = 0;
+      double               lost_particle_mass = 0;
       dealii::Tensor<1, 3> momentum;
     };
     Balance
