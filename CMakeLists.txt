@@ -68,3 +68,8 @@ add_executable(md-benchmark EXCLUDE_FROM_ALL
   ${CMAKE_SOURCE_DIR}/contrib/benchmark/md_cloud.cc)
 target_link_libraries(md-benchmark hyfrac-core)
 deal_ii_setup_target(md-benchmark)
+# The same cloud in deal.II's ParticleHandler (the alternative the debris
+# issue names), for the comparison in doc/performance.md.
+add_executable(md-particle-handler EXCLUDE_FROM_ALL
+  ${CMAKE_SOURCE_DIR}/contrib/benchmark/md_particle_handler.cc)
+deal_ii_setup_target(md-particle-handler)
