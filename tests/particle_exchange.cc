@@ -9,6 +9,12 @@
 //    one rank at the end, particles changed rank, the positions agree with
 //    the replicated run to 1e-6 of the spacing, and total momentum is kept
 //    to 1e-13 of sum m|v|.
+//  - births into the decomposed cloud (deep inside particles of either
+//    rank: merges; beside one: a cut radius; two in one step close
+//    together: the second joins or is cut by the first; far from all:
+//    kept whole) give the same particles, bit for bit (ids, masses,
+//    volumes, radii, velocities), the same merges and the same booked
+//    energy (to 1e-12) as on one rank, and each rank adds some.
 // Reference: the replicated run (one rank's arithmetic), and conservation
 // of momentum by the symmetric pair force. The pair sums run in another
 // order when decomposed: the round-off differences (1.7e-15 spacings after
@@ -178,6 +184,109 @@ main(int argc, char **argv)
                       && copy.bulk_modulus == c.bulk_modulus;
     if (root)
       out << "records carry every value: " << (same ? "yes" : "no") << "\n";
+  }
+
+  // Births: decomposed against one rank's arithmetic.
+  {
+    const MPI_Comm       world = MPI_COMM_WORLD;
+    const auto           base  = lattice();
+    const double         sigma = base[0].radius;
+    dealii::Tensor<1, 3> gravity;
+    gravity[2] = -9.81;
+    std::mt19937                           random(11);
+    std::uniform_real_distribution<double> jitter(-1, 1);
+    std::vector<ParticleCloud::Birth>      births;
+    const auto                             born =
+      [&](const ParticleCloud::Birth &from, const std::array<double, 3> &offset)
+    {
+      ParticleCloud::Birth b = from;
+      b.id                   = 100000 + births.size();
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        b.position[d] += offset[d];
+        b.reference_position[d] = b.position[d] - 0.3 * sigma * (d + 1);
+        b.velocity[d]           = 3.0 * jitter(random);
+      }
+      births.push_back(b);
+    };
+    // Deep inside particles all over the cloud (both ranks' slabs).
+    for (std::size_t k = 0; k < base.size(); k += 97)
+      born(base[k], {{0.05 * sigma, -0.03 * sigma, 0.02 * sigma}});
+    // Below the lattice (z < 0): beside its bottom layer (a cut radius),
+    // far from it (whole), and pairs in one step: 0.1 and 1.5 radii apart.
+    for (std::size_t k = 0; k < 64; k += 9)
+    {
+      born(base[k], {{0, 0, -1.6 * sigma}});
+      born(base[k], {{0, 0, -8 * sigma}});
+      born(base[k], {{0, 0, -12 * sigma}});
+      born(base[k], {{0.1 * sigma, 0, -12 * sigma}});
+      born(base[k], {{0, 0, -16 * sigma}});
+      born(base[k], {{1.5 * sigma, 0, -16 * sigma}});
+    }
+    Debris one, split;
+    for (Debris *d : {&one, &split})
+    {
+      d->set_domain(dealii::Point<3>(-1, -1, -1),
+                    dealii::Point<3>(1, 1, 1),
+                    {K},
+                    {rho});
+      d->add(base, Ground(), gravity);
+    }
+    split.distribute(world);
+    const std::size_t before = split.cloud().size();
+    one.add(births, Ground(), gravity);
+    split.add(births, Ground(), gravity);
+    const bool added_here = split.cloud().size() > before;
+
+    const ParticleCloud                 &a = one.all_particles();
+    const ParticleCloud                 &b = split.all_particles();
+    std::map<std::uint64_t, std::size_t> at;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      at[a.id[i]] = i;
+    bool same = a.size() == b.size() && a.merged_id == b.merged_id
+                && a.merged_into == b.merged_into
+                && one.n_merged == split.n_merged;
+    for (std::size_t j = 0; j < b.size() && same; ++j)
+    {
+      const auto found = at.find(b.id[j]);
+      if (found == at.end())
+      {
+        same = false;
+        break;
+      }
+      const std::size_t i = found->second;
+      same                = a.mass[i] == b.mass[j] && a.volume[i] == b.volume[j]
+             && a.radius[i] == b.radius[j];
+      for (unsigned int d = 0; d < 3; ++d)
+        same = same && a.velocity[3 * i + d] == b.velocity[3 * j + d]
+               && a.position[3 * i + d] == b.position[3 * j + d];
+    }
+    std::size_t cut = 0;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      cut += a.id[i] >= 100000 && a.radius[i] < sigma;
+    const double loss_one = one.report(gravity, Ground(), 0).birth_contact_loss;
+    const double loss_split
+      = split.report(gravity, Ground(), 0).birth_contact_loss;
+    const bool every_rank
+      = dealii::Utilities::MPI::min(added_here ? 1 : 0, world) == 1;
+    if (root)
+    {
+      std::cout << "births " << births.size() << ": merged " << one.n_merged
+                << ", cut " << cut << ", booked " << loss_one << " J / "
+                << loss_split << " J" << std::endl;
+      out << "births decomposed as on one rank (particles bit for bit, "
+             "merges): "
+          << (same && one.n_merged > 0 && cut > 0 ? "yes" : "no") << "\n"
+          << "the same energy booked to 1e-12: "
+          << (loss_one != 0
+                  && std::abs(loss_split - loss_one)
+                       <= 1e-12 * std::abs(loss_one)
+                ? "yes"
+                : "no")
+          << "\n"
+          << "births added on every rank: " << (every_rank ? "yes" : "no")
+          << "\n";
+    }
   }
 
   unsigned int           moved_replicated = 0, moved = 0;
