@@ -629,9 +629,36 @@ namespace hyfrac
                                 const ParticleCloud *cloud) const
   {
     // Since its list was made, a node slave may move half the skin and a
-    // particle (listed with twice the margin) a whole skin. Every rank sees
-    // the same slaves: the same answer on every rank.
-    const std::size_t   n      = built_position.size() / 3;
+    // particle (listed with twice the margin) a whole skin. Each rank
+    // checks the slaves it owns (all of them on one rank, or the particles
+    // of a replicated cloud), and all take the answer of any.
+    const std::size_t n_built    = built_position.size() / 3;
+    std::size_t       first_node = 0, last_node = built_n_nodes;
+    std::size_t       first_particle = built_n_nodes, last_particle = n_built;
+    if (n_ranks > 1)
+    {
+      // The gathered nodes are in rank order.
+      const auto own = std::equal_range(
+        nodes.begin(),
+        nodes.begin() + built_n_nodes,
+        rank,
+        [](const auto &a, const auto &b)
+        {
+          if constexpr (std::is_same_v<std::decay_t<decltype(a)>, NodeSlave>)
+            return a.rank < b;
+          else
+            return a < b.rank;
+        });
+      first_node = own.first - nodes.begin();
+      last_node  = own.second - nodes.begin();
+      if (particles_gathered)
+      {
+        first_particle = built_n_nodes + particle_begin[rank];
+        last_particle  = built_n_nodes + particle_begin[rank + 1];
+      }
+    }
+    const std::size_t   n_own_nodes = last_node - first_node;
+    const std::size_t   n      = n_own_nodes + (last_particle - first_particle);
     const double        limit2 = 0.25 * skin * skin;
     std::vector<double> beyond
       = in_order<double>(n,
@@ -639,8 +666,12 @@ namespace hyfrac
                              const std::size_t    end,
                              std::vector<double> &out)
                          {
-                           for (std::size_t i = begin; i < end; ++i)
+                           for (std::size_t k = begin; k < end; ++k)
                            {
+                             const std::size_t i
+                               = k < n_own_nodes
+                                   ? first_node + k
+                                   : first_particle + (k - n_own_nodes);
                              const double *p  = slave_position(cloud, i);
                              double        d2 = 0;
                              for (unsigned int d = 0; d < 3; ++d)
@@ -653,7 +684,7 @@ namespace hyfrac
                              }
                            }
                          });
-    if (!beyond.empty())
+    if (!beyond.empty() && n_ranks == 1)
       return true;
     // The segments, half the skin since the full build (the grid holds them
     // where they were then): each rank tracks its own surface nodes, and
@@ -679,7 +710,9 @@ namespace hyfrac
         solid.surface_nodes.size(),
         std::size_t(4096));
     if (n_ranks > 1)
-      beyond_nodes = Utilities::MPI::max(beyond_nodes, solid.communicator);
+      beyond_nodes
+        = Utilities::MPI::max(beyond_nodes + unsigned(!beyond.empty()),
+                              solid.communicator);
     return beyond_nodes > 0;
   }
 
@@ -1337,6 +1370,7 @@ namespace hyfrac
     // state go back to its owner at the end.
     const bool     gathered = local_cloud && cloud_is_distributed;
     ParticleCloud *cloud    = local_cloud;
+    particles_gathered      = gathered;
     if (gathered)
     {
       gather_particle_slaves(solid.communicator, *local_cloud);
@@ -1450,7 +1484,13 @@ namespace hyfrac
         particle_offset[j] = offset;
         particle_gap[j]    = std::min(gap, 0.0);
       }
-      if (gap >= 0)
+      // The force is this rank's to apply if it holds the slave (a copy of
+      // a replicated cloud's particle counts) or the segment.
+      const bool slave_here = is_node ? nodes[h.slave].rank == rank
+                                      : !gathered
+                                          || (j >= particle_begin[rank]
+                                              && j < particle_begin[rank + 1]);
+      if (gap >= 0 || (!slave_here && h.rank != rank))
         continue;
 
       const double mu = 1 / (1 / mass + h.point_inverse_mass);

@@ -311,6 +311,8 @@ namespace hyfrac
     /// particle_begin[r] on.
     std::shared_ptr<ParticleCloud> gathered_particles;
     std::vector<unsigned int>      particle_begin;
+    /// Whether this step's particles are gathered_particles.
+    bool particles_gathered = false;
     void
     gather_particle_slaves(const MPI_Comm       communicator,
                            const ParticleCloud &cloud);
