@@ -201,27 +201,48 @@ namespace hyfrac
     }
 
     /// Runs @p work(begin, end, out) over fixed chunks of [0, n) on all
-    /// threads and concatenates the outputs in chunk order: the same
-    /// result on any number of threads.
+    /// threads and concatenates the outputs in chunk order into @p all:
+    /// the same result on any number of threads. @p parts holds the
+    /// chunks' outputs; kept from one call to the next (with @p all), they
+    /// keep their memory: no vector grows again at every step.
     template <typename Item, typename Work>
-    std::vector<Item>
-    in_order(const std::size_t n, const Work &work)
+    void
+    in_order(const std::size_t               n,
+             const Work                     &work,
+             std::vector<std::vector<Item>> &parts,
+             std::vector<Item>              &all)
     {
-      constexpr std::size_t          chunk    = 512;
-      const std::size_t              n_chunks = (n + chunk - 1) / chunk;
-      std::vector<std::vector<Item>> parts(n_chunks);
+      constexpr std::size_t chunk    = 512;
+      const std::size_t     n_chunks = (n + chunk - 1) / chunk;
+      parts.resize(n_chunks);
       parallel::apply_to_subranges(
         std::size_t(0),
         n_chunks,
         [&](const std::size_t begin, const std::size_t end)
         {
           for (std::size_t k = begin; k < end; ++k)
+          {
+            parts[k].clear();
             work(k * chunk, std::min(n, (k + 1) * chunk), parts[k]);
+          }
         },
         std::size_t(1));
-      std::vector<Item> all;
-      for (auto &part : parts)
-        all.insert(all.end(), part.begin(), part.end());
+      std::size_t total = 0;
+      for (std::size_t k = 0; k < n_chunks; ++k)
+        total += parts[k].size();
+      all.clear();
+      all.reserve(total);
+      for (std::size_t k = 0; k < n_chunks; ++k)
+        all.insert(all.end(), parts[k].begin(), parts[k].end());
+    }
+
+    template <typename Item, typename Work>
+    std::vector<Item>
+    in_order(const std::size_t n, const Work &work)
+    {
+      std::vector<std::vector<Item>> parts;
+      std::vector<Item>              all;
+      in_order(n, work, parts, all);
       return all;
     }
   } // namespace
@@ -528,7 +549,7 @@ namespace hyfrac
       },
       std::size_t(2048));
     if (n_ranks > 1)
-      nodes = all_gather_records(solid.communicator, local);
+      all_gather_records(solid.communicator, local, nodes);
   }
 
   void
@@ -1157,16 +1178,16 @@ namespace hyfrac
     }
   }
 
-  std::vector<SurfaceContact::Hit>
+  void
   SurfaceContact::find_hits(const SolidModel    &solid,
                             const ParticleCloud *cloud,
-                            const double         previous_step) const
+                            const double         previous_step)
   {
     const double *const x        = solid.position.begin();
     const double *const v        = solid.velocity.begin();
     const double *const m        = solid.mass.begin();
     const std::size_t   n_slaves = candidate_start.size() - 1;
-    return in_order<Hit>(
+    in_order<Hit>(
       n_slaves,
       [&](const std::size_t begin, const std::size_t end, std::vector<Hit> &out)
       {
@@ -1351,7 +1372,9 @@ namespace hyfrac
           out.back().previous_gap
             = plane_gap(previous[3], previous[0], previous[1], previous[2]);
         }
-      });
+      },
+      hit_parts,
+      hits);
   }
 
   void
@@ -1404,12 +1427,13 @@ namespace hyfrac
     if (candidate_frame.size() != candidates.size()) // after a restart
       index_listed(surface);
     update_listed_frames(solid);
-    std::vector<Hit> hits = find_hits(solid, cloud, previous_step);
+    find_hits(solid, cloud, previous_step);
     if (n_ranks > 1)
     {
       // Every rank sees every hit and keeps, per slave, the nearest one
       // (ties: the smaller key): the same choice everywhere.
-      hits = all_gather_records(solid.communicator, hits);
+      own_hits.swap(hits);
+      all_gather_records(solid.communicator, own_hits, hits);
       std::stable_sort(hits.begin(),
                        hits.end(),
                        [](const Hit &a, const Hit &b)

@@ -8,10 +8,13 @@
 namespace hyfrac
 {
   /// The concatenation, in rank order, of every rank's @p mine (plain
-  /// records, sent as bytes: no serialisation).
+  /// records, sent as bytes: no serialisation), into @p all: a vector kept
+  /// from one call to the next keeps its memory.
   template <typename T>
-  std::vector<T>
-  all_gather_records(const MPI_Comm communicator, const std::vector<T> &mine)
+  void
+  all_gather_records(const MPI_Comm        communicator,
+                     const std::vector<T> &mine,
+                     std::vector<T>       &all)
   {
     static_assert(std::is_trivially_copyable_v<T>);
     int n_ranks;
@@ -21,7 +24,7 @@ namespace hyfrac
     MPI_Allgather(&bytes, 1, MPI_INT, counts.data(), 1, MPI_INT, communicator);
     for (int r = 0; r < n_ranks; ++r)
       offsets[r + 1] = offsets[r] + counts[r];
-    std::vector<T> all(offsets[n_ranks] / sizeof(T));
+    all.resize(offsets[n_ranks] / sizeof(T));
     MPI_Allgatherv(mine.data(),
                    bytes,
                    MPI_BYTE,
@@ -30,6 +33,14 @@ namespace hyfrac
                    offsets.data(),
                    MPI_BYTE,
                    communicator);
+  }
+
+  template <typename T>
+  std::vector<T>
+  all_gather_records(const MPI_Comm communicator, const std::vector<T> &mine)
+  {
+    std::vector<T> all;
+    all_gather_records(communicator, mine, all);
     return all;
   }
 } // namespace hyfrac

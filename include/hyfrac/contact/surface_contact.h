@@ -287,10 +287,14 @@ namespace hyfrac
                      const ParticleCloud   *cloud,
                      const bool             with_nodes,
                      const bool             patch);
-    std::vector<Hit>
-    find_hits(const SolidModel    &solid,
-              const ParticleCloud *cloud,
-              const double         previous_step) const;
+    /// This step's hits, one per slave in contact, in slave order.
+    void
+                                  find_hits(const SolidModel    &solid,
+                                            const ParticleCloud *cloud,
+                                            const double         previous_step);
+    std::vector<Hit>              hits;
+    std::vector<std::vector<Hit>> hit_parts;
+    std::vector<Hit>              own_hits; ///< before the gather (MPI)
     const double *
     slave_position(const ParticleCloud *cloud, const std::size_t i) const;
 
