@@ -516,16 +516,38 @@ namespace hyfrac
   }
 
   void
-  SurfaceContact::gather_node_slaves(const SolidModel &solid)
+  SurfaceContact::gather_node_slaves(const SolidModel &solid, const bool full)
   {
-    // On one rank the records are filled in place: no buffer of the size
-    // of the surface is made and freed at every step.
-    std::vector<NodeSlave>  local;
-    std::vector<NodeSlave> &out = n_ranks == 1 ? nodes : local;
-    out.resize(solid.surface_nodes.size());
+    const std::size_t         n_own        = solid.surface_nodes.size();
+    const MPI_Comm            communicator = solid.communicator;
+    std::vector<unsigned int> counts;
+    bool                      sparse = false;
+    if (n_ranks > 1)
+    {
+      counts = all_gather_records(communicator,
+                                  std::vector<unsigned int>{
+                                    static_cast<unsigned int>(n_own)});
+      sparse = !full && refresh_valid && counts == gathered_counts;
+    }
+    // The records are filled in place (on one rank, or between builds in
+    // this rank's block), else in a kept buffer for the all-gather: no
+    // buffer of the size of the surface is made and freed at every step.
+    NodeSlave *out;
+    if (n_ranks == 1)
+    {
+      nodes.resize(n_own);
+      out = nodes.data();
+    }
+    else if (sparse)
+      out = nodes.data() + node_begin[rank];
+    else
+    {
+      own_slaves.resize(n_own);
+      out = own_slaves.data();
+    }
     parallel::apply_to_subranges(
       std::size_t(0),
-      out.size(),
+      n_own,
       [&](const std::size_t begin, const std::size_t end)
       {
         for (std::size_t k = begin; k < end; ++k)
@@ -548,8 +570,62 @@ namespace hyfrac
         }
       },
       std::size_t(2048));
-    if (n_ranks > 1)
-      all_gather_records(solid.communicator, local, nodes);
+    nodes_current = true;
+    if (n_ranks == 1)
+      return;
+    if (!sparse)
+    {
+      all_gather_records(communicator, own_slaves, nodes);
+      gathered_counts = counts;
+      node_begin.assign(1, 0);
+      for (const unsigned int n : counts)
+        node_begin.push_back(node_begin.back() + n);
+      refresh_valid = false;
+      return;
+    }
+    send_slaves.resize(n_ranks);
+    for (unsigned int r = 0; r < n_ranks; ++r)
+    {
+      send_slaves[r].clear();
+      for (const unsigned int k : refresh_for[r])
+        send_slaves[r].push_back(out[k]);
+    }
+    std::vector<int>             received;
+    const std::vector<NodeSlave> arriving
+      = all_to_all_records(communicator, send_slaves, received);
+    std::size_t at = 0;
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      for (int m = 0; m < received[r]; ++m)
+        nodes[requested_from[r][m]] = arriving[at++];
+    nodes_current = false;
+  }
+
+  void
+  SurfaceContact::find_refresh_lists(const MPI_Comm communicator)
+  {
+    std::vector<std::vector<unsigned int>> requests(n_ranks);
+    requested_from.assign(n_ranks, {});
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+    {
+      const unsigned int owner = nodes[i].rank;
+      if (owner != rank && candidate_start[i] != candidate_start[i + 1])
+      {
+        requested_from[owner].push_back(i);
+        requests[owner].push_back(i - node_begin[owner]);
+      }
+    }
+    std::vector<int>                received;
+    const std::vector<unsigned int> asked
+      = all_to_all_records(communicator, requests, received);
+    refresh_for.assign(n_ranks, {});
+    std::size_t at = 0;
+    for (unsigned int r = 0; r < n_ranks; ++r)
+    {
+      refresh_for[r].assign(asked.begin() + at,
+                            asked.begin() + at + received[r]);
+      at += received[r];
+    }
+    refresh_valid = true;
   }
 
   void
@@ -1406,18 +1482,24 @@ namespace hyfrac
       // The search is skipped entirely: one body that cannot touch
       // itself, no debris.
       nodes.clear();
-      built = false;
+      built         = false;
+      refresh_valid = false;
       return;
     }
     if (with_nodes)
-      gather_node_slaves(solid);
+      gather_node_slaves(solid, false);
     else
+    {
       nodes.clear();
+      refresh_valid = false;
+    }
     // A build or a patch reads every segment's plane (the normals, the
     // filters); the narrow phase the listed segments' only.
     const Search state = search_state(solid, surface, cloud, with_nodes);
     if (state != Search::current)
     {
+      if (!nodes_current)
+        gather_node_slaves(solid, true);
       update_frames(solid, surface);
       build_candidates(
         solid, surface, cloud, with_nodes, state == Search::patch);
@@ -1433,22 +1515,42 @@ namespace hyfrac
       // Every rank sees every hit and keeps, per slave, the nearest one
       // (ties: the smaller key): the same choice everywhere.
       own_hits.swap(hits);
-      all_gather_records(solid.communicator, own_hits, hits);
-      std::stable_sort(hits.begin(),
-                       hits.end(),
-                       [](const Hit &a, const Hit &b)
-                       {
-                         if (a.slave != b.slave)
-                           return a.slave < b.slave;
-                         if (a.distance2 != b.distance2)
-                           return a.distance2 < b.distance2;
-                         return a.key < b.key;
-                       });
-      hits.erase(std::unique(hits.begin(),
-                             hits.end(),
-                             [](const Hit &a, const Hit &b)
-                             { return a.slave == b.slave; }),
-                 hits.end());
+      all_gather_records(solid.communicator, own_hits, gathered_hits);
+      // Each rank's hits come in slave order (one per slave at most): the
+      // gathered list is a few sorted runs, merged here (sorting the
+      // 152-byte records had been 4.5 % of a 2-rank contact scene's run).
+      std::vector<std::size_t> head, end;
+      for (std::size_t k = 0; k < gathered_hits.size(); ++k)
+        if (k == 0 || gathered_hits[k].slave <= gathered_hits[k - 1].slave)
+        {
+          if (k > 0)
+            end.push_back(k);
+          head.push_back(k);
+        }
+      end.push_back(gathered_hits.size());
+      const auto before = [](const Hit &a, const Hit &b)
+      {
+        if (a.slave != b.slave)
+          return a.slave < b.slave;
+        if (a.distance2 != b.distance2)
+          return a.distance2 < b.distance2;
+        return a.key < b.key;
+      };
+      hits.clear();
+      while (true)
+      {
+        std::size_t best = head.size();
+        for (std::size_t r = 0; r < head.size(); ++r)
+          if (head[r] < end[r]
+              && (best == head.size()
+                  || before(gathered_hits[head[r]], gathered_hits[head[best]])))
+            best = r;
+        if (best == head.size())
+          break;
+        const Hit &h = gathered_hits[head[best]++];
+        if (hits.empty() || hits.back().slave != h.slave)
+          hits.push_back(h);
+      }
     }
 
     const bool         parallel_run = n_ranks > 1;
@@ -1471,8 +1573,17 @@ namespace hyfrac
     {
       const bool        is_node = h.slave < nodes.size();
       const std::size_t j       = h.slave - nodes.size();
-      const double      mass = is_node ? nodes[h.slave].mass : cloud->mass[j];
-      const double *vs = is_node ? nodes[h.slave].v : &cloud->velocity[3 * j];
+      // The force is this rank's to apply if it holds the slave (a copy of
+      // a replicated cloud's particle counts) or the segment; other ranks'
+      // slaves without candidates here may have stale records.
+      const bool slave_here = is_node ? nodes[h.slave].rank == rank
+                                      : !gathered
+                                          || (j >= particle_begin[rank]
+                                              && j < particle_begin[rank + 1]);
+      if (!slave_here && h.rank != rank)
+        continue;
+      const double  mass = is_node ? nodes[h.slave].mass : cloud->mass[j];
+      const double *vs   = is_node ? nodes[h.slave].v : &cloud->velocity[3 * j];
       const std::uint64_t old_key
         = is_node ? nodes[h.slave].key : cloud->surface_key[j];
       const double old_offset
@@ -1508,13 +1619,7 @@ namespace hyfrac
         particle_offset[j] = offset;
         particle_gap[j]    = std::min(gap, 0.0);
       }
-      // The force is this rank's to apply if it holds the slave (a copy of
-      // a replicated cloud's particle counts) or the segment.
-      const bool slave_here = is_node ? nodes[h.slave].rank == rank
-                                      : !gathered
-                                          || (j >= particle_begin[rank]
-                                              && j < particle_begin[rank + 1]);
-      if (gap >= 0 || (!slave_here && h.rank != rank))
+      if (gap >= 0)
         continue;
 
       const double mu = 1 / (1 / mass + h.point_inverse_mass);
@@ -1608,6 +1713,8 @@ namespace hyfrac
     }
     if (gathered)
       scatter_particle_results(*local_cloud);
+    if (n_ranks > 1 && with_nodes && !refresh_valid)
+      find_refresh_lists(solid.communicator);
     if (parallel_run)
     {
       reactions.compress(VectorOperation::add);
@@ -1708,6 +1815,7 @@ namespace hyfrac
   SurfaceContact::load(CheckpointReader &in)
   {
     transfer(in, *this);
+    refresh_valid = false;
     // The listed frames are indexed again at the next step.
     candidate_frame.clear();
     listed_slots.clear();

@@ -1,53 +1,12 @@
 #include <algorithm>
 #include <deal.II/base/mpi.h>
+#include <hyfrac/base/all_gather.h>
 #include <hyfrac/particles/particle_cloud.h>
 #include <hyfrac/particles/particle_exchange.h>
 #include <limits>
 
 namespace hyfrac
 {
-  namespace
-  {
-    /// Sends parts[r] to rank r and returns what every rank sent here, in
-    /// rank order (with the counts received from each rank, in doubles).
-    std::vector<double>
-    all_to_all(const MPI_Comm                          communicator,
-               const std::vector<std::vector<double>> &parts,
-               std::vector<int>                       &received)
-    {
-      const int        ranks = parts.size();
-      std::vector<int> counts(ranks), send_at(ranks), receive_at(ranks);
-      for (int r = 0; r < ranks; ++r)
-        counts[r] = parts[r].size();
-      received.assign(ranks, 0);
-      MPI_Alltoall(
-        counts.data(), 1, MPI_INT, received.data(), 1, MPI_INT, communicator);
-      std::vector<double> out, in;
-      for (int r = 0; r < ranks; ++r)
-      {
-        send_at[r] = out.size();
-        out.insert(out.end(), parts[r].begin(), parts[r].end());
-      }
-      int total = 0;
-      for (int r = 0; r < ranks; ++r)
-      {
-        receive_at[r] = total;
-        total += received[r];
-      }
-      in.resize(total);
-      MPI_Alltoallv(out.data(),
-                    counts.data(),
-                    send_at.data(),
-                    MPI_DOUBLE,
-                    in.data(),
-                    received.data(),
-                    receive_at.data(),
-                    MPI_DOUBLE,
-                    communicator);
-      return in;
-    }
-  } // namespace
-
   ParticleExchange::ParticleExchange(const MPI_Comm communicator)
       : communicator(communicator)
       , rank(dealii::Utilities::MPI::this_mpi_process(communicator))
@@ -143,7 +102,7 @@ namespace hyfrac
       parts[r] = cloud.records(leaving[r]);
     std::vector<int>          counts;
     const std::vector<double> arriving
-      = all_to_all(communicator, parts, counts);
+      = all_to_all_records(communicator, parts, counts);
     cloud.keep_only(mine);
     cloud.append_records(arriving);
   }
@@ -176,7 +135,7 @@ namespace hyfrac
       }
     }
     const std::vector<double> in
-      = all_to_all(communicator, parts, receive_counts);
+      = all_to_all_records(communicator, parts, receive_counts);
     ghosts.largest_radius            = largest_radius;
     constexpr unsigned int per_ghost = 7;
     const std::size_t      n         = in.size() / per_ghost;
@@ -210,7 +169,8 @@ namespace hyfrac
         parts[r].push_back(cloud.pressure[i]);
       }
     std::vector<int>          counts;
-    const std::vector<double> in = all_to_all(communicator, parts, counts);
+    const std::vector<double> in
+      = all_to_all_records(communicator, parts, counts);
     for (std::size_t g = 0; g < ghosts.size(); ++g)
     {
       std::copy_n(&in[4 * g], 3, &ghosts.position[3 * g]);

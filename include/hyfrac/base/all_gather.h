@@ -7,6 +7,8 @@
 
 namespace hyfrac
 {
+  // Plain records (trivially copyable) over MPI, sent as bytes.
+
   /// The concatenation, in rank order, of every rank's @p mine (plain
   /// records, sent as bytes: no serialisation), into @p all: a vector kept
   /// from one call to the next keeps its memory.
@@ -42,6 +44,54 @@ namespace hyfrac
     std::vector<T> all;
     all_gather_records(communicator, mine, all);
     return all;
+  }
+
+  /// Sends @p parts[r] to rank r (plain records, as bytes) and returns what
+  /// every rank sent here, in rank order; @p received: how many records
+  /// came from each rank.
+  template <typename T>
+  std::vector<T>
+  all_to_all_records(const MPI_Comm                     communicator,
+                     const std::vector<std::vector<T>> &parts,
+                     std::vector<int>                  &received)
+  {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const int        ranks = parts.size();
+    std::vector<int> bytes(ranks), send_at(ranks), receive_at(ranks),
+      received_bytes(ranks);
+    std::vector<T> out;
+    for (int r = 0; r < ranks; ++r)
+    {
+      bytes[r]   = parts[r].size() * sizeof(T);
+      send_at[r] = out.size() * sizeof(T);
+      out.insert(out.end(), parts[r].begin(), parts[r].end());
+    }
+    MPI_Alltoall(bytes.data(),
+                 1,
+                 MPI_INT,
+                 received_bytes.data(),
+                 1,
+                 MPI_INT,
+                 communicator);
+    int total = 0;
+    received.resize(ranks);
+    for (int r = 0; r < ranks; ++r)
+    {
+      receive_at[r] = total;
+      total += received_bytes[r];
+      received[r] = received_bytes[r] / sizeof(T);
+    }
+    std::vector<T> in(total / sizeof(T));
+    MPI_Alltoallv(out.data(),
+                  bytes.data(),
+                  send_at.data(),
+                  MPI_BYTE,
+                  in.data(),
+                  received_bytes.data(),
+                  receive_at.data(),
+                  MPI_BYTE,
+                  communicator);
+    return in;
   }
 } // namespace hyfrac
 

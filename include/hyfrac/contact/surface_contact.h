@@ -262,8 +262,20 @@ namespace hyfrac
     /// elements and reaches from the candidate lists.
     void
     index_listed(const BoundarySurface &surface);
+    /// This step's node slaves (nodes). Under MPI every rank holds a slot
+    /// for every slave of every rank, in rank order; @p full: every slot
+    /// refreshed (an all-gather), as a build or patch needs. Otherwise,
+    /// between builds, only this rank's own slaves and those it listed
+    /// candidates for are refreshed (the refresh lists), sent by their
+    /// owners: no slave without candidates here can touch a segment of
+    /// this rank before the next build. The other slots are stale.
     void
-    gather_node_slaves(const SolidModel &solid);
+    gather_node_slaves(const SolidModel &solid, const bool full);
+    /// After a full gather: which slaves each rank needs from this one
+    /// between builds, and where those it needs go (refresh_for,
+    /// requested_from).
+    void
+    find_refresh_lists(const MPI_Comm communicator);
     /// Whether the candidate lists hold: current; to be patched (the
     /// surface or the particles changed); to be built again.
     enum class Search
@@ -295,6 +307,7 @@ namespace hyfrac
     std::vector<Hit>              hits;
     std::vector<std::vector<Hit>> hit_parts;
     std::vector<Hit>              own_hits; ///< before the gather (MPI)
+    std::vector<Hit>              gathered_hits;
     const double *
     slave_position(const ParticleCloud *cloud, const std::size_t i) const;
 
@@ -309,6 +322,19 @@ namespace hyfrac
     std::vector<double> element_step;
 
     std::vector<NodeSlave> nodes; ///< this step's, in rank order
+    /// Under MPI: the surface nodes of each rank at the last full gather
+    /// and where each rank's begin in nodes; the own slaves (indices into
+    /// solid.surface_nodes) sent to each rank between builds, the slots
+    /// refreshed from each rank; whether those lists hold, and whether
+    /// every slot is current this step.
+    std::vector<unsigned int>              gathered_counts, node_begin;
+    std::vector<std::vector<unsigned int>> refresh_for, requested_from;
+    bool                                   refresh_valid = false;
+    /// Kept buffers: this rank's slaves for the all-gather, the records
+    /// sent to each rank between builds.
+    std::vector<NodeSlave>              own_slaves;
+    std::vector<std::vector<NodeSlave>> send_slaves;
+    bool                                nodes_current = true;
     /// A distributed cloud's particles as this step's slaves, gathered
     /// from every rank in rank order (position, velocity, mass, contact
     /// state; the force starts at zero), rank r's from
