@@ -79,4 +79,12 @@ foreach(_scene vase_coarse plate_coarse)
             $<TARGET_FILE:hyfrac> ${CMAKE_SOURCE_DIR}/prm/${_scene}.prm
             ${CMAKE_CURRENT_SOURCE_DIR}/scenes)
   set_tests_properties(hyfrac/scenes/${_scene} PROPERTIES LABELS hyfrac)
+  # On 2 ranks: the debris cloud decomposed (slabs, births by slab, the
+  # particles gathered as contact slaves), the same ranges.
+  add_test(NAME hyfrac/scenes/${_scene}.mpirun=2
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenes/run.sh
+            $<TARGET_FILE:hyfrac> ${CMAKE_SOURCE_DIR}/prm/${_scene}.prm
+            ${CMAKE_CURRENT_SOURCE_DIR}/scenes ${MPIEXEC_PROGRAM} -np 2)
+  set_tests_properties(hyfrac/scenes/${_scene}.mpirun=2 PROPERTIES
+    LABELS hyfrac RUN_SERIAL TRUE ENVIRONMENT DEAL_II_NUM_THREADS=1)
 endforeach()
