@@ -1012,11 +1012,15 @@ namespace hyfrac
       stats.add("internal energy (J)", solid_model->internal_energy());
       stats.add("viscous work (J)", solid_model->viscous_work());
     }
+    // Every particle of every rank, gathered once for the census and the
+    // frame (the debris exists only where something can fail).
+    const ParticleCloud *every_particle
+      = debris_cloud ? &debris_cloud->all_particles() : nullptr;
     if (!solid_model->failed.empty())
     {
       stats.add("failed elements", solid_model->n_failed_elements());
-      const FragmentCensus census = FragmentCensus::take(
-        *solid_model, debris_cloud ? &debris_cloud->all_particles() : nullptr);
+      const FragmentCensus census
+        = FragmentCensus::take(*solid_model, every_particle);
       stats.add("fragments", census.piece_mass.size());
       stats.add("large fragments (>= 1 % of the mass)",
                 census.n_pieces_of_at_least(0.01 * initial_mass));
@@ -1073,7 +1077,7 @@ namespace hyfrac
       v.update_ghost_values();
       if (debris_cloud)
       {
-        const ParticleCloud &c = debris_cloud->all_particles();
+        const ParticleCloud &c = *every_particle;
         std::vector<double>  pv(c.velocity);
         for (std::size_t i = 0; i < c.size(); ++i)
           for (unsigned int d = 0; d < 3; ++d)
