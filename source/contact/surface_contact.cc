@@ -1723,12 +1723,16 @@ namespace hyfrac
       reactions.reinit(solid.force);
     double *const f = parallel_run ? reactions.begin() : solid.force.begin();
 
-    new_states.clear();
     std::vector<std::uint64_t> particle_key(n_particles, no_segment);
     std::vector<double>        particle_offset(n_particles, 0.0),
       particle_gap(n_particles, 0.0);
 
-    const auto apply = [&](const Hit &h)
+    // Each contact's law on any thread, by parts of the hits; then, in hit
+    // order, what two contacts may share (the forces on nodes, which may be
+    // one's slave and another's segment node) and the sums, exactly as one
+    // loop over the hits would make them.
+    constexpr auto none = numbers::invalid_unsigned_int;
+    const auto     book = [&](const Hit &h, AppliedPart &out)
     {
       const bool        is_node = h.slave < nodes.size();
       const std::size_t j       = h.slave - nodes.size();
@@ -1770,7 +1774,7 @@ namespace hyfrac
         {
           // Field by field: an aggregate built on the stack and copied
           // stalled on store forwarding (11 % of this loop's samples).
-          NodeState &state = new_states.emplace_back();
+          NodeState &state = out.states.emplace_back();
           state.local      = nodes[h.slave].local;
           state.key        = h.key;
           state.offset     = offset;
@@ -1818,10 +1822,10 @@ namespace hyfrac
       // charged once the step's velocity update is known (charge_work): on
       // the slave's side by its owner, on the segment's by the segment's
       // rank.
+      Applied &applied = out.applied.emplace_back();
       {
-        constexpr auto none = numbers::invalid_unsigned_int;
-        const double  *vn   = solid.velocity.begin();
-        PendingWork    w;
+        const double *vn = solid.velocity.begin();
+        PendingWork  &w  = out.work.emplace_back();
         std::copy_n(beyond_spring, 3, w.force);
         w.particle = !is_node;
         if (is_node)
@@ -1832,9 +1836,10 @@ namespace hyfrac
                       : none;
         else
           w.slave = h.rank == rank ? j : none;
+        applied.slave_power = w.slave != none;
         if (w.slave != none)
-          pending_before += beyond_spring[0] * vs[0] + beyond_spring[1] * vs[1]
-                            + beyond_spring[2] * vs[2];
+          applied.power[0] = beyond_spring[0] * vs[0] + beyond_spring[1] * vs[1]
+                             + beyond_spring[2] * vs[2];
         w.nodes[0] = none;
         if (h.rank == rank)
           for (unsigned int a = 0; a < 3; ++a)
@@ -1842,48 +1847,86 @@ namespace hyfrac
             const unsigned int n = h.nodes[a];
             w.nodes[a]           = n;
             w.weights[a]         = h.weights[a];
-            pending_before -= h.weights[a]
-                              * (beyond_spring[0] * vn[3 * n]
-                                 + beyond_spring[1] * vn[3 * n + 1]
-                                 + beyond_spring[2] * vn[3 * n + 2]);
+            applied.power[a + 1] = beyond_spring[0] * vn[3 * n]
+                                   + beyond_spring[1] * vn[3 * n + 1]
+                                   + beyond_spring[2] * vn[3 * n + 2];
           }
-        pending.push_back(w);
       }
+      std::copy_n(force, 3, applied.force);
 
-      if (is_node)
-      {
-        if (nodes[h.slave].rank == rank)
-          for (unsigned int d = 0; d < 3; ++d)
-            solid.force.local_element(3 * nodes[h.slave].local + d) += force[d];
-      }
-      else
+      // A particle is one hit's slave only: its force is written here.
+      applied.slave_node
+        = is_node && nodes[h.slave].rank == rank ? nodes[h.slave].local : none;
+      if (!is_node)
         for (unsigned int d = 0; d < 3; ++d)
           cloud->force[3 * j + d] += force[d];
-      if (h.rank != rank)
+      applied.segment_here = h.rank == rank;
+      if (!applied.segment_here)
         return;
-      for (unsigned int a = 0; a < 3; ++a)
-      {
-        // Read once: a store through f might alias the hit for all the
-        // compiler knows, and it reloaded both after every store.
-        double *const node_force = f + 3 * h.nodes[a];
-        const double  weight     = h.weights[a];
-        for (unsigned int d = 0; d < 3; ++d)
-          node_force[d] -= weight * force[d];
-      }
-      mine.spring_energy += 0.5 * k * gap * gap;
-      mine.max_penetration = std::max(mine.max_penetration, -gap);
-      if (is_node)
-        mine.normal_force += fn;
+      std::copy_n(h.nodes, 3, applied.nodes);
+      std::copy_n(h.weights, 3, applied.weights);
+      applied.spring      = 0.5 * k * gap;
+      applied.gap         = gap;
+      applied.normal      = is_node ? fn : 0.0;
+      applied.node_normal = is_node;
     };
-    // On one rank the hits are this rank's, read from their chunks in
-    // order (joining them would copy every 152-byte record once more).
-    if (n_ranks > 1)
-      for (const Hit &h : hits)
-        apply(h);
-    else
-      for (const auto &part : hit_parts)
-        for (const Hit &h : part)
-          apply(h);
+    // On one rank the hits are this rank's, in their chunks in order
+    // (joining them would copy every 152-byte record once more).
+    constexpr std::size_t chunk = 512;
+    const std::size_t     n_parts
+      = n_ranks > 1 ? (hits.size() + chunk - 1) / chunk : hit_parts.size();
+    applied_parts.resize(n_parts);
+    parallel::apply_to_subranges(
+      std::size_t(0),
+      n_parts,
+      [&](const std::size_t begin, const std::size_t end)
+      {
+        for (std::size_t k = begin; k < end; ++k)
+        {
+          AppliedPart &out = applied_parts[k];
+          out.states.clear();
+          out.work.clear();
+          out.applied.clear();
+          if (n_ranks > 1)
+            for (std::size_t i = k * chunk;
+                 i < std::min(hits.size(), (k + 1) * chunk);
+                 ++i)
+              book(hits[i], out);
+          else
+            for (const Hit &h : hit_parts[k])
+              book(h, out);
+        }
+      },
+      std::size_t(1));
+    for (const AppliedPart &part : applied_parts)
+      for (const Applied &a : part.applied)
+      {
+        if (a.slave_power)
+          pending_before += a.power[0];
+        if (a.slave_node != none)
+          for (unsigned int d = 0; d < 3; ++d)
+            solid.force.local_element(3 * a.slave_node + d) += a.force[d];
+        if (!a.segment_here)
+          continue;
+        // The same expressions as the law's (with the same contractions
+        // into fused multiply-adds).
+        for (unsigned int n = 0; n < 3; ++n)
+          pending_before -= a.weights[n] * a.power[n + 1];
+        // Read once: a store through f might alias the record for all the
+        // compiler knows.
+        const double force[3] = {a.force[0], a.force[1], a.force[2]};
+        for (unsigned int n = 0; n < 3; ++n)
+        {
+          double *const node_force = f + 3 * a.nodes[n];
+          const double  weight     = a.weights[n];
+          for (unsigned int d = 0; d < 3; ++d)
+            node_force[d] -= weight * force[d];
+        }
+        mine.spring_energy += a.spring * a.gap;
+        mine.max_penetration = std::max(mine.max_penetration, -a.gap);
+        if (a.node_normal)
+          mine.normal_force += a.normal;
+      }
     // Only the nodes in contact at the last step hold a contact state: they
     // are cleared, not the whole surface (after a restart, every node).
     if (touched_valid)
@@ -1900,13 +1943,15 @@ namespace hyfrac
       std::fill(node_gap.begin(), node_gap.end(), 0.0);
     }
     touched_valid = true;
-    for (const NodeState &state : new_states)
-    {
-      node_key[state.local]    = state.key;
-      node_offset[state.local] = state.offset;
-      node_gap[state.local]    = state.gap;
-    }
-    last_states.swap(new_states);
+    last_states.clear();
+    for (const AppliedPart &part : applied_parts)
+      for (const NodeState &state : part.states)
+      {
+        node_key[state.local]    = state.key;
+        node_offset[state.local] = state.offset;
+        node_gap[state.local]    = state.gap;
+        last_states.push_back(state);
+      }
     if (cloud)
     {
       cloud->surface_key    = std::move(particle_key);
@@ -1937,27 +1982,29 @@ namespace hyfrac
     constexpr auto      none  = numbers::invalid_unsigned_int;
     const double *const v     = solid.velocity.begin();
     double              after = 0;
-    for (const PendingWork &w : pending)
-    {
-      if (w.slave != none)
-        for (unsigned int d = 0; d < 3; ++d)
-        {
-          const std::size_t k = 3 * w.slave + d;
-          after
-            += w.force[d]
-               * (w.particle ? cloud->velocity[k]
-                                 + dt * cloud->force[k] / cloud->mass[w.slave]
-                             : v[k]);
-        }
-      if (w.nodes[0] != none)
-        for (unsigned int a = 0; a < 3; ++a)
-          after -= w.weights[a]
-                   * (w.force[0] * v[3 * w.nodes[a]]
-                      + w.force[1] * v[3 * w.nodes[a] + 1]
-                      + w.force[2] * v[3 * w.nodes[a] + 2]);
-    }
+    for (const AppliedPart &part : applied_parts)
+      for (const PendingWork &w : part.work)
+      {
+        if (w.slave != none)
+          for (unsigned int d = 0; d < 3; ++d)
+          {
+            const std::size_t k = 3 * w.slave + d;
+            after
+              += w.force[d]
+                 * (w.particle ? cloud->velocity[k]
+                                   + dt * cloud->force[k] / cloud->mass[w.slave]
+                               : v[k]);
+          }
+        if (w.nodes[0] != none)
+          for (unsigned int a = 0; a < 3; ++a)
+            after -= w.weights[a]
+                     * (w.force[0] * v[3 * w.nodes[a]]
+                        + w.force[1] * v[3 * w.nodes[a] + 1]
+                        + w.force[2] * v[3 * w.nodes[a] + 2]);
+      }
     mine.dissipated += 0.5 * (pending_before + after) * dt;
-    pending.clear();
+    for (AppliedPart &part : applied_parts)
+      part.work.clear();
     pending_before = 0;
   }
 

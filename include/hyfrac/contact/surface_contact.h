@@ -58,12 +58,13 @@ namespace hyfrac
    * uniform grid (bucket sort) of the segments; rebuilt when any slave has
    * moved half the skin, or the surface or the particles changed. The
    * narrow phase runs every step on the candidates. Both are linear in the
-   * number of slaves and segments and run on all threads; contacts are
-   * applied in slave order, so the result does not depend on the number of
-   * threads. Under MPI every rank sees every slave (the surface nodes and
-   * the particles of a distributed cloud are gathered) and tests them
-   * against its own segments; the contacts found are gathered and each slave
-   * keeps the same one on every rank (doc/contact.md: what this costs).
+   * number of slaves and segments and run on all threads, as does each
+   * contact's law; the forces and sums are added in slave order, so the
+   * result does not depend on the number of threads. Under MPI every rank sees
+   * every slave (the surface nodes and the particles of a distributed cloud are
+   * gathered) and tests them against its own segments; the contacts found are
+   * gathered and each slave keeps the same one on every rank (doc/contact.md:
+   * what this costs).
    */
   class SurfaceContact
   {
@@ -396,9 +397,10 @@ namespace hyfrac
     std::vector<std::uint64_t> node_key;
     std::vector<double>        node_offset;
     std::vector<double>        node_gap;
-    /// This step's contact states of owned nodes, written once every hit
-    /// has read the last ones, and the last step's (the nodes to clear at
-    /// the next; not valid after a restart).
+    /// The contact state of an owned node in contact this step (made per
+    /// part of the hits, written once every hit has read the last ones),
+    /// and last step's (the nodes to clear at the next; not valid after a
+    /// restart).
     struct NodeState
     {
       unsigned int  local;
@@ -406,7 +408,7 @@ namespace hyfrac
       double        offset;
       double        gap;
     };
-    std::vector<NodeState> new_states, last_states;
+    std::vector<NodeState> last_states;
     bool                   touched_valid = false;
 
     // The candidate segments of slave i (nodes first, then particles):
@@ -472,7 +474,37 @@ namespace hyfrac
       double       weights[3];
       double       force[3];
     };
-    std::vector<PendingWork> pending;
+    /// What a contact of this step does (add_forces works it out on any
+    /// thread, then books it in hit order): the force on the slave (a node
+    /// of this rank, or none) and against the segment's nodes with the
+    /// weights (if the segment is this rank's), and the terms of the sums:
+    /// the power of the force beyond the spring's on the slave and (per
+    /// unit weight) on each segment node, half the spring's force over the
+    /// depth, and the normal force (slave nodes only).
+    struct Applied
+    {
+      unsigned int slave_node;
+      unsigned int nodes[3];
+      bool         slave_power;
+      bool         segment_here;
+      bool         node_normal;
+      double       weights[3];
+      double       force[3];
+      double       power[4];
+      double       spring;
+      double       gap;
+      double       normal;
+    };
+    /// A part of the hits: its contacts, the contact states of the owned
+    /// slave nodes it made, and its forces waiting for their work; kept
+    /// from step to step, with their memory.
+    struct AppliedPart
+    {
+      std::vector<Applied>     applied;
+      std::vector<NodeState>   states;
+      std::vector<PendingWork> work;
+    };
+    std::vector<AppliedPart> applied_parts;
     /// The pending forces' power with the velocities before the update.
     double pending_before = 0;
 
