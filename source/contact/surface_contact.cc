@@ -603,7 +603,8 @@ namespace hyfrac
     node_gap.assign(solid.n_owned_nodes(), 0.0);
   }
 
-  const double *
+  // Inlined: the narrow phase and the motion test call it for every slave.
+  HYFRAC_INLINE const double *
   SurfaceContact::slave_position(const ParticleCloud *cloud,
                                  const std::size_t    i) const
   {
@@ -1412,7 +1413,14 @@ namespace hyfrac
           if (candidate_start[i] == candidate_start[i + 1])
             continue;
           const double *p = slave_position(cloud, i);
-          Hit           best;
+          // The nearest so far (the hit is written once, in place).
+          struct
+          {
+            double        distance2;
+            std::uint64_t key;
+            double        gap;
+            double        weights[3];
+          } best;
           best.distance2        = std::numeric_limits<double>::max();
           best.key              = no_segment;
           unsigned int best_at  = 0;     // in the listed planes
@@ -1512,14 +1520,19 @@ namespace hyfrac
             const L    gap  = g[3] * q[0] + g[4] * q[1] + g[5] * q[2];
             const auto in
               = (gap < 0) & (gap >= -g[6]) & (gap * gap <= best.distance2);
-            if (!lanes::any(in))
-              continue;
+            // The lanes that passed, a bit each, in lane order.
+            unsigned int passed = 0;
             for (unsigned int l = 0; l < W; ++l)
-              if (in[l] && gap[l] * gap[l] <= best.distance2)
+              passed |= unsigned(in[l] & 1) << l;
+            for (; passed != 0; passed &= passed - 1)
+            {
+              const unsigned int l = __builtin_ctz(passed);
+              if (gap[l] * gap[l] <= best.distance2)
               {
                 const double ql[3] = {q[0][l], q[1][l], q[2][l]};
                 behind(s[l], ql, gap[l]);
               }
+            }
           }
           for (; k < last; ++k)
           {
@@ -1573,28 +1586,31 @@ namespace hyfrac
             for (double &weight : best.weights)
               weight /= sum;
           }
-          std::copy_n(listed_planes[best_at].normal, 3, best.normal);
-          best.slave              = i;
-          best.rank               = rank;
+          Hit &hit      = out.emplace_back();
+          hit.distance2 = best.distance2;
+          hit.key       = best.key;
+          hit.gap       = best.gap;
+          std::copy_n(best.weights, 3, hit.weights);
+          std::copy_n(listed_planes[best_at].normal, 3, hit.normal);
+          hit.slave               = i;
+          hit.rank                = rank;
           const ListedSegment &sg = listed_segments[best_at];
           const double        *vs = i < nodes.size() ? node_velocity(i)
                                                      : cloud->velocity.data()
                                                   + 3 * (i - nodes.size());
-          best.point_inverse_mass = 0;
-          for (unsigned int d = 0; d < 3; ++d)
-            best.point_velocity[d] = 0;
+          double               inverse_mass = 0, velocity[3] = {0, 0, 0};
           for (unsigned int a = 0; a < 3; ++a)
           {
             const unsigned int n = sg.nodes[a];
-            best.point_inverse_mass
-              += best.weights[a] * best.weights[a] / m[3 * n];
+            inverse_mass += best.weights[a] * best.weights[a] / m[3 * n];
             for (unsigned int d = 0; d < 3; ++d)
-              best.point_velocity[d] += best.weights[a] * v[3 * n + d];
+              velocity[d] += best.weights[a] * v[3 * n + d];
           }
-          std::copy_n(sg.nodes, 3, best.nodes);
-          best.element_step = sg.element_step;
-          best.previous_gap = 0;
-          out.push_back(best);
+          hit.point_inverse_mass = inverse_mass;
+          std::copy_n(velocity, 3, hit.point_velocity);
+          std::copy_n(sg.nodes, 3, hit.nodes);
+          hit.element_step = sg.element_step;
+          hit.previous_gap = 0;
           // Where the slave was against this plane at the previous step
           // (positions x - dt v), for a new contact only.
           const std::uint64_t last_key
@@ -1610,7 +1626,7 @@ namespace hyfrac
               previous[a][d] = x[3 * sg.nodes[a] + d]
                                - previous_step * v[3 * sg.nodes[a] + d];
           }
-          out.back().previous_gap
+          hit.previous_gap
             = plane_gap(previous[3], previous[0], previous[1], previous[2]);
         }
       },

@@ -468,6 +468,10 @@ namespace hyfrac
     /// segment's local nodes (invalid if another rank's segment).
     struct PendingWork
     {
+      /// Filled in by the law: not zeroed first, at every contact.
+      PendingWork()
+      {
+      }
       unsigned int slave;
       unsigned int nodes[3];
       bool         particle;
@@ -483,6 +487,11 @@ namespace hyfrac
     /// depth, and the normal force (slave nodes only).
     struct Applied
     {
+      /// Filled in by the law (only what the flags say is read): not
+      /// zeroed first.
+      Applied()
+      {
+      }
       unsigned int slave_node;
       unsigned int nodes[3];
       bool         slave_power;
