@@ -178,6 +178,10 @@ namespace hyfrac
       return true;
     }
 
+    /// The size of in_parts()' chunks, and of the parts of the hits whose
+    /// contact laws add_forces() works out on all threads.
+    constexpr std::size_t chunk_size = 512;
+
     /// Runs @p work(begin, end, out) over fixed chunks of [0, n) on all
     /// threads and concatenates the outputs in chunk order into @p all:
     /// the same result on any number of threads. @p parts holds the
@@ -189,7 +193,7 @@ namespace hyfrac
              const Work                     &work,
              std::vector<std::vector<Item>> &parts)
     {
-      constexpr std::size_t chunk    = 512;
+      constexpr std::size_t chunk    = chunk_size;
       const std::size_t     n_chunks = (n + chunk - 1) / chunk;
       parts.resize(n_chunks);
       parallel::apply_to_subranges(
@@ -1888,7 +1892,7 @@ namespace hyfrac
     };
     // On one rank the hits are this rank's, in their chunks in order
     // (joining them would copy every 152-byte record once more).
-    constexpr std::size_t chunk = 512;
+    constexpr std::size_t chunk = chunk_size;
     const std::size_t     n_parts
       = n_ranks > 1 ? (hits.size() + chunk - 1) / chunk : hit_parts.size();
     applied_parts.resize(n_parts);
