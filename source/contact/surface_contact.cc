@@ -182,6 +182,23 @@ namespace hyfrac
     /// contact laws add_forces() works out on all threads.
     constexpr std::size_t chunk_size = 512;
 
+    /// Runs @p work(k) for every k in [0, @p n) on all threads, one part
+    /// per task.
+    template <typename Work>
+    void
+    each_part(const std::size_t n, const Work &work)
+    {
+      parallel::apply_to_subranges(
+        std::size_t(0),
+        n,
+        [&](const std::size_t begin, const std::size_t end)
+        {
+          for (std::size_t k = begin; k < end; ++k)
+            work(k);
+        },
+        std::size_t(1));
+    }
+
     /// Runs @p work(begin, end, out) over fixed chunks of [0, n) on all
     /// threads and concatenates the outputs in chunk order into @p all:
     /// the same result on any number of threads. @p parts holds the
@@ -196,18 +213,12 @@ namespace hyfrac
       constexpr std::size_t chunk    = chunk_size;
       const std::size_t     n_chunks = (n + chunk - 1) / chunk;
       parts.resize(n_chunks);
-      parallel::apply_to_subranges(
-        std::size_t(0),
-        n_chunks,
-        [&](const std::size_t begin, const std::size_t end)
-        {
-          for (std::size_t k = begin; k < end; ++k)
-          {
-            parts[k].clear();
-            work(k * chunk, std::min(n, (k + 1) * chunk), parts[k]);
-          }
-        },
-        std::size_t(1));
+      each_part(n_chunks,
+                [&](const std::size_t k)
+                {
+                  parts[k].clear();
+                  work(k * chunk, std::min(n, (k + 1) * chunk), parts[k]);
+                });
     }
 
     /// The parts of in_parts() joined in chunk order into @p all.
@@ -1856,11 +1867,12 @@ namespace hyfrac
                       : none;
         else
           w.slave = h.rank == rank ? j : none;
-        applied.slave_power = w.slave != none;
-        if (w.slave != none)
-          applied.power[0] = beyond_spring[0] * vs[0] + beyond_spring[1] * vs[1]
-                             + beyond_spring[2] * vs[2];
-        w.nodes[0] = none;
+        // Zero (which adds nothing) where another rank owns the slave.
+        applied.power[0] = w.slave != none ? beyond_spring[0] * vs[0]
+                                               + beyond_spring[1] * vs[1]
+                                               + beyond_spring[2] * vs[2]
+                                           : 0.0;
+        w.nodes[0]       = none;
         if (h.rank == rank)
           for (unsigned int a = 0; a < 3; ++a)
           {
@@ -1885,10 +1897,9 @@ namespace hyfrac
         return;
       std::copy_n(h.nodes, 3, applied.nodes);
       std::copy_n(h.weights, 3, applied.weights);
-      applied.spring      = 0.5 * k * gap;
-      applied.gap         = gap;
-      applied.normal      = is_node ? fn : 0.0;
-      applied.node_normal = is_node;
+      applied.spring = 0.5 * k * gap;
+      applied.gap    = gap;
+      applied.normal = is_node ? fn : 0.0; // slave nodes only
     };
     // On one rank the hits are this rank's, in their chunks in order
     // (joining them would copy every 152-byte record once more).
@@ -1896,33 +1907,26 @@ namespace hyfrac
     const std::size_t     n_parts
       = n_ranks > 1 ? (hits.size() + chunk - 1) / chunk : hit_parts.size();
     applied_parts.resize(n_parts);
-    parallel::apply_to_subranges(
-      std::size_t(0),
-      n_parts,
-      [&](const std::size_t begin, const std::size_t end)
-      {
-        for (std::size_t k = begin; k < end; ++k)
-        {
-          AppliedPart &out = applied_parts[k];
-          out.states.clear();
-          out.work.clear();
-          out.applied.clear();
-          if (n_ranks > 1)
-            for (std::size_t i = k * chunk;
-                 i < std::min(hits.size(), (k + 1) * chunk);
-                 ++i)
-              book(hits[i], out);
-          else
-            for (const Hit &h : hit_parts[k])
-              book(h, out);
-        }
-      },
-      std::size_t(1));
+    each_part(n_parts,
+              [&](const std::size_t k)
+              {
+                AppliedPart &out = applied_parts[k];
+                out.states.clear();
+                out.work.clear();
+                out.applied.clear();
+                if (n_ranks > 1)
+                  for (std::size_t i = k * chunk;
+                       i < std::min(hits.size(), (k + 1) * chunk);
+                       ++i)
+                    book(hits[i], out);
+                else
+                  for (const Hit &h : hit_parts[k])
+                    book(h, out);
+              });
     for (const AppliedPart &part : applied_parts)
       for (const Applied &a : part.applied)
       {
-        if (a.slave_power)
-          pending_before += a.power[0];
+        pending_before += a.power[0];
         if (a.slave_node != none)
           for (unsigned int d = 0; d < 3; ++d)
             solid.force.local_element(3 * a.slave_node + d) += a.force[d];
@@ -1944,8 +1948,7 @@ namespace hyfrac
         }
         mine.spring_energy += a.spring * a.gap;
         mine.max_penetration = std::max(mine.max_penetration, -a.gap);
-        if (a.node_normal)
-          mine.normal_force += a.normal;
+        mine.normal_force += a.normal;
       }
     // Only the nodes in contact at the last step hold a contact state: they
     // are cleared, not the whole surface (after a restart, every node).

@@ -482,9 +482,10 @@ namespace hyfrac
     /// thread, then books it in hit order): the force on the slave (a node
     /// of this rank, or none) and against the segment's nodes with the
     /// weights (if the segment is this rank's), and the terms of the sums:
-    /// the power of the force beyond the spring's on the slave and (per
-    /// unit weight) on each segment node, half the spring's force over the
-    /// depth, and the normal force (slave nodes only).
+    /// the power of the force beyond the spring's on the slave (0 if
+    /// another rank's) and (per unit weight) on each segment node, half the
+    /// spring's force over the depth, and the normal force (0 for a
+    /// particle).
     struct Applied
     {
       /// Filled in by the law (only what the flags say is read): not
@@ -494,9 +495,7 @@ namespace hyfrac
       }
       unsigned int slave_node;
       unsigned int nodes[3];
-      bool         slave_power;
       bool         segment_here;
-      bool         node_normal;
       double       weights[3];
       double       force[3];
       double       power[4];
