@@ -96,21 +96,6 @@ namespace hyfrac
       }
     }
 
-    /// The signed distance of @p p from the plane of the triangle (@p a,
-    /// @p b, @p c), the gap project() finds; 0 for a degenerate triangle.
-    double
-    plane_gap(const double *p,
-              const double *a,
-              const double *b,
-              const double *c)
-    {
-      double u[3], w[3], n[3];
-      if (!(unit_normal(a, b, c, u, w, n) > 0))
-        return 0;
-      const double q[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
-      return n[0] * q[0] + n[1] * q[1] + n[2] * q[2];
-    }
-
     /// The closest point of a triangle to a point beside it in its plane,
     /// into @p out's weights and lateral distance: @p proj is the point's
     /// projection and @p u, @p w the edges b - a, c - a, all relative to
@@ -591,7 +576,7 @@ namespace hyfrac
     rank     = Utilities::MPI::this_mpi_process(solid.communicator);
     n_ranks  = Utilities::MPI::n_mpi_processes(solid.communicator);
     // dt_e = (smallest altitude) / c = 3 V / (largest face area) / c.
-    element_step.resize(solid.n_elements());
+    element_rate.resize(solid.n_elements());
     const double *x = solid.reference_position.data();
     for (unsigned int e = 0; e < solid.n_elements(); ++e)
     {
@@ -611,7 +596,7 @@ namespace hyfrac
       }
       const double speed
         = solid.materials[solid.element_body[e]]->reference_step_speed();
-      element_step[e] = 3 * solid.reference_volume[e] / largest / speed;
+      element_rate[e] = largest * speed / (3 * solid.reference_volume[e]);
     }
     node_key.assign(solid.n_owned_nodes(), no_segment);
     node_offset.assign(solid.n_owned_nodes(), 0.0);
@@ -1391,7 +1376,7 @@ namespace hyfrac
       const auto    &sg = surface.segments()[listed_slots[j]];
       ListedSegment &ls = listed_segments[j];
       std::copy_n(sg.nodes.begin(), 3, ls.nodes);
-      ls.element_step      = element_step[sg.element];
+      ls.element_rate      = element_rate[sg.element];
       listed_planes[j].key = sg.key;
       if (sg.key != BoundarySurface::no_key
           && listed_slots[j] < segment_reach.size())
@@ -1479,10 +1464,18 @@ namespace hyfrac
             const double wc
               = dual.c[0] * q[0] + dual.c[1] * q[1] + dual.c[2] * q[2];
             const double w[3] = {1 - wb - wc, wb, wc};
-            // On an edge or a vertex up to rounding (meshes that match
-            // across the contact put every slave there) is inside.
-            constexpr double rounding = -1e-12;
-            if (w[0] >= rounding && w[1] >= rounding && w[2] >= rounding)
+            // Beside the triangle by at most 1e-6 of an altitude is over
+            // it, at the depth of its plane, with its weights clamped (the
+            // contact point moves by that much; the distance by a part in
+            // 1e12 of the element's size squared). Matching meshes put
+            // every slave on an edge or a vertex, and the slightly bent
+            // surfaces of a pressed stack leave most slaves in the dead
+            // zones between the triangles' prisms within 1e-11 to 1e-6 of
+            // an altitude beside one of them (histogram of the full-model
+            // stack); the edge projection, with the unpruned scan of all
+            // candidates it needs, is left for the few really beside.
+            constexpr double over = -1e-6;
+            if (w[0] >= over && w[1] >= over && w[2] >= over)
             {
               Projection h;
               h.gap     = gap;
@@ -1624,25 +1617,26 @@ namespace hyfrac
           hit.point_inverse_mass = inverse_mass;
           std::copy_n(velocity, 3, hit.point_velocity);
           std::copy_n(sg.nodes, 3, hit.nodes);
-          hit.element_step = sg.element_step;
+          hit.element_rate = sg.element_rate;
           hit.previous_gap = 0;
           // Where the slave was against this plane at the previous step
-          // (positions x - dt v), for a new contact only.
+          // (positions x - dt v), for a new contact only: the contact
+          // point's motion stands for the plane's, which leaves out the
+          // plane's turn in that step (an error of the gap times the
+          // angle). Matching meshes tie the triangles around a vertex up
+          // to rounding, so most contacts take a new one at every step;
+          // the plane of the previous positions, made exactly, had cost
+          // 3.5 % of the contact's instructions on the elastic stack.
           const std::uint64_t last_key
             = i < nodes.size() ? previous_key(i)
                                : cloud->surface_key[i - nodes.size()];
           if (last_key == best.key)
             continue;
-          double previous[4][3];
-          for (unsigned int d = 0; d < 3; ++d)
-          {
-            previous[3][d] = p[d] - previous_step * vs[d];
-            for (unsigned int a = 0; a < 3; ++a)
-              previous[a][d] = x[3 * sg.nodes[a] + d]
-                               - previous_step * v[3 * sg.nodes[a] + d];
-          }
-          hit.previous_gap
-            = plane_gap(previous[3], previous[0], previous[1], previous[2]);
+          hit.previous_gap = best.gap
+                             - previous_step
+                                 * ((vs[0] - velocity[0]) * hit.normal[0]
+                                    + (vs[1] - velocity[1]) * hit.normal[1]
+                                    + (vs[2] - velocity[2]) * hit.normal[2]);
         }
       },
       hit_parts);
@@ -1762,8 +1756,12 @@ namespace hyfrac
     // order, what two contacts may share (the forces on nodes, which may be
     // one's slave and another's segment node) and the sums, exactly as one
     // loop over the hits would make them.
-    constexpr auto none = numbers::invalid_unsigned_int;
-    const auto     book = [&](const Hit &h, AppliedPart &out)
+    // sqrt(k mu) = sqrt(kappa) mu / dt_e; no division or root per contact
+    // but the reduced mass's.
+    const double   root_penalty = std::sqrt(penalty_factor);
+    const double   inverse_dt   = 1 / dt;
+    constexpr auto none         = numbers::invalid_unsigned_int;
+    const auto     book         = [&](const Hit &h, AppliedPart &out)
     {
       const bool        is_node = h.slave < nodes.size();
       const std::size_t j       = h.slave - nodes.size();
@@ -1821,8 +1819,9 @@ namespace hyfrac
       if (gap >= 0)
         return;
 
-      const double mu = 1 / (1 / mass + h.point_inverse_mass);
-      const double k  = penalty_factor * mu / (h.element_step * h.element_step);
+      const double mu   = 1 / (1 / mass + h.point_inverse_mass);
+      const double rate = h.element_rate;
+      const double k    = penalty_factor * mu * rate * rate;
       double       v_rel[3], vn = 0;
       for (unsigned int d = 0; d < 3; ++d)
       {
@@ -1832,11 +1831,12 @@ namespace hyfrac
       // The dashpot may pull while the slave is inside (the exact
       // restitution of a spring-dashpot; see Ground).
       const double fn
-        = -k * gap - 2 * law.damping_ratio * std::sqrt(k * mu) * vn;
-      double ft[3], t2 = 0;
+        = -k * gap - 2 * law.damping_ratio * root_penalty * mu * rate * vn;
+      double       ft[3], t2 = 0;
+      const double stopping = -mu * inverse_dt;
       for (unsigned int d = 0; d < 3; ++d)
       {
-        ft[d] = -mu * (v_rel[d] - vn * h.normal[d]) / dt;
+        ft[d] = stopping * (v_rel[d] - vn * h.normal[d]);
         t2 += ft[d] * ft[d];
       }
       const double limit = law.friction * std::max(fn, 0.0);

@@ -192,7 +192,7 @@ namespace hyfrac
       double        normal[3];
       double        point_velocity[3];
       double        point_inverse_mass; ///< sum_a w_a^2 / m_a
-      double        element_step;
+      double        element_rate;       ///< 1 / the segment element's step, 1/s
     };
 
     /// A segment's frame this step: its plane (a vertex and the unit
@@ -232,7 +232,7 @@ namespace hyfrac
     struct ListedSegment
     {
       unsigned int nodes[3];
-      double       element_step; ///< its element's (a load less per hit)
+      double       element_rate; ///< its element's (a load less per hit)
     };
 
     /// Self contact is on (its mode, and whether the surface has opened).
@@ -362,8 +362,9 @@ namespace hyfrac
     unsigned int n_bodies       = 1;
     unsigned int rank           = 0;
     unsigned int n_ranks        = 1;
-    /// Stable step of each local element at the reference state, s.
-    std::vector<double> element_step;
+    /// Inverse of the stable step of each local element at the reference
+    /// state, 1/s (the penalty's law multiplies by it).
+    std::vector<double> element_rate;
 
     std::vector<NodeSlave> nodes; ///< this step's, in rank order
     /// Under MPI: the surface nodes of each rank at the last full gather
