@@ -76,7 +76,7 @@ namespace hyfrac
     /// SurfaceContact::SegmentFrame), the corners given per coordinate: on
     /// doubles, or on lanes of four triangles.
     template <typename T>
-    void
+    HYFRAC_INLINE void
     plane_and_duals(const T *a,
                     const T *b,
                     const T *c,
@@ -1288,63 +1288,86 @@ namespace hyfrac
     // from what index_listed() copied (the surface's segment records
     // are in slot order, scattered in memory): the lists are indexed again
     // whenever the surface changes, so keys, nodes and reaches are current.
+    const auto load = [&](const std::size_t block, L(&corner)[3][3])
+      __attribute__((always_inline))
+    {
+      const unsigned int(&node)[3][W] = listed_blocks[block].node;
+      for (unsigned int a = 0; a < 3; ++a)
+      {
+        // A node's x, y, z and the next value in one load each, then a
+        // transpose (not 12 loads into lanes), unless the last node of
+        // the vector is among them.
+        const unsigned int highest = std::max(std::max(node[a][0], node[a][1]),
+                                              std::max(node[a][2], node[a][3]));
+        if (3 * std::size_t(highest) + 4 <= n_x)
+        {
+          L rows[4];
+          lanes::transpose_load(x + 3 * node[a][0],
+                                x + 3 * node[a][1],
+                                x + 3 * node[a][2],
+                                x + 3 * node[a][3],
+                                rows);
+          for (unsigned int d = 0; d < 3; ++d)
+            corner[a][d] = rows[d];
+        }
+        else
+          for (unsigned int d = 0; d < 3; ++d)
+            corner[a][d] = L{x[3 * node[a][0] + d],
+                             x[3 * node[a][1] + d],
+                             x[3 * node[a][2] + d],
+                             x[3 * node[a][3] + d]};
+      }
+    };
+    const auto store = [&](const std::size_t block,
+                           const L(&corner)[3][3],
+                           const L(&normal)[3],
+                           const L(&b)[3],
+                           const L(&c)[3]) __attribute__((always_inline))
+    {
+      const std::size_t j0 = W * block;
+      for (unsigned int l = 0; l < W && j0 + l < n; ++l)
+      {
+        if (!listed_blocks[block].live[l]) // empty slot: no plane, no hit
+          continue;
+        ListedPlane &plane = listed_planes[j0 + l];
+        ListedDual  &dual  = listed_duals[j0 + l];
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          plane.origin[d] = corner[0][d][l];
+          plane.normal[d] = normal[d][l];
+          dual.b[d]       = b[d][l];
+          dual.c[d]       = c[d][l];
+        }
+      }
+    };
+    // Two blocks at a time, both computed before either is stored: the
+    // root and the division of one block then run while the other's wait
+    // (one block alone left a third of this loop waiting on them).
+    const std::size_t n_blocks = (n + W - 1) / W;
     parallel::apply_to_subranges(
       std::size_t(0),
-      (n + W - 1) / W,
+      (n_blocks + 1) / 2,
       [&](const std::size_t begin, const std::size_t end)
       {
-        for (std::size_t block = begin; block < end; ++block)
+        for (std::size_t pair = begin; pair < end; ++pair)
         {
-          const std::size_t  j0           = W * block;
-          const ListedBlock &lb           = listed_blocks[block];
-          const unsigned int(&node)[3][W] = lb.node;
-          const bool(&live)[W]            = lb.live;
-          L corner[3][3];
-          for (unsigned int a = 0; a < 3; ++a)
-          {
-            // A node's x, y, z and the next value in one load each, then
-            // a transpose (not 12 loads into lanes), unless the last node
-            // of the vector is among them.
-            const unsigned int highest
-              = std::max(std::max(node[a][0], node[a][1]),
-                         std::max(node[a][2], node[a][3]));
-            if (3 * std::size_t(highest) + 4 <= n_x)
-            {
-              L rows[4];
-              lanes::transpose_load(x + 3 * node[a][0],
-                                    x + 3 * node[a][1],
-                                    x + 3 * node[a][2],
-                                    x + 3 * node[a][3],
-                                    rows);
-              for (unsigned int d = 0; d < 3; ++d)
-                corner[a][d] = rows[d];
-            }
-            else
-              for (unsigned int d = 0; d < 3; ++d)
-                corner[a][d] = L{x[3 * node[a][0] + d],
-                                 x[3 * node[a][1] + d],
-                                 x[3 * node[a][2] + d],
-                                 x[3 * node[a][3] + d]};
-          }
-          L normal[3], b[3], c[3];
-          plane_and_duals(corner[0], corner[1], corner[2], normal, b, c);
-          for (unsigned int l = 0; l < W && j0 + l < n; ++l)
-          {
-            ListedPlane &plane = listed_planes[j0 + l];
-            ListedDual  &dual  = listed_duals[j0 + l];
-            if (!live[l]) // empty slot: no plane, never a hit
-              continue;
-            for (unsigned int d = 0; d < 3; ++d)
-            {
-              plane.origin[d] = corner[0][d][l];
-              plane.normal[d] = normal[d][l];
-              dual.b[d]       = b[d][l];
-              dual.c[d]       = c[d][l];
-            }
-          }
+          const std::size_t first = 2 * pair;
+          const bool        both  = first + 1 < n_blocks;
+          L                 corner[2][3][3], normal[2][3], b[2][3], c[2][3];
+          load(first, corner[0]);
+          if (both)
+            load(first + 1, corner[1]);
+          plane_and_duals(
+            corner[0][0], corner[0][1], corner[0][2], normal[0], b[0], c[0]);
+          if (both)
+            plane_and_duals(
+              corner[1][0], corner[1][1], corner[1][2], normal[1], b[1], c[1]);
+          store(first, corner[0], normal[0], b[0], c[0]);
+          if (both)
+            store(first + 1, corner[1], normal[1], b[1], c[1]);
         }
       },
-      std::size_t(256));
+      std::size_t(128));
   }
 
   void
