@@ -55,7 +55,7 @@ namespace hyfrac
     /// (0 if degenerate), with its edges u = b - a, w = c - a; returns
     /// twice its area. On doubles, or on lanes of four triangles.
     template <typename T>
-    T
+    HYFRAC_INLINE T
     unit_normal(const T *a, const T *b, const T *c, T *u, T *w, T *n)
     {
       for (unsigned int d = 0; d < 3; ++d)
