@@ -1459,9 +1459,16 @@ namespace hyfrac
               return;
             best.distance2 = distance2;
             best_at        = j;
-            best.key       = key;
-            best.gap       = h.gap;
-            inside         = over_triangle;
+            // The hit reads these nodes' masses and velocities: on their
+            // way while the other candidates are tested.
+            for (const unsigned int n : listed_segments[j].nodes)
+            {
+              __builtin_prefetch(v + 3 * n);
+              __builtin_prefetch(m + 3 * n);
+            }
+            best.key = key;
+            best.gap = h.gap;
+            inside   = over_triangle;
             std::copy_n(h.weights, 3, best.weights);
           };
           // Behind the plane, not deeper than the segment's size, and over
