@@ -1886,29 +1886,28 @@ namespace hyfrac
       Applied &applied = out.applied.emplace_back();
       {
         const double *vn = solid.velocity.begin();
-        PendingWork  &w  = out.work.emplace_back();
-        std::copy_n(beyond_spring, 3, w.force);
-        w.particle = !is_node;
+        std::copy_n(beyond_spring, 3, applied.beyond_spring);
+        applied.particle = !is_node;
         if (is_node)
-          w.slave = nodes[h.slave].rank == rank ? nodes[h.slave].local : none;
+          applied.work_slave
+            = nodes[h.slave].rank == rank ? nodes[h.slave].local : none;
         else if (gathered)
-          w.slave = j >= particle_begin[rank] && j < particle_begin[rank + 1]
-                      ? j - particle_begin[rank]
-                      : none;
+          applied.work_slave
+            = j >= particle_begin[rank] && j < particle_begin[rank + 1]
+                ? j - particle_begin[rank]
+                : none;
         else
-          w.slave = h.rank == rank ? j : none;
+          applied.work_slave = h.rank == rank ? j : none;
         // Zero (which adds nothing) where another rank owns the slave.
-        applied.power[0] = w.slave != none ? beyond_spring[0] * vs[0]
-                                               + beyond_spring[1] * vs[1]
-                                               + beyond_spring[2] * vs[2]
-                                           : 0.0;
-        w.nodes[0]       = none;
+        applied.power[0] = applied.work_slave != none
+                             ? beyond_spring[0] * vs[0]
+                                 + beyond_spring[1] * vs[1]
+                                 + beyond_spring[2] * vs[2]
+                             : 0.0;
         if (h.rank == rank)
           for (unsigned int a = 0; a < 3; ++a)
           {
             const unsigned int n = h.nodes[a];
-            w.nodes[a]           = n;
-            w.weights[a]         = h.weights[a];
             applied.power[a + 1] = beyond_spring[0] * vn[3 * n]
                                    + beyond_spring[1] * vn[3 * n + 1]
                                    + beyond_spring[2] * vn[3 * n + 2];
@@ -1942,7 +1941,6 @@ namespace hyfrac
               {
                 AppliedPart &out = applied_parts[k];
                 out.states.clear();
-                out.work.clear();
                 out.applied.clear();
                 if (n_ranks > 1)
                   for (std::size_t i = k * chunk;
@@ -2035,29 +2033,31 @@ namespace hyfrac
     constexpr auto      none  = numbers::invalid_unsigned_int;
     const double *const v     = solid.velocity.begin();
     double              after = 0;
-    for (const AppliedPart &part : applied_parts)
-      for (const PendingWork &w : part.work)
+    for (AppliedPart &part : applied_parts)
+    {
+      for (const Applied &w : part.applied)
       {
-        if (w.slave != none)
+        const double *const force = w.beyond_spring;
+        if (w.work_slave != none)
           for (unsigned int d = 0; d < 3; ++d)
           {
-            const std::size_t k = 3 * w.slave + d;
-            after
-              += w.force[d]
-                 * (w.particle ? cloud->velocity[k]
-                                   + dt * cloud->force[k] / cloud->mass[w.slave]
-                               : v[k]);
+            const std::size_t k = 3 * w.work_slave + d;
+            after += force[d]
+                     * (w.particle
+                          ? cloud->velocity[k]
+                              + dt * cloud->force[k] / cloud->mass[w.work_slave]
+                          : v[k]);
           }
-        if (w.nodes[0] != none)
+        if (w.segment_here)
           for (unsigned int a = 0; a < 3; ++a)
             after -= w.weights[a]
-                     * (w.force[0] * v[3 * w.nodes[a]]
-                        + w.force[1] * v[3 * w.nodes[a] + 1]
-                        + w.force[2] * v[3 * w.nodes[a] + 2]);
+                     * (force[0] * v[3 * w.nodes[a]]
+                        + force[1] * v[3 * w.nodes[a] + 1]
+                        + force[2] * v[3 * w.nodes[a] + 2]);
       }
+      part.applied.clear();
+    }
     mine.dissipated += 0.5 * (pending_before + after) * dt;
-    for (AppliedPart &part : applied_parts)
-      part.work.clear();
     pending_before = 0;
   }
 

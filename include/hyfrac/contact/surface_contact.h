@@ -463,22 +463,6 @@ namespace hyfrac
     unsigned int searches            = 0;
     unsigned int patches             = 0;
 
-    /// A contact force of the last step (beyond the spring's) waiting for
-    /// its work (charge_work): on the slave (a local node or a particle;
-    /// invalid if another rank's) and, with the weights, against the
-    /// segment's local nodes (invalid if another rank's segment).
-    struct PendingWork
-    {
-      /// Filled in by the law: not zeroed first, at every contact.
-      PendingWork()
-      {
-      }
-      unsigned int slave;
-      unsigned int nodes[3];
-      bool         particle;
-      double       weights[3];
-      double       force[3];
-    };
     /// What a contact of this step does (add_forces works it out on any
     /// thread, then books it in hit order): the force on the slave (a node
     /// of this rank, or none) and against the segment's nodes with the
@@ -486,7 +470,9 @@ namespace hyfrac
     /// the power of the force beyond the spring's on the slave (0 if
     /// another rank's) and (per unit weight) on each segment node, half the
     /// spring's force over the depth, and the normal force (0 for a
-    /// particle).
+    /// particle). The force beyond the spring's then waits for its work
+    /// (charge_work), on the slave it is this rank's to charge (a local
+    /// node or a particle; invalid otherwise) and on the segment's nodes.
     struct Applied
     {
       /// Filled in by the law (only what the flags say is read): not
@@ -495,23 +481,25 @@ namespace hyfrac
       {
       }
       unsigned int slave_node;
+      unsigned int work_slave;
       unsigned int nodes[3];
       bool         segment_here;
+      bool         particle;
       double       weights[3];
       double       force[3];
+      double       beyond_spring[3];
       double       power[4];
       double       spring;
       double       gap;
       double       normal;
     };
-    /// A part of the hits: its contacts, the contact states of the owned
-    /// slave nodes it made, and its forces waiting for their work; kept
-    /// from step to step, with their memory.
+    /// A part of the hits: its contacts and the contact states of the
+    /// owned slave nodes it made; kept from step to step, with their
+    /// memory.
     struct AppliedPart
     {
-      std::vector<Applied>     applied;
-      std::vector<NodeState>   states;
-      std::vector<PendingWork> work;
+      std::vector<Applied>   applied;
+      std::vector<NodeState> states;
     };
     std::vector<AppliedPart> applied_parts;
     /// The pending forces' power with the velocities before the update.
