@@ -859,7 +859,11 @@ namespace hyfrac
         last_particle  = built_n_nodes + particle_begin[rank + 1];
       }
     }
-    const std::size_t   n_own_nodes = last_node - first_node;
+    // The solid's bound on its nodes' motion since the full build: under
+    // half the skin, only the particles are checked.
+    const bool nodes_within
+      = solid.motion_bound - motion_at_build < 0.5 * skin * (1 - 1e-9);
+    const std::size_t   n_own_nodes = nodes_within ? 0 : last_node - first_node;
     const std::size_t   n      = n_own_nodes + (last_particle - first_particle);
     const double        limit2 = 0.25 * skin * skin;
     std::vector<double> beyond
@@ -888,6 +892,8 @@ namespace hyfrac
                          });
     if (!beyond.empty() && n_ranks == 1)
       return true;
+    if (nodes_within && n_ranks == 1)
+      return false;
     // On one rank, with no patch since the full build, the slave nodes are
     // the surface nodes, with the same positions then: checked already.
     if (n_ranks == 1 && built_nodes
@@ -898,24 +904,27 @@ namespace hyfrac
     // all take the largest.
     const unsigned int *const surface_nodes = solid.surface_nodes.data();
     unsigned int              beyond_nodes
-      = parallel::accumulate_from_subranges<unsigned int>(
-        [&](const std::size_t begin, const std::size_t end)
-        {
-          unsigned int count = 0;
-          for (std::size_t k = begin; k < end; ++k)
-          {
-            double d2 = 0;
-            for (unsigned int d = 0, j = 3 * surface_nodes[k]; d < 3; ++d, ++j)
-              d2 += std::pow(solid.position.local_element(j)
-                               - built_node_position[j],
-                             2);
-            count += d2 > limit2;
-          }
-          return count;
-        },
-        std::size_t(0),
-        solid.surface_nodes.size(),
-        std::size_t(4096));
+      = nodes_within
+          ? 0
+          : parallel::accumulate_from_subranges<unsigned int>(
+            [&](const std::size_t begin, const std::size_t end)
+            {
+              unsigned int count = 0;
+              for (std::size_t k = begin; k < end; ++k)
+              {
+                double d2 = 0;
+                for (unsigned int d = 0, j = 3 * surface_nodes[k]; d < 3;
+                     ++d, ++j)
+                  d2 += std::pow(solid.position.local_element(j)
+                                   - built_node_position[j],
+                                 2);
+                count += d2 > limit2;
+              }
+              return count;
+            },
+            std::size_t(0),
+            solid.surface_nodes.size(),
+            std::size_t(4096));
     if (n_ranks > 1)
       beyond_nodes
         = Utilities::MPI::max(beyond_nodes + unsigned(!beyond.empty()),
@@ -1204,6 +1213,8 @@ namespace hyfrac
     built_n_nodes       = n_nodes;
     built_position      = std::move(position);
     slave_ids           = std::move(ids);
+    if (!patch)
+      motion_at_build = solid.motion_bound;
     if (!patch)
       built_node_position.assign(solid.position.begin(),
                                  solid.position.begin()
@@ -1559,10 +1570,8 @@ namespace hyfrac
             const auto in
               = (gap < 0) & (gap >= -g[6]) & (gap * gap <= best.distance2);
             // The lanes that passed, a bit each, in lane order.
-            unsigned int passed = 0;
-            for (unsigned int l = 0; l < W; ++l)
-              passed |= unsigned(in[l] & 1) << l;
-            for (; passed != 0; passed &= passed - 1)
+            for (unsigned int passed = lanes::bits(in); passed != 0;
+                 passed &= passed - 1)
             {
               const unsigned int l = __builtin_ctz(passed);
               if (gap[l] * gap[l] <= best.distance2)
@@ -1979,14 +1988,20 @@ namespace hyfrac
         mine.normal_force += a.normal;
       }
     // Only the nodes in contact at the last step hold a contact state: they
-    // are cleared, not the whole surface (after a restart, every node).
+    // are cleared, not the whole surface (after a restart, every node), and
+    // this step's are written. A node has one state at most per step: any
+    // thread may write it.
     if (touched_valid)
-      for (const NodeState &last : last_states)
-      {
-        node_key[last.local]    = no_segment;
-        node_offset[last.local] = 0;
-        node_gap[last.local]    = 0;
-      }
+      each_part(last_states.size(),
+                [&](const std::size_t k)
+                {
+                  for (const NodeState &last : last_states[k])
+                  {
+                    node_key[last.local]    = no_segment;
+                    node_offset[last.local] = 0;
+                    node_gap[last.local]    = 0;
+                  }
+                });
     else
     {
       std::fill(node_key.begin(), node_key.end(), no_segment);
@@ -1994,15 +2009,21 @@ namespace hyfrac
       std::fill(node_gap.begin(), node_gap.end(), 0.0);
     }
     touched_valid = true;
-    last_states.clear();
-    for (const AppliedPart &part : applied_parts)
-      for (const NodeState &state : part.states)
-      {
-        node_key[state.local]    = state.key;
-        node_offset[state.local] = state.offset;
-        node_gap[state.local]    = state.gap;
-        last_states.push_back(state);
-      }
+    each_part(applied_parts.size(),
+              [&](const std::size_t k)
+              {
+                for (const NodeState &state : applied_parts[k].states)
+                {
+                  node_key[state.local]    = state.key;
+                  node_offset[state.local] = state.offset;
+                  node_gap[state.local]    = state.gap;
+                }
+              });
+    // Kept as they are, their memory swapped with last step's (which the
+    // next step's law empties).
+    last_states.resize(applied_parts.size());
+    for (std::size_t k = 0; k < applied_parts.size(); ++k)
+      last_states[k].swap(applied_parts[k].states);
     if (cloud)
     {
       cloud->surface_key    = std::move(particle_key);
@@ -2120,6 +2141,9 @@ namespace hyfrac
     transfer(in, *this);
     refresh_valid = false;
     touched_valid = false;
+    // The solid's motion bound starts again: the nodes are checked until
+    // the next full build.
+    motion_at_build = -std::numeric_limits<double>::infinity();
     // The listed frames are indexed again at the next step.
     candidate_frame.clear();
     listed_slots.clear();

@@ -197,6 +197,23 @@ namespace hyfrac
       return select<T>(a > b, a, b);
     }
 
+    /// The lanes where @p mask (of Lanes) is set, bit l for lane l.
+    template <typename M>
+    HYFRAC_INLINE unsigned int
+    bits(const M mask)
+    {
+#ifdef __AVX__
+      // One instruction (the lane loop extracts, shifts and ors each lane).
+      return static_cast<unsigned int>(
+        _mm256_movemask_pd(reinterpret_cast<__m256d>(mask)));
+#else
+      unsigned int b = 0;
+      for (unsigned int l = 0; l < n_lanes; ++l)
+        b |= unsigned(mask[l] & 1) << l;
+      return b;
+#endif
+    }
+
     template <typename T>
     HYFRAC_INLINE T
     sqrt(const T x)

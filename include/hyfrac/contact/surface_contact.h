@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <hyfrac/base/parameter_file.h>
+#include <limits>
 #include <memory>
 #include <mpi.h>
 #include <vector>
@@ -400,8 +401,8 @@ namespace hyfrac
     std::vector<double>        node_gap;
     /// The contact state of an owned node in contact this step (made per
     /// part of the hits, written once every hit has read the last ones),
-    /// and last step's (the nodes to clear at the next; not valid after a
-    /// restart).
+    /// and last step's, by the same parts (the nodes to clear at the next;
+    /// not valid after a restart).
     struct NodeState
     {
       unsigned int  local;
@@ -409,8 +410,8 @@ namespace hyfrac
       double        offset;
       double        gap;
     };
-    std::vector<NodeState> last_states;
-    bool                   touched_valid = false;
+    std::vector<std::vector<NodeState>> last_states;
+    bool                                touched_valid = false;
 
     // The candidate segments of slave i (nodes first, then particles):
     // candidates[candidate_start[i] .. candidate_start[i + 1]).
@@ -460,8 +461,10 @@ namespace hyfrac
     unsigned int built_cloud         = 0;
     std::size_t  built_n_nodes       = 0;
     double       skin                = 0;
-    unsigned int searches            = 0;
-    unsigned int patches             = 0;
+    /// The solid's motion bound at the last full build (-inf: unknown).
+    double       motion_at_build = -std::numeric_limits<double>::infinity();
+    unsigned int searches        = 0;
+    unsigned int patches         = 0;
 
     /// What a contact of this step does (add_forces works it out on any
     /// thread, then books it in hit order): the force on the slave (a node

@@ -187,6 +187,12 @@ namespace hyfrac
     /// Owned nodes on the surface of the intact mesh, in increasing order:
     /// the candidates for contact (kept current by the fracture module).
     std::vector<unsigned int> surface_nodes;
+    /// How far any owned node can have moved since the start of the run
+    /// (or the restart), m: over the steps, sqrt(3) times the largest
+    /// position update of a component, its rounding included (set where the
+    /// nodes move). Contact's lists skip their motion test while it has not
+    /// grown by half the skin since they were built.
+    double motion_bound = 0;
     /// J_a per local node (ghosts included); empty unless a material uses
     /// the averaged nodal pressure.
     std::vector<double> nodal_volume_ratio;
