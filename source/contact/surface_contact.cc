@@ -1214,11 +1214,12 @@ namespace hyfrac
     built_position      = std::move(position);
     slave_ids           = std::move(ids);
     if (!patch)
+    {
       motion_at_build = solid.motion_bound;
-    if (!patch)
       built_node_position.assign(solid.position.begin(),
                                  solid.position.begin()
                                    + 3 * solid.n_owned_nodes());
+    }
     built_keys.resize(n_slots);
     built_segment_nodes.resize(3 * n_slots);
     for (std::size_t s = 0; s < n_slots; ++s)
