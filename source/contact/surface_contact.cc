@@ -1894,35 +1894,24 @@ namespace hyfrac
       // the slave's side by its owner, on the segment's by the segment's
       // rank.
       Applied &applied = out.applied.emplace_back();
-      {
-        const double *vn = solid.velocity.begin();
-        std::copy_n(beyond_spring, 3, applied.beyond_spring);
-        applied.particle = !is_node;
-        if (is_node)
-          applied.work_slave
-            = nodes[h.slave].rank == rank ? nodes[h.slave].local : none;
-        else if (gathered)
-          applied.work_slave
-            = j >= particle_begin[rank] && j < particle_begin[rank + 1]
-                ? j - particle_begin[rank]
-                : none;
-        else
-          applied.work_slave = h.rank == rank ? j : none;
-        // Zero (which adds nothing) where another rank owns the slave.
-        applied.power[0] = applied.work_slave != none
-                             ? beyond_spring[0] * vs[0]
-                                 + beyond_spring[1] * vs[1]
-                                 + beyond_spring[2] * vs[2]
-                             : 0.0;
-        if (h.rank == rank)
-          for (unsigned int a = 0; a < 3; ++a)
-          {
-            const unsigned int n = h.nodes[a];
-            applied.power[a + 1] = beyond_spring[0] * vn[3 * n]
-                                   + beyond_spring[1] * vn[3 * n + 1]
-                                   + beyond_spring[2] * vn[3 * n + 2];
-          }
-      }
+      std::copy_n(beyond_spring, 3, applied.beyond_spring);
+      applied.particle = !is_node;
+      if (is_node)
+        applied.work_slave
+          = nodes[h.slave].rank == rank ? nodes[h.slave].local : none;
+      else if (gathered)
+        applied.work_slave
+          = j >= particle_begin[rank] && j < particle_begin[rank + 1]
+              ? j - particle_begin[rank]
+              : none;
+      else
+        applied.work_slave = h.rank == rank ? j : none;
+      // The part's sums, in hit order: the power of the force beyond the
+      // spring's with the velocities before the update (on the slave if
+      // this rank charges it), then the segment's side.
+      if (applied.work_slave != none)
+        out.pending += beyond_spring[0] * vs[0] + beyond_spring[1] * vs[1]
+                       + beyond_spring[2] * vs[2];
       std::copy_n(force, 3, applied.force);
 
       // A particle is one hit's slave only: its force is written here.
@@ -1936,9 +1925,19 @@ namespace hyfrac
         return;
       std::copy_n(h.nodes, 3, applied.nodes);
       std::copy_n(h.weights, 3, applied.weights);
-      applied.spring = 0.5 * k * gap;
-      applied.gap    = gap;
-      applied.normal = is_node ? fn : 0.0; // slave nodes only
+      const double *const v_before = solid.velocity.begin();
+      for (unsigned int a = 0; a < 3; ++a)
+      {
+        const unsigned int n = h.nodes[a];
+        out.pending -= h.weights[a]
+                       * (beyond_spring[0] * v_before[3 * n]
+                          + beyond_spring[1] * v_before[3 * n + 1]
+                          + beyond_spring[2] * v_before[3 * n + 2]);
+      }
+      const double spring = 0.5 * k * gap;
+      out.spring_energy += spring * gap;
+      out.max_penetration = std::max(out.max_penetration, -gap);
+      out.normal_force += is_node ? fn : 0.0; // slave nodes only
     };
     // On one rank the hits are this rank's, in their chunks in order
     // (joining them would copy every 152-byte record once more).
@@ -1952,6 +1951,8 @@ namespace hyfrac
                 AppliedPart &out = applied_parts[k];
                 out.states.clear();
                 out.applied.clear();
+                out.pending = out.spring_energy = out.normal_force = 0;
+                out.max_penetration                                = 0;
                 if (n_ranks > 1)
                   for (std::size_t i = k * chunk;
                        i < std::min(hits.size(), (k + 1) * chunk);
@@ -1962,18 +1963,19 @@ namespace hyfrac
                     book(h, out);
               });
     for (const AppliedPart &part : applied_parts)
+    {
+      pending_before += part.pending;
+      mine.spring_energy += part.spring_energy;
+      mine.max_penetration
+        = std::max(mine.max_penetration, part.max_penetration);
+      mine.normal_force += part.normal_force;
       for (const Applied &a : part.applied)
       {
-        pending_before += a.power[0];
         if (a.slave_node != none)
           for (unsigned int d = 0; d < 3; ++d)
             solid.force.local_element(3 * a.slave_node + d) += a.force[d];
         if (!a.segment_here)
           continue;
-        // The same expressions as the law's (with the same contractions
-        // into fused multiply-adds).
-        for (unsigned int n = 0; n < 3; ++n)
-          pending_before -= a.weights[n] * a.power[n + 1];
         // Read once: a store through f might alias the record for all the
         // compiler knows.
         const double force[3] = {a.force[0], a.force[1], a.force[2]};
@@ -1984,10 +1986,8 @@ namespace hyfrac
           for (unsigned int d = 0; d < 3; ++d)
             node_force[d] -= weight * force[d];
         }
-        mine.spring_energy += a.spring * a.gap;
-        mine.max_penetration = std::max(mine.max_penetration, -a.gap);
-        mine.normal_force += a.normal;
       }
+    }
     // Only the nodes in contact at the last step hold a contact state: they
     // are cleared, not the whole surface (after a restart, every node), and
     // this step's are written. A node has one state at most per step: any
@@ -2052,33 +2052,41 @@ namespace hyfrac
     // work, with the velocities every force of the step made, not this
     // force's alone. The particles' velocities are updated after this: from
     // their total force.
-    constexpr auto      none  = numbers::invalid_unsigned_int;
-    const double *const v     = solid.velocity.begin();
-    double              after = 0;
-    for (AppliedPart &part : applied_parts)
-    {
-      for (const Applied &w : part.applied)
-      {
-        const double *const force = w.beyond_spring;
-        if (w.work_slave != none)
-          for (unsigned int d = 0; d < 3; ++d)
-          {
-            const std::size_t k = 3 * w.work_slave + d;
-            after += force[d]
-                     * (w.particle
-                          ? cloud->velocity[k]
-                              + dt * cloud->force[k] / cloud->mass[w.work_slave]
-                          : v[k]);
-          }
-        if (w.segment_here)
-          for (unsigned int a = 0; a < 3; ++a)
-            after -= w.weights[a]
-                     * (force[0] * v[3 * w.nodes[a]]
-                        + force[1] * v[3 * w.nodes[a] + 1]
-                        + force[2] * v[3 * w.nodes[a] + 2]);
-      }
-      part.applied.clear();
-    }
+    // By the law's parts, on any thread, then summed in part order: the
+    // same on any number of threads.
+    constexpr auto      none = numbers::invalid_unsigned_int;
+    const double *const v    = solid.velocity.begin();
+    each_part(applied_parts.size(),
+              [&](const std::size_t k)
+              {
+                AppliedPart &part  = applied_parts[k];
+                double       after = 0;
+                for (const Applied &w : part.applied)
+                {
+                  const double *const force = w.beyond_spring;
+                  if (w.work_slave != none)
+                    for (unsigned int d = 0; d < 3; ++d)
+                    {
+                      const std::size_t i = 3 * w.work_slave + d;
+                      after += force[d]
+                               * (w.particle ? cloud->velocity[i]
+                                                 + dt * cloud->force[i]
+                                                     / cloud->mass[w.work_slave]
+                                             : v[i]);
+                    }
+                  if (w.segment_here)
+                    for (unsigned int a = 0; a < 3; ++a)
+                      after -= w.weights[a]
+                               * (force[0] * v[3 * w.nodes[a]]
+                                  + force[1] * v[3 * w.nodes[a] + 1]
+                                  + force[2] * v[3 * w.nodes[a] + 2]);
+                }
+                part.after = after;
+                part.applied.clear();
+              });
+    double after = 0;
+    for (const AppliedPart &part : applied_parts)
+      after += part.after;
     mine.dissipated += 0.5 * (pending_before + after) * dt;
     pending_before = 0;
   }

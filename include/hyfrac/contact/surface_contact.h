@@ -469,13 +469,10 @@ namespace hyfrac
     /// What a contact of this step does (add_forces works it out on any
     /// thread, then books it in hit order): the force on the slave (a node
     /// of this rank, or none) and against the segment's nodes with the
-    /// weights (if the segment is this rank's), and the terms of the sums:
-    /// the power of the force beyond the spring's on the slave (0 if
-    /// another rank's) and (per unit weight) on each segment node, half the
-    /// spring's force over the depth, and the normal force (0 for a
-    /// particle). The force beyond the spring's then waits for its work
-    /// (charge_work), on the slave it is this rank's to charge (a local
-    /// node or a particle; invalid otherwise) and on the segment's nodes.
+    /// weights (if the segment is this rank's). The force beyond the
+    /// spring's then waits for its work (charge_work), on the slave it is
+    /// this rank's to charge (a local node or a particle; invalid
+    /// otherwise) and on the segment's nodes.
     struct Applied
     {
       /// Filled in by the law (only what the flags say is read): not
@@ -491,18 +488,23 @@ namespace hyfrac
       double       weights[3];
       double       force[3];
       double       beyond_spring[3];
-      double       power[4];
-      double       spring;
-      double       gap;
-      double       normal;
     };
-    /// A part of the hits: its contacts and the contact states of the
-    /// owned slave nodes it made; kept from step to step, with their
-    /// memory.
+    /// A part of the hits: its contacts, the contact states of the owned
+    /// slave nodes it made, and its terms of the sums, in hit order: the
+    /// power of the forces beyond the springs' with the velocities before
+    /// the update (pending), the springs' energy, the deepest penetration,
+    /// the normal force between bodies (slave nodes only), and the power
+    /// after the update (charge_work). Kept from step to step, with their
+    /// memory; the sums are added part by part, in order.
     struct AppliedPart
     {
       std::vector<Applied>   applied;
       std::vector<NodeState> states;
+      double                 pending         = 0;
+      double                 spring_energy   = 0;
+      double                 max_penetration = 0;
+      double                 normal_force    = 0;
+      double                 after           = 0;
     };
     std::vector<AppliedPart> applied_parts;
     /// The pending forces' power with the velocities before the update.
