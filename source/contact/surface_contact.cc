@@ -277,11 +277,21 @@ namespace hyfrac
         levels[k].load(in, "contact/grid/" + std::to_string(k) + "/");
     }
 
+    /// What a query may test of a segment before reading its records: its
+    /// unit normal and its body, as they were when the grid was made.
+    struct Facing
+    {
+      double       normal[3];
+      unsigned int body;
+    };
+
     /// The segments @p members with their centres (3 per slot) and the
-    /// radii of their search spheres (per slot).
+    /// radii of their search spheres (per slot); @p facing (per slot, or
+    /// null) is kept by entry, next to the spheres.
     SegmentGrid(const std::vector<unsigned int> &members,
                 const std::vector<double>       &centre,
-                const std::vector<double>       &search)
+                const std::vector<double>       &search,
+                const std::vector<Facing>       *facing = nullptr)
     {
       double largest = 0;
       for (const unsigned int s : members)
@@ -299,11 +309,12 @@ namespace hyfrac
       }
       for (const auto &level_members : by_level)
         if (!level_members.empty())
-          levels.emplace_back(level_members, centre, search);
+          levels.emplace_back(level_members, centre, search, facing);
     }
 
-    /// Calls @p f(s) for the segments s whose search sphere holds @p p, in
-    /// an order that depends on the grid only.
+    /// Calls @p f(s, facing) for the segments s whose search sphere holds
+    /// @p p, in an order that depends on the grid only (facing: the
+    /// segment's at the grid's making, or null if it keeps none).
     template <typename Function>
     void
     for_each(const double *p, const Function &f) const
@@ -319,7 +330,8 @@ namespace hyfrac
 
       Level(const std::vector<unsigned int> &members,
             const std::vector<double>       &centre,
-            const std::vector<double>       &search)
+            const std::vector<double>       &search,
+            const std::vector<Facing>       *facing)
       {
         for (unsigned int d = 0; d < 3; ++d)
         {
@@ -363,6 +375,7 @@ namespace hyfrac
           cell_start[c + 1] += cell_start[c];
         entries.resize(members.size());
         spheres.resize(4 * members.size());
+        facings.resize(facing ? members.size() : 0);
         std::vector<unsigned int> fill(cell_start.begin(),
                                        cell_start.end() - 1);
         for (std::size_t k = 0; k < members.size(); ++k)
@@ -372,6 +385,8 @@ namespace hyfrac
           entries[e]           = s;
           std::copy_n(&centre[3 * s], 3, &spheres[4 * e]);
           spheres[4 * e + 3] = search[s] * search[s];
+          if (facing)
+            facings[e] = (*facing)[s];
         }
       }
 
@@ -439,7 +454,7 @@ namespace hyfrac
               const double  d1     = p[1] - sphere[1];
               const double  d2     = p[2] - sphere[2];
               if (d0 * d0 + d1 * d1 + d2 * d2 <= sphere[3])
-                f(entries[e]);
+                f(entries[e], facings.empty() ? nullptr : &facings[e]);
             }
           }
       }
@@ -457,8 +472,10 @@ namespace hyfrac
       double                    radius  = 0; ///< the largest search radius
       std::size_t               dims[3] = {1, 1, 1};
       std::vector<unsigned int> cell_start, entries;
-      /// Per entry: its segment's centre and squared search radius.
+      /// Per entry: its segment's centre and squared search radius, and
+      /// (if kept) its facing; the facings are not checkpointed.
       std::vector<double> spheres;
+      std::vector<Facing> facings;
     };
 
     /// By decreasing radius; none when there is no segment.
@@ -1073,7 +1090,16 @@ namespace hyfrac
           live.push_back(s);
           reach[s] = std::sqrt(2.0) * segment_reach[s] + 2.5 * skin;
         }
-      grid = std::make_shared<const SegmentGrid>(live, centre, reach);
+      // The normals and bodies the queries test first, next to the
+      // spheres: most segments near a slave fail those tests, which then
+      // read no record of theirs.
+      std::vector<SegmentGrid::Facing> facing(n_slots);
+      for (const unsigned int s : live)
+      {
+        std::copy_n(frames[s].normal, 3, facing[s].normal);
+        facing[s].body = solid.element_body[segments[s].element];
+      }
+      grid = std::make_shared<const SegmentGrid>(live, centre, reach, &facing);
     }
     // The segments new since the full build, with the patch's reach.
     const SegmentGrid news(added, centre, search);
@@ -1109,24 +1135,28 @@ namespace hyfrac
       const double     margin = node ? node_margin : 2 * skin;
       in.for_each(
         p,
-        [&](const unsigned int s)
+        [&](const unsigned int s, const SegmentGrid::Facing *kept)
         {
-          if (only_fresh ? !fresh[s] : !surface.alive(s))
+          // A grid made at this full build keeps its segments' normals and
+          // bodies (all of them alive): read there, not from the records.
+          const SegmentGrid::Facing *facing = patch ? nullptr : kept;
+          if (!facing && (only_fresh ? !fresh[s] : !surface.alive(s)))
             return;
           // The cheapest filters first: most segments near a node slave
           // are its own surface's, which faces the same way.
-          const SegmentFrame &g = frames[s];
           if (node)
           {
             // Facing each other, within about 80 degrees of head-on
             // (not merely by round-off, as a face's own neighbours at
             // right angles would be).
             const double *m = &node_normal[3 * i];
-            if (m[0] * g.normal[0] + m[1] * g.normal[1] + m[2] * g.normal[2]
-                > -0.2)
+            const double *n = facing ? facing->normal : frames[s].normal;
+            if (m[0] * n[0] + m[1] * n[1] + m[2] * n[2] > -0.2)
               return;
             const auto &sg = segments[s];
-            if (!self && solid.element_body[sg.element] == node->body)
+            if (!self
+                && (facing ? facing->body : solid.element_body[sg.element])
+                     == node->body)
               return;
             if (std::find(sg.global_nodes.begin(),
                           sg.global_nodes.end(),
@@ -1134,8 +1164,9 @@ namespace hyfrac
                 != sg.global_nodes.end())
               return;
           }
-          const double radius = std::sqrt(2.0) * segment_reach[s] + margin;
-          double       d2     = 0;
+          const SegmentFrame &g = frames[s];
+          const double radius   = std::sqrt(2.0) * segment_reach[s] + margin;
+          double       d2       = 0;
           for (unsigned int d = 0; d < 3; ++d)
             d2 += std::pow(p[d] - centre[3 * s + d], 2);
           if (d2 > radius * radius)
