@@ -920,28 +920,26 @@ namespace hyfrac
     // where they were then): each rank tracks its own surface nodes, and
     // all take the largest.
     const unsigned int *const surface_nodes = solid.surface_nodes.data();
-    unsigned int              beyond_nodes
-      = nodes_within
-          ? 0
-          : parallel::accumulate_from_subranges<unsigned int>(
-            [&](const std::size_t begin, const std::size_t end)
-            {
-              unsigned int count = 0;
-              for (std::size_t k = begin; k < end; ++k)
-              {
-                double d2 = 0;
-                for (unsigned int d = 0, j = 3 * surface_nodes[k]; d < 3;
-                     ++d, ++j)
-                  d2 += std::pow(solid.position.local_element(j)
-                                   - built_node_position[j],
-                                 2);
-                count += d2 > limit2;
-              }
-              return count;
-            },
-            std::size_t(0),
-            solid.surface_nodes.size(),
-            std::size_t(4096));
+    unsigned int              beyond_nodes  = 0;
+    if (!nodes_within)
+      beyond_nodes = parallel::accumulate_from_subranges<unsigned int>(
+        [&](const std::size_t begin, const std::size_t end)
+        {
+          unsigned int count = 0;
+          for (std::size_t k = begin; k < end; ++k)
+          {
+            double d2 = 0;
+            for (unsigned int d = 0, j = 3 * surface_nodes[k]; d < 3; ++d, ++j)
+              d2 += std::pow(solid.position.local_element(j)
+                               - built_node_position[j],
+                             2);
+            count += d2 > limit2;
+          }
+          return count;
+        },
+        std::size_t(0),
+        solid.surface_nodes.size(),
+        std::size_t(4096));
     if (n_ranks > 1)
       beyond_nodes
         = Utilities::MPI::max(beyond_nodes + unsigned(!beyond.empty()),
@@ -1995,7 +1993,6 @@ namespace hyfrac
               });
     for (const AppliedPart &part : applied_parts)
     {
-      pending_before += part.pending;
       mine.spring_energy += part.spring_energy;
       mine.max_penetration
         = std::max(mine.max_penetration, part.max_penetration);
@@ -2115,11 +2112,16 @@ namespace hyfrac
                 part.after = after;
                 part.applied.clear();
               });
-    double after = 0;
-    for (const AppliedPart &part : applied_parts)
+    // Each part's power before the update is charged once (a step whose
+    // search is skipped makes no parts).
+    double before = 0, after = 0;
+    for (AppliedPart &part : applied_parts)
+    {
+      before += part.pending;
       after += part.after;
-    mine.dissipated += 0.5 * (pending_before + after) * dt;
-    pending_before = 0;
+      part.pending = 0;
+    }
+    mine.dissipated += 0.5 * (before + after) * dt;
   }
 
   SurfaceContact::Report

@@ -1,5 +1,3 @@
-#include <algorithm>
-#include <cmath>
 #include <deal.II/base/function_parser.h>
 #include <deal.II/base/multithread_info.h>
 #include <deal.II/base/parallel.h>
@@ -24,7 +22,6 @@
 #include <hyfrac/simulator/simulator.h>
 #include <hyfrac/surface/surface_parameters.h>
 #include <iomanip>
-#include <limits>
 #include <set>
 #include <sstream>
 
@@ -656,7 +653,6 @@ namespace hyfrac
     SolidModel  &solid      = *solid_model;
     const double dt_average = 0.5 * (previous_step + next_step);
     constraints.store_old_velocities(solid);
-    double *const       x      = solid.position.begin();
     double *const       v      = solid.velocity.begin();
     const double *const f      = solid.force.begin();
     const double *const m      = solid.inverse_mass.data();
@@ -675,40 +671,7 @@ namespace hyfrac
     };
     update([&](const unsigned int i) { v[i] += dt_average * f[i] * m[i]; });
     constraints.apply(solid, current_time + 0.5 * next_step);
-    // The nodes move; the largest velocity and coordinate (by fixed
-    // chunks, in any order: a maximum) bound how far any of them went.
-    constexpr unsigned int chunk    = 4096;
-    const unsigned int     n_chunks = (n + chunk - 1) / chunk;
-    std::vector<double>    largest(2 * n_chunks, 0.0);
-    parallel::apply_to_subranges(
-      0U,
-      n_chunks,
-      [&](const unsigned int first, const unsigned int last)
-      {
-        for (unsigned int c = first; c < last; ++c)
-        {
-          double speed = 0, extent = 0;
-          for (unsigned int i = c * chunk; i < std::min(n, (c + 1) * chunk);
-               ++i)
-          {
-            x[i] += next_step * v[i];
-            speed  = std::max(speed, std::abs(v[i]));
-            extent = std::max(extent, std::abs(x[i]));
-          }
-          largest[2 * c]     = speed;
-          largest[2 * c + 1] = extent;
-        }
-      },
-      1);
-    double speed = 0, extent = 0;
-    for (unsigned int c = 0; c < n_chunks; ++c)
-    {
-      speed  = std::max(speed, largest[2 * c]);
-      extent = std::max(extent, largest[2 * c + 1]);
-    }
-    solid.motion_bound += std::sqrt(3.0)
-                          * (next_step * speed * (1 + 1e-15)
-                             + extent * std::numeric_limits<double>::epsilon());
+    solid.move_nodes(next_step);
     solid.update_ghosts();
     if (boundary_surface)
       surface_contact.charge_work(

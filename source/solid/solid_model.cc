@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cmath>
 #include <deal.II/base/parallel.h>
 #include <deal.II/distributed/shared_tria.h>
 #include <deal.II/dofs/dof_handler.h>
@@ -10,6 +11,7 @@
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/mesh/body_mesh.h>
 #include <hyfrac/solid/solid_model.h>
+#include <limits>
 
 namespace hyfrac
 {
@@ -401,6 +403,48 @@ namespace hyfrac
   {
     position.update_ghost_values();
     velocity.update_ghost_values();
+  }
+
+  void
+  SolidModel::move_nodes(const double dt)
+  {
+    // The largest velocity and coordinate, by fixed chunks in any order (a
+    // maximum), bound how far any node went.
+    double *const          x        = position.begin();
+    const double *const    v        = velocity.begin();
+    const unsigned int     n        = 3 * n_owned_nodes();
+    constexpr unsigned int chunk    = 4096;
+    const unsigned int     n_chunks = (n + chunk - 1) / chunk;
+    std::vector<double>    largest(2 * n_chunks, 0.0);
+    parallel::apply_to_subranges(
+      0U,
+      n_chunks,
+      [&](const unsigned int first, const unsigned int last)
+      {
+        for (unsigned int c = first; c < last; ++c)
+        {
+          double speed = 0, extent = 0;
+          for (unsigned int i = c * chunk; i < std::min(n, (c + 1) * chunk);
+               ++i)
+          {
+            x[i] += dt * v[i];
+            speed  = std::max(speed, std::abs(v[i]));
+            extent = std::max(extent, std::abs(x[i]));
+          }
+          largest[2 * c]     = speed;
+          largest[2 * c + 1] = extent;
+        }
+      },
+      1);
+    double speed = 0, extent = 0;
+    for (unsigned int c = 0; c < n_chunks; ++c)
+    {
+      speed  = std::max(speed, largest[2 * c]);
+      extent = std::max(extent, largest[2 * c + 1]);
+    }
+    motion_bound += std::sqrt(3.0)
+                    * (dt * speed * (1 + 1e-15)
+                       + extent * std::numeric_limits<double>::epsilon());
   }
 
   namespace

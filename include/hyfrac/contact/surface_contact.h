@@ -507,8 +507,6 @@ namespace hyfrac
       double                 after           = 0;
     };
     std::vector<AppliedPart> applied_parts;
-    /// The pending forces' power with the velocities before the update.
-    double pending_before = 0;
 
     Report mine; ///< this rank's part
   };

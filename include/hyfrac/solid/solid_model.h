@@ -111,6 +111,11 @@ namespace hyfrac
     void
     update_ghosts();
 
+    /// Moves the owned nodes by @p dt times their velocities (ghosts not
+    /// updated) and adds this step's motion to motion_bound.
+    void
+    move_nodes(const double dt);
+
     /// Sum over all ranks of the plastic work since the start, J.
     double
     plastic_work() const;
@@ -189,9 +194,9 @@ namespace hyfrac
     std::vector<unsigned int> surface_nodes;
     /// How far any owned node can have moved since the start of the run
     /// (or the restart), m: over the steps, sqrt(3) times the largest
-    /// position update of a component, its rounding included (set where the
-    /// nodes move). Contact's lists skip their motion test while it has not
-    /// grown by half the skin since they were built.
+    /// position update of a component, its rounding included (move_nodes()).
+    /// Contact's lists skip their motion test while it has not grown by
+    /// half the skin since they were built.
     double motion_bound = 0;
     /// J_a per local node (ghosts included); empty unless a material uses
     /// the averaged nodal pressure.
