@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <deal.II/base/parallel.h>
 #include <deal.II/distributed/shared_tria.h>
 #include <deal.II/dofs/dof_handler.h>
@@ -257,6 +258,10 @@ namespace hyfrac
     for (unsigned int e = 0; e < n_elements; ++e)
       for (unsigned int v = 0; v < 4; ++v)
         gather_entry[fill[connectivity[e][v]]++] = 12 * e + 3 * v;
+    gather_count.resize(local_nodes);
+    for (unsigned int n = 0; n < local_nodes; ++n)
+      gather_count[n] = gather_offset[n + 1] - gather_offset[n];
+    gather_dropped.assign(failed.size(), 0);
 
     for (unsigned int i = 0; i < 3 * local_nodes; ++i)
       position.local_element(i) = reference_position[i];
@@ -273,6 +278,7 @@ namespace hyfrac
     const std::vector<double> &per_element,
     std::vector<double>       &per_node)
   {
+    drop_failed_from_gather_table();
     nodal_scratch   = 0;
     double *const s = nodal_scratch.begin();
     parallel::apply_to_subranges(
@@ -282,8 +288,9 @@ namespace hyfrac
       {
         for (unsigned int n = begin; n < end; ++n)
         {
-          double sum = 0;
-          for (unsigned int k = gather_offset[n]; k < gather_offset[n + 1]; ++k)
+          double             sum  = 0;
+          const unsigned int last = gather_offset[n] + gather_count[n];
+          for (unsigned int k = gather_offset[n]; k < last; ++k)
             sum += per_element[gather_entry[k] / 12];
           s[3 * n] = 0.25 * sum;
         }
@@ -308,6 +315,10 @@ namespace hyfrac
       {
         for (unsigned int e = begin; e < end; ++e)
         {
+          // Out of the mesh since an earlier step: its volume is not read
+          // (its stress, hence its stored energy, is zero).
+          if (!gather_dropped.empty() && gather_dropped[e] != 0)
+            continue;
           const auto   &c  = connectivity[e];
           const double *x0 = x + 3 * c[0];
           Mat3          edges;
@@ -329,17 +340,12 @@ namespace hyfrac
     }
     // Failed elements have left the mesh: a node's ratio is that of its
     // intact elements (1 where none is left).
-    intact_volume.resize(volume.size());
-    for (unsigned int e = 0; e < volume.size(); ++e)
-      intact_volume[e] = failed[e] ? 0.0 : volume[e];
-    sum_element_quarters_at_nodes(intact_volume, nodal_volume_ratio);
+    sum_element_quarters_at_nodes(volume, nodal_volume_ratio);
     // The reference sums change only when elements fail (anywhere).
     const types::global_dof_index n_failed = n_failed_elements();
     if (n_failed != failed_in_reference)
     {
-      for (unsigned int e = 0; e < volume.size(); ++e)
-        intact_volume[e] = failed[e] ? 0.0 : reference_volume[e];
-      sum_element_quarters_at_nodes(intact_volume, reference_nodal_volume);
+      sum_element_quarters_at_nodes(reference_volume, reference_nodal_volume);
       failed_in_reference = n_failed;
     }
     for (unsigned int n = 0; n < local_nodes; ++n)
@@ -352,6 +358,8 @@ namespace hyfrac
   void
   SolidModel::gather_element_forces()
   {
+    // Forces of failed elements are neither made nor read.
+    drop_failed_from_gather_table();
     double *const       f  = force.begin();
     const double *const ef = element_force.data();
     parallel::apply_to_subranges(
@@ -361,8 +369,9 @@ namespace hyfrac
       {
         for (unsigned int n = begin; n < end; ++n)
         {
-          double fx = 0, fy = 0, fz = 0;
-          for (unsigned int k = gather_offset[n]; k < gather_offset[n + 1]; ++k)
+          double             fx = 0, fy = 0, fz = 0;
+          const unsigned int last = gather_offset[n] + gather_count[n];
+          for (unsigned int k = gather_offset[n]; k < last; ++k)
           {
             const double *e = ef + gather_entry[k];
             fx += e[0];
@@ -376,6 +385,36 @@ namespace hyfrac
       },
       2048);
     force.compress(VectorOperation::add);
+  }
+
+  void
+  SolidModel::drop_failed_from_gather_table()
+  {
+    // An element that failed in this step's update made forces of zero (no
+    // stress, no pressure) and the earlier failed ones none: leaving them
+    // out of a sum that starts at +0 changes no bit of it. Compared a page
+    // at a time: most steps drop nothing.
+    constexpr std::size_t page = 4096;
+    for (std::size_t first = 0; first < failed.size(); first += page)
+    {
+      const std::size_t n = std::min(page, failed.size() - first);
+      if (std::memcmp(&failed[first], &gather_dropped[first], n) == 0)
+        continue;
+      for (std::size_t e = first; e < first + n; ++e)
+        if (failed[e] != gather_dropped[e])
+        {
+          gather_dropped[e] = 1;
+          for (unsigned int v = 0; v < 4; ++v)
+          {
+            const unsigned int  node = connectivity[e][v];
+            unsigned int *const list = &gather_entry[gather_offset[node]];
+            unsigned int *const end  = list + gather_count[node];
+            unsigned int *const at   = std::find(list, end, 12 * e + 3 * v);
+            std::copy(at + 1, end, at); // the order kept
+            --gather_count[node];
+          }
+        }
+    }
   }
 
   void
@@ -556,7 +595,6 @@ namespace hyfrac
     a("solid/failed", self.failed);
     a("solid/nodal_volume_ratio", self.nodal_volume_ratio);
     a("solid/reference_nodal_volume", self.reference_nodal_volume);
-    a("solid/intact_volume", self.intact_volume);
     a("solid/failed_in_reference", self.failed_in_reference);
     a("solid/surface_nodes", self.surface_nodes);
   }

@@ -275,14 +275,13 @@ namespace hyfrac
 
         // Elements that failed before this step carry nothing and keep
         // their last state: a lane group of them, or one of the rest, is
-        // skipped (its forces zero; in a shattered scene most of the
-        // mesh).
+        // skipped (in a shattered scene most of the mesh). Their forces
+        // are left as they are: the gather table no longer lists them.
         const auto skip = [&](const unsigned int first, const unsigned int n)
         {
           for (unsigned int l = 0; l < n; ++l)
             if (law.template intact<double>(first + l))
               return false;
-          std::fill_n(forces + 12 * first, 12 * n, 0.0);
           return true;
         };
         unsigned int e = e_begin;

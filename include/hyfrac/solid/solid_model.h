@@ -212,7 +212,8 @@ namespace hyfrac
     std::vector<double> inverse_reference_volume; ///< 1/m^3
     /// Work of the stresses per element since the start, J.
     std::vector<double> stress_work;
-    std::vector<double> element_force; ///< 12 per element, N
+    /// 12 per element, N; a failed element's are stale and not read.
+    std::vector<double> element_force;
     /// Plastic strain, temperature, plastic work per element; empty unless
     /// some body's material is plastic.
     std::vector<PlasticState> plastic_state;
@@ -263,15 +264,19 @@ namespace hyfrac
     static void
     transfer(Archive &a, Self &self);
 
-    /// Sums a quarter of @p per_element over the elements of each node, on
-    /// all ranks, into @p per_node (local nodes, ghosts included).
+    /// Sums a quarter of @p per_element over the intact elements of each
+    /// node, on all ranks, into @p per_node (local nodes, ghosts included).
     void
     sum_element_quarters_at_nodes(const std::vector<double> &per_element,
                                   std::vector<double>       &per_node);
 
+    /// Takes the elements that failed since the last call out of the gather
+    /// table: in a shattered scene most of the mesh, whose zero forces
+    /// every gather would otherwise read.
+    void
+    drop_failed_from_gather_table();
+
     std::vector<double> reference_nodal_volume; ///< sum of V0_e / 4, m^3
-    /// V (or V0) of the elements, 0 for failed ones (scratch).
-    std::vector<double> intact_volume;
     /// The number of failed elements reference_nodal_volume leaves out.
     dealii::types::global_dof_index failed_in_reference = 0;
     Vector                          nodal_scratch; ///< component 0 used
@@ -282,10 +287,13 @@ namespace hyfrac
     dealii::types::global_dof_index global_nodes    = 0;
 
     // Node n's forces are the sum of element_force[gather_entry[k]] over
-    // k in [gather_offset[n], gather_offset[n + 1]), each entry being
-    // 12 * element + 3 * local vertex.
+    // k in [gather_offset[n], gather_offset[n] + gather_count[n]), each
+    // entry being 12 * element + 3 * local vertex, its intact elements in
+    // increasing order; gather_dropped marks the failed elements taken out.
     std::vector<unsigned int> gather_offset;
+    std::vector<unsigned int> gather_count;
     std::vector<unsigned int> gather_entry;
+    std::vector<std::uint8_t> gather_dropped;
 
     std::unique_ptr<dealii::parallel::shared::Triangulation<3, 3>> tria;
     std::unique_ptr<dealii::DoFHandler<3, 3>>                      dofs;
