@@ -1,17 +1,20 @@
 #!/usr/bin/env bash
-# The contact benchmark of doc/performance.md (issue 5): eight stacked steel
-# plates, 100,000 tetrahedra, 41,616 slave nodes, 300 steps, 1 and 2
-# threads, with elastic elements (prm/benchmarks/contact_stack.prm, the
+# The contact benchmark of doc/performance.md (issue 5), 300 steps each, on
+# 1 and 2 threads: eight stacked steel plates, 100,000 tetrahedra, 41,616
+# slave nodes, with elastic elements (prm/benchmarks/contact_stack.prm, the
 # cheapest elements and so the largest contact share) and with the full
-# inelastic model (prm/benchmarks/contact_stack_full.prm). Prints hyfrac's
-# step breakdown per run; "surface contact" is the search and the forces.
-# Each case runs ROUNDS times (default 3; the development VM's speed moves
-# by 20 % between runs) and ends with the median contact share.
+# inelastic model (prm/benchmarks/contact_stack_full.prm); and the scene the
+# issue names, 100,000 intact tetrahedra and 50,021 slave nodes and
+# particles: the full-model stack under a debris cloud that keeps it pressed
+# (prm/benchmarks/contact_cloud.prm). Prints hyfrac's step breakdown per
+# run; "surface contact" is the search and the forces. Each case runs ROUNDS
+# times (default 3; the development VM's speed moves by 20 % between runs)
+# and ends with the median contact share.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 hyfrac="${HYFRAC:-build/hyfrac}"
 rounds="${ROUNDS:-3}"
-for scene in contact_stack contact_stack_full; do
+for scene in contact_stack contact_stack_full contact_cloud; do
   for threads in 1 2; do
     shares=()
     for ((r = 0; r < rounds; ++r)); do
