@@ -20,6 +20,9 @@
 //    (1 % of the element size), and separate with their momenta reversed
 //    (an elastic collision of equal bodies) within 5 %;
 // 5. a single intact body has no boundary surface and never searches.
+// Checks 1 and 3 run with both treatments of two bodies' contact
+// (Contact/Passes = two, and one: only the first-named body's nodes are
+// slaves, the ball's in 3), to the same tolerances.
 
 #include "tests.h"
 
@@ -64,19 +67,31 @@ namespace
            + material + "  end\n";
   }
 
-  void
-  bars()
+  /// "bars" or "bars, one pass": the name of a scene's checks with
+  /// Contact/Passes = @p passes.
+  std::string
+  named(const std::string &scene, const std::string &passes)
   {
-    const double rho = 7800, E = 2e11, v = 10, L = 0.1, A = 1e-4;
-    const double c        = std::sqrt(E / rho);
-    const auto   material = material_section(rho, E, 0);
-    Simulator    simulator(write_prm(
-      "bars",
+    return passes == "two" ? scene : scene + ", one pass";
+  }
+
+  void
+  bars(const std::string &passes)
+  {
+    const double      rho = 7800, E = 2e11, v = 10, L = 0.1, A = 1e-4;
+    const double      c        = std::sqrt(E / rho);
+    const auto        material = material_section(rho, E, 0);
+    const std::string name     = named("bars", passes);
+    Simulator         simulator(write_prm(
+      "bars_" + passes,
       "subsection Simulation\n  set End time = 6e-5\n  set Gravity = 0, 0, "
-         "0\nend\n"
-        + output_section("bars")
-        + "subsection Contact\n  set Friction coefficient = 0\nend\n"
-             "subsection Bodies\n  set Names = a, b\n"
+              "0\nend\n"
+        + output_section("bars_" + passes)
+        + "subsection Contact\n  set Friction coefficient = 0\n"
+                  "  set Passes = "
+        + passes
+        + "\nend\n"
+                  "subsection Bodies\n  set Names = a, b\n"
         + box("a",
               "-0.1, 0, 0",
               "0, 0.01, 0.01",
@@ -118,25 +133,25 @@ namespace
           start = t;
         end = t;
       }
-    std::cout << "bars: first to last contact force: "
+    std::cout << name << ": first to last contact force: "
               << (last - first) / (2 * L / c) << " (2 L / c)" << std::endl;
-    check("bars: contact duration at half the plateau / (2 L / c)",
+    check(name + ": contact duration at half the plateau / (2 L / c)",
           (end - start) / (2 * L / c),
           1,
           0.03);
-    check("bars: contact stress plateau / (rho c v / 2)",
+    check(name + ": contact stress plateau / (rho c v / 2)",
           plateau / A / (rho * c * v / 2),
           1,
           0.03);
     const SolidModel &solid = simulator.solid();
     const auto [ma, pa]     = body_momentum(solid, 0);
     const auto [mb, pb]     = body_momentum(solid, 1);
-    check("bars: the moving bar stops: v_a / v", pa[0] / ma / v, 0, 0.03);
-    check("bars: the bar at rest takes its velocity: v_b / v",
+    check(name + ": the moving bar stops: v_a / v", pa[0] / ma / v, 0, 0.03);
+    check(name + ": the bar at rest takes its velocity: v_b / v",
           pb[0] / mb / v,
           1,
           0.03);
-    check("bars: energy balance error (relative)",
+    check(name + ": energy balance error (relative)",
           simulator.balance().relative_error,
           0,
           1e-3);
@@ -195,29 +210,37 @@ namespace
   }
 
   void
-  ball_on_plate()
+  ball_on_plate(const std::string &passes)
   {
-    Simulator         simulator(write_prm(
-      "ball",
+    // With one pass the ball's nodes are the slaves (named first): a convex
+    // body above a plane is above it wherever its vertices are, so the
+    // plate's nodes, not tested against the ball's faces, cannot be inside
+    // it while the ball's nodes are not inside the plate.
+    const std::string  name = named("ball", passes);
+    const unsigned int ball = passes == "one" ? 0 : 1;
+    Simulator          simulator(write_prm(
+      "ball_" + passes,
       "subsection Simulation\n  set End time = 3e-4\nend\n"
-        + output_section("ball")
-        + "subsection Bodies\n  set Names = plate, ball\n"
+        + output_section("ball_" + passes)
+        + "subsection Contact\n  set Passes = " + passes + "\nend\n"
+        + "subsection Bodies\n  set Names = "
+        + (ball == 0 ? "ball, plate" : "plate, ball") + "\n"
         + box("plate",
               "-0.05, -0.05, -0.01",
               "0.05, 0.05, 0",
               "20, 20, 2",
               "    subsection Boundary conditions\n"
-                      "      set Fixed velocity components = 0: xyz, 1: xyz, 2: "
-                      "xyz, 3: xyz\n    end\n",
+                       "      set Fixed velocity components = 0: xyz, 1: xyz, 2: "
+                       "xyz, 3: xyz\n    end\n",
               material_section(7800, 2e11, 0.3))
         + "  subsection ball\n    set Mesh = sphere\n    set Radius = 0.02\n"
-                  "    set Refinements = 1\n    set Translation = 0, 0, 0.0201\n"
-                  "    set Velocity = 0, 0, -5\n"
+                   "    set Refinements = 1\n    set Translation = 0, 0, 0.0201\n"
+                   "    set Velocity = 0, 0, -5\n"
         + material_section(1100, 5e8, 0.35) + "  end\nend\n"));
-    const SolidModel &solid    = simulator.solid();
-    double            altitude = std::numeric_limits<double>::max();
+    const SolidModel  &solid    = simulator.solid();
+    double             altitude = std::numeric_limits<double>::max();
     for (unsigned int e = 0; e < solid.n_elements(); ++e)
-      if (solid.element_body[e] == 1)
+      if (solid.element_body[e] == ball)
       {
         const auto &c       = solid.connectivity[e];
         double      largest = 0;
@@ -242,14 +265,14 @@ namespace
       deepest       = std::max(deepest, b.max_penetration);
       largest_force = std::max(largest_force, b.surface_contact_force);
     }
-    const auto [m, p] = body_momentum(solid, 1);
-    check_true("ball: it hit the plate and bounced back up",
+    const auto [m, p] = body_momentum(solid, ball);
+    check_true(name + ": it hit the plate and bounced back up",
                largest_force > 0 && p[2] > 0);
-    check("ball: largest energy balance error (relative)",
+    check(name + ": largest energy balance error (relative)",
           worst_error,
           0,
           0.02);
-    check("ball: deepest penetration / smallest altitude of the ball",
+    check(name + ": deepest penetration / smallest altitude of the ball",
           deepest / altitude,
           0,
           0.02);
@@ -359,9 +382,13 @@ int
 main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  bars();
+  // Both treatments of two bodies' contact (Contact/Passes).
+  for (const std::string passes : {"two", "one"})
+  {
+    bars(passes);
+    ball_on_plate(passes);
+  }
   incline();
-  ball_on_plate();
   self_contact();
   single_body();
 }

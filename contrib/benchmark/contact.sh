@@ -9,22 +9,32 @@
 # (prm/benchmarks/contact_cloud.prm). Prints hyfrac's step breakdown per
 # run; "surface contact" is the search and the forces. Each case runs ROUNDS
 # times (default 3; the development VM's speed moves by 20 % between runs)
-# and ends with the median contact share.
+# and ends with the median contact share. PASSES=one runs every scene with
+# Contact/Passes = one instead of the default two.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 hyfrac="${HYFRAC:-build/hyfrac}"
 rounds="${ROUNDS:-3}"
+passes="${PASSES:-two}"
+scratch=$(mktemp -d)
+trap 'rm -rf "$scratch"' EXIT
 for scene in contact_stack contact_stack_full contact_cloud; do
+  prm="prm/benchmarks/$scene.prm"
+  if [ "$passes" != two ]; then
+    sed "s/^subsection Contact\$/subsection Contact\n  set Passes = $passes/" \
+      "$prm" > "$scratch/$scene.prm"
+    prm="$scratch/$scene.prm"
+  fi
   for threads in 1 2; do
     shares=()
     for ((r = 0; r < rounds; ++r)); do
-      line=$(DEAL_II_NUM_THREADS=$threads "$hyfrac" \
-               "prm/benchmarks/$scene.prm" | grep "element-steps/s")
-      echo "$scene threads=$threads: $line"
+      line=$(DEAL_II_NUM_THREADS=$threads "$hyfrac" "$prm" \
+               | grep "element-steps/s")
+      echo "$scene threads=$threads passes=$passes: $line"
       shares+=("$(echo "$line" | sed 's/.*surface contact \([0-9.]*\) %.*/\1/')")
     done
     median=$(printf '%s\n' "${shares[@]}" | sort -g \
                | awk '{v[NR] = $1} END {print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2)}')
-    echo "$scene threads=$threads: surface contact median ${median} % of ${rounds} runs"
+    echo "$scene threads=$threads passes=$passes: surface contact median ${median} % of ${rounds} runs"
   done
 done

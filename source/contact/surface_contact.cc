@@ -518,6 +518,20 @@ namespace hyfrac
       "element has failed (the pieces of a broken body collide), 'always' "
       "from the start (a body that folds), 'never'.");
     prm.declare_entry(
+      "Passes",
+      "two",
+      Patterns::Selection("two|one"),
+      "Which surface nodes are slaves between two bodies. 'two': all of "
+      "them, each against the other body's segments (the symmetric "
+      "treatment: neither surface passes through the other). 'one': of two "
+      "bodies, only the nodes of the one named first in Bodies/Names, "
+      "against the other's segments: half the search and force work at "
+      "each interface, but the other body's nodes may pass through the "
+      "slave body's faces between its nodes. Suits interfaces of matching "
+      "meshes; name first the body whose nodes touch first (a coarse ball "
+      "on a finer plate: the ball). The pieces of one body, and the debris "
+      "particles, are slaves either way.");
+    prm.declare_entry(
       "Search skin",
       "0.25",
       Patterns::Double(0),
@@ -558,6 +572,7 @@ namespace hyfrac
                              : self == "always" ? SelfContact::always
                                                 : SelfContact::never;
     skin_factor            = prm.get_double("Search skin");
+    one_pass               = prm.get("Passes") == "one";
     prm.leave_subsection();
 
     prm.enter_subsection("Debris");
@@ -618,6 +633,15 @@ namespace hyfrac
     node_key.assign(solid.n_owned_nodes(), no_segment);
     node_offset.assign(solid.n_owned_nodes(), 0.0);
     node_gap.assign(solid.n_owned_nodes(), 0.0);
+
+    // Which body's nodes are the slaves of which body's segments: all of
+    // them with two passes; with one, those of the body named first of a
+    // pair.
+    slave_side.assign(n_bodies * n_bodies, 1);
+    if (one_pass)
+      for (unsigned int p = 0; p < n_bodies; ++p)
+        for (unsigned int q = 0; q < p; ++q)
+          slave_side[p * n_bodies + q] = 0;
   }
 
   // Inlined: the narrow phase and the motion test call it for every slave.
@@ -832,7 +856,7 @@ namespace hyfrac
                                const bool             with_nodes) const
   {
     if (!built || built_nodes != with_nodes
-        || built_self != self_contact_on(surface))
+        || built_self != self_contact_on(surface) || built_one_pass != one_pass)
       return Search::rebuild;
     // The slaves' indices change with the surface and the particles: a
     // patch first, then the test of how far they moved.
@@ -1151,10 +1175,11 @@ namespace hyfrac
             const double *n = facing ? facing->normal : frames[s].normal;
             if (m[0] * n[0] + m[1] * n[1] + m[2] * n[2] > -0.2)
               return;
-            const auto &sg = segments[s];
-            if (!self
-                && (facing ? facing->body : solid.element_body[sg.element])
-                     == node->body)
+            const auto        &sg = segments[s];
+            const unsigned int body
+              = facing ? facing->body : solid.element_body[sg.element];
+            if ((!self && body == node->body)
+                || !slave_side[node->body * n_bodies + body])
               return;
             if (std::find(sg.global_nodes.begin(),
                           sg.global_nodes.end(),
@@ -1237,6 +1262,7 @@ namespace hyfrac
     patched_since_build = patch;
     built_nodes         = with_nodes;
     built_self          = self;
+    built_one_pass      = one_pass;
     built_surface       = surface.revision();
     built_cloud         = cloud ? cloud->revision : 0;
     built_n_nodes       = n_nodes;
@@ -2152,6 +2178,7 @@ namespace hyfrac
     a("contact/patched_since_build", self.patched_since_build);
     a("contact/built_nodes", self.built_nodes);
     a("contact/built_self", self.built_self);
+    a("contact/built_one_pass", self.built_one_pass);
     a("contact/built_surface", self.built_surface);
     a("contact/built_cloud", self.built_cloud);
     a("contact/built_n_nodes", self.built_n_nodes);

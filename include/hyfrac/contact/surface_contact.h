@@ -361,8 +361,13 @@ namespace hyfrac
     double       skin_factor    = 0.25;
     SelfContact  self_contact   = SelfContact::automatic;
     unsigned int n_bodies       = 1;
-    unsigned int rank           = 0;
-    unsigned int n_ranks        = 1;
+    /// One pass (Contact/Passes): between two bodies only the first one's
+    /// nodes are slaves; slave_side[P * n_bodies + Q] says whether body P's
+    /// nodes are slaves of body Q's segments (both ways with two passes).
+    bool                      one_pass = false;
+    std::vector<std::uint8_t> slave_side;
+    unsigned int              rank    = 0;
+    unsigned int              n_ranks = 1;
     /// Inverse of the stable step of each local element at the reference
     /// state, 1/s (the penalty's law multiplies by it).
     std::vector<double> element_rate;
@@ -457,6 +462,7 @@ namespace hyfrac
     bool         patched_since_build = false;
     bool         built_nodes         = false;
     bool         built_self          = false;
+    bool         built_one_pass      = false;
     unsigned int built_surface       = 0;
     unsigned int built_cloud         = 0;
     std::size_t  built_n_nodes       = 0;
