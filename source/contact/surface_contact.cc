@@ -864,10 +864,18 @@ namespace hyfrac
         || built_cloud != (cloud ? cloud->revision : 0)
         || built_n_nodes != nodes.size())
       return Search::patch;
-    return moved_too_far(solid, cloud) ? Search::rebuild : Search::current;
+    switch (moved_too_far(solid, cloud))
+    {
+      case Motion::within:
+        return Search::current;
+      case Motion::particles:
+        return Search::patch;
+      default:
+        return Search::rebuild;
+    }
   }
 
-  bool
+  SurfaceContact::Motion
   SurfaceContact::moved_too_far(const SolidModel    &solid,
                                 const ParticleCloud *cloud) const
   {
@@ -904,42 +912,54 @@ namespace hyfrac
     // half the skin, only the particles are checked.
     const bool nodes_within
       = solid.motion_bound - motion_at_build < 0.5 * skin * (1 - 1e-9);
-    const std::size_t   n_own_nodes = nodes_within ? 0 : last_node - first_node;
-    const std::size_t   n      = n_own_nodes + (last_particle - first_particle);
-    const double        limit2 = 0.25 * skin * skin;
-    std::vector<double> beyond
-      = in_order<double>(n,
-                         [&](const std::size_t    begin,
-                             const std::size_t    end,
-                             std::vector<double> &out)
-                         {
-                           for (std::size_t k = begin; k < end; ++k)
-                           {
-                             const std::size_t i
-                               = k < n_own_nodes
+    const std::size_t n_own_nodes = nodes_within ? 0 : last_node - first_node;
+    const std::size_t n      = n_own_nodes + (last_particle - first_particle);
+    const double      limit2 = 0.25 * skin * skin;
+    // The worst found, in the order of Motion: the same answer on every rank
+    // from the largest.
+    constexpr unsigned int          particle_beyond = 1, node_beyond = 2;
+    const std::vector<unsigned int> found = in_order<unsigned int>(
+      n,
+      [&](const std::size_t          begin,
+          const std::size_t          end,
+          std::vector<unsigned int> &out)
+      {
+        unsigned int beyond = 0;
+        for (std::size_t k = begin; k < end; ++k)
+        {
+          const std::size_t i  = k < n_own_nodes
                                    ? first_node + k
                                    : first_particle + (k - n_own_nodes);
-                             const double *p  = slave_position(cloud, i);
-                             double        d2 = 0;
-                             for (unsigned int d = 0; d < 3; ++d)
-                               d2 += std::pow(p[d] - built_position[3 * i + d],
-                                              2);
-                             if (d2 > (i < built_n_nodes ? limit2 : 4 * limit2))
-                             {
-                               out.push_back(d2);
-                               return;
-                             }
-                           }
-                         });
-    if (!beyond.empty() && n_ranks == 1)
-      return true;
+          const double     *p  = slave_position(cloud, i);
+          double            d2 = 0;
+          for (unsigned int d = 0; d < 3; ++d)
+            d2 += std::pow(p[d] - built_position[3 * i + d], 2);
+          if (d2 > (i < built_n_nodes ? limit2 : 4 * limit2))
+            beyond
+              = std::max(beyond,
+                         i < built_n_nodes ? node_beyond : particle_beyond);
+        }
+        if (beyond != 0)
+          out.push_back(beyond);
+      });
+    unsigned int beyond = 0;
+    for (const unsigned int b : found)
+      beyond = std::max(beyond, b);
+    const auto answer = [](const unsigned int b)
+    {
+      return b == node_beyond       ? Motion::nodes
+             : b == particle_beyond ? Motion::particles
+                                    : Motion::within;
+    };
+    if (beyond == node_beyond && n_ranks == 1)
+      return Motion::nodes;
     if (nodes_within && n_ranks == 1)
-      return false;
+      return answer(beyond);
     // On one rank, with no patch since the full build, the slave nodes are
     // the surface nodes, with the same positions then: checked already.
     if (n_ranks == 1 && built_nodes
         && built_n_nodes == solid.surface_nodes.size() && !patched_since_build)
-      return false;
+      return answer(beyond);
     // The segments, half the skin since the full build (the grid holds them
     // where they were then): each rank tracks its own surface nodes, and
     // all take the largest.
@@ -964,11 +984,11 @@ namespace hyfrac
         std::size_t(0),
         solid.surface_nodes.size(),
         std::size_t(4096));
+    if (beyond_nodes > 0)
+      beyond = node_beyond;
     if (n_ranks > 1)
-      beyond_nodes
-        = Utilities::MPI::max(beyond_nodes + unsigned(!beyond.empty()),
-                              solid.communicator);
-    return beyond_nodes > 0;
+      beyond = Utilities::MPI::max(beyond, solid.communicator);
+    return answer(beyond);
   }
 
   void
@@ -1788,7 +1808,8 @@ namespace hyfrac
       build_candidates(
         solid, surface, cloud, with_nodes, state == Search::patch);
     }
-    if (state == Search::patch && moved_too_far(solid, cloud))
+    // A patch lists the particles again, not the nodes.
+    if (state == Search::patch && moved_too_far(solid, cloud) == Motion::nodes)
       build_candidates(solid, surface, cloud, with_nodes, false);
     if (candidate_frame.size() != candidates.size()) // after a restart
       index_listed(surface);

@@ -291,9 +291,18 @@ namespace hyfrac
                  const BoundarySurface &surface,
                  const ParticleCloud   *cloud,
                  const bool             with_nodes) const;
-    /// Whether some slave has moved beyond its margin since its list was
-    /// made, or some segment half the skin since the full build.
-    bool
+    /// Which slaves have moved beyond their margins since their lists were
+    /// made: none; particles only (listed again in a patch, against the
+    /// full build's grid); a slave node, or some segment half the skin
+    /// since the full build (the lists are built again). The same answer
+    /// on every rank.
+    enum class Motion
+    {
+      within,
+      particles,
+      nodes
+    };
+    Motion
     moved_too_far(const SolidModel &solid, const ParticleCloud *cloud) const;
     void
     build_candidates(const SolidModel      &solid,
