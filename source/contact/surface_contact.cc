@@ -1881,10 +1881,12 @@ namespace hyfrac
     {
       const bool        is_node = h.slave < nodes.size();
       const std::size_t j       = h.slave - nodes.size();
+      // On one rank read from the compact index, not the slave's record.
+      const unsigned int local = is_node ? owned_local(h.slave) : none;
       // The force is this rank's to apply if it holds the slave (a copy of
       // a replicated cloud's particle counts) or the segment; other ranks'
       // slaves without candidates here may have stale records.
-      const bool slave_here = is_node ? nodes[h.slave].rank == rank
+      const bool slave_here = is_node ? local != none
                                       : !gathered
                                           || (j >= particle_begin[rank]
                                               && j < particle_begin[rank + 1]);
@@ -1915,12 +1917,12 @@ namespace hyfrac
       const double gap = h.gap - offset;
       if (is_node)
       {
-        if (nodes[h.slave].rank == rank)
+        if (local != none)
         {
           // Field by field: an aggregate built on the stack and copied
           // stalled on store forwarding (11 % of this loop's samples).
           NodeState &state = out.states.emplace_back();
-          state.local      = nodes[h.slave].local;
+          state.local      = local;
           state.key        = h.key;
           state.offset     = offset;
           state.gap        = std::min(gap, 0.0);
@@ -1973,8 +1975,7 @@ namespace hyfrac
       std::copy_n(beyond_spring, 3, applied.beyond_spring);
       applied.particle = !is_node;
       if (is_node)
-        applied.work_slave
-          = nodes[h.slave].rank == rank ? nodes[h.slave].local : none;
+        applied.work_slave = local;
       else if (gathered)
         applied.work_slave
           = j >= particle_begin[rank] && j < particle_begin[rank + 1]
@@ -1991,8 +1992,7 @@ namespace hyfrac
       std::copy_n(force, 3, applied.force);
 
       // A particle is one hit's slave only: its force is written here.
-      applied.slave_node
-        = is_node && nodes[h.slave].rank == rank ? nodes[h.slave].local : none;
+      applied.slave_node = local;
       if (!is_node)
         for (unsigned int d = 0; d < 3; ++d)
           cloud->force[3 * j + d] += force[d];

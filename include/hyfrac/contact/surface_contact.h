@@ -349,6 +349,16 @@ namespace hyfrac
     {
       return in_place ? step_mass[3 * recorded_surface[i]] : nodes[i].mass;
     }
+    /// Slave node i's local index if this rank owns it, else
+    /// numbers::invalid_unsigned_int.
+    unsigned int
+    owned_local(const std::size_t i) const
+    {
+      if (in_place)
+        return recorded_surface[i];
+      return nodes[i].rank == rank ? nodes[i].local
+                                   : dealii::numbers::invalid_unsigned_int;
+    }
     std::uint64_t
     previous_key(const std::size_t i) const
     {
