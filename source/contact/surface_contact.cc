@@ -915,9 +915,9 @@ namespace hyfrac
     const std::size_t n_own_nodes = nodes_within ? 0 : last_node - first_node;
     const std::size_t n      = n_own_nodes + (last_particle - first_particle);
     const double      limit2 = 0.25 * skin * skin;
-    // The worst found, in the order of Motion: the same answer on every rank
-    // from the largest.
-    constexpr unsigned int          particle_beyond = 1, node_beyond = 2;
+    // The worst found, as the rank of its Motion (within < particles <
+    // nodes): every rank takes the largest.
+    const auto worst = [](const Motion m) { return static_cast<unsigned>(m); };
     const std::vector<unsigned int> found = in_order<unsigned int>(
       n,
       [&](const std::size_t          begin,
@@ -935,9 +935,9 @@ namespace hyfrac
           for (unsigned int d = 0; d < 3; ++d)
             d2 += std::pow(p[d] - built_position[3 * i + d], 2);
           if (d2 > (i < built_n_nodes ? limit2 : 4 * limit2))
-            beyond
-              = std::max(beyond,
-                         i < built_n_nodes ? node_beyond : particle_beyond);
+            beyond = std::max(beyond,
+                              worst(i < built_n_nodes ? Motion::nodes
+                                                      : Motion::particles));
         }
         if (beyond != 0)
           out.push_back(beyond);
@@ -945,13 +945,9 @@ namespace hyfrac
     unsigned int beyond = 0;
     for (const unsigned int b : found)
       beyond = std::max(beyond, b);
-    const auto answer = [](const unsigned int b)
-    {
-      return b == node_beyond       ? Motion::nodes
-             : b == particle_beyond ? Motion::particles
-                                    : Motion::within;
-    };
-    if (beyond == node_beyond && n_ranks == 1)
+    const auto answer
+      = [](const unsigned int b) { return static_cast<Motion>(b); };
+    if (beyond == worst(Motion::nodes) && n_ranks == 1)
       return Motion::nodes;
     if (nodes_within && n_ranks == 1)
       return answer(beyond);
@@ -985,7 +981,7 @@ namespace hyfrac
         solid.surface_nodes.size(),
         std::size_t(4096));
     if (beyond_nodes > 0)
-      beyond = node_beyond;
+      beyond = worst(Motion::nodes);
     if (n_ranks > 1)
       beyond = Utilities::MPI::max(beyond, solid.communicator);
     return answer(beyond);

@@ -298,9 +298,9 @@ namespace hyfrac
     /// on every rank.
     enum class Motion
     {
-      within,
-      particles,
-      nodes
+      within    = 0,
+      particles = 1,
+      nodes     = 2
     };
     Motion
     moved_too_far(const SolidModel &solid, const ParticleCloud *cloud) const;
