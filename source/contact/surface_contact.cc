@@ -869,7 +869,7 @@ namespace hyfrac
       case Motion::within:
         return Search::current;
       case Motion::particles:
-        return Search::patch;
+        return Search::patch_for_particles;
       default:
         return Search::rebuild;
     }
@@ -1802,9 +1802,10 @@ namespace hyfrac
         gather_node_slaves(solid, true);
       update_frames(solid, surface);
       build_candidates(
-        solid, surface, cloud, with_nodes, state == Search::patch);
+        solid, surface, cloud, with_nodes, state != Search::rebuild);
     }
-    // A patch lists the particles again, not the nodes.
+    // After a patch for a changed surface or cloud, the motion on the new
+    // indices (the patch listed the particles again, not the nodes).
     if (state == Search::patch && moved_too_far(solid, cloud) == Motion::nodes)
       build_candidates(solid, surface, cloud, with_nodes, false);
     if (candidate_frame.size() != candidates.size()) // after a restart

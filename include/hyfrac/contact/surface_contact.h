@@ -278,12 +278,15 @@ namespace hyfrac
     /// requested_from).
     void
     find_refresh_lists(const MPI_Comm communicator);
-    /// Whether the candidate lists hold: current; to be patched (the
-    /// surface or the particles changed); to be built again.
+    /// Whether the candidate lists hold: current; to be patched because
+    /// the surface or the particles changed (the motion is tested after
+    /// the patch, on the new indices) or because only particles moved too
+    /// far (tested already); to be built again.
     enum class Search
     {
       current,
       patch,
+      patch_for_particles,
       rebuild
     };
     Search
