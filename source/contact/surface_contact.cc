@@ -1457,26 +1457,43 @@ namespace hyfrac
   SurfaceContact::index_listed(const BoundarySurface &surface)
   {
     constexpr auto            none = numbers::invalid_unsigned_int;
+    constexpr unsigned int    W    = lanes::n_lanes;
     std::vector<unsigned int> place(surface.segments().size(), none);
     listed_slots.clear();
-    candidate_frame.resize(candidates.size());
-    for (std::size_t k = 0; k < candidates.size(); ++k)
-    {
-      unsigned int &j = place[candidates[k]];
-      if (j == none)
+    // Each slave's list in whole fours for the narrow phase, filled up
+    // with the sentinel (the last listed plane, behind which no slave is).
+    const std::size_t n_slaves = candidate_start.size() - 1;
+    frame_start.resize(n_slaves + 1);
+    frame_start[0] = 0;
+    for (std::size_t i = 0; i < n_slaves; ++i)
+      frame_start[i + 1]
+        = frame_start[i]
+          + (candidate_start[i + 1] - candidate_start[i] + W - 1) / W * W;
+    candidate_frame.assign(frame_start.back(), none);
+    for (std::size_t i = 0; i < n_slaves; ++i)
+      for (unsigned int k = candidate_start[i], f = frame_start[i];
+           k < candidate_start[i + 1];
+           ++k, ++f)
       {
-        j = listed_slots.size();
-        listed_slots.push_back(candidates[k]);
+        unsigned int &j = place[candidates[k]];
+        if (j == none)
+        {
+          j = listed_slots.size();
+          listed_slots.push_back(candidates[k]);
+        }
+        candidate_frame[f] = j;
       }
-      candidate_frame[k] = j;
-    }
+    std::replace(candidate_frame.begin(),
+                 candidate_frame.end(),
+                 none,
+                 static_cast<unsigned int>(listed_slots.size()));
     // What does not change until the next build or patch. An empty slot
     // keeps no plane; a live one its reach, its plane set every step
     // (update_listed_frames).
     const std::size_t n = listed_slots.size();
     listed_segments.resize(n);
-    listed_planes.assign(n, ListedPlane{});
-    listed_duals.assign(n, ListedDual{});
+    listed_planes.assign(n + 1, ListedPlane{}); // and the sentinel (find_hits)
+    listed_duals.assign(n + 1, ListedDual{});
     for (std::size_t j = 0; j < n; ++j)
     {
       const auto    &sg = surface.segments()[listed_slots[j]];
@@ -1488,7 +1505,6 @@ namespace hyfrac
           && listed_slots[j] < segment_reach.size())
         listed_planes[j].reach = segment_reach[listed_slots[j]];
     }
-    constexpr unsigned int W = lanes::n_lanes;
     listed_blocks.resize((n + W - 1) / W);
     for (std::size_t block = 0; block < listed_blocks.size(); ++block)
       for (unsigned int l = 0; l < W; ++l)
@@ -1510,16 +1526,24 @@ namespace hyfrac
     const double *const v        = solid.velocity.begin();
     const double *const m        = solid.mass.begin();
     const std::size_t   n_slaves = candidate_start.size() - 1;
+    // No candidate over its triangle in a lane yet (a segment's key is
+    // four times its element's index and its face, far below).
+    constexpr long long no_lane_key = std::numeric_limits<long long>::max();
     in_parts<Hit>(
       n_slaves,
       [&](const std::size_t begin, const std::size_t end, std::vector<Hit> &out)
       {
         for (std::size_t i = begin; i < end; ++i)
         {
-          if (candidate_start[i] == candidate_start[i + 1])
+          if (frame_start[i] == frame_start[i + 1])
             continue;
           const double *p = slave_position(cloud, i);
-          // The nearest so far (the hit is written once, in place).
+          // The nearest candidate (the smaller key between equally near
+          // ones): over its triangle, behind its plane and not deeper than
+          // the segment's size. Failing that, one beside its triangle by at
+          // most a quarter of the depth: where a slightly bent surface
+          // leaves gaps between the triangles' prisms (the dead zones of
+          // node-to-segment contact) and at the edge of a face.
           struct
           {
             double        distance2;
@@ -1527,177 +1551,192 @@ namespace hyfrac
             double        gap;
             double        weights[3];
           } best;
-          best.distance2        = std::numeric_limits<double>::max();
-          best.key              = no_segment;
-          unsigned int best_at  = 0;     // in the listed planes
-          bool         inside   = false; // best's weights to be normalised
-          const auto   consider = [&](const unsigned int j,
-                                    const Projection  &h,
-                                    const bool         over_triangle)
+          best.distance2       = std::numeric_limits<double>::max();
+          best.key             = no_segment;
+          unsigned int best_at = 0;     // in the listed planes
+          bool         inside  = false; // best's weights to be normalised
+          // Beside a triangle by at most 1e-6 of an altitude is over it, at
+          // the depth of its plane, with its weights clamped (the contact
+          // point moves by that much; the distance by a part in 1e12 of the
+          // element's size squared). Matching meshes put every slave on an
+          // edge or a vertex, and the slightly bent surfaces of a pressed
+          // stack leave most slaves in the dead zones between the
+          // triangles' prisms within 1e-11 to 1e-6 of an altitude beside
+          // one of them (histogram of the full-model stack); the edge
+          // projection is left for the few really beside.
+          constexpr double over = -1e-6;
+
+          // Four candidates at a time, the list filled up to whole fours
+          // with the sentinel plane, which no slave is behind (no scalar
+          // remainder); each lane keeps its nearest over-triangle
+          // candidate by selects. A slave at a vertex of a pressed
+          // interface is behind and over four or more triangles, which a
+          // branch and a call each had tested one by one (this loop and
+          // the fill took 5 % off the contact's time on the debris-cloud
+          // benchmark).
+          using L                      = lanes::Lanes;
+          using Keys                   = lanes::Integers;
+          constexpr unsigned int W     = lanes::n_lanes;
+          const unsigned int     first = frame_start[i];
+          const unsigned int     last  = frame_start[i + 1];
+          L                      lane_distance2
+            = lanes::splat<L>(std::numeric_limits<double>::max());
+          L    lane_gap = lanes::splat<L>(0.0), lane_weights[3] = {};
+          Keys lane_key   = lanes::splat_integer(no_lane_key);
+          Keys lane_at    = lanes::splat_integer(0);
+          bool any_behind = false;
+          for (unsigned int k = first; k < last; k += W)
           {
-            const double distance2  = h.gap * h.gap + h.lateral * h.lateral;
-            const std::uint64_t key = listed_planes[j].key;
-            if (distance2 > best.distance2
-                || (distance2 == best.distance2 && key > best.key))
-              return;
-            best.distance2 = distance2;
-            best_at        = j;
-            // The hit reads these nodes' masses and velocities: on their
-            // way while the other candidates are tested.
-            for (const unsigned int n : listed_segments[j].nodes)
-            {
-              __builtin_prefetch(v + 3 * n);
-              __builtin_prefetch(m + 3 * n);
-            }
-            best.key = key;
-            best.gap = h.gap;
-            inside   = over_triangle;
-            std::copy_n(h.weights, 3, best.weights);
-          };
-          // Behind the plane, not deeper than the segment's size, and over
-          // the triangle; failing that, beside it by at most a quarter of
-          // the depth: where a slightly bent surface leaves gaps between
-          // the triangles' prisms (the dead zones of node-to-segment
-          // contact) and at the edge of a face. Most candidates fail the
-          // first tests, on the plane alone.
-          constexpr unsigned int max_beside = 16;
-          unsigned int           beside[max_beside], n_beside = 0;
-          bool                   too_many = false;
-          // A candidate behind its plane (q = p - origin): inside the
-          // triangle, beside it, or too far beside it.
-          // Inlined: called for most candidates of a pressed interface, a
-          // call that spilled q cost as much as the test.
-          const auto behind
-            = [&](const unsigned int s, const double *q, const double gap)
-              __attribute__((always_inline))
-          {
-            const ListedDual &dual = listed_duals[s];
-            const double      wb
-              = dual.b[0] * q[0] + dual.b[1] * q[1] + dual.b[2] * q[2];
-            const double wc
-              = dual.c[0] * q[0] + dual.c[1] * q[1] + dual.c[2] * q[2];
-            const double w[3] = {1 - wb - wc, wb, wc};
-            // Beside the triangle by at most 1e-6 of an altitude is over
-            // it, at the depth of its plane, with its weights clamped (the
-            // contact point moves by that much; the distance by a part in
-            // 1e12 of the element's size squared). Matching meshes put
-            // every slave on an edge or a vertex, and the slightly bent
-            // surfaces of a pressed stack leave most slaves in the dead
-            // zones between the triangles' prisms within 1e-11 to 1e-6 of
-            // an altitude beside one of them (histogram of the full-model
-            // stack); the edge projection, with the unpruned scan of all
-            // candidates it needs, is left for the few really beside.
-            constexpr double over = -1e-6;
-            if (w[0] >= over && w[1] >= over && w[2] >= over)
-            {
-              Projection h;
-              h.gap     = gap;
-              h.lateral = 0;
-              for (unsigned int a = 0; a < 3; ++a)
-                h.weights[a] = std::max(w[a], 0.0);
-              consider(s, h, true);
-            }
-            else
-            {
-              // Most slaves beside a triangle are too far beside it to
-              // need the projection.
-              const bool near = beside_within(dual.b,
-                                              dual.c,
-                                              w,
-                                              0.0625 * gap * gap * (1 + 1e-9));
-              if (near && n_beside < max_beside)
-                beside[n_beside++] = s;
-              else if (near)
-                too_many = true;
-            }
-          };
-          // The plane test four candidates at a time (most fail it, which
-          // as a branch per candidate mispredicts often), in list order.
-          // Once a candidate holds the slave over its triangle, one whose
-          // plane alone is farther cannot be nearer (its distance is at
-          // least the depth), nor is the beside test needed: skipped.
-          using L                     = lanes::Lanes;
-          constexpr unsigned int W    = lanes::n_lanes;
-          const unsigned int     last = candidate_start[i + 1];
-          unsigned int           k    = candidate_start[i];
-          for (; k + W <= last; k += W)
-          {
-            unsigned int  s[W];
-            const double *record[W];
+            const unsigned int *const s = &candidate_frame[k];
+            const double             *plane[W], *dual[W];
             for (unsigned int l = 0; l < W; ++l)
             {
-              s[l]      = candidate_frame[k + l];
-              record[l] = listed_planes[s[l]].origin;
+              plane[l] = listed_planes[s[l]].origin;
+              dual[l]  = listed_duals[s[l]].b;
             }
             L g[8];
+            lanes::transpose_load(plane[0], plane[1], plane[2], plane[3], g);
             lanes::transpose_load(
-              record[0], record[1], record[2], record[3], g);
-            lanes::transpose_load(record[0] + 4,
-                                  record[1] + 4,
-                                  record[2] + 4,
-                                  record[3] + 4,
-                                  g + 4);
-            const L    q[3] = {p[0] - g[0], p[1] - g[1], p[2] - g[2]};
-            const L    gap  = g[3] * q[0] + g[4] * q[1] + g[5] * q[2];
-            const auto in
-              = (gap < 0) & (gap >= -g[6]) & (gap * gap <= best.distance2);
-            // The lanes that passed, a bit each, in lane order.
-            for (unsigned int passed = lanes::bits(in); passed != 0;
-                 passed &= passed - 1)
-            {
-              const unsigned int l = __builtin_ctz(passed);
-              if (gap[l] * gap[l] <= best.distance2)
-              {
-                const double ql[3] = {q[0][l], q[1][l], q[2][l]};
-                behind(s[l], ql, gap[l]);
-              }
-            }
+              plane[0] + 4, plane[1] + 4, plane[2] + 4, plane[3] + 4, g + 4);
+            const L    q[3]   = {p[0] - g[0], p[1] - g[1], p[2] - g[2]};
+            const L    gap    = g[3] * q[0] + g[4] * q[1] + g[5] * q[2];
+            const auto behind = (gap < 0) & (gap >= -g[6]);
+            // Most lanes of a slave in front of its surface.
+            if (lanes::bits(behind) == 0)
+              continue;
+            any_behind = true;
+            L d[8];
+            lanes::transpose_load(dual[0], dual[1], dual[2], dual[3], d);
+            lanes::transpose_load(
+              dual[0] + 4, dual[1] + 4, dual[2] + 4, dual[3] + 4, d + 4);
+            const L    wb       = d[0] * q[0] + d[1] * q[1] + d[2] * q[2];
+            const L    wc       = d[3] * q[0] + d[4] * q[1] + d[5] * q[2];
+            const L    w0       = 1 - wb - wc;
+            const L    distance = gap * gap;
+            const Keys key      = reinterpret_cast<Keys>(g[7]);
+            const auto nearer
+              = behind & (w0 >= over) & (wb >= over) & (wc >= over)
+                & ((distance < lane_distance2)
+                   | ((distance == lane_distance2) & (key < lane_key)));
+            lane_distance2 = nearer ? distance : lane_distance2;
+            lane_gap       = nearer ? gap : lane_gap;
+            lane_key       = nearer ? key : lane_key;
+            lane_at        = nearer ? Keys{s[0], s[1], s[2], s[3]} : lane_at;
+            const L w[3]   = {w0, wb, wc};
+            // std::max(w, 0.0), as the weights of the scalar narrow phase
+            // had been, -0 kept.
+            for (unsigned int a = 0; a < 3; ++a)
+              lane_weights[a] = nearer
+                                  ? (w[a] < 0 ? lanes::splat<L>(0.0) : w[a])
+                                  : lane_weights[a];
           }
-          for (; k < last; ++k)
-          {
-            const unsigned int s = candidate_frame[k];
-            const ListedPlane &g = listed_planes[s];
-            const double       q[3]
-              = {p[0] - g.origin[0], p[1] - g.origin[1], p[2] - g.origin[2]};
-            const double gap
-              = g.normal[0] * q[0] + g.normal[1] * q[1] + g.normal[2] * q[2];
-            if (gap < 0 && !(gap < -g.reach) && gap * gap <= best.distance2)
-              behind(s, q, gap);
-          }
-          // Beside the triangle (no candidate holds the slave over it):
-          // the closest point of its edges, from this step's plane.
-          const auto try_beside = [&](const unsigned int j)
-          {
-            const ListedPlane &g = listed_planes[j];
-            const double       q[3]
-              = {p[0] - g.origin[0], p[1] - g.origin[1], p[2] - g.origin[2]};
-            Projection h;
-            h.gap
-              = g.normal[0] * q[0] + g.normal[1] * q[1] + g.normal[2] * q[2];
-            if (!(h.gap < 0 && h.gap >= -g.reach)) // no plane, or not behind
-              return;
-            const ListedSegment &lf = listed_segments[j];
-            double               proj[3], u[3], w[3];
-            for (unsigned int d = 0; d < 3; ++d)
-            {
-              proj[d] = q[d] - h.gap * g.normal[d];
-              u[d]    = x[3 * lf.nodes[1] + d] - g.origin[d];
-              w[d]    = x[3 * lf.nodes[2] + d] - g.origin[d];
-            }
-            closest_on_edges(proj, u, w, h);
-            if (h.lateral <= -0.25 * h.gap)
-              consider(j, h, false);
-          };
-          if (best.key == no_segment && too_many)
-            for (unsigned int k = candidate_start[i];
-                 k < candidate_start[i + 1];
-                 ++k)
-              try_beside(candidate_frame[k]);
-          else if (best.key == no_segment)
-            for (unsigned int k = 0; k < n_beside; ++k)
-              try_beside(beside[k]);
-          if (best.key == no_segment)
+          if (!any_behind) // in front of every plane
             continue;
+          for (unsigned int l = 0; l < W; ++l)
+            if (lane_key[l] != no_lane_key
+                && (lane_distance2[l] < best.distance2
+                    || (lane_distance2[l] == best.distance2
+                        && std::uint64_t(lane_key[l]) < best.key)))
+            {
+              best.distance2 = lane_distance2[l];
+              best.key       = lane_key[l];
+              best.gap       = lane_gap[l];
+              for (unsigned int a = 0; a < 3; ++a)
+                best.weights[a] = lane_weights[a][l];
+              best_at = lane_at[l];
+              inside  = true;
+            }
+
+          // Beside every triangle it is behind (no candidate holds the
+          // slave over one): the closest point of the edges of those it is
+          // near enough beside, from this step's plane (of all it is behind
+          // if more than max_beside are).
+          if (!inside)
+          {
+            const auto consider = [&](const unsigned int j, const Projection &h)
+            {
+              const double distance2  = h.gap * h.gap + h.lateral * h.lateral;
+              const std::uint64_t key = listed_planes[j].key;
+              if (distance2 > best.distance2
+                  || (distance2 == best.distance2 && key > best.key))
+                return;
+              best.distance2 = distance2;
+              best_at        = j;
+              best.key       = key;
+              best.gap       = h.gap;
+              std::copy_n(h.weights, 3, best.weights);
+            };
+            // From this step's plane: behind it, and within its reach.
+            const auto behind = [&](const unsigned int j, double *q)
+            {
+              const ListedPlane &g = listed_planes[j];
+              for (unsigned int d = 0; d < 3; ++d)
+                q[d] = p[d] - g.origin[d];
+              const double gap
+                = g.normal[0] * q[0] + g.normal[1] * q[1] + g.normal[2] * q[2];
+              return gap < 0 && gap >= -g.reach ? gap : 0.0;
+            };
+            const auto try_beside = [&](const unsigned int j)
+            {
+              double     q[3];
+              Projection h;
+              h.gap = behind(j, q);
+              if (h.gap == 0)
+                return;
+              const ListedPlane   &g  = listed_planes[j];
+              const ListedSegment &lf = listed_segments[j];
+              double               proj[3], u[3], w[3];
+              for (unsigned int d = 0; d < 3; ++d)
+              {
+                proj[d] = q[d] - h.gap * g.normal[d];
+                u[d]    = x[3 * lf.nodes[1] + d] - g.origin[d];
+                w[d]    = x[3 * lf.nodes[2] + d] - g.origin[d];
+              }
+              closest_on_edges(proj, u, w, h);
+              if (h.lateral <= -0.25 * h.gap)
+                consider(j, h);
+            };
+            constexpr unsigned int max_beside = 16;
+            unsigned int           beside[max_beside], n_beside = 0;
+            bool                   too_many = false;
+            for (unsigned int k = first; k < last && !too_many; ++k)
+            {
+              const unsigned int j = candidate_frame[k];
+              double             q[3];
+              const double       gap = behind(j, q);
+              if (gap == 0)
+                continue;
+              const ListedDual &dual = listed_duals[j];
+              const double      wb
+                = dual.b[0] * q[0] + dual.b[1] * q[1] + dual.b[2] * q[2];
+              const double wc
+                = dual.c[0] * q[0] + dual.c[1] * q[1] + dual.c[2] * q[2];
+              const double w[3] = {1 - wb - wc, wb, wc};
+              // Most slaves beside a triangle are too far beside it to
+              // need the projection.
+              if (!beside_within(
+                    dual.b, dual.c, w, 0.0625 * gap * gap * (1 + 1e-9)))
+                continue;
+              if (n_beside < max_beside)
+                beside[n_beside++] = j;
+              else
+                too_many = true;
+            }
+            if (too_many)
+              for (unsigned int k = first; k < last; ++k)
+                try_beside(candidate_frame[k]);
+            else
+              for (unsigned int k = 0; k < n_beside; ++k)
+                try_beside(beside[k]);
+            if (best.key == no_segment)
+              continue;
+          }
+          // The hit reads these nodes' masses and velocities.
+          for (const unsigned int n : listed_segments[best_at].nodes)
+          {
+            __builtin_prefetch(v + 3 * n);
+            __builtin_prefetch(m + 3 * n);
+          }
           if (inside)
           {
             const double sum
@@ -1808,7 +1847,7 @@ namespace hyfrac
     // indices (the patch listed the particles again, not the nodes).
     if (state == Search::patch && moved_too_far(solid, cloud) == Motion::nodes)
       build_candidates(solid, surface, cloud, with_nodes, false);
-    if (candidate_frame.size() != candidates.size()) // after a restart
+    if (frame_start.size() != candidate_start.size()) // after a restart
       index_listed(surface);
     update_listed_frames(solid);
     find_hits(solid, cloud, previous_step);
@@ -2232,6 +2271,7 @@ namespace hyfrac
     // the next full build.
     motion_at_build = -std::numeric_limits<double>::infinity();
     // The listed frames are indexed again at the next step.
+    frame_start.clear();
     candidate_frame.clear();
     listed_slots.clear();
     listed_segments.clear();

@@ -27,6 +27,15 @@ namespace hyfrac
   {
     typedef double Lanes __attribute__((vector_size(4 * sizeof(double))));
     constexpr unsigned int n_lanes = 4;
+    /// Four 64-bit integers: the type of a mask of Lanes.
+    typedef long long Integers
+      __attribute__((vector_size(4 * sizeof(long long))));
+
+    HYFRAC_INLINE Integers
+    splat_integer(const long long value)
+    {
+      return Integers{value, value, value, value};
+    }
 
     /// What a comparison of two T gives.
     template <typename T>

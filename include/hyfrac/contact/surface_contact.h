@@ -222,8 +222,9 @@ namespace hyfrac
       std::uint64_t key;
     };
     /// The dual vectors of a listed segment this step (see SegmentFrame),
-    /// read only for the slaves behind its plane.
-    struct ListedDual
+    /// read only for the slaves behind its plane; a cache line each, as
+    /// the narrow phase reads it four doubles at a time.
+    struct alignas(64) ListedDual
     {
       double b[3];
       double c[3];
@@ -465,8 +466,10 @@ namespace hyfrac
     /// The slots some slave lists, in the order the slaves (which are in
     /// mesh order, along a space-filling curve) first list them, so that
     /// the narrow phase reads their frames nearly in sequence; for each
-    /// candidate, its slot's place there; and the listed frames.
-    std::vector<unsigned int>  listed_slots, candidate_frame;
+    /// candidate, its slot's place there (slave i's from frame_start[i], in
+    /// whole fours filled up with the sentinel: the last listed plane,
+    /// behind which no slave is); and the listed frames.
+    std::vector<unsigned int>  listed_slots, frame_start, candidate_frame;
     std::vector<ListedSegment> listed_segments;
     std::vector<ListedPlane>   listed_planes;
     std::vector<ListedDual>    listed_duals;
