@@ -127,8 +127,7 @@ namespace hyfrac
     HYFRAC_INLINE void
     transpose(const Lanes in[4], Lanes out[4])
     {
-      using Index
-        = long long __attribute__((vector_size(4 * sizeof(long long))));
+      using Index        = Integers;
       const Lanes low01  = __builtin_shuffle(in[0], in[1], Index{0, 4, 2, 6});
       const Lanes high01 = __builtin_shuffle(in[0], in[1], Index{1, 5, 3, 7});
       const Lanes low23  = __builtin_shuffle(in[2], in[3], Index{0, 4, 2, 6});
@@ -258,8 +257,6 @@ namespace hyfrac
         return std::exp(x);
       else
       {
-        typedef long long Integers
-          __attribute__((vector_size(4 * sizeof(long long))));
         const T y = min(max(x, splat<T>(-700.0)), splat<T>(700.0));
         const T k = __builtin_convertvector(
           __builtin_convertvector(y * 1.4426950408889634 + 0.5
