@@ -1518,6 +1518,89 @@ namespace hyfrac
   }
 
   void
+  SurfaceContact::nearest_beside(const double      *x,
+                                 const double      *p,
+                                 const unsigned int first,
+                                 const unsigned int last,
+                                 Nearest           &best) const
+  {
+    const auto consider = [&](const unsigned int j, const Projection &h)
+    {
+      const double        distance2 = h.gap * h.gap + h.lateral * h.lateral;
+      const std::uint64_t key       = listed_planes[j].key;
+      if (distance2 > best.distance2
+          || (distance2 == best.distance2 && key > best.key))
+        return;
+      best.distance2 = distance2;
+      best.at        = j;
+      best.key       = key;
+      best.gap       = h.gap;
+      std::copy_n(h.weights, 3, best.weights);
+    };
+    // From this step's plane: behind it, and within its reach.
+    const auto behind = [&](const unsigned int j, double *q)
+    {
+      const ListedPlane &g = listed_planes[j];
+      for (unsigned int d = 0; d < 3; ++d)
+        q[d] = p[d] - g.origin[d];
+      const double gap
+        = g.normal[0] * q[0] + g.normal[1] * q[1] + g.normal[2] * q[2];
+      return gap < 0 && gap >= -g.reach ? gap : 0.0;
+    };
+    const auto try_beside = [&](const unsigned int j)
+    {
+      double     q[3];
+      Projection h;
+      h.gap = behind(j, q);
+      if (h.gap == 0)
+        return;
+      const ListedPlane   &g  = listed_planes[j];
+      const ListedSegment &lf = listed_segments[j];
+      double               proj[3], u[3], w[3];
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        proj[d] = q[d] - h.gap * g.normal[d];
+        u[d]    = x[3 * lf.nodes[1] + d] - g.origin[d];
+        w[d]    = x[3 * lf.nodes[2] + d] - g.origin[d];
+      }
+      closest_on_edges(proj, u, w, h);
+      if (h.lateral <= -0.25 * h.gap)
+        consider(j, h);
+    };
+    // Those near enough beside are projected; all it is behind if more
+    // than max_beside are.
+    constexpr unsigned int max_beside = 16;
+    unsigned int           beside[max_beside], n_beside = 0;
+    bool                   too_many = false;
+    for (unsigned int k = first; k < last && !too_many; ++k)
+    {
+      const unsigned int j = candidate_frame[k];
+      double             q[3];
+      const double       gap = behind(j, q);
+      if (gap == 0)
+        continue;
+      const ListedDual &dual = listed_duals[j];
+      const double wb = dual.b[0] * q[0] + dual.b[1] * q[1] + dual.b[2] * q[2];
+      const double wc = dual.c[0] * q[0] + dual.c[1] * q[1] + dual.c[2] * q[2];
+      const double w[3] = {1 - wb - wc, wb, wc};
+      // Most slaves beside a triangle are too far beside it to
+      // need the projection.
+      if (!beside_within(dual.b, dual.c, w, 0.0625 * gap * gap * (1 + 1e-9)))
+        continue;
+      if (n_beside < max_beside)
+        beside[n_beside++] = j;
+      else
+        too_many = true;
+    }
+    if (too_many)
+      for (unsigned int k = first; k < last; ++k)
+        try_beside(candidate_frame[k]);
+    else
+      for (unsigned int k = 0; k < n_beside; ++k)
+        try_beside(beside[k]);
+  }
+
+  void
   SurfaceContact::find_hits(const SolidModel    &solid,
                             const ParticleCloud *cloud,
                             const double         previous_step)
@@ -1544,17 +1627,11 @@ namespace hyfrac
           // most a quarter of the depth: where a slightly bent surface
           // leaves gaps between the triangles' prisms (the dead zones of
           // node-to-segment contact) and at the edge of a face.
-          struct
-          {
-            double        distance2;
-            std::uint64_t key;
-            double        gap;
-            double        weights[3];
-          } best;
-          best.distance2       = std::numeric_limits<double>::max();
-          best.key             = no_segment;
-          unsigned int best_at = 0;     // in the listed planes
-          bool         inside  = false; // best's weights to be normalised
+          Nearest best;
+          best.distance2 = std::numeric_limits<double>::max();
+          best.key       = no_segment;
+          best.at        = 0;
+          bool inside    = false; // best's weights to be normalised
           // Beside a triangle by at most 1e-6 of an altitude is over it, at
           // the depth of its plane, with its weights clamped (the contact
           // point moves by that much; the distance by a part in 1e12 of the
@@ -1643,96 +1720,19 @@ namespace hyfrac
               best.gap       = lane_gap[l];
               for (unsigned int a = 0; a < 3; ++a)
                 best.weights[a] = lane_weights[a][l];
-              best_at = lane_at[l];
+              best.at = lane_at[l];
               inside  = true;
             }
 
-          // Beside every triangle it is behind (no candidate holds the
-          // slave over one): the closest point of the edges of those it is
-          // near enough beside, from this step's plane (of all it is behind
-          // if more than max_beside are).
+          // Behind some plane, over no triangle: beside one, or none.
           if (!inside)
           {
-            const auto consider = [&](const unsigned int j, const Projection &h)
-            {
-              const double distance2  = h.gap * h.gap + h.lateral * h.lateral;
-              const std::uint64_t key = listed_planes[j].key;
-              if (distance2 > best.distance2
-                  || (distance2 == best.distance2 && key > best.key))
-                return;
-              best.distance2 = distance2;
-              best_at        = j;
-              best.key       = key;
-              best.gap       = h.gap;
-              std::copy_n(h.weights, 3, best.weights);
-            };
-            // From this step's plane: behind it, and within its reach.
-            const auto behind = [&](const unsigned int j, double *q)
-            {
-              const ListedPlane &g = listed_planes[j];
-              for (unsigned int d = 0; d < 3; ++d)
-                q[d] = p[d] - g.origin[d];
-              const double gap
-                = g.normal[0] * q[0] + g.normal[1] * q[1] + g.normal[2] * q[2];
-              return gap < 0 && gap >= -g.reach ? gap : 0.0;
-            };
-            const auto try_beside = [&](const unsigned int j)
-            {
-              double     q[3];
-              Projection h;
-              h.gap = behind(j, q);
-              if (h.gap == 0)
-                return;
-              const ListedPlane   &g  = listed_planes[j];
-              const ListedSegment &lf = listed_segments[j];
-              double               proj[3], u[3], w[3];
-              for (unsigned int d = 0; d < 3; ++d)
-              {
-                proj[d] = q[d] - h.gap * g.normal[d];
-                u[d]    = x[3 * lf.nodes[1] + d] - g.origin[d];
-                w[d]    = x[3 * lf.nodes[2] + d] - g.origin[d];
-              }
-              closest_on_edges(proj, u, w, h);
-              if (h.lateral <= -0.25 * h.gap)
-                consider(j, h);
-            };
-            constexpr unsigned int max_beside = 16;
-            unsigned int           beside[max_beside], n_beside = 0;
-            bool                   too_many = false;
-            for (unsigned int k = first; k < last && !too_many; ++k)
-            {
-              const unsigned int j = candidate_frame[k];
-              double             q[3];
-              const double       gap = behind(j, q);
-              if (gap == 0)
-                continue;
-              const ListedDual &dual = listed_duals[j];
-              const double      wb
-                = dual.b[0] * q[0] + dual.b[1] * q[1] + dual.b[2] * q[2];
-              const double wc
-                = dual.c[0] * q[0] + dual.c[1] * q[1] + dual.c[2] * q[2];
-              const double w[3] = {1 - wb - wc, wb, wc};
-              // Most slaves beside a triangle are too far beside it to
-              // need the projection.
-              if (!beside_within(
-                    dual.b, dual.c, w, 0.0625 * gap * gap * (1 + 1e-9)))
-                continue;
-              if (n_beside < max_beside)
-                beside[n_beside++] = j;
-              else
-                too_many = true;
-            }
-            if (too_many)
-              for (unsigned int k = first; k < last; ++k)
-                try_beside(candidate_frame[k]);
-            else
-              for (unsigned int k = 0; k < n_beside; ++k)
-                try_beside(beside[k]);
+            nearest_beside(x, p, first, last, best);
             if (best.key == no_segment)
               continue;
           }
           // The hit reads these nodes' masses and velocities.
-          for (const unsigned int n : listed_segments[best_at].nodes)
+          for (const unsigned int n : listed_segments[best.at].nodes)
           {
             __builtin_prefetch(v + 3 * n);
             __builtin_prefetch(m + 3 * n);
@@ -1749,10 +1749,10 @@ namespace hyfrac
           hit.key       = best.key;
           hit.gap       = best.gap;
           std::copy_n(best.weights, 3, hit.weights);
-          std::copy_n(listed_planes[best_at].normal, 3, hit.normal);
+          std::copy_n(listed_planes[best.at].normal, 3, hit.normal);
           hit.slave               = i;
           hit.rank                = rank;
-          const ListedSegment &sg = listed_segments[best_at];
+          const ListedSegment &sg = listed_segments[best.at];
           const double        *vs = i < nodes.size() ? node_velocity(i)
                                                      : cloud->velocity.data()
                                                   + 3 * (i - nodes.size());

@@ -314,6 +314,27 @@ namespace hyfrac
                      const ParticleCloud   *cloud,
                      const bool             with_nodes,
                      const bool             patch);
+    /// A slave's nearest candidate so far: its distance squared, its key
+    /// (the smaller one between equally near candidates), its depth, the
+    /// weights of its vertices and its place in the listed planes.
+    struct Nearest
+    {
+      double        distance2;
+      std::uint64_t key;
+      double        gap;
+      double        weights[3];
+      unsigned int  at;
+    };
+    /// For a slave at @p p behind some of its candidates
+    /// candidate_frame[@p first, @p last) but over none of their triangles:
+    /// the nearest of those it is beside by at most a quarter of its depth,
+    /// by the closest point of their edges (positions @p x), into @p best.
+    void
+    nearest_beside(const double      *x,
+                   const double      *p,
+                   const unsigned int first,
+                   const unsigned int last,
+                   Nearest           &best) const;
     /// This rank's hits this step, one per slave in contact, in slave
     /// order, by chunks of slaves (hit_parts).
     void
