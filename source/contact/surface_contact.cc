@@ -1366,7 +1366,6 @@ namespace hyfrac
     const std::size_t      n_x
       = solid.position.locally_owned_size()
         + solid.position.get_partitioner()->n_ghost_indices();
-    const std::size_t n = listed_segments.size();
     // Four segments at a time, plane_frame()'s arithmetic lane by lane;
     // from what index_listed() copied (the surface's segment records
     // are in slot order, scattered in memory): the lists are indexed again
@@ -1401,32 +1400,52 @@ namespace hyfrac
                              x[3 * node[a][3] + d]};
       }
     };
+    // Whole records, the lanes transposed: the reach and the key as
+    // index_listed() set them, and two doubles of the duals where the
+    // nodes follow. (Lane by lane, each value was extracted and stored
+    // alone: a third of this loop's time.) The arrays hold whole blocks.
     const auto store = [&](const std::size_t block,
                            const L(&corner)[3][3],
                            const L(&normal)[3],
                            const L(&b)[3],
                            const L(&c)[3]) __attribute__((always_inline))
     {
-      const std::size_t j0 = W * block;
-      for (unsigned int l = 0; l < W && j0 + l < n; ++l)
-      {
-        if (!listed_blocks[block].live[l]) // empty slot: no plane, no hit
-          continue;
-        ListedPlane &plane = listed_planes[j0 + l];
-        ListedDual  &dual  = listed_duals[j0 + l];
-        for (unsigned int d = 0; d < 3; ++d)
-        {
-          plane.origin[d] = corner[0][d][l];
-          plane.normal[d] = normal[d][l];
-          dual.b[d]       = b[d][l];
-          dual.c[d]       = c[d][l];
-        }
-      }
+      const ListedBlock &lb    = listed_blocks[block];
+      ListedPlane *const plane = &listed_planes[W * block];
+      ListedDual *const  dual  = &listed_duals[W * block];
+      L                  reach, key;
+      __builtin_memcpy(&reach, lb.reach, sizeof(L));
+      __builtin_memcpy(&key, lb.key, sizeof(L));
+      const L first[4]  = {corner[0][0], corner[0][1], corner[0][2], normal[0]};
+      const L second[4] = {normal[1], normal[2], reach, key};
+      const L duals[4]  = {b[0], b[1], b[2], c[0]};
+      lanes::transpose_store(first,
+                             plane[0].origin,
+                             plane[1].origin,
+                             plane[2].origin,
+                             plane[3].origin);
+      lanes::transpose_store(second,
+                             plane[0].origin + 4,
+                             plane[1].origin + 4,
+                             plane[2].origin + 4,
+                             plane[3].origin + 4);
+      lanes::transpose_store(duals, dual[0].b, dual[1].b, dual[2].b, dual[3].b);
+      using Index  = lanes::Integers;
+      const L even = __builtin_shuffle(c[1], c[2], Index{0, 4, 2, 6});
+      const L odd  = __builtin_shuffle(c[1], c[2], Index{1, 5, 3, 7});
+      __builtin_memcpy(dual[0].c + 1, &even, 2 * sizeof(double));
+      __builtin_memcpy(dual[1].c + 1, &odd, 2 * sizeof(double));
+      __builtin_memcpy(dual[2].c + 1,
+                       reinterpret_cast<const double *>(&even) + 2,
+                       2 * sizeof(double));
+      __builtin_memcpy(dual[3].c + 1,
+                       reinterpret_cast<const double *>(&odd) + 2,
+                       2 * sizeof(double));
     };
     // Two blocks at a time, both computed before either is stored: the
     // root and the division of one block then run while the other's wait
     // (one block alone left a third of this loop waiting on them).
-    const std::size_t n_blocks = (n + W - 1) / W;
+    const std::size_t n_blocks = listed_blocks.size();
     parallel::apply_to_subranges(
       std::size_t(0),
       (n_blocks + 1) / 2,
@@ -1491,29 +1510,33 @@ namespace hyfrac
     // keeps no plane; a live one its reach, its plane set every step
     // (update_listed_frames).
     const std::size_t n = listed_slots.size();
-    listed_segments.resize(n);
-    listed_planes.assign(n + 1, ListedPlane{}); // and the sentinel (find_hits)
-    listed_duals.assign(n + 1, ListedDual{});
+    listed_rate.resize(n);
+    // And the sentinel (find_hits), in whole blocks (update_listed_frames).
+    const std::size_t n_blocks = n / W + 1;
+    listed_planes.assign(W * n_blocks, ListedPlane{});
+    listed_duals.assign(W * n_blocks, ListedDual{});
     for (std::size_t j = 0; j < n; ++j)
     {
-      const auto    &sg = surface.segments()[listed_slots[j]];
-      ListedSegment &ls = listed_segments[j];
-      std::copy_n(sg.nodes.begin(), 3, ls.nodes);
-      ls.element_rate      = element_rate[sg.element];
+      const auto &sg = surface.segments()[listed_slots[j]];
+      std::copy_n(sg.nodes.begin(), 3, listed_duals[j].nodes);
+      listed_rate[j]       = element_rate[sg.element];
       listed_planes[j].key = sg.key;
       if (sg.key != BoundarySurface::no_key
           && listed_slots[j] < segment_reach.size())
         listed_planes[j].reach = segment_reach[listed_slots[j]];
     }
-    listed_blocks.resize((n + W - 1) / W);
-    for (std::size_t block = 0; block < listed_blocks.size(); ++block)
+    listed_blocks.resize(n_blocks);
+    for (std::size_t block = 0; block < n_blocks; ++block)
       for (unsigned int l = 0; l < W; ++l)
       {
         const std::size_t j  = W * block + l;
         ListedBlock      &lb = listed_blocks[block];
-        lb.live[l] = j < n && listed_planes[j].key != BoundarySurface::no_key;
+        const bool        live
+          = j < n && listed_planes[j].key != BoundarySurface::no_key;
         for (unsigned int a = 0; a < 3; ++a)
-          lb.node[a][l] = lb.live[l] ? listed_segments[j].nodes[a] : 0;
+          lb.node[a][l] = live ? listed_duals[j].nodes[a] : 0;
+        lb.reach[l] = listed_planes[j].reach;
+        lb.key[l]   = listed_planes[j].key;
       }
   }
 
@@ -1554,14 +1577,14 @@ namespace hyfrac
       h.gap = behind(j, q);
       if (h.gap == 0)
         return;
-      const ListedPlane   &g  = listed_planes[j];
-      const ListedSegment &lf = listed_segments[j];
-      double               proj[3], u[3], w[3];
+      const ListedPlane        &g     = listed_planes[j];
+      const unsigned int *const nodes = listed_duals[j].nodes;
+      double                    proj[3], u[3], w[3];
       for (unsigned int d = 0; d < 3; ++d)
       {
         proj[d] = q[d] - h.gap * g.normal[d];
-        u[d]    = x[3 * lf.nodes[1] + d] - g.origin[d];
-        w[d]    = x[3 * lf.nodes[2] + d] - g.origin[d];
+        u[d]    = x[3 * nodes[1] + d] - g.origin[d];
+        w[d]    = x[3 * nodes[2] + d] - g.origin[d];
       }
       closest_on_edges(proj, u, w, h);
       if (h.lateral <= -0.25 * h.gap)
@@ -1609,6 +1632,14 @@ namespace hyfrac
     const double *const v        = solid.velocity.begin();
     const double *const m        = solid.mass.begin();
     const std::size_t   n_slaves = candidate_start.size() - 1;
+    // Read through these, not the members: a store into a hit might alias
+    // a vector's own pointers for all the compiler knows, which reloaded
+    // them at every candidate.
+    const ListedPlane *const  planes = listed_planes.data();
+    const ListedDual *const   duals  = listed_duals.data();
+    const double *const       rates  = listed_rate.data();
+    const unsigned int *const frames = candidate_frame.data();
+    const unsigned int *const starts = frame_start.data();
     // No candidate over its triangle in a lane yet (a segment's key is
     // four times its element's index and its face, far below).
     constexpr long long no_lane_key = std::numeric_limits<long long>::max();
@@ -1618,7 +1649,7 @@ namespace hyfrac
       {
         for (std::size_t i = begin; i < end; ++i)
         {
-          if (frame_start[i] == frame_start[i + 1])
+          if (starts[i] == starts[i + 1])
             continue;
           const double *p = slave_position(cloud, i);
           // The nearest candidate (the smaller key between equally near
@@ -1631,7 +1662,6 @@ namespace hyfrac
           best.distance2 = std::numeric_limits<double>::max();
           best.key       = no_segment;
           best.at        = 0;
-          bool inside    = false; // best's weights to be normalised
           // Beside a triangle by at most 1e-6 of an altitude is over it, at
           // the depth of its plane, with its weights clamped (the contact
           // point moves by that much; the distance by a part in 1e12 of the
@@ -1654,27 +1684,31 @@ namespace hyfrac
           using L                      = lanes::Lanes;
           using Keys                   = lanes::Integers;
           constexpr unsigned int W     = lanes::n_lanes;
-          const unsigned int     first = frame_start[i];
-          const unsigned int     last  = frame_start[i + 1];
+          const unsigned int     first = starts[i], last = starts[i + 1];
           L                      lane_distance2
             = lanes::splat<L>(std::numeric_limits<double>::max());
-          L    lane_gap = lanes::splat<L>(0.0), lane_weights[3] = {};
+          // Each in its register: an array of lanes set to {} had been
+          // zeroed through the stack (a microcoded string store per slave,
+          // 7 % of this loop's time).
+          L lane_gap = lanes::splat<L>(0.0), lane_w0 = lane_gap,
+            lane_wb = lane_gap, lane_wc = lane_gap;
           Keys lane_key   = lanes::splat_integer(no_lane_key);
           Keys lane_at    = lanes::splat_integer(0);
           bool any_behind = false;
           for (unsigned int k = first; k < last; k += W)
           {
-            const unsigned int *const s = &candidate_frame[k];
-            const double             *plane[W], *dual[W];
-            for (unsigned int l = 0; l < W; ++l)
-            {
-              plane[l] = listed_planes[s[l]].origin;
-              dual[l]  = listed_duals[s[l]].b;
-            }
-            L g[8];
-            lanes::transpose_load(plane[0], plane[1], plane[2], plane[3], g);
-            lanes::transpose_load(
-              plane[0] + 4, plane[1] + 4, plane[2] + 4, plane[3] + 4, g + 4);
+            const unsigned int *const s = frames + k;
+            L                         g[8];
+            lanes::transpose_load(planes[s[0]].origin,
+                                  planes[s[1]].origin,
+                                  planes[s[2]].origin,
+                                  planes[s[3]].origin,
+                                  g);
+            lanes::transpose_load(planes[s[0]].origin + 4,
+                                  planes[s[1]].origin + 4,
+                                  planes[s[2]].origin + 4,
+                                  planes[s[3]].origin + 4,
+                                  g + 4);
             const L    q[3]   = {p[0] - g[0], p[1] - g[1], p[2] - g[2]};
             const L    gap    = g[3] * q[0] + g[4] * q[1] + g[5] * q[2];
             const auto behind = (gap < 0) & (gap >= -g[6]);
@@ -1683,9 +1717,13 @@ namespace hyfrac
               continue;
             any_behind = true;
             L d[8];
-            lanes::transpose_load(dual[0], dual[1], dual[2], dual[3], d);
             lanes::transpose_load(
-              dual[0] + 4, dual[1] + 4, dual[2] + 4, dual[3] + 4, d + 4);
+              duals[s[0]].b, duals[s[1]].b, duals[s[2]].b, duals[s[3]].b, d);
+            lanes::transpose_load(duals[s[0]].b + 4,
+                                  duals[s[1]].b + 4,
+                                  duals[s[2]].b + 4,
+                                  duals[s[3]].b + 4,
+                                  d + 4);
             const L    wb       = d[0] * q[0] + d[1] * q[1] + d[2] * q[2];
             const L    wc       = d[3] * q[0] + d[4] * q[1] + d[5] * q[2];
             const L    w0       = 1 - wb - wc;
@@ -1695,34 +1733,50 @@ namespace hyfrac
               = behind & (w0 >= over) & (wb >= over) & (wc >= over)
                 & ((distance < lane_distance2)
                    | ((distance == lane_distance2) & (key < lane_key)));
+            // std::max(w, 0.0), as the weights of the scalar narrow phase
+            // had been, -0 kept.
+            const L zero   = lanes::splat<L>(0.0);
             lane_distance2 = nearer ? distance : lane_distance2;
             lane_gap       = nearer ? gap : lane_gap;
             lane_key       = nearer ? key : lane_key;
             lane_at        = nearer ? Keys{s[0], s[1], s[2], s[3]} : lane_at;
-            const L w[3]   = {w0, wb, wc};
-            // std::max(w, 0.0), as the weights of the scalar narrow phase
-            // had been, -0 kept.
-            for (unsigned int a = 0; a < 3; ++a)
-              lane_weights[a] = nearer
-                                  ? (w[a] < 0 ? lanes::splat<L>(0.0) : w[a])
-                                  : lane_weights[a];
+            lane_w0        = nearer ? (w0 < 0 ? zero : w0) : lane_w0;
+            lane_wb        = nearer ? (wb < 0 ? zero : wb) : lane_wb;
+            lane_wc        = nearer ? (wc < 0 ? zero : wc) : lane_wc;
           }
           if (!any_behind) // in front of every plane
             continue;
-          for (unsigned int l = 0; l < W; ++l)
-            if (lane_key[l] != no_lane_key
-                && (lane_distance2[l] < best.distance2
-                    || (lane_distance2[l] == best.distance2
-                        && std::uint64_t(lane_key[l]) < best.key)))
-            {
-              best.distance2 = lane_distance2[l];
-              best.key       = lane_key[l];
-              best.gap       = lane_gap[l];
-              for (unsigned int a = 0; a < 3; ++a)
-                best.weights[a] = lane_weights[a][l];
-              best.at = lane_at[l];
-              inside  = true;
-            }
+          // The lanes' nearest (the smaller key between equally near ones;
+          // no two lanes hold one segment, so it is one lane's), in every
+          // lane after two rounds of swaps: neighbours, then halves. A
+          // branch per lane had been mispredicted as often as taken.
+          for (const Keys swap : {Keys{1, 0, 3, 2}, Keys{2, 3, 0, 1}})
+          {
+            const L other_distance2 = __builtin_shuffle(lane_distance2, swap);
+            const Keys other_key    = __builtin_shuffle(lane_key, swap);
+            const auto take         = (other_distance2 < lane_distance2)
+                              | ((other_distance2 == lane_distance2)
+                                 & (other_key < lane_key));
+            lane_distance2 = take ? other_distance2 : lane_distance2;
+            lane_key       = take ? other_key : lane_key;
+            lane_at        = take ? __builtin_shuffle(lane_at, swap) : lane_at;
+            lane_gap = take ? __builtin_shuffle(lane_gap, swap) : lane_gap;
+            lane_w0  = take ? __builtin_shuffle(lane_w0, swap) : lane_w0;
+            lane_wb  = take ? __builtin_shuffle(lane_wb, swap) : lane_wb;
+            lane_wc  = take ? __builtin_shuffle(lane_wc, swap) : lane_wc;
+          }
+          const bool inside
+            = lane_key[0] != no_lane_key; // weights to be normalised
+          if (inside)
+          {
+            best.distance2  = lane_distance2[0];
+            best.key        = lane_key[0];
+            best.gap        = lane_gap[0];
+            best.weights[0] = lane_w0[0];
+            best.weights[1] = lane_wb[0];
+            best.weights[2] = lane_wc[0];
+            best.at         = lane_at[0];
+          }
 
           // Behind some plane, over no triangle: beside one, or none.
           if (!inside)
@@ -1730,12 +1784,6 @@ namespace hyfrac
             nearest_beside(x, p, first, last, best);
             if (best.key == no_segment)
               continue;
-          }
-          // The hit reads these nodes' masses and velocities.
-          for (const unsigned int n : listed_segments[best.at].nodes)
-          {
-            __builtin_prefetch(v + 3 * n);
-            __builtin_prefetch(m + 3 * n);
           }
           if (inside)
           {
@@ -1749,25 +1797,30 @@ namespace hyfrac
           hit.key       = best.key;
           hit.gap       = best.gap;
           std::copy_n(best.weights, 3, hit.weights);
-          std::copy_n(listed_planes[best.at].normal, 3, hit.normal);
-          hit.slave               = i;
-          hit.rank                = rank;
-          const ListedSegment &sg = listed_segments[best.at];
-          const double        *vs = i < nodes.size() ? node_velocity(i)
-                                                     : cloud->velocity.data()
-                                                  + 3 * (i - nodes.size());
-          double               inverse_mass = 0, velocity[3] = {0, 0, 0};
+          std::copy_n(planes[best.at].normal, 3, hit.normal);
+          hit.slave = i;
+          hit.rank  = rank;
+          std::copy_n(duals[best.at].nodes, 3, hit.nodes);
+          hit.element_rate = rates[best.at];
+        }
+        // The contact points' masses and velocities, and where the slaves
+        // were against their planes, in a loop of their own: the masses
+        // are cold at every step (the element kernel's sweep has passed
+        // since), and a slave's search held so many instructions that its
+        // reads of them had been the only ones in flight.
+        for (Hit &hit : out)
+        {
+          const std::size_t i            = hit.slave;
+          double            inverse_mass = 0, velocity[3] = {0, 0, 0};
           for (unsigned int a = 0; a < 3; ++a)
           {
-            const unsigned int n = sg.nodes[a];
-            inverse_mass += best.weights[a] * best.weights[a] / m[3 * n];
+            const unsigned int n = hit.nodes[a];
+            inverse_mass += hit.weights[a] * hit.weights[a] / m[3 * n];
             for (unsigned int d = 0; d < 3; ++d)
-              velocity[d] += best.weights[a] * v[3 * n + d];
+              velocity[d] += hit.weights[a] * v[3 * n + d];
           }
           hit.point_inverse_mass = inverse_mass;
           std::copy_n(velocity, 3, hit.point_velocity);
-          std::copy_n(sg.nodes, 3, hit.nodes);
-          hit.element_rate = sg.element_rate;
           hit.previous_gap = 0;
           // Where the slave was against this plane at the previous step
           // (positions x - dt v), for a new contact only: the contact
@@ -1777,12 +1830,15 @@ namespace hyfrac
           // to rounding, so most contacts take a new one at every step;
           // the plane of the previous positions, made exactly, had cost
           // 3.5 % of the contact's instructions on the elastic stack.
+          const bool          is_node = i < nodes.size();
           const std::uint64_t last_key
-            = i < nodes.size() ? previous_key(i)
-                               : cloud->surface_key[i - nodes.size()];
-          if (last_key == best.key)
+            = is_node ? previous_key(i) : cloud->surface_key[i - nodes.size()];
+          if (last_key == hit.key)
             continue;
-          hit.previous_gap = best.gap
+          const double *vs
+            = is_node ? node_velocity(i)
+                      : cloud->velocity.data() + 3 * (i - nodes.size());
+          hit.previous_gap = hit.gap
                              - previous_step
                                  * ((vs[0] - velocity[0]) * hit.normal[0]
                                     + (vs[1] - velocity[1]) * hit.normal[1]
@@ -2274,7 +2330,7 @@ namespace hyfrac
     frame_start.clear();
     candidate_frame.clear();
     listed_slots.clear();
-    listed_segments.clear();
+    listed_rate.clear();
     listed_planes.clear();
     listed_duals.clear();
     listed_blocks.clear();

@@ -158,6 +158,23 @@ namespace hyfrac
       transpose(row, out);
     }
 
+    /// The mirror of transpose_load(): lane l of the four @p in to the
+    /// four consecutive doubles at the l-th of @p a to @p d, one store each
+    /// (not sixteen of single lanes, each extracted first).
+    HYFRAC_INLINE void
+    transpose_store(const Lanes   in[4],
+                    double *const a,
+                    double *const b,
+                    double *const c,
+                    double *const d)
+    {
+      Lanes row[n_lanes];
+      transpose(in, row);
+      __builtin_memcpy(a, &row[0], sizeof(Lanes));
+      __builtin_memcpy(b, &row[1], sizeof(Lanes));
+      __builtin_memcpy(c, &row[2], sizeof(Lanes));
+      __builtin_memcpy(d, &row[3], sizeof(Lanes));
+    }
     template <typename T>
     HYFRAC_INLINE void
     set(T &x, const unsigned int l, const double value)

@@ -222,19 +222,17 @@ namespace hyfrac
       std::uint64_t key;
     };
     /// The dual vectors of a listed segment this step (see SegmentFrame),
-    /// read only for the slaves behind its plane; a cache line each, as
-    /// the narrow phase reads it four doubles at a time.
+    /// read only for the slaves behind its plane, and its nodes (set when
+    /// it is listed), which a hit reads next: a cache line each, as the
+    /// narrow phase reads it four doubles at a time. (In a record of their
+    /// own the nodes were cold at every step, behind the element kernel's
+    /// sweep, and the hit's reads of the nodes' masses and velocities
+    /// waited on them.)
     struct alignas(64) ListedDual
     {
-      double b[3];
-      double c[3];
-    };
-    /// What stays of a listed segment from one build or patch to the next
-    /// (its key is in its ListedPlane).
-    struct ListedSegment
-    {
+      double       b[3];
+      double       c[3];
       unsigned int nodes[3];
-      double       element_rate; ///< its element's (a load less per hit)
     };
 
     /// Self contact is on (its mode, and whether the surface has opened).
@@ -490,17 +488,21 @@ namespace hyfrac
     /// candidate, its slot's place there (slave i's from frame_start[i], in
     /// whole fours filled up with the sentinel: the last listed plane,
     /// behind which no slave is); and the listed frames.
-    std::vector<unsigned int>  listed_slots, frame_start, candidate_frame;
-    std::vector<ListedSegment> listed_segments;
-    std::vector<ListedPlane>   listed_planes;
-    std::vector<ListedDual>    listed_duals;
-    /// The listed segments' nodes four at a time, as update_listed_frames()
-    /// gathers them (lane l of block k: listed segment 4 k + l; an empty
-    /// or missing one is not live and reads node 0).
+    std::vector<unsigned int> listed_slots, frame_start, candidate_frame;
+    std::vector<ListedPlane>  listed_planes;
+    std::vector<ListedDual>   listed_duals;
+    /// The listed segments' element rates (1 / the element's stable step).
+    std::vector<double> listed_rate;
+    /// The listed segments four at a time, as update_listed_frames()
+    /// gathers their nodes and writes their planes (lane l of block k:
+    /// listed segment 4 k + l). An empty slot, the sentinel and the lanes
+    /// past it read node 0 three times: a degenerate triangle, whose zero
+    /// normal no slave is behind, as the empty plane's.
     struct ListedBlock
     {
-      unsigned int node[3][4];
-      bool         live[4];
+      unsigned int  node[3][4];
+      double        reach[4];
+      std::uint64_t key[4];
     };
     std::vector<ListedBlock> listed_blocks;
     bool                     built = false;
