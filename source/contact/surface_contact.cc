@@ -1819,7 +1819,11 @@ namespace hyfrac
             for (unsigned int d = 0; d < 3; ++d)
               velocity[d] += hit.weights[a] * v[3 * n + d];
           }
-          hit.point_inverse_mass = inverse_mass;
+          // The reduced mass of the slave and the contact point.
+          const bool   is_node = i < nodes.size();
+          const double slave_mass
+            = is_node ? node_mass(i) : cloud->mass[i - nodes.size()];
+          hit.reduced_mass = 1 / (1 / slave_mass + inverse_mass);
           std::copy_n(velocity, 3, hit.point_velocity);
           hit.previous_gap = 0;
           // Where the slave was against this plane at the previous step
@@ -1830,7 +1834,6 @@ namespace hyfrac
           // to rounding, so most contacts take a new one at every step;
           // the plane of the previous positions, made exactly, had cost
           // 3.5 % of the contact's instructions on the elastic stack.
-          const bool          is_node = i < nodes.size();
           const std::uint64_t last_key
             = is_node ? previous_key(i) : cloud->surface_key[i - nodes.size()];
           if (last_key == hit.key)
@@ -1966,146 +1969,225 @@ namespace hyfrac
     // loop over the hits would make them.
     // sqrt(k mu) = sqrt(kappa) mu / dt_e; no division or root per contact
     // but the reduced mass's.
-    const double   root_penalty = std::sqrt(penalty_factor);
-    const double   inverse_dt   = 1 / dt;
-    constexpr auto none         = numbers::invalid_unsigned_int;
-    const auto     book         = [&](const Hit &h, AppliedPart &out)
+    const double           root_penalty = std::sqrt(penalty_factor);
+    const double           inverse_dt   = 1 / dt;
+    constexpr auto         none         = numbers::invalid_unsigned_int;
+    constexpr unsigned int W            = lanes::n_lanes;
+    // The slave's side of a hit, and whether this rank applies its force:
+    // it holds the slave (a copy of a replicated cloud's particle counts)
+    // or the segment; other ranks' slaves without candidates here may have
+    // stale records. On one rank read from the compact index, not the
+    // slave's record.
+    struct Side
     {
-      const bool        is_node = h.slave < nodes.size();
-      const std::size_t j       = h.slave - nodes.size();
-      // On one rank read from the compact index, not the slave's record.
-      const unsigned int local = is_node ? owned_local(h.slave) : none;
-      // The force is this rank's to apply if it holds the slave (a copy of
-      // a replicated cloud's particle counts) or the segment; other ranks'
-      // slaves without candidates here may have stale records.
-      const bool slave_here = is_node ? local != none
-                                      : !gathered
-                                          || (j >= particle_begin[rank]
-                                              && j < particle_begin[rank + 1]);
-      if (!slave_here && h.rank != rank)
-        return;
-      const double  mass = is_node ? node_mass(h.slave) : cloud->mass[j];
-      const double *vs
-        = is_node ? node_velocity(h.slave) : &cloud->velocity[3 * j];
-      const std::uint64_t old_key
-        = is_node ? previous_key(h.slave) : cloud->surface_key[j];
-      const double old_offset
-        = is_node ? previous_offset(h.slave) : cloud->surface_offset[j];
-      const double old_gap
-        = is_node ? previous_penalty_gap(h.slave) : cloud->surface_gap[j];
-      const Law &law = is_node ? body_law : debris_law;
-
-      // The same segment: the ignored depth follows the slave out. A new
-      // one: the penalty's gap goes on from the last step's (0 if none)
-      // by the slave's motion relative to the new plane, so a slave that
-      // was already behind it (it was there before the segment was, or it
-      // passes from one segment to another) gets no kick.
-      const double offset
-        = old_key == h.key
-            ? std::min(0.0, std::max(old_offset, h.gap))
-            : std::min(0.0,
-                       h.previous_gap
-                         - (old_key == no_segment ? 0.0 : old_gap));
-      const double gap = h.gap - offset;
-      if (is_node)
+      bool          is_node;
+      std::size_t   j; ///< the particle, if not a node
+      unsigned int  local;
+      bool          here;
+      const double *vs;
+    };
+    const auto side_of = [&](const Hit &h)
+    {
+      Side side;
+      side.is_node = h.slave < nodes.size();
+      side.j       = h.slave - nodes.size();
+      side.local   = side.is_node ? owned_local(h.slave) : none;
+      side.here    = side.is_node ? side.local != none
+                                  : !gathered
+                                   || (side.j >= particle_begin[rank]
+                                       && side.j < particle_begin[rank + 1]);
+      side.vs
+        = side.is_node ? node_velocity(h.slave) : &cloud->velocity[3 * side.j];
+      return side;
+    };
+    // A part's hits in three passes: each contact's state and gap; the
+    // law, four pressed contacts at a time (its divisions and root, one
+    // after another in each contact, had been most of a contact's time);
+    // then in hit order the records and sums.
+    const auto law_of_part
+      = [&](const Hit *const first, const std::size_t n_hits, AppliedPart &out)
+    {
+      out.states.clear();
+      out.applied.clear();
+      out.pressed.clear();
+      out.pending = out.spring_energy = out.normal_force = 0;
+      out.max_penetration                                = 0;
+      out.law.resize(n_hits / W + 1);
+      for (std::size_t n = 0; n < n_hits; ++n)
       {
-        if (local != none)
+        const Hit &h    = first[n];
+        const Side side = side_of(h);
+        if (!side.here && h.rank != rank)
+          continue;
+        const std::size_t   j = side.j;
+        const std::uint64_t old_key
+          = side.is_node ? previous_key(h.slave) : cloud->surface_key[j];
+        const double old_offset
+          = side.is_node ? previous_offset(h.slave) : cloud->surface_offset[j];
+        const double old_gap = side.is_node ? previous_penalty_gap(h.slave)
+                                            : cloud->surface_gap[j];
+        // The same segment: the ignored depth follows the slave out. A new
+        // one: the penalty's gap goes on from the last step's (0 if none)
+        // by the slave's motion relative to the new plane, so a slave that
+        // was already behind it (it was there before the segment was, or it
+        // passes from one segment to another) gets no kick.
+        const double offset
+          = old_key == h.key
+              ? std::min(0.0, std::max(old_offset, h.gap))
+              : std::min(0.0,
+                         h.previous_gap
+                           - (old_key == no_segment ? 0.0 : old_gap));
+        const double gap = h.gap - offset;
+        if (side.is_node)
         {
-          // Field by field: an aggregate built on the stack and copied
-          // stalled on store forwarding (11 % of this loop's samples).
-          NodeState &state = out.states.emplace_back();
-          state.local      = local;
-          state.key        = h.key;
-          state.offset     = offset;
-          state.gap        = std::min(gap, 0.0);
+          if (side.local != none)
+          {
+            // Field by field: an aggregate built on the stack and copied
+            // stalled on store forwarding (11 % of this loop's samples).
+            NodeState &state = out.states.emplace_back();
+            state.local      = side.local;
+            state.key        = h.key;
+            state.offset     = offset;
+            state.gap        = std::min(gap, 0.0);
+          }
+        }
+        else
+        {
+          particle_key[j]    = h.key;
+          particle_offset[j] = offset;
+          particle_gap[j]    = std::min(gap, 0.0);
+        }
+        if (gap >= 0)
+          continue;
+        const unsigned int l     = out.pressed.size() % W;
+        LawBlock          &block = out.law[out.pressed.size() / W];
+        out.pressed.push_back(n);
+        const Law &law        = side.is_node ? body_law : debris_law;
+        block.reduced_mass[l] = h.reduced_mass;
+        block.rate[l]         = h.element_rate;
+        block.gap[l]          = gap;
+        block.damping[l]      = law.damping_ratio;
+        block.friction[l]     = law.friction;
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          block.v_rel[d][l]  = side.vs[d] - h.point_velocity[d];
+          block.normal[d][l] = h.normal[d];
         }
       }
-      else
+      // The lanes past the last pressed contact: a unit mass at rest.
+      for (unsigned int l = out.pressed.size() % W; l > 0 && l < W; ++l)
       {
-        particle_key[j]    = h.key;
-        particle_offset[j] = offset;
-        particle_gap[j]    = std::min(gap, 0.0);
-      }
-      if (gap >= 0)
-        return;
-
-      const double mu   = 1 / (1 / mass + h.point_inverse_mass);
-      const double rate = h.element_rate;
-      const double k    = penalty_factor * mu * rate * rate;
-      double       v_rel[3], vn = 0;
-      for (unsigned int d = 0; d < 3; ++d)
-      {
-        v_rel[d] = vs[d] - h.point_velocity[d];
-        vn += v_rel[d] * h.normal[d];
-      }
-      // The dashpot may pull while the slave is inside (the exact
-      // restitution of a spring-dashpot; see Ground).
-      const double fn
-        = -k * gap - 2 * law.damping_ratio * root_penalty * mu * rate * vn;
-      double       ft[3], t2 = 0;
-      const double stopping = -mu * inverse_dt;
-      for (unsigned int d = 0; d < 3; ++d)
-      {
-        ft[d] = stopping * (v_rel[d] - vn * h.normal[d]);
-        t2 += ft[d] * ft[d];
-      }
-      const double limit = law.friction * std::max(fn, 0.0);
-      if (t2 > limit * limit)
-        for (double &c : ft)
-          c *= limit / std::sqrt(t2);
-      double force[3], beyond_spring[3];
-      for (unsigned int d = 0; d < 3; ++d)
-      {
-        force[d]         = fn * h.normal[d] + ft[d];
-        beyond_spring[d] = force[d] + k * gap * h.normal[d];
-      }
-      // The work of friction and damping (the force beyond the spring's) is
-      // charged once the step's velocity update is known (charge_work): on
-      // the slave's side by its owner, on the segment's by the segment's
-      // rank.
-      Applied &applied = out.applied.emplace_back();
-      std::copy_n(beyond_spring, 3, applied.beyond_spring);
-      applied.particle = !is_node;
-      if (is_node)
-        applied.work_slave = local;
-      else if (gathered)
-        applied.work_slave
-          = j >= particle_begin[rank] && j < particle_begin[rank + 1]
-              ? j - particle_begin[rank]
-              : none;
-      else
-        applied.work_slave = h.rank == rank ? j : none;
-      // The part's sums, in hit order: the power of the force beyond the
-      // spring's with the velocities before the update (on the slave if
-      // this rank charges it), then the segment's side.
-      if (applied.work_slave != none)
-        out.pending += beyond_spring[0] * vs[0] + beyond_spring[1] * vs[1]
-                       + beyond_spring[2] * vs[2];
-      std::copy_n(force, 3, applied.force);
-
-      // A particle is one hit's slave only: its force is written here.
-      applied.slave_node = local;
-      if (!is_node)
+        LawBlock &block       = out.law[out.pressed.size() / W];
+        block.reduced_mass[l] = 1;
+        block.rate[l] = block.gap[l] = block.damping[l] = block.friction[l] = 0;
         for (unsigned int d = 0; d < 3; ++d)
-          cloud->force[3 * j + d] += force[d];
-      applied.segment_here = h.rank == rank;
-      if (!applied.segment_here)
-        return;
-      std::copy_n(h.nodes, 3, applied.nodes);
-      std::copy_n(h.weights, 3, applied.weights);
-      const double *const v_before = solid.velocity.begin();
-      for (unsigned int a = 0; a < 3; ++a)
-      {
-        const unsigned int n = h.nodes[a];
-        out.pending -= h.weights[a]
-                       * (beyond_spring[0] * v_before[3 * n]
-                          + beyond_spring[1] * v_before[3 * n + 1]
-                          + beyond_spring[2] * v_before[3 * n + 2]);
+          block.v_rel[d][l] = block.normal[d][l] = 0;
       }
-      const double spring = 0.5 * k * gap;
-      out.spring_energy += spring * gap;
-      out.max_penetration = std::max(out.max_penetration, -gap);
-      out.normal_force += is_node ? fn : 0.0; // slave nodes only
+      using L        = lanes::Lanes;
+      const auto get = [](const double(&x)[W])
+      {
+        L y;
+        __builtin_memcpy(&y, x, sizeof(L));
+        return y;
+      };
+      const auto put
+        = [](const L y, double(&x)[W]) { __builtin_memcpy(x, &y, sizeof(L)); };
+      for (std::size_t b = 0; b < (out.pressed.size() + W - 1) / W; ++b)
+      {
+        LawBlock &block = out.law[b];
+        const L   rate = get(block.rate), gap = get(block.gap);
+        const L   v_rel[3]
+          = {get(block.v_rel[0]), get(block.v_rel[1]), get(block.v_rel[2])};
+        const L normal[3]
+          = {get(block.normal[0]), get(block.normal[1]), get(block.normal[2])};
+        const L mu = get(block.reduced_mass);
+        const L k  = penalty_factor * mu * rate * rate;
+        L       vn = lanes::splat<L>(0.0);
+        for (unsigned int d = 0; d < 3; ++d)
+          vn += v_rel[d] * normal[d];
+        // The dashpot may pull while the slave is inside (the exact
+        // restitution of a spring-dashpot; see Ground).
+        const L fn
+          = -k * gap - 2 * get(block.damping) * root_penalty * mu * rate * vn;
+        L       ft[3], t2 = lanes::splat<L>(0.0);
+        const L stopping = -mu * inverse_dt;
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          ft[d] = stopping * (v_rel[d] - vn * normal[d]);
+          t2 += ft[d] * ft[d];
+        }
+        const L limit
+          = get(block.friction) * (fn < 0 ? lanes::splat<L>(0.0) : fn);
+        const auto slip  = t2 > limit * limit;
+        const L    scale = limit / lanes::sqrt(t2);
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          const L force = fn * normal[d] + (slip ? ft[d] * scale : ft[d]);
+          put(force, block.force[d]);
+          put(force + k * gap * normal[d], block.beyond_spring[d]);
+        }
+        put(fn, block.fn);
+        put(k, block.k);
+      }
+      for (std::size_t q = 0; q < out.pressed.size(); ++q)
+      {
+        const Hit         &h     = first[out.pressed[q]];
+        const Side         side  = side_of(h);
+        const LawBlock    &block = out.law[q / W];
+        const unsigned int l     = q % W;
+        const std::size_t  j     = side.j;
+        const double       force[3]
+          = {block.force[0][l], block.force[1][l], block.force[2][l]};
+        const double beyond_spring[3] = {block.beyond_spring[0][l],
+                                         block.beyond_spring[1][l],
+                                         block.beyond_spring[2][l]};
+        // The work of friction and damping (the force beyond the spring's)
+        // is charged once the step's velocity update is known
+        // (charge_work): on the slave's side by its owner, on the
+        // segment's by the segment's rank.
+        Applied &applied = out.applied.emplace_back();
+        std::copy_n(beyond_spring, 3, applied.beyond_spring);
+        applied.particle = !side.is_node;
+        if (side.is_node)
+          applied.work_slave = side.local;
+        else if (gathered)
+          applied.work_slave
+            = j >= particle_begin[rank] && j < particle_begin[rank + 1]
+                ? j - particle_begin[rank]
+                : none;
+        else
+          applied.work_slave = h.rank == rank ? j : none;
+        // The part's sums, in hit order: the power of the force beyond the
+        // spring's with the velocities before the update (on the slave if
+        // this rank charges it), then the segment's side.
+        const double *const vs = side.vs;
+        if (applied.work_slave != none)
+          out.pending += beyond_spring[0] * vs[0] + beyond_spring[1] * vs[1]
+                         + beyond_spring[2] * vs[2];
+        std::copy_n(force, 3, applied.force);
+
+        // A particle is one hit's slave only: its force is written here.
+        applied.slave_node = side.local;
+        if (!side.is_node)
+          for (unsigned int d = 0; d < 3; ++d)
+            cloud->force[3 * j + d] += force[d];
+        applied.segment_here = h.rank == rank;
+        if (!applied.segment_here)
+          continue;
+        std::copy_n(h.nodes, 3, applied.nodes);
+        std::copy_n(h.weights, 3, applied.weights);
+        // The segment's nodes' share by the weights, sum_a w_a F . v_a:
+        // the force on the contact point's velocity.
+        out.pending -= beyond_spring[0] * h.point_velocity[0]
+                       + beyond_spring[1] * h.point_velocity[1]
+                       + beyond_spring[2] * h.point_velocity[2];
+        const double gap    = block.gap[l];
+        const double spring = 0.5 * block.k[l] * gap;
+        out.spring_energy += spring * gap;
+        out.max_penetration = std::max(out.max_penetration, -gap);
+        out.normal_force
+          += side.is_node ? block.fn[l] : 0.0; // slave nodes only
+      }
     };
     // On one rank the hits are this rank's, in their chunks in order
     // (joining them would copy every 152-byte record once more).
@@ -2116,19 +2198,15 @@ namespace hyfrac
     each_part(n_parts,
               [&](const std::size_t k)
               {
-                AppliedPart &out = applied_parts[k];
-                out.states.clear();
-                out.applied.clear();
-                out.pending = out.spring_energy = out.normal_force = 0;
-                out.max_penetration                                = 0;
                 if (n_ranks > 1)
-                  for (std::size_t i = k * chunk;
-                       i < std::min(hits.size(), (k + 1) * chunk);
-                       ++i)
-                    book(hits[i], out);
+                  law_of_part(hits.data() + k * chunk,
+                              std::min(hits.size(), (k + 1) * chunk)
+                                - k * chunk,
+                              applied_parts[k]);
                 else
-                  for (const Hit &h : hit_parts[k])
-                    book(h, out);
+                  law_of_part(hit_parts[k].data(),
+                              hit_parts[k].size(),
+                              applied_parts[k]);
               });
     for (const AppliedPart &part : applied_parts)
     {

@@ -192,8 +192,10 @@ namespace hyfrac
       double        weights[3];
       double        normal[3];
       double        point_velocity[3];
-      double        point_inverse_mass; ///< sum_a w_a^2 / m_a
-      double        element_rate;       ///< 1 / the segment element's step, 1/s
+      /// Of the slave and the contact point, whose mass is
+      /// 1 / sum_a (w_a^2 / m_a).
+      double reduced_mass;
+      double element_rate; ///< 1 / the segment element's step, 1/s
     };
 
     /// A segment's frame this step: its plane (a vertex and the unit
@@ -550,15 +552,35 @@ namespace hyfrac
     /// the normal force between bodies (slave nodes only), and the power
     /// after the update (charge_work). Kept from step to step, with their
     /// memory; the sums are added part by part, in order.
+    /// Four pressed contacts' law (add_forces()), lane l one contact:
+    /// what it reads, then what it gives.
+    struct alignas(32) LawBlock
+    {
+      double reduced_mass[4];
+      double rate[4]; ///< the segment element's
+      double gap[4];  ///< the penalty's, < 0
+      double damping[4];
+      double friction[4];
+      double v_rel[3][4]; ///< slave - contact point
+      double normal[3][4];
+      double force[3][4]; ///< on the slave
+      double beyond_spring[3][4];
+      double fn[4]; ///< normal force
+      double k[4];  ///< spring
+    };
     struct AppliedPart
     {
       std::vector<Applied>   applied;
       std::vector<NodeState> states;
-      double                 pending         = 0;
-      double                 spring_energy   = 0;
-      double                 max_penetration = 0;
-      double                 normal_force    = 0;
-      double                 after           = 0;
+      /// The part's pressed contacts (indices into its hits) and their
+      /// laws, four at a time.
+      std::vector<std::size_t> pressed;
+      std::vector<LawBlock>    law;
+      double                   pending         = 0;
+      double                   spring_energy   = 0;
+      double                   max_penetration = 0;
+      double                   normal_force    = 0;
+      double                   after           = 0;
     };
     std::vector<AppliedPart> applied_parts;
 
