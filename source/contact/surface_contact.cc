@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deal.II/base/mpi.h>
+#include <deal.II/base/multithread_info.h>
 #include <deal.II/base/parallel.h>
 #include <hyfrac/base/all_gather.h>
 #include <hyfrac/base/checkpoint_archive.h>
@@ -2214,25 +2215,48 @@ namespace hyfrac
       mine.max_penetration
         = std::max(mine.max_penetration, part.max_penetration);
       mine.normal_force += part.normal_force;
-      for (const Applied &a : part.applied)
-      {
-        if (a.slave_node != none)
-          for (unsigned int d = 0; d < 3; ++d)
-            solid.force.local_element(3 * a.slave_node + d) += a.force[d];
-        if (!a.segment_here)
-          continue;
-        // Read once: a store through f might alias the record for all the
-        // compiler knows.
-        const double force[3] = {a.force[0], a.force[1], a.force[2]};
-        for (unsigned int n = 0; n < 3; ++n)
-        {
-          double *const node_force = f + 3 * a.nodes[n];
-          const double  weight     = a.weights[n];
-          for (unsigned int d = 0; d < 3; ++d)
-            node_force[d] -= weight * force[d];
-        }
-      }
     }
+    // The forces on the nodes, in hit order, on all threads: each takes a
+    // range of the nodes and adds, reading every contact, what falls in
+    // it. A node's terms are added in the same order by any number of
+    // threads (in one loop on one thread, this had been a tenth of the
+    // contact's time on two).
+    double *const     slave_f = solid.force.begin();
+    const std::size_t n_local
+      = solid.force.locally_owned_size()
+        + solid.force.get_partitioner()->n_ghost_indices();
+    const std::size_t  n_nodes  = n_local / 3;
+    const unsigned int n_ranges = MultithreadInfo::n_threads();
+    parallel::apply_to_subranges(
+      0U,
+      n_ranges,
+      [&](const unsigned int first_range, const unsigned int end_range)
+      {
+        const std::size_t lo = n_nodes * first_range / n_ranges;
+        const std::size_t hi = n_nodes * end_range / n_ranges;
+        for (const AppliedPart &part : applied_parts)
+          for (const Applied &a : part.applied)
+          {
+            if (a.slave_node != none && a.slave_node >= lo && a.slave_node < hi)
+              for (unsigned int d = 0; d < 3; ++d)
+                slave_f[3 * a.slave_node + d] += a.force[d];
+            if (!a.segment_here)
+              continue;
+            // Read once: a store through f might alias the record for all
+            // the compiler knows.
+            const double force[3] = {a.force[0], a.force[1], a.force[2]};
+            for (unsigned int n = 0; n < 3; ++n)
+            {
+              if (a.nodes[n] < lo || a.nodes[n] >= hi)
+                continue;
+              double *const node_force = f + 3 * a.nodes[n];
+              const double  weight     = a.weights[n];
+              for (unsigned int d = 0; d < 3; ++d)
+                node_force[d] -= weight * force[d];
+            }
+          }
+      },
+      1U);
     // Only the nodes in contact at the last step hold a contact state: they
     // are cleared, not the whole surface (after a restart, every node), and
     // this step's are written. A node has one state at most per step: any
