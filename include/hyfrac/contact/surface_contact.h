@@ -545,13 +545,6 @@ namespace hyfrac
       double       force[3];
       double       beyond_spring[3];
     };
-    /// A part of the hits: its contacts, the contact states of the owned
-    /// slave nodes it made, and its terms of the sums, in hit order: the
-    /// power of the forces beyond the springs' with the velocities before
-    /// the update (pending), the springs' energy, the deepest penetration,
-    /// the normal force between bodies (slave nodes only), and the power
-    /// after the update (charge_work). Kept from step to step, with their
-    /// memory; the sums are added part by part, in order.
     /// Four pressed contacts' law (add_forces()), lane l one contact:
     /// what it reads, then what it gives.
     struct alignas(32) LawBlock
@@ -568,6 +561,13 @@ namespace hyfrac
       double fn[4]; ///< normal force
       double k[4];  ///< spring
     };
+    /// A part of the hits: its contacts, the contact states of the owned
+    /// slave nodes it made, and its terms of the sums, in hit order: the
+    /// power of the forces beyond the springs' with the velocities before
+    /// the update (pending), the springs' energy, the deepest penetration,
+    /// the normal force between bodies (slave nodes only), and the power
+    /// after the update (charge_work). Kept from step to step, with their
+    /// memory; the sums are added part by part, in order.
     struct AppliedPart
     {
       std::vector<Applied>   applied;
