@@ -1919,7 +1919,7 @@ namespace hyfrac
       all_gather_records(solid.communicator, own_hits, gathered_hits);
       // Each rank's hits come in slave order (one per slave at most): the
       // gathered list is a few sorted runs, merged here (sorting the
-      // 152-byte records had been 4.5 % of a 2-rank contact scene's run).
+      // hit records had been 4.5 % of a 2-rank contact scene's run).
       std::vector<std::size_t> head, end;
       for (std::size_t k = 0; k < gathered_hits.size(); ++k)
         if (k == 0 || gathered_hits[k].slave <= gathered_hits[k - 1].slave)
@@ -1984,19 +1984,21 @@ namespace hyfrac
       bool          is_node;
       std::size_t   j; ///< the particle, if not a node
       unsigned int  local;
+      bool          own_particle; ///< of this rank's part of a gathered cloud
       bool          here;
       const double *vs;
     };
     const auto side_of = [&](const Hit &h)
     {
       Side side;
-      side.is_node = h.slave < nodes.size();
-      side.j       = h.slave - nodes.size();
-      side.local   = side.is_node ? owned_local(h.slave) : none;
-      side.here    = side.is_node ? side.local != none
-                                  : !gathered
-                                   || (side.j >= particle_begin[rank]
-                                       && side.j < particle_begin[rank + 1]);
+      side.is_node      = h.slave < nodes.size();
+      side.j            = h.slave - nodes.size();
+      side.local        = side.is_node ? owned_local(h.slave) : none;
+      side.own_particle = !side.is_node && gathered
+                          && side.j >= particle_begin[rank]
+                          && side.j < particle_begin[rank + 1];
+      side.here
+        = side.is_node ? side.local != none : !gathered || side.own_particle;
       side.vs
         = side.is_node ? node_velocity(h.slave) : &cloud->velocity[3 * side.j];
       return side;
@@ -2153,9 +2155,7 @@ namespace hyfrac
           applied.work_slave = side.local;
         else if (gathered)
           applied.work_slave
-            = j >= particle_begin[rank] && j < particle_begin[rank + 1]
-                ? j - particle_begin[rank]
-                : none;
+            = side.own_particle ? j - particle_begin[rank] : none;
         else
           applied.work_slave = h.rank == rank ? j : none;
         // The part's sums, in hit order: the power of the force beyond the
@@ -2191,7 +2191,7 @@ namespace hyfrac
       }
     };
     // On one rank the hits are this rank's, in their chunks in order
-    // (joining them would copy every 152-byte record once more).
+    // (joining them would copy every hit record once more).
     constexpr std::size_t chunk = chunk_size;
     const std::size_t     n_parts
       = n_ranks > 1 ? (hits.size() + chunk - 1) / chunk : hit_parts.size();
