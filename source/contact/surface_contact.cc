@@ -279,11 +279,13 @@ namespace hyfrac
     }
 
     /// What a query may test of a segment before reading its records: its
-    /// unit normal and its body, as they were when the grid was made.
+    /// unit normal and its body, as they were when the grid was made, and
+    /// its search radius less the margin (for a query of its own margin).
     struct Facing
     {
       double       normal[3];
       unsigned int body;
+      double       reach;
     };
 
     /// The segments @p members with their centres (3 per slot) and the
@@ -315,13 +317,17 @@ namespace hyfrac
 
     /// Calls @p f(s, facing) for the segments s whose search sphere holds
     /// @p p, in an order that depends on the grid only (facing: the
-    /// segment's at the grid's making, or null if it keeps none).
+    /// segment's at the grid's making, or null if it keeps none). With a
+    /// @p margin (>= 0) and facings kept, the sphere is the facing's reach
+    /// plus the margin instead, a part in 1e12 wider (the caller's own
+    /// test of that radius decides): the full build's query, whose margin
+    /// is less than the grid's, tests a smaller box.
     template <typename Function>
     void
-    for_each(const double *p, const Function &f) const
+    for_each(const double *p, const Function &f, const double margin = -1) const
     {
       for (const Level &level : levels)
-        level.for_each(p, f);
+        level.for_each(p, f, margin);
     }
 
   private:
@@ -342,6 +348,8 @@ namespace hyfrac
         for (const unsigned int s : members)
         {
           radius = std::max(radius, search[s]);
+          if (facing)
+            largest_reach = std::max(largest_reach, (*facing)[s].reach);
           for (unsigned int d = 0; d < 3; ++d)
           {
             lower[d] = std::min(lower[d], centre[3 * s + d]);
@@ -374,9 +382,14 @@ namespace hyfrac
         }
         for (std::size_t c = 0; c < n_cells; ++c)
           cell_start[c + 1] += cell_start[c];
+        // Whole fours past the last entry, out of every sphere's reach,
+        // for the query's loads.
+        constexpr unsigned int W = lanes::n_lanes;
         entries.resize(members.size());
-        spheres.resize(4 * members.size());
+        spheres.assign(4 * (members.size() + W),
+                       std::numeric_limits<double>::quiet_NaN());
         facings.resize(facing ? members.size() : 0);
+        reaches.assign(facing ? members.size() + W : 0, 0.0);
         std::vector<unsigned int> fill(cell_start.begin(),
                                        cell_start.end() - 1);
         for (std::size_t k = 0; k < members.size(); ++k)
@@ -387,7 +400,10 @@ namespace hyfrac
           std::copy_n(&centre[3 * s], 3, &spheres[4 * e]);
           spheres[4 * e + 3] = search[s] * search[s];
           if (facing)
+          {
             facings[e] = (*facing)[s];
+            reaches[e] = (*facing)[s].reach;
+          }
         }
       }
 
@@ -406,7 +422,9 @@ namespace hyfrac
         out.put(prefix + "dims", std::vector<std::size_t>(dims, dims + 3));
         out.put(prefix + "cell_start", cell_start);
         out.put(prefix + "entries", entries);
-        out.put(prefix + "spheres", spheres);
+        out.put(prefix + "spheres",
+                std::vector<double>(spheres.begin(),
+                                    spheres.begin() + 4 * entries.size()));
       }
 
       void
@@ -423,6 +441,8 @@ namespace hyfrac
                       && spheres.size() == 4 * entries.size(),
                     ExcMessage("the contact grid of the checkpoint is not "
                                "this version's"));
+        spheres.resize(4 * (entries.size() + lanes::n_lanes),
+                       std::numeric_limits<double>::quiet_NaN());
         std::copy_n(box.begin(), 3, lower);
         std::copy_n(box.begin() + 3, 3, upper);
         width  = box[6];
@@ -432,30 +452,59 @@ namespace hyfrac
 
       template <typename Function>
       void
-      for_each(const double *p, const Function &f) const
+      for_each(const double *p, const Function &f, const double margin) const
       {
-        std::size_t from[3], to[3];
+        using L                      = lanes::Lanes;
+        constexpr unsigned int W     = lanes::n_lanes;
+        const bool             own   = margin >= 0 && !facings.empty();
+        const double           reach = own ? largest_reach + margin : radius;
+        std::size_t            from[3], to[3];
         for (unsigned int d = 0; d < 3; ++d)
         {
-          if (!(p[d] >= lower[d] - radius && p[d] <= upper[d] + radius))
+          if (!(p[d] >= lower[d] - reach && p[d] <= upper[d] + reach))
             return;
-          from[d] = coordinate(p[d] - radius, d);
-          to[d]   = coordinate(p[d] + radius, d);
+          from[d] = coordinate(p[d] - reach, d);
+          to[d]   = coordinate(p[d] + reach, d);
         }
+        const L point[3] = {lanes::splat<L>(p[0]),
+                            lanes::splat<L>(p[1]),
+                            lanes::splat<L>(p[2])};
+        const L widen    = lanes::splat<L>(margin * (1 + 1e-12));
+        // A row's cells hold consecutive entries: four spheres at a time
+        // (one test and one branch per entry had mispredicted a quarter of
+        // the tests), the lanes past the row's end masked off.
         for (std::size_t k = from[2]; k <= to[2]; ++k)
           for (std::size_t j = from[1]; j <= to[1]; ++j)
           {
-            const std::size_t row = dims[0] * (j + dims[1] * k);
-            for (unsigned int e = cell_start[row + from[0]];
-                 e < cell_start[row + to[0] + 1];
-                 ++e)
+            const std::size_t  row   = dims[0] * (j + dims[1] * k);
+            const unsigned int begin = cell_start[row + from[0]];
+            const unsigned int end   = cell_start[row + to[0] + 1];
+            for (unsigned int e = begin; e < end; e += W)
             {
-              const double *sphere = &spheres[4 * e];
-              const double  d0     = p[0] - sphere[0];
-              const double  d1     = p[1] - sphere[1];
-              const double  d2     = p[2] - sphere[2];
-              if (d0 * d0 + d1 * d1 + d2 * d2 <= sphere[3])
-                f(entries[e], facings.empty() ? nullptr : &facings[e]);
+              L sphere[4];
+              lanes::transpose_load(&spheres[4 * e],
+                                    &spheres[4 * e + 4],
+                                    &spheres[4 * e + 8],
+                                    &spheres[4 * e + 12],
+                                    sphere);
+              L distance2 = lanes::splat<L>(0.0);
+              for (unsigned int d = 0; d < 3; ++d)
+                distance2 += (point[d] - sphere[d]) * (point[d] - sphere[d]);
+              L limit2 = sphere[3];
+              if (own)
+              {
+                L r;
+                __builtin_memcpy(&r, &reaches[e], sizeof(L));
+                limit2 = (r + widen) * (r + widen) * (1 + 1e-12);
+              }
+              unsigned int in = lanes::bits(distance2 <= limit2);
+              if (end - e < W)
+                in &= (1u << (end - e)) - 1;
+              for (; in != 0; in &= in - 1)
+              {
+                const unsigned int at = e + __builtin_ctz(in);
+                f(entries[at], facings.empty() ? nullptr : &facings[at]);
+              }
             }
           }
       }
@@ -469,14 +518,17 @@ namespace hyfrac
       }
 
       double                    lower[3] = {1, 1, 1}, upper[3] = {0, 0, 0};
-      double                    width   = 1;
-      double                    radius  = 0; ///< the largest search radius
-      std::size_t               dims[3] = {1, 1, 1};
+      double                    width  = 1;
+      double                    radius = 0; ///< the largest search radius
+      double                    largest_reach = 0; ///< of the facings
+      std::size_t               dims[3]       = {1, 1, 1};
       std::vector<unsigned int> cell_start, entries;
       /// Per entry: its segment's centre and squared search radius, and
-      /// (if kept) its facing; the facings are not checkpointed.
+      /// (if kept) its facing and the facing's reach by themselves, for
+      /// whole-vector loads; the facings are not checkpointed.
       std::vector<double> spheres;
       std::vector<Facing> facings;
+      std::vector<double> reaches;
     };
 
     /// By decreasing radius; none when there is no segment.
@@ -909,23 +961,37 @@ namespace hyfrac
         last_particle  = built_n_nodes + particle_begin[rank + 1];
       }
     }
-    // The solid's bound on its nodes' motion since the full build: under
-    // half the skin, only the particles are checked.
+    // The nodes' displacement since their listing (at the full build or a
+    // later patch) is at most the largest found at the last check plus
+    // the growth of the solid's motion bound since: under half the skin,
+    // only the particles are checked. A check that finds every node
+    // within sets the bound again from what it found, so that the nodes
+    // are not all checked at every step once the bound of the fastest
+    // node has passed half the skin (from step 177 of 300 on the
+    // debris-cloud benchmark, 2 % of the contact's time); the answers are
+    // the same.
     const bool nodes_within
-      = solid.motion_bound - motion_at_build < 0.5 * skin * (1 - 1e-9);
+      = displacement_at_check + (solid.motion_bound - motion_at_check)
+        < 0.5 * skin * (1 - 1e-9);
     const std::size_t n_own_nodes = nodes_within ? 0 : last_node - first_node;
     const std::size_t n      = n_own_nodes + (last_particle - first_particle);
     const double      limit2 = 0.25 * skin * skin;
     // The worst found, as the rank of its Motion (within < particles <
-    // nodes): every rank takes the largest.
+    // nodes): every rank takes the largest. And the nodes' largest
+    // displacement squared.
     const auto worst = [](const Motion m) { return static_cast<unsigned>(m); };
-    const std::vector<unsigned int> found = in_order<unsigned int>(
+    struct Found
+    {
+      unsigned int beyond;
+      double       largest2;
+    };
+    const std::vector<Found> found = in_order<Found>(
       n,
-      [&](const std::size_t          begin,
-          const std::size_t          end,
-          std::vector<unsigned int> &out)
+      [&](const std::size_t   begin,
+          const std::size_t   end,
+          std::vector<Found> &out)
       {
-        unsigned int beyond = 0;
+        Found chunk{0, 0.0};
         for (std::size_t k = begin; k < end; ++k)
         {
           const std::size_t i  = k < n_own_nodes
@@ -935,19 +1001,31 @@ namespace hyfrac
           double            d2 = 0;
           for (unsigned int d = 0; d < 3; ++d)
             d2 += std::pow(p[d] - built_position[3 * i + d], 2);
+          if (i < built_n_nodes)
+            chunk.largest2 = std::max(chunk.largest2, d2);
           if (d2 > (i < built_n_nodes ? limit2 : 4 * limit2))
-            beyond = std::max(beyond,
-                              worst(i < built_n_nodes ? Motion::nodes
-                                                      : Motion::particles));
+            chunk.beyond
+              = std::max(chunk.beyond,
+                         worst(i < built_n_nodes ? Motion::nodes
+                                                 : Motion::particles));
         }
-        if (beyond != 0)
-          out.push_back(beyond);
+        out.push_back(chunk);
       });
-    unsigned int beyond = 0;
-    for (const unsigned int b : found)
-      beyond = std::max(beyond, b);
+    unsigned int beyond   = 0;
+    double       largest2 = 0;
+    for (const Found &f : found)
+    {
+      beyond   = std::max(beyond, f.beyond);
+      largest2 = std::max(largest2, f.largest2);
+    }
     const auto answer
       = [](const unsigned int b) { return static_cast<Motion>(b); };
+    // Every node within: the bound starts again from the largest.
+    const auto checked = [&](const double largest_squared)
+    {
+      displacement_at_check = std::sqrt(largest_squared);
+      motion_at_check       = solid.motion_bound;
+    };
     if (beyond == worst(Motion::nodes) && n_ranks == 1)
       return Motion::nodes;
     if (nodes_within && n_ranks == 1)
@@ -956,17 +1034,24 @@ namespace hyfrac
     // the surface nodes, with the same positions then: checked already.
     if (n_ranks == 1 && built_nodes
         && built_n_nodes == solid.surface_nodes.size() && !patched_since_build)
+    {
+      checked(largest2);
       return answer(beyond);
+    }
     // The segments, half the skin since the full build (the grid holds them
     // where they were then): each rank tracks its own surface nodes, and
     // all take the largest.
     const unsigned int *const surface_nodes = solid.surface_nodes.data();
-    unsigned int              beyond_nodes  = 0;
+    bool                      beyond_nodes  = false;
     if (!nodes_within)
-      beyond_nodes = parallel::accumulate_from_subranges<unsigned int>(
-        [&](const std::size_t begin, const std::size_t end)
+    {
+      const std::vector<double> largest = in_order<double>(
+        solid.surface_nodes.size(),
+        [&](const std::size_t    begin,
+            const std::size_t    end,
+            std::vector<double> &out)
         {
-          unsigned int count = 0;
+          double chunk = 0;
           for (std::size_t k = begin; k < end; ++k)
           {
             double d2 = 0;
@@ -974,14 +1059,17 @@ namespace hyfrac
               d2 += std::pow(solid.position.local_element(j)
                                - built_node_position[j],
                              2);
-            count += d2 > limit2;
+            chunk = std::max(chunk, d2);
           }
-          return count;
-        },
-        std::size_t(0),
-        solid.surface_nodes.size(),
-        std::size_t(4096));
-    if (beyond_nodes > 0)
+          out.push_back(chunk);
+        });
+      for (const double l : largest)
+        largest2 = std::max(largest2, l);
+      beyond_nodes = largest2 > limit2;
+      if (!beyond_nodes && beyond != worst(Motion::nodes))
+        checked(largest2);
+    }
+    if (beyond_nodes)
       beyond = worst(Motion::nodes);
     if (n_ranks > 1)
       beyond = Utilities::MPI::max(beyond, solid.communicator);
@@ -1136,7 +1224,8 @@ namespace hyfrac
       for (const unsigned int s : live)
       {
         std::copy_n(frames[s].normal, 3, facing[s].normal);
-        facing[s].body = solid.element_body[segments[s].element];
+        facing[s].body  = solid.element_body[segments[s].element];
+        facing[s].reach = std::sqrt(2.0) * segment_reach[s];
       }
       grid = std::make_shared<const SegmentGrid>(live, centre, reach, &facing);
     }
@@ -1192,16 +1281,16 @@ namespace hyfrac
             const double *n = facing ? facing->normal : frames[s].normal;
             if (m[0] * n[0] + m[1] * n[1] + m[2] * n[2] > -0.2)
               return;
-            const auto        &sg = segments[s];
             const unsigned int body
-              = facing ? facing->body : solid.element_body[sg.element];
+              = facing ? facing->body : solid.element_body[segments[s].element];
             if ((!self && body == node->body)
                 || !slave_side[node->body * n_bodies + body])
               return;
-            if (std::find(sg.global_nodes.begin(),
-                          sg.global_nodes.end(),
-                          node->global)
-                != sg.global_nodes.end())
+            // Its own segments, of its own body: read only then (the
+            // segments' records are scattered and cold).
+            const auto &own = segments[s].global_nodes;
+            if (body == node->body
+                && std::find(own.begin(), own.end(), node->global) != own.end())
               return;
           }
           const SegmentFrame &g = frames[s];
@@ -1233,7 +1322,9 @@ namespace hyfrac
           if (!beside_within(g.b, g.c, w, allowed * allowed))
             return;
           f(s);
-        });
+        },
+        // The full build's own margin, not the grid's, for a grid it made.
+        patch ? -1.0 : margin);
     };
 
     // One pass: each chunk of slaves lists its candidates in slave order
@@ -1287,7 +1378,9 @@ namespace hyfrac
     slave_ids           = std::move(ids);
     if (!patch)
     {
-      motion_at_build = solid.motion_bound;
+      motion_at_build       = solid.motion_bound;
+      motion_at_check       = motion_at_build;
+      displacement_at_check = 0;
       built_node_position.assign(solid.position.begin(),
                                  solid.position.begin()
                                    + 3 * solid.n_owned_nodes());
@@ -1793,15 +1886,24 @@ namespace hyfrac
             for (double &weight : best.weights)
               weight /= sum;
           }
-          Hit &hit      = out.emplace_back();
-          hit.distance2 = best.distance2;
-          hit.key       = best.key;
-          hit.gap       = best.gap;
-          std::copy_n(best.weights, 3, hit.weights);
-          std::copy_n(planes[best.at].normal, 3, hit.normal);
-          hit.slave = i;
-          hit.rank  = rank;
-          std::copy_n(duals[best.at].nodes, 3, hit.nodes);
+          // Each field set once, element by element: value-initialised
+          // by emplace_back() and filled by std::copy_n, a new record had
+          // been zeroed and its normal and nodes copied by calls into the
+          // library (the lists might alias the hits for all the compiler
+          // knew): 4 % of the contact's instructions.
+          Hit &hit               = out.emplace_back(Hit::unset);
+          hit.distance2          = best.distance2;
+          hit.key                = best.key;
+          hit.gap                = best.gap;
+          hit.slave              = i;
+          hit.rank               = rank;
+          const ListedDual &dual = duals[best.at];
+          for (unsigned int a = 0; a < 3; ++a)
+          {
+            hit.weights[a] = best.weights[a];
+            hit.normal[a]  = planes[best.at].normal[a];
+            hit.nodes[a]   = dual.nodes[a];
+          }
           hit.element_rate = rates[best.at];
         }
         // The contact points' masses and velocities, and where the slaves
@@ -2175,8 +2277,13 @@ namespace hyfrac
         applied.segment_here = h.rank == rank;
         if (!applied.segment_here)
           continue;
-        std::copy_n(h.nodes, 3, applied.nodes);
-        std::copy_n(h.weights, 3, applied.weights);
+        // Element by element (std::copy_n from one record to another is a
+        // call into the library, as they might overlap).
+        for (unsigned int a = 0; a < 3; ++a)
+        {
+          applied.nodes[a]   = h.nodes[a];
+          applied.weights[a] = h.weights[a];
+        }
         // The segment's nodes' share by the weights, sum_a w_a F . v_a:
         // the force on the contact point's velocity.
         out.pending -= beyond_spring[0] * h.point_velocity[0]
@@ -2427,7 +2534,9 @@ namespace hyfrac
     touched_valid = false;
     // The solid's motion bound starts again: the nodes are checked until
     // the next full build.
-    motion_at_build = -std::numeric_limits<double>::infinity();
+    motion_at_build       = -std::numeric_limits<double>::infinity();
+    motion_at_check       = motion_at_build;
+    displacement_at_check = 0;
     // The listed frames are indexed again at the next step.
     frame_start.clear();
     candidate_frame.clear();

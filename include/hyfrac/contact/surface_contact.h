@@ -182,6 +182,16 @@ namespace hyfrac
     /// A slave behind one of this rank's segments.
     struct Hit
     {
+      /// For a record whose every field is set next (find_hits): not
+      /// zeroed first.
+      static constexpr struct Unset
+      {
+      } unset{};
+      Hit() = default;
+      explicit Hit(Unset)
+      {
+      }
+
       unsigned int  slave;
       unsigned int  nodes[3]; ///< the segment's, on its rank
       unsigned int  rank;
@@ -518,9 +528,15 @@ namespace hyfrac
     std::size_t  built_n_nodes       = 0;
     double       skin                = 0;
     /// The solid's motion bound at the last full build (-inf: unknown).
-    double       motion_at_build = -std::numeric_limits<double>::infinity();
-    unsigned int searches        = 0;
-    unsigned int patches         = 0;
+    double motion_at_build = -std::numeric_limits<double>::infinity();
+    /// The solid's motion bound when the nodes were last checked (or at
+    /// the full build), and the largest displacement of a node since its
+    /// listing found then: moved_too_far() bounds the nodes' displacement
+    /// from these (a cache of its own answers, hence mutable).
+    mutable double motion_at_check = -std::numeric_limits<double>::infinity();
+    mutable double displacement_at_check = 0;
+    unsigned int   searches              = 0;
+    unsigned int   patches               = 0;
 
     /// What a contact of this step does (add_forces works it out on any
     /// thread, then books it in hit order): the force on the slave (a node
