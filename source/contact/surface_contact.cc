@@ -2234,6 +2234,11 @@ namespace hyfrac
         put(fn, block.fn);
         put(k, block.k);
       }
+      // The sums in registers: a store into a record might alias them for
+      // all the compiler knows, and each had waited on its own store and
+      // reload (a fifth of the law's samples).
+      double pending = 0, spring_energy = 0, max_penetration = 0,
+             normal_force = 0;
       for (std::size_t q = 0; q < out.pressed.size(); ++q)
       {
         const Hit         &h     = first[out.pressed[q]];
@@ -2265,8 +2270,8 @@ namespace hyfrac
         // this rank charges it), then the segment's side.
         const double *const vs = side.vs;
         if (applied.work_slave != none)
-          out.pending += beyond_spring[0] * vs[0] + beyond_spring[1] * vs[1]
-                         + beyond_spring[2] * vs[2];
+          pending += beyond_spring[0] * vs[0] + beyond_spring[1] * vs[1]
+                     + beyond_spring[2] * vs[2];
         std::copy_n(force, 3, applied.force);
 
         // A particle is one hit's slave only: its force is written here.
@@ -2286,16 +2291,19 @@ namespace hyfrac
         }
         // The segment's nodes' share by the weights, sum_a w_a F . v_a:
         // the force on the contact point's velocity.
-        out.pending -= beyond_spring[0] * h.point_velocity[0]
-                       + beyond_spring[1] * h.point_velocity[1]
-                       + beyond_spring[2] * h.point_velocity[2];
+        pending -= beyond_spring[0] * h.point_velocity[0]
+                   + beyond_spring[1] * h.point_velocity[1]
+                   + beyond_spring[2] * h.point_velocity[2];
         const double gap    = block.gap[l];
         const double spring = 0.5 * block.k[l] * gap;
-        out.spring_energy += spring * gap;
-        out.max_penetration = std::max(out.max_penetration, -gap);
-        out.normal_force
-          += side.is_node ? block.fn[l] : 0.0; // slave nodes only
+        spring_energy += spring * gap;
+        max_penetration = std::max(max_penetration, -gap);
+        normal_force += side.is_node ? block.fn[l] : 0.0; // slave nodes only
       }
+      out.pending         = pending;
+      out.spring_energy   = spring_energy;
+      out.max_penetration = max_penetration;
+      out.normal_force    = normal_force;
     };
     // On one rank the hits are this rank's, in their chunks in order
     // (joining them would copy every hit record once more).
