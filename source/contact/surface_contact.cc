@@ -279,22 +279,23 @@ namespace hyfrac
     }
 
     /// What a query may test of a segment before reading its records: its
-    /// unit normal and its body, as they were when the grid was made, and
-    /// its search radius less the margin (for a query of its own margin).
+    /// unit normal and its body, as they were when the grid was made.
     struct Facing
     {
       double       normal[3];
       unsigned int body;
-      double       reach;
     };
 
     /// The segments @p members with their centres (3 per slot) and the
     /// radii of their search spheres (per slot); @p facing (per slot, or
-    /// null) is kept by entry, next to the spheres.
+    /// null) is kept by entry, next to the spheres, with @p own_reach (per
+    /// slot, given with @p facing): the search radius less the grid's
+    /// margin, for a query of its own margin.
     SegmentGrid(const std::vector<unsigned int> &members,
                 const std::vector<double>       &centre,
                 const std::vector<double>       &search,
-                const std::vector<Facing>       *facing = nullptr)
+                const std::vector<Facing>       *facing    = nullptr,
+                const std::vector<double>       *own_reach = nullptr)
     {
       double largest = 0;
       for (const unsigned int s : members)
@@ -312,14 +313,14 @@ namespace hyfrac
       }
       for (const auto &level_members : by_level)
         if (!level_members.empty())
-          levels.emplace_back(level_members, centre, search, facing);
+          levels.emplace_back(level_members, centre, search, facing, own_reach);
     }
 
     /// Calls @p f(s, facing) for the segments s whose search sphere holds
     /// @p p, in an order that depends on the grid only (facing: the
     /// segment's at the grid's making, or null if it keeps none). With a
-    /// @p margin (>= 0) and facings kept, the sphere is the facing's reach
-    /// plus the margin instead, a part in 1e12 wider (the caller's own
+    /// @p margin (>= 0) and facings kept, the sphere is the segment's own
+    /// reach plus the margin instead, a part in 1e12 wider (the caller's own
     /// test of that radius decides): the full build's query, whose margin
     /// is less than the grid's, tests a smaller box.
     template <typename Function>
@@ -338,7 +339,8 @@ namespace hyfrac
       Level(const std::vector<unsigned int> &members,
             const std::vector<double>       &centre,
             const std::vector<double>       &search,
-            const std::vector<Facing>       *facing)
+            const std::vector<Facing>       *facing,
+            const std::vector<double>       *own_reach)
       {
         for (unsigned int d = 0; d < 3; ++d)
         {
@@ -349,7 +351,7 @@ namespace hyfrac
         {
           radius = std::max(radius, search[s]);
           if (facing)
-            largest_reach = std::max(largest_reach, (*facing)[s].reach);
+            largest_reach = std::max(largest_reach, (*own_reach)[s]);
           for (unsigned int d = 0; d < 3; ++d)
           {
             lower[d] = std::min(lower[d], centre[3 * s + d]);
@@ -402,7 +404,7 @@ namespace hyfrac
           if (facing)
           {
             facings[e] = (*facing)[s];
-            reaches[e] = (*facing)[s].reach;
+            reaches[e] = (*own_reach)[s];
           }
         }
       }
@@ -520,12 +522,12 @@ namespace hyfrac
       double                    lower[3] = {1, 1, 1}, upper[3] = {0, 0, 0};
       double                    width  = 1;
       double                    radius = 0; ///< the largest search radius
-      double                    largest_reach = 0; ///< of the facings
+      double                    largest_reach = 0; ///< of reaches
       std::size_t               dims[3]       = {1, 1, 1};
       std::vector<unsigned int> cell_start, entries;
       /// Per entry: its segment's centre and squared search radius, and
-      /// (if kept) its facing and the facing's reach by themselves, for
-      /// whole-vector loads; the facings are not checkpointed.
+      /// (if kept) its facing and its own reach, the reaches by themselves
+      /// for whole-vector loads; neither is checkpointed.
       std::vector<double> spheres;
       std::vector<Facing> facings;
       std::vector<double> reaches;
@@ -1221,13 +1223,15 @@ namespace hyfrac
       // spheres: most segments near a slave fail those tests, which then
       // read no record of theirs.
       std::vector<SegmentGrid::Facing> facing(n_slots);
+      std::vector<double>              own_reach(n_slots);
       for (const unsigned int s : live)
       {
         std::copy_n(frames[s].normal, 3, facing[s].normal);
-        facing[s].body  = solid.element_body[segments[s].element];
-        facing[s].reach = std::sqrt(2.0) * segment_reach[s];
+        facing[s].body = solid.element_body[segments[s].element];
+        own_reach[s]   = std::sqrt(2.0) * segment_reach[s];
       }
-      grid = std::make_shared<const SegmentGrid>(live, centre, reach, &facing);
+      grid = std::make_shared<const SegmentGrid>(
+        live, centre, reach, &facing, &own_reach);
     }
     // The segments new since the full build, with the patch's reach.
     const SegmentGrid news(added, centre, search);
@@ -1378,8 +1382,7 @@ namespace hyfrac
     slave_ids           = std::move(ids);
     if (!patch)
     {
-      motion_at_build       = solid.motion_bound;
-      motion_at_check       = motion_at_build;
+      motion_at_check       = solid.motion_bound;
       displacement_at_check = 0;
       built_node_position.assign(solid.position.begin(),
                                  solid.position.begin()
@@ -2115,8 +2118,6 @@ namespace hyfrac
       out.states.clear();
       out.applied.clear();
       out.pressed.clear();
-      out.pending = out.spring_energy = out.normal_force = 0;
-      out.max_penetration                                = 0;
       out.law.resize(n_hits / W + 1);
       for (std::size_t n = 0; n < n_hits; ++n)
       {
@@ -2540,10 +2541,9 @@ namespace hyfrac
     transfer(in, *this);
     refresh_valid = false;
     touched_valid = false;
-    // The solid's motion bound starts again: the nodes are checked until
-    // the next full build.
-    motion_at_build       = -std::numeric_limits<double>::infinity();
-    motion_at_check       = motion_at_build;
+    // The solid's motion bound starts again: the nodes are checked in full
+    // once, and then the bound holds from what that found.
+    motion_at_check       = -std::numeric_limits<double>::infinity();
     displacement_at_check = 0;
     // The listed frames are indexed again at the next step.
     frame_start.clear();

@@ -527,12 +527,11 @@ namespace hyfrac
     unsigned int built_cloud         = 0;
     std::size_t  built_n_nodes       = 0;
     double       skin                = 0;
-    /// The solid's motion bound at the last full build (-inf: unknown).
-    double motion_at_build = -std::numeric_limits<double>::infinity();
-    /// The solid's motion bound when the nodes were last checked (or at
-    /// the full build), and the largest displacement of a node since its
-    /// listing found then: moved_too_far() bounds the nodes' displacement
-    /// from these (a cache of its own answers, hence mutable).
+    /// The solid's motion bound when the nodes were last checked in full
+    /// or at the full build (-inf: unknown), and the largest displacement
+    /// of a node since its listing found then (0 at the build):
+    /// moved_too_far() bounds the nodes' displacement from these (a cache
+    /// of its own answers, hence mutable).
     mutable double motion_at_check = -std::numeric_limits<double>::infinity();
     mutable double displacement_at_check = 0;
     unsigned int   searches              = 0;
