@@ -44,6 +44,16 @@ namespace hyfrac
       out[2] = e[0] * f[1] - e[1] * f[0];
     }
 
+    /// a . b over three coordinates, in one order of operations wherever a
+    /// level (n . a) and the test of a point against it (n . p) are made,
+    /// so that a point at the vertex itself is exactly on the plane.
+    template <typename T, typename U>
+    HYFRAC_INLINE T
+    dot3(const T *a, const U *b)
+    {
+      return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    }
+
     /// 1 / x, or 0 where x is not positive.
     template <typename T>
     T
@@ -1497,47 +1507,32 @@ namespace hyfrac
                              x[3 * node[a][3] + d]};
       }
     };
-    // Whole records, the lanes transposed: the reach and the key as
-    // index_listed() set them, and two doubles of the duals where the
-    // nodes follow. (Lane by lane, each value was extracted and stored
-    // alone: a third of this loop's time.) The arrays hold whole blocks.
+    // Whole halves of records, the lanes transposed: the normal and its
+    // level, each dual and its level (lane by lane, each value had been
+    // extracted and stored alone: a third of this loop's time). What
+    // index_listed() set (the reach, the key, the nodes) is not written
+    // again. The arrays hold whole blocks.
     const auto store = [&](const std::size_t block,
                            const L(&corner)[3][3],
                            const L(&normal)[3],
                            const L(&b)[3],
                            const L(&c)[3]) __attribute__((always_inline))
     {
-      const ListedBlock &lb    = listed_blocks[block];
       ListedPlane *const plane = &listed_planes[W * block];
       ListedDual *const  dual  = &listed_duals[W * block];
-      L                  reach, key;
-      __builtin_memcpy(&reach, lb.reach, sizeof(L));
-      __builtin_memcpy(&key, lb.key, sizeof(L));
-      const L first[4]  = {corner[0][0], corner[0][1], corner[0][2], normal[0]};
-      const L second[4] = {normal[1], normal[2], reach, key};
-      const L duals[4]  = {b[0], b[1], b[2], c[0]};
-      lanes::transpose_store(first,
-                             plane[0].origin,
-                             plane[1].origin,
-                             plane[2].origin,
-                             plane[3].origin);
-      lanes::transpose_store(second,
-                             plane[0].origin + 4,
-                             plane[1].origin + 4,
-                             plane[2].origin + 4,
-                             plane[3].origin + 4);
-      lanes::transpose_store(duals, dual[0].b, dual[1].b, dual[2].b, dual[3].b);
-      using Index  = lanes::Integers;
-      const L even = __builtin_shuffle(c[1], c[2], Index{0, 4, 2, 6});
-      const L odd  = __builtin_shuffle(c[1], c[2], Index{1, 5, 3, 7});
-      __builtin_memcpy(dual[0].c + 1, &even, 2 * sizeof(double));
-      __builtin_memcpy(dual[1].c + 1, &odd, 2 * sizeof(double));
-      __builtin_memcpy(dual[2].c + 1,
-                       reinterpret_cast<const double *>(&even) + 2,
-                       2 * sizeof(double));
-      __builtin_memcpy(dual[3].c + 1,
-                       reinterpret_cast<const double *>(&odd) + 2,
-                       2 * sizeof(double));
+      const L(&a)[3]           = corner[0];
+      const L planes[4]  = {normal[0], normal[1], normal[2], dot3(normal, a)};
+      const L duals_b[4] = {b[0], b[1], b[2], dot3(b, a)};
+      const L duals_c[4] = {c[0], c[1], c[2], dot3(c, a)};
+      lanes::transpose_store(planes,
+                             plane[0].normal,
+                             plane[1].normal,
+                             plane[2].normal,
+                             plane[3].normal);
+      lanes::transpose_store(
+        duals_b, dual[0].b, dual[1].b, dual[2].b, dual[3].b);
+      lanes::transpose_store(
+        duals_c, dual[0].c, dual[1].c, dual[2].c, dual[3].c);
     };
     // Two blocks at a time, both computed before either is stored: the
     // root and the division of one block then run while the other's wait
@@ -1615,7 +1610,7 @@ namespace hyfrac
     for (std::size_t j = 0; j < n; ++j)
     {
       const auto &sg = surface.segments()[listed_slots[j]];
-      std::copy_n(sg.nodes.begin(), 3, listed_duals[j].nodes);
+      std::copy_n(sg.nodes.begin(), 3, listed_planes[j].nodes);
       listed_rate[j]       = element_rate[sg.element];
       listed_planes[j].key = sg.key;
       if (sg.key != BoundarySurface::no_key
@@ -1631,9 +1626,7 @@ namespace hyfrac
         const bool        live
           = j < n && listed_planes[j].key != BoundarySurface::no_key;
         for (unsigned int a = 0; a < 3; ++a)
-          lb.node[a][l] = live ? listed_duals[j].nodes[a] : 0;
-        lb.reach[l] = listed_planes[j].reach;
-        lb.key[l]   = listed_planes[j].key;
+          lb.node[a][l] = live ? listed_planes[j].nodes[a] : 0;
       }
   }
 
@@ -1658,30 +1651,28 @@ namespace hyfrac
       std::copy_n(h.weights, 3, best.weights);
     };
     // From this step's plane: behind it, and within its reach.
-    const auto behind = [&](const unsigned int j, double *q)
+    const auto behind = [&](const unsigned int j)
     {
-      const ListedPlane &g = listed_planes[j];
-      for (unsigned int d = 0; d < 3; ++d)
-        q[d] = p[d] - g.origin[d];
-      const double gap
-        = g.normal[0] * q[0] + g.normal[1] * q[1] + g.normal[2] * q[2];
+      const ListedPlane &g   = listed_planes[j];
+      const double       gap = dot3(g.normal, p) - g.level;
       return gap < 0 && gap >= -g.reach ? gap : 0.0;
     };
     const auto try_beside = [&](const unsigned int j)
     {
-      double     q[3];
       Projection h;
-      h.gap = behind(j, q);
+      h.gap = behind(j);
       if (h.gap == 0)
         return;
+      // Relative to the vertex a (the plane's level is n . a).
       const ListedPlane        &g     = listed_planes[j];
-      const unsigned int *const nodes = listed_duals[j].nodes;
+      const unsigned int *const nodes = g.nodes;
+      const double *const       a     = x + 3 * nodes[0];
       double                    proj[3], u[3], w[3];
       for (unsigned int d = 0; d < 3; ++d)
       {
-        proj[d] = q[d] - h.gap * g.normal[d];
-        u[d]    = x[3 * nodes[1] + d] - g.origin[d];
-        w[d]    = x[3 * nodes[2] + d] - g.origin[d];
+        proj[d] = p[d] - a[d] - h.gap * g.normal[d];
+        u[d]    = x[3 * nodes[1] + d] - a[d];
+        w[d]    = x[3 * nodes[2] + d] - a[d];
       }
       closest_on_edges(proj, u, w, h);
       if (h.lateral <= -0.25 * h.gap)
@@ -1694,15 +1685,14 @@ namespace hyfrac
     bool                   too_many = false;
     for (unsigned int k = first; k < last && !too_many; ++k)
     {
-      const unsigned int j = candidate_frame[k];
-      double             q[3];
-      const double       gap = behind(j, q);
+      const unsigned int j   = candidate_frame[k];
+      const double       gap = behind(j);
       if (gap == 0)
         continue;
       const ListedDual &dual = listed_duals[j];
-      const double wb = dual.b[0] * q[0] + dual.b[1] * q[1] + dual.b[2] * q[2];
-      const double wc = dual.c[0] * q[0] + dual.c[1] * q[1] + dual.c[2] * q[2];
-      const double w[3] = {1 - wb - wc, wb, wc};
+      const double      wb   = dot3(dual.b, p) - dual.b_level;
+      const double      wc   = dot3(dual.c, p) - dual.c_level;
+      const double      w[3] = {1 - wb - wc, wb, wc};
       // Most slaves beside a triangle are too far beside it to
       // need the projection.
       if (!beside_within(dual.b, dual.c, w, 0.0625 * gap * gap * (1 + 1e-9)))
@@ -1795,37 +1785,38 @@ namespace hyfrac
           for (unsigned int k = first; k < last; k += W)
           {
             const unsigned int *const s = frames + k;
-            L                         g[8];
-            lanes::transpose_load(planes[s[0]].origin,
-                                  planes[s[1]].origin,
-                                  planes[s[2]].origin,
-                                  planes[s[3]].origin,
+            // The normals and levels: the first half of each record.
+            L g[4];
+            lanes::transpose_load(planes[s[0]].normal,
+                                  planes[s[1]].normal,
+                                  planes[s[2]].normal,
+                                  planes[s[3]].normal,
                                   g);
-            lanes::transpose_load(planes[s[0]].origin + 4,
-                                  planes[s[1]].origin + 4,
-                                  planes[s[2]].origin + 4,
-                                  planes[s[3]].origin + 4,
-                                  g + 4);
-            const L    q[3]   = {p[0] - g[0], p[1] - g[1], p[2] - g[2]};
-            const L    gap    = g[3] * q[0] + g[4] * q[1] + g[5] * q[2];
-            const auto behind = (gap < 0) & (gap >= -g[6]);
+            const L gap = dot3(g, p) - g[3];
             // Most lanes of a slave in front of its surface.
+            if (lanes::bits(gap < 0) == 0)
+              continue;
+            // The reaches and keys, from the second halves.
+            L r[4];
+            lanes::transpose_load(&planes[s[0]].reach,
+                                  &planes[s[1]].reach,
+                                  &planes[s[2]].reach,
+                                  &planes[s[3]].reach,
+                                  r);
+            const auto behind = (gap < 0) & (gap >= -r[0]);
             if (lanes::bits(behind) == 0)
               continue;
             any_behind = true;
-            L d[8];
+            L d[4], e[4];
             lanes::transpose_load(
               duals[s[0]].b, duals[s[1]].b, duals[s[2]].b, duals[s[3]].b, d);
-            lanes::transpose_load(duals[s[0]].b + 4,
-                                  duals[s[1]].b + 4,
-                                  duals[s[2]].b + 4,
-                                  duals[s[3]].b + 4,
-                                  d + 4);
-            const L    wb       = d[0] * q[0] + d[1] * q[1] + d[2] * q[2];
-            const L    wc       = d[3] * q[0] + d[4] * q[1] + d[5] * q[2];
+            lanes::transpose_load(
+              duals[s[0]].c, duals[s[1]].c, duals[s[2]].c, duals[s[3]].c, e);
+            const L    wb       = dot3(d, p) - d[3];
+            const L    wc       = dot3(e, p) - e[3];
             const L    w0       = 1 - wb - wc;
             const L    distance = gap * gap;
-            const Keys key      = reinterpret_cast<Keys>(g[7]);
+            const Keys key      = reinterpret_cast<Keys>(r[1]);
             const auto nearer
               = behind & (w0 >= over) & (wb >= over) & (wc >= over)
                 & ((distance < lane_distance2)
@@ -1894,18 +1885,18 @@ namespace hyfrac
           // been zeroed and its normal and nodes copied by calls into the
           // library (the lists might alias the hits for all the compiler
           // knew): 4 % of the contact's instructions.
-          Hit &hit               = out.emplace_back(Hit::unset);
-          hit.distance2          = best.distance2;
-          hit.key                = best.key;
-          hit.gap                = best.gap;
-          hit.slave              = i;
-          hit.rank               = rank;
-          const ListedDual &dual = duals[best.at];
+          Hit &hit                 = out.emplace_back(Hit::unset);
+          hit.distance2            = best.distance2;
+          hit.key                  = best.key;
+          hit.gap                  = best.gap;
+          hit.slave                = i;
+          hit.rank                 = rank;
+          const ListedPlane &plane = planes[best.at];
           for (unsigned int a = 0; a < 3; ++a)
           {
             hit.weights[a] = best.weights[a];
-            hit.normal[a]  = planes[best.at].normal[a];
-            hit.nodes[a]   = dual.nodes[a];
+            hit.normal[a]  = plane.normal[a];
+            hit.nodes[a]   = plane.nodes[a];
           }
           hit.element_rate = rates[best.at];
         }
@@ -1931,27 +1922,44 @@ namespace hyfrac
             = is_node ? node_mass(i) : cloud->mass[i - nodes.size()];
           hit.reduced_mass = 1 / (1 / slave_mass + inverse_mass);
           std::copy_n(velocity, 3, hit.point_velocity);
-          hit.previous_gap = 0;
-          // Where the slave was against this plane at the previous step
-          // (positions x - dt v), for a new contact only: the contact
-          // point's motion stands for the plane's, which leaves out the
-          // plane's turn in that step (an error of the gap times the
-          // angle). Matching meshes tie the triangles around a vertex up
-          // to rounding, so most contacts take a new one at every step;
-          // the plane of the previous positions, made exactly, had cost
-          // 3.5 % of the contact's instructions on the elastic stack.
+          // The depth the penalty ignores (the slave's state of the last
+          // step is read here, where the hit's own fields are in cache,
+          // not once more in the law). The same segment: the ignored depth
+          // follows the slave out. A new one: the penalty's gap goes on
+          // from the last step's (0 if none) by the slave's motion
+          // relative to the new plane, so a slave that was already behind
+          // it (it was there before the segment was, or it passes from one
+          // segment to another) gets no kick.
+          const std::size_t   j = i - nodes.size();
           const std::uint64_t last_key
-            = is_node ? previous_key(i) : cloud->surface_key[i - nodes.size()];
+            = is_node ? previous_key(i) : cloud->surface_key[j];
           if (last_key == hit.key)
+          {
+            const double last_offset
+              = is_node ? previous_offset(i) : cloud->surface_offset[j];
+            hit.offset = std::min(0.0, std::max(last_offset, hit.gap));
             continue;
+          }
+          // Where the slave was against this plane at the previous step
+          // (positions x - dt v): the contact point's motion stands for the
+          // plane's, which leaves out the plane's turn in that step (an
+          // error of the gap times the angle). Matching meshes tie the
+          // triangles around a vertex up to rounding, so most contacts take
+          // a new one at every step; the plane of the previous positions,
+          // made exactly, had cost 3.5 % of the contact's instructions on
+          // the elastic stack.
           const double *vs
-            = is_node ? node_velocity(i)
-                      : cloud->velocity.data() + 3 * (i - nodes.size());
-          hit.previous_gap = hit.gap
-                             - previous_step
-                                 * ((vs[0] - velocity[0]) * hit.normal[0]
-                                    + (vs[1] - velocity[1]) * hit.normal[1]
-                                    + (vs[2] - velocity[2]) * hit.normal[2]);
+            = is_node ? node_velocity(i) : cloud->velocity.data() + 3 * j;
+          const double previous_gap
+            = hit.gap
+              - previous_step
+                  * ((vs[0] - velocity[0]) * hit.normal[0]
+                     + (vs[1] - velocity[1]) * hit.normal[1]
+                     + (vs[2] - velocity[2]) * hit.normal[2]);
+          const double last_gap = last_key == no_segment ? 0.0
+                                  : is_node ? previous_penalty_gap(i)
+                                            : cloud->surface_gap[j];
+          hit.offset            = std::min(0.0, previous_gap - last_gap);
         }
       },
       hit_parts);
@@ -2125,25 +2133,9 @@ namespace hyfrac
         const Side side = side_of(h);
         if (!side.here && h.rank != rank)
           continue;
-        const std::size_t   j = side.j;
-        const std::uint64_t old_key
-          = side.is_node ? previous_key(h.slave) : cloud->surface_key[j];
-        const double old_offset
-          = side.is_node ? previous_offset(h.slave) : cloud->surface_offset[j];
-        const double old_gap = side.is_node ? previous_penalty_gap(h.slave)
-                                            : cloud->surface_gap[j];
-        // The same segment: the ignored depth follows the slave out. A new
-        // one: the penalty's gap goes on from the last step's (0 if none)
-        // by the slave's motion relative to the new plane, so a slave that
-        // was already behind it (it was there before the segment was, or it
-        // passes from one segment to another) gets no kick.
-        const double offset
-          = old_key == h.key
-              ? std::min(0.0, std::max(old_offset, h.gap))
-              : std::min(0.0,
-                         h.previous_gap
-                           - (old_key == no_segment ? 0.0 : old_gap));
-        const double gap = h.gap - offset;
+        const std::size_t j      = side.j;
+        const double      offset = h.offset;
+        const double      gap    = h.gap - offset;
         if (side.is_node)
         {
           if (side.local != none)

@@ -192,10 +192,11 @@ namespace hyfrac
       {
       }
 
-      unsigned int  slave;
-      unsigned int  nodes[3]; ///< the segment's, on its rank
-      unsigned int  rank;
-      double        previous_gap; ///< from the plane at the last step
+      unsigned int slave;
+      unsigned int nodes[3]; ///< the segment's, on its rank
+      unsigned int rank;
+      /// The depth the penalty ignores (<= 0), from the slave's last step.
+      double        offset;
       std::uint64_t key;
       double        gap;       ///< < 0
       double        distance2; ///< to the closest point, squared
@@ -222,29 +223,32 @@ namespace hyfrac
       double c[3];
     };
 
-    /// What the narrow phase's first test reads of a listed segment this
-    /// step, in one cache line: its plane (a vertex and the unit normal,
-    /// zero for an empty slot), its depth limit, and its key (which
-    /// decides between equally near segments).
+    /// A listed segment in one cache line: its plane this step, as the
+    /// unit normal n and level n . a (so that a slave p is n . p - level
+    /// in front: the first test reads four doubles, not seven; both zero
+    /// for an empty slot); then what is set when it is listed and read
+    /// only for a slave behind the plane: its depth limit, its key (which
+    /// decides between equally near segments) and its nodes, which a hit
+    /// reads next. (In a record of their own the nodes were cold at every
+    /// step, behind the element kernel's sweep, and the hit's reads of the
+    /// nodes' masses and velocities waited on them.)
     struct alignas(64) ListedPlane
     {
-      double        origin[3];
       double        normal[3];
+      double        level;
       double        reach;
       std::uint64_t key;
+      unsigned int  nodes[3];
     };
-    /// The dual vectors of a listed segment this step (see SegmentFrame),
-    /// read only for the slaves behind its plane, and its nodes (set when
-    /// it is listed), which a hit reads next: a cache line each, as the
-    /// narrow phase reads it four doubles at a time. (In a record of their
-    /// own the nodes were cold at every step, behind the element kernel's
-    /// sweep, and the hit's reads of the nodes' masses and velocities
-    /// waited on them.)
+    /// The dual vectors of a listed segment this step (see SegmentFrame)
+    /// with their levels, w_b = b . p - b . a, w_c likewise: read only for
+    /// the slaves behind its plane, four doubles at a time.
     struct alignas(64) ListedDual
     {
-      double       b[3];
-      double       c[3];
-      unsigned int nodes[3];
+      double b[3];
+      double b_level;
+      double c[3];
+      double c_level;
     };
 
     /// Self contact is on (its mode, and whether the surface has opened).
@@ -505,16 +509,14 @@ namespace hyfrac
     std::vector<ListedDual>   listed_duals;
     /// The listed segments' element rates (1 / the element's stable step).
     std::vector<double> listed_rate;
-    /// The listed segments four at a time, as update_listed_frames()
-    /// gathers their nodes and writes their planes (lane l of block k:
-    /// listed segment 4 k + l). An empty slot, the sentinel and the lanes
-    /// past it read node 0 three times: a degenerate triangle, whose zero
-    /// normal no slave is behind, as the empty plane's.
+    /// The listed segments' nodes four at a time, as update_listed_frames()
+    /// gathers them (lane l of block k: listed segment 4 k + l). An empty
+    /// slot, the sentinel and the lanes past it read node 0 three times: a
+    /// degenerate triangle, whose zero normal and level no slave is behind,
+    /// as the empty plane's.
     struct ListedBlock
     {
-      unsigned int  node[3][4];
-      double        reach[4];
-      std::uint64_t key[4];
+      unsigned int node[3][4];
     };
     std::vector<ListedBlock> listed_blocks;
     bool                     built = false;
