@@ -1480,15 +1480,15 @@ namespace hyfrac
     const auto load = [&](const std::size_t block, L(&corner)[3][3])
       __attribute__((always_inline))
     {
-      const unsigned int(&node)[3][W] = listed_blocks[block].node;
+      const ListedBlock &lb           = listed_blocks[block];
+      const unsigned int(&node)[3][W] = lb.node;
+      // A node's x, y, z and the next value in one load each, then a
+      // transpose (not 12 loads into lanes), unless the last node of the
+      // vector is among the block's.
+      const bool whole = 3 * std::size_t(lb.highest) + 4 <= n_x;
       for (unsigned int a = 0; a < 3; ++a)
       {
-        // A node's x, y, z and the next value in one load each, then a
-        // transpose (not 12 loads into lanes), unless the last node of
-        // the vector is among them.
-        const unsigned int highest = std::max(std::max(node[a][0], node[a][1]),
-                                              std::max(node[a][2], node[a][3]));
-        if (3 * std::size_t(highest) + 4 <= n_x)
+        if (whole)
         {
           L rows[4];
           lanes::transpose_load(x + 3 * node[a][0],
@@ -1617,7 +1617,7 @@ namespace hyfrac
           && listed_slots[j] < segment_reach.size())
         listed_planes[j].reach = segment_reach[listed_slots[j]];
     }
-    listed_blocks.resize(n_blocks);
+    listed_blocks.assign(n_blocks, ListedBlock{});
     for (std::size_t block = 0; block < n_blocks; ++block)
       for (unsigned int l = 0; l < W; ++l)
       {
@@ -1626,7 +1626,10 @@ namespace hyfrac
         const bool        live
           = j < n && listed_planes[j].key != BoundarySurface::no_key;
         for (unsigned int a = 0; a < 3; ++a)
+        {
           lb.node[a][l] = live ? listed_planes[j].nodes[a] : 0;
+          lb.highest    = std::max(lb.highest, lb.node[a][l]);
+        }
       }
   }
 
@@ -1796,14 +1799,17 @@ namespace hyfrac
             // Most lanes of a slave in front of its surface.
             if (lanes::bits(gap < 0) == 0)
               continue;
-            // The reaches and keys, from the second halves.
-            L r[4];
-            lanes::transpose_load(&planes[s[0]].reach,
-                                  &planes[s[1]].reach,
-                                  &planes[s[2]].reach,
-                                  &planes[s[3]].reach,
-                                  r);
-            const auto behind = (gap < 0) & (gap >= -r[0]);
+            // The reaches and keys, from the second halves: (reach, key)
+            // of lanes 0 and 2, of 1 and 3, then their evens and odds.
+            using Index = lanes::Integers;
+            const L even
+              = lanes::pair_load(&planes[s[0]].reach, &planes[s[2]].reach);
+            const L odd
+              = lanes::pair_load(&planes[s[1]].reach, &planes[s[3]].reach);
+            const L    reach = __builtin_shuffle(even, odd, Index{0, 4, 2, 6});
+            const Keys key   = reinterpret_cast<Keys>(
+              __builtin_shuffle(even, odd, Index{1, 5, 3, 7}));
+            const auto behind = (gap < 0) & (gap >= -reach);
             if (lanes::bits(behind) == 0)
               continue;
             any_behind = true;
@@ -1816,7 +1822,6 @@ namespace hyfrac
             const L    wc       = dot3(e, p) - e[3];
             const L    w0       = 1 - wb - wc;
             const L    distance = gap * gap;
-            const Keys key      = reinterpret_cast<Keys>(r[1]);
             const auto nearer
               = behind & (w0 >= over) & (wb >= over) & (wc >= over)
                 & ((distance < lane_distance2)

@@ -158,6 +158,20 @@ namespace hyfrac
       transpose(row, out);
     }
 
+    /// Two consecutive doubles from @p low and two from @p high: {low[0],
+    /// low[1], high[0], high[1]}, in two loads (through memory lane by
+    /// lane, the wide reload waits on the stores).
+    HYFRAC_INLINE Lanes
+    pair_load(const double *const low, const double *const high)
+    {
+#ifdef __AVX__
+      return reinterpret_cast<Lanes>(
+        _mm256_set_m128d(_mm_loadu_pd(high), _mm_loadu_pd(low)));
+#else
+      return Lanes{low[0], low[1], high[0], high[1]};
+#endif
+    }
+
     /// The mirror of transpose_load(): lane l of the four @p in to the
     /// four consecutive doubles at the l-th of @p a to @p d, one store each
     /// (not sixteen of single lanes, each extracted first).

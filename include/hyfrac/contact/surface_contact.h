@@ -517,6 +517,7 @@ namespace hyfrac
     struct ListedBlock
     {
       unsigned int node[3][4];
+      unsigned int highest = 0; ///< of node
     };
     std::vector<ListedBlock> listed_blocks;
     bool                     built = false;
