@@ -695,9 +695,9 @@ namespace hyfrac
         = solid.materials[solid.element_body[e]]->reference_step_speed();
       element_rate[e] = largest * speed / (3 * solid.reference_volume[e]);
     }
-    node_key.assign(solid.n_owned_nodes(), no_segment);
-    node_offset.assign(solid.n_owned_nodes(), 0.0);
-    node_gap.assign(solid.n_owned_nodes(), 0.0);
+    static_assert(ContactState{}.key == no_segment,
+                  "a node without contact has no segment");
+    node_state.assign(solid.n_owned_nodes(), ContactState{});
 
     // Which body's nodes are the slaves of which body's segments: all of
     // them with two passes; with one, those of the body named first of a
@@ -766,9 +766,9 @@ namespace hyfrac
           const unsigned int n = solid.surface_nodes[k];
           NodeSlave         &s = out[k];
           s.global             = solid.global_node_index(n);
-          s.key                = node_key[n];
-          s.offset             = node_offset[n];
-          s.gap                = node_gap[n];
+          s.key                = node_state[n].key;
+          s.offset             = node_state[n].offset;
+          s.gap                = node_state[n].gap;
           for (unsigned int d = 0; d < 3; ++d)
           {
             s.x[d] = solid.position.local_element(3 * n + d);
@@ -2147,11 +2147,11 @@ namespace hyfrac
           {
             // Field by field: an aggregate built on the stack and copied
             // stalled on store forwarding (11 % of this loop's samples).
-            NodeState &state = out.states.emplace_back();
-            state.local      = side.local;
-            state.key        = h.key;
-            state.offset     = offset;
-            state.gap        = std::min(gap, 0.0);
+            NodeState &state   = out.states.emplace_back();
+            state.local        = side.local;
+            state.state.key    = h.key;
+            state.state.offset = offset;
+            state.state.gap    = std::min(gap, 0.0);
           }
         }
         else
@@ -2379,28 +2379,18 @@ namespace hyfrac
                 [&](const std::size_t k)
                 {
                   for (const NodeState &last : last_states[k])
-                  {
-                    node_key[last.local]    = no_segment;
-                    node_offset[last.local] = 0;
-                    node_gap[last.local]    = 0;
-                  }
+                    node_state[last.local] = ContactState{};
                 });
     else
     {
-      std::fill(node_key.begin(), node_key.end(), no_segment);
-      std::fill(node_offset.begin(), node_offset.end(), 0.0);
-      std::fill(node_gap.begin(), node_gap.end(), 0.0);
+      std::fill(node_state.begin(), node_state.end(), ContactState{});
     }
     touched_valid = true;
     each_part(applied_parts.size(),
               [&](const std::size_t k)
               {
                 for (const NodeState &state : applied_parts[k].states)
-                {
-                  node_key[state.local]    = state.key;
-                  node_offset[state.local] = state.offset;
-                  node_gap[state.local]    = state.gap;
-                }
+                  node_state[state.local] = state.state;
               });
     // Kept as they are, their memory swapped with last step's (which the
     // next step's law empties).
@@ -2493,9 +2483,6 @@ namespace hyfrac
   void
   SurfaceContact::transfer(Archive &a, Self &self)
   {
-    a("contact/node_key", self.node_key);
-    a("contact/node_offset", self.node_offset);
-    a("contact/node_gap", self.node_gap);
     a("contact/report", self.mine);
     a("contact/searches", self.searches);
     a("contact/patches", self.patches);
@@ -2526,6 +2513,19 @@ namespace hyfrac
   SurfaceContact::save(CheckpointWriter &out) const
   {
     transfer(out, *this);
+    // The nodes' states by field, as they were kept before they were
+    // records (checkpoints of either layout read the same).
+    std::vector<std::uint64_t> key(node_state.size());
+    std::vector<double> offset(node_state.size()), gap(node_state.size());
+    for (std::size_t n = 0; n < node_state.size(); ++n)
+    {
+      key[n]    = node_state[n].key;
+      offset[n] = node_state[n].offset;
+      gap[n]    = node_state[n].gap;
+    }
+    out.put("contact/node_key", key);
+    out.put("contact/node_offset", offset);
+    out.put("contact/node_gap", gap);
     const bool has_grid = grid != nullptr;
     out.put("contact/has_grid", has_grid);
     if (has_grid)
@@ -2536,6 +2536,17 @@ namespace hyfrac
   SurfaceContact::load(CheckpointReader &in)
   {
     transfer(in, *this);
+    std::vector<std::uint64_t> key;
+    std::vector<double>        offset, gap;
+    in.get("contact/node_key", key);
+    in.get("contact/node_offset", offset);
+    in.get("contact/node_gap", gap);
+    AssertThrow(offset.size() == key.size() && gap.size() == key.size(),
+                ExcMessage("the contact states of the checkpoint do not "
+                           "match"));
+    node_state.resize(key.size());
+    for (std::size_t n = 0; n < key.size(); ++n)
+      node_state[n] = ContactState{key[n], offset[n], gap[n]};
     refresh_valid = false;
     touched_valid = false;
     // The solid's motion bound starts again: the nodes are checked in full

@@ -401,17 +401,18 @@ namespace hyfrac
     std::uint64_t
     previous_key(const std::size_t i) const
     {
-      return in_place ? node_key[recorded_surface[i]] : nodes[i].key;
+      return in_place ? node_state[recorded_surface[i]].key : nodes[i].key;
     }
     double
     previous_offset(const std::size_t i) const
     {
-      return in_place ? node_offset[recorded_surface[i]] : nodes[i].offset;
+      return in_place ? node_state[recorded_surface[i]].offset
+                      : nodes[i].offset;
     }
     double
     previous_penalty_gap(const std::size_t i) const
     {
-      return in_place ? node_gap[recorded_surface[i]] : nodes[i].gap;
+      return in_place ? node_state[recorded_surface[i]].gap : nodes[i].gap;
     }
 
     Law          body_law, debris_law;
@@ -458,20 +459,25 @@ namespace hyfrac
     /// The gathered particles' forces and contact states to their owner.
     void
     scatter_particle_results(ParticleCloud &cloud) const;
-    /// The contact state of the owned nodes (see NodeSlave).
-    std::vector<std::uint64_t> node_key;
-    std::vector<double>        node_offset;
-    std::vector<double>        node_gap;
+    /// A node's contact state (see NodeSlave): the segment (no_surface if
+    /// none), the depth its penalty ignores and its penalty's gap.
+    struct ContactState
+    {
+      std::uint64_t key    = ~std::uint64_t(0); ///< ParticleCloud::no_surface
+      double        offset = 0;
+      double        gap    = 0;
+    };
+    /// The contact state of the owned nodes, in one record each: the
+    /// hits read all three of a node, and the step writes all three.
+    std::vector<ContactState> node_state;
     /// The contact state of an owned node in contact this step (made per
     /// part of the hits, written once every hit has read the last ones),
     /// and last step's, by the same parts (the nodes to clear at the next;
     /// not valid after a restart).
     struct NodeState
     {
-      unsigned int  local;
-      std::uint64_t key;
-      double        offset;
-      double        gap;
+      unsigned int local;
+      ContactState state;
     };
     std::vector<std::vector<NodeState>> last_states;
     bool                                touched_valid = false;
