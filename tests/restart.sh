@@ -55,9 +55,12 @@ wait_then() {
 
 # 2. SIGKILL at a random moment.
 make_scene killed
-DEAL_II_NUM_THREADS=1 "${launcher[@]}" "$hyfrac" killed.prm > killed1.log 2>&1 &
+# By its full path: the same test on more ranks may be running beside this
+# one, and its processes must not be killed with these.
+DEAL_II_NUM_THREADS=1 "${launcher[@]}" "$hyfrac" "$work/killed.prm" \
+  > killed1.log 2>&1 &
 wait_then killed
-pkill -9 -f "killed.prm"; wait 2>/dev/null
+pkill -9 -f "$work/killed.prm"; wait 2>/dev/null
 echo "killed: checkpoints $(ls killed/checkpoints 2>/dev/null | tr '\n' ' ')"
 "${launcher[@]}" "$hyfrac" killed.prm > killed2.log 2>&1 \
   || fail "resumed run: $(tail -1 killed2.log)"
