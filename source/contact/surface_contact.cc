@@ -698,6 +698,7 @@ namespace hyfrac
     static_assert(ContactState{}.key == no_segment,
                   "a node without contact has no segment");
     node_state.assign(solid.n_owned_nodes(), ContactState{});
+    contact_step = 0;
 
     // Which body's nodes are the slaves of which body's segments: all of
     // them with two passes; with one, those of the body named first of a
@@ -763,12 +764,13 @@ namespace hyfrac
       {
         for (std::size_t k = begin; k < end; ++k)
         {
-          const unsigned int n = solid.surface_nodes[k];
-          NodeSlave         &s = out[k];
-          s.global             = solid.global_node_index(n);
-          s.key                = node_state[n].key;
-          s.offset             = node_state[n].offset;
-          s.gap                = node_state[n].gap;
+          const unsigned int n    = solid.surface_nodes[k];
+          NodeSlave         &s    = out[k];
+          s.global                = solid.global_node_index(n);
+          const ContactState last = last_state_of_local(n);
+          s.key                   = last.key;
+          s.offset                = last.offset;
+          s.gap                   = last.gap;
           for (unsigned int d = 0; d < 3; ++d)
           {
             s.x[d] = solid.position.local_element(3 * n + d);
@@ -1935,14 +1937,15 @@ namespace hyfrac
           // relative to the new plane, so a slave that was already behind
           // it (it was there before the segment was, or it passes from one
           // segment to another) gets no kick.
-          const std::size_t   j = i - nodes.size();
-          const std::uint64_t last_key
-            = is_node ? previous_key(i) : cloud->surface_key[j];
-          if (last_key == hit.key)
+          const std::size_t  j    = i - nodes.size();
+          const ContactState last = is_node
+                                      ? last_state(i)
+                                      : ContactState{cloud->surface_key[j],
+                                                     cloud->surface_offset[j],
+                                                     cloud->surface_gap[j]};
+          if (last.key == hit.key)
           {
-            const double last_offset
-              = is_node ? previous_offset(i) : cloud->surface_offset[j];
-            hit.offset = std::min(0.0, std::max(last_offset, hit.gap));
+            hit.offset = std::min(0.0, std::max(last.offset, hit.gap));
             continue;
           }
           // Where the slave was against this plane at the previous step
@@ -1961,9 +1964,7 @@ namespace hyfrac
                   * ((vs[0] - velocity[0]) * hit.normal[0]
                      + (vs[1] - velocity[1]) * hit.normal[1]
                      + (vs[2] - velocity[2]) * hit.normal[2]);
-          const double last_gap = last_key == no_segment ? 0.0
-                                  : is_node ? previous_penalty_gap(i)
-                                            : cloud->surface_gap[j];
+          const double last_gap = last.key == no_segment ? 0.0 : last.gap;
           hit.offset            = std::min(0.0, previous_gap - last_gap);
         }
       },
@@ -2001,6 +2002,7 @@ namespace hyfrac
       nodes.clear();
       built         = false;
       refresh_valid = false;
+      ++contact_step; // no node is in contact
       return;
     }
     if (with_nodes)
@@ -2128,7 +2130,6 @@ namespace hyfrac
     const auto law_of_part
       = [&](const Hit *const first, const std::size_t n_hits, AppliedPart &out)
     {
-      out.states.clear();
       out.applied.clear();
       out.pressed.clear();
       out.law.resize(n_hits / W + 1);
@@ -2147,11 +2148,12 @@ namespace hyfrac
           {
             // Field by field: an aggregate built on the stack and copied
             // stalled on store forwarding (11 % of this loop's samples).
-            NodeState &state   = out.states.emplace_back();
-            state.local        = side.local;
-            state.state.key    = h.key;
-            state.state.offset = offset;
-            state.state.gap    = std::min(gap, 0.0);
+            // One hit per slave: any part may write its state (every
+            // hit read the last states in find_hits()).
+            node_state[side.local] = ContactState{h.key,
+                                                  offset,
+                                                  std::min(gap, 0.0),
+                                                  contact_step + 1};
           }
         }
         else
@@ -2370,33 +2372,7 @@ namespace hyfrac
           }
       },
       1U);
-    // Only the nodes in contact at the last step hold a contact state: they
-    // are cleared, not the whole surface (after a restart, every node), and
-    // this step's are written. A node has one state at most per step: any
-    // thread may write it.
-    if (touched_valid)
-      each_part(last_states.size(),
-                [&](const std::size_t k)
-                {
-                  for (const NodeState &last : last_states[k])
-                    node_state[last.local] = ContactState{};
-                });
-    else
-    {
-      std::fill(node_state.begin(), node_state.end(), ContactState{});
-    }
-    touched_valid = true;
-    each_part(applied_parts.size(),
-              [&](const std::size_t k)
-              {
-                for (const NodeState &state : applied_parts[k].states)
-                  node_state[state.local] = state.state;
-              });
-    // Kept as they are, their memory swapped with last step's (which the
-    // next step's law empties).
-    last_states.resize(applied_parts.size());
-    for (std::size_t k = 0; k < applied_parts.size(); ++k)
-      last_states[k].swap(applied_parts[k].states);
+    ++contact_step; // the states written are the last step's now
     if (cloud)
     {
       cloud->surface_key    = std::move(particle_key);
@@ -2517,11 +2493,12 @@ namespace hyfrac
     // records (checkpoints of either layout read the same).
     std::vector<std::uint64_t> key(node_state.size());
     std::vector<double> offset(node_state.size()), gap(node_state.size());
-    for (std::size_t n = 0; n < node_state.size(); ++n)
+    for (unsigned int n = 0; n < node_state.size(); ++n)
     {
-      key[n]    = node_state[n].key;
-      offset[n] = node_state[n].offset;
-      gap[n]    = node_state[n].gap;
+      const ContactState last = last_state_of_local(n);
+      key[n]                  = last.key;
+      offset[n]               = last.offset;
+      gap[n]                  = last.gap;
     }
     out.put("contact/node_key", key);
     out.put("contact/node_offset", offset);
@@ -2544,11 +2521,11 @@ namespace hyfrac
     AssertThrow(offset.size() == key.size() && gap.size() == key.size(),
                 ExcMessage("the contact states of the checkpoint do not "
                            "match"));
+    contact_step = 0;
     node_state.resize(key.size());
     for (std::size_t n = 0; n < key.size(); ++n)
-      node_state[n] = ContactState{key[n], offset[n], gap[n]};
+      node_state[n] = ContactState{key[n], offset[n], gap[n], contact_step};
     refresh_valid = false;
-    touched_valid = false;
     // The solid's motion bound starts again: the nodes are checked in full
     // once, and then the bound holds from what that found.
     motion_at_check       = -std::numeric_limits<double>::infinity();

@@ -398,21 +398,30 @@ namespace hyfrac
       return nodes[i].rank == rank ? nodes[i].local
                                    : dealii::numbers::invalid_unsigned_int;
     }
-    std::uint64_t
-    previous_key(const std::size_t i) const
+    /// A node's contact state (see NodeSlave): the segment (no_surface if
+    /// none), the depth its penalty ignores and its penalty's gap; and the
+    /// step that wrote it (the add_forces() calls done by its end).
+    struct ContactState
     {
-      return in_place ? node_state[recorded_surface[i]].key : nodes[i].key;
+      std::uint64_t key    = ~std::uint64_t(0); ///< ParticleCloud::no_surface
+      double        offset = 0;
+      double        gap    = 0;
+      std::uint64_t step   = 0;
+    };
+    /// The contact state the last step left slave node i in.
+    ContactState
+    last_state(const std::size_t i) const
+    {
+      if (in_place)
+        return last_state_of_local(recorded_surface[i]);
+      return ContactState{nodes[i].key, nodes[i].offset, nodes[i].gap};
     }
-    double
-    previous_offset(const std::size_t i) const
+    /// Of the owned node @p n: its record, if the last step wrote it.
+    ContactState
+    last_state_of_local(const unsigned int n) const
     {
-      return in_place ? node_state[recorded_surface[i]].offset
-                      : nodes[i].offset;
-    }
-    double
-    previous_penalty_gap(const std::size_t i) const
-    {
-      return in_place ? node_state[recorded_surface[i]].gap : nodes[i].gap;
+      const ContactState &state = node_state[n];
+      return state.step == contact_step ? state : ContactState{};
     }
 
     Law          body_law, debris_law;
@@ -459,28 +468,13 @@ namespace hyfrac
     /// The gathered particles' forces and contact states to their owner.
     void
     scatter_particle_results(ParticleCloud &cloud) const;
-    /// A node's contact state (see NodeSlave): the segment (no_surface if
-    /// none), the depth its penalty ignores and its penalty's gap.
-    struct ContactState
-    {
-      std::uint64_t key    = ~std::uint64_t(0); ///< ParticleCloud::no_surface
-      double        offset = 0;
-      double        gap    = 0;
-    };
-    /// The contact state of the owned nodes, in one record each: the
-    /// hits read all three of a node, and the step writes all three.
+    /// The contact state of the owned nodes, in one record each: the hits
+    /// read all three of a node, and the law writes all three. A record
+    /// the last step did not write is no contact: the nodes that left
+    /// contact need no pass to clear them.
     std::vector<ContactState> node_state;
-    /// The contact state of an owned node in contact this step (made per
-    /// part of the hits, written once every hit has read the last ones),
-    /// and last step's, by the same parts (the nodes to clear at the next;
-    /// not valid after a restart).
-    struct NodeState
-    {
-      unsigned int local;
-      ContactState state;
-    };
-    std::vector<std::vector<NodeState>> last_states;
-    bool                                touched_valid = false;
+    /// The add_forces() calls done (since the start or the restart).
+    std::uint64_t contact_step = 0;
 
     // The candidate segments of slave i (nodes first, then particles):
     // candidates[candidate_start[i] .. candidate_start[i + 1]).
@@ -594,8 +588,7 @@ namespace hyfrac
     /// memory; the sums are added part by part, in order.
     struct AppliedPart
     {
-      std::vector<Applied>   applied;
-      std::vector<NodeState> states;
+      std::vector<Applied> applied;
       /// The part's pressed contacts (indices into its hits) and their
       /// laws, four at a time.
       std::vector<std::size_t> pressed;
