@@ -227,11 +227,12 @@ namespace hyfrac
     /// unit normal n and level n . a (so that a slave p is n . p - level
     /// in front: the first test reads four doubles, not seven; both zero
     /// for an empty slot); then what is set when it is listed and read
-    /// only for a slave behind the plane: its depth limit, its key (which
-    /// decides between equally near segments) and its nodes, which a hit
-    /// reads next. (In a record of their own the nodes were cold at every
-    /// step, behind the element kernel's sweep, and the hit's reads of the
-    /// nodes' masses and velocities waited on them.)
+    /// only for a block of candidates with a lane behind the plane: its
+    /// depth limit, its key (which decides between equally near segments)
+    /// and its nodes, which a hit reads next. (In a record of their own the
+    /// nodes were cold at every step, behind the element kernel's sweep,
+    /// and the hit's reads of the nodes' masses and velocities waited on
+    /// them.)
     struct alignas(64) ListedPlane
     {
       double        normal[3];
