@@ -2146,14 +2146,15 @@ namespace hyfrac
         {
           if (side.local != none)
           {
-            // Field by field: an aggregate built on the stack and copied
-            // stalled on store forwarding (11 % of this loop's samples).
             // One hit per slave: any part may write its state (every
-            // hit read the last states in find_hits()).
-            node_state[side.local] = ContactState{h.key,
-                                                  offset,
-                                                  std::min(gap, 0.0),
-                                                  contact_step + 1};
+            // hit read the last states in find_hits()). Field by field:
+            // an aggregate built on the stack and copied had stalled on
+            // store forwarding (11 % of this loop's samples).
+            ContactState &state = node_state[side.local];
+            state.key           = h.key;
+            state.offset        = offset;
+            state.gap           = std::min(gap, 0.0);
+            state.step          = contact_step + 1;
           }
         }
         else
