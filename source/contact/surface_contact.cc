@@ -710,13 +710,27 @@ namespace hyfrac
           slave_side[p * n_bodies + q] = 0;
   }
 
-  // Inlined: the narrow phase and the motion test call it for every slave.
-  HYFRAC_INLINE const double *
-  SurfaceContact::slave_position(const ParticleCloud *cloud,
-                                 const std::size_t    i) const
+  SurfaceContact::SlaveView
+  SurfaceContact::slave_view(const ParticleCloud *cloud) const
   {
-    return i < nodes.size() ? node_position(i)
-                            : cloud->position.data() + 3 * (i - nodes.size());
+    SlaveView view;
+    view.records         = nodes.data();
+    view.n_nodes         = nodes.size();
+    view.in_place        = in_place;
+    view.recorded        = recorded_surface.data();
+    view.node_x          = step_position;
+    view.node_v          = step_velocity;
+    view.node_m          = step_mass;
+    view.states          = node_state.data();
+    view.step            = contact_step;
+    view.rank            = rank;
+    view.particle_x      = cloud ? cloud->position.data() : nullptr;
+    view.particle_v      = cloud ? cloud->velocity.data() : nullptr;
+    view.particle_m      = cloud ? cloud->mass.data() : nullptr;
+    view.particle_key    = cloud ? cloud->surface_key.data() : nullptr;
+    view.particle_offset = cloud ? cloud->surface_offset.data() : nullptr;
+    view.particle_gap    = cloud ? cloud->surface_gap.data() : nullptr;
+    return view;
   }
 
   void
@@ -757,6 +771,7 @@ namespace hyfrac
       own_slaves.resize(n_own);
       out = own_slaves.data();
     }
+    const SlaveView last_step = slave_view(nullptr);
     parallel::apply_to_subranges(
       std::size_t(0),
       n_own,
@@ -767,7 +782,7 @@ namespace hyfrac
           const unsigned int n    = solid.surface_nodes[k];
           NodeSlave         &s    = out[k];
           s.global                = solid.global_node_index(n);
-          const ContactState last = last_state_of_local(n);
+          const ContactState last = last_step.last_state_of_local(n);
           s.key                   = last.key;
           s.offset                = last.offset;
           s.gap                   = last.gap;
@@ -999,7 +1014,8 @@ namespace hyfrac
       unsigned int beyond;
       double       largest2;
     };
-    const std::vector<Found> found = in_order<Found>(
+    const SlaveView          slaves = slave_view(cloud);
+    const std::vector<Found> found  = in_order<Found>(
       n,
       [&](const std::size_t   begin,
           const std::size_t   end,
@@ -1009,9 +1025,9 @@ namespace hyfrac
         for (std::size_t k = begin; k < end; ++k)
         {
           const std::size_t i  = k < n_own_nodes
-                                   ? first_node + k
-                                   : first_particle + (k - n_own_nodes);
-          const double     *p  = slave_position(cloud, i);
+                                    ? first_node + k
+                                    : first_particle + (k - n_own_nodes);
+          const double     *p  = slaves.position(i);
           double            d2 = 0;
           for (unsigned int d = 0; d < 3; ++d)
             d2 += std::pow(p[d] - built_position[3 * i + d], 2);
@@ -1269,12 +1285,13 @@ namespace hyfrac
       }
     }
 
-    const auto visit = [&](const std::size_t  i,
+    const SlaveView slaves = slave_view(cloud);
+    const auto      visit  = [&](const std::size_t  i,
                            const SegmentGrid &in,
                            const bool         only_fresh,
                            const auto        &f)
     {
-      const double    *p      = slave_position(cloud, i);
+      const double    *p      = slaves.position(i);
       const NodeSlave *node   = i < n_nodes ? &nodes[i] : nullptr;
       const double     margin = node ? node_margin : 2 * skin;
       in.for_each(
@@ -1367,7 +1384,7 @@ namespace hyfrac
           const unsigned int j = previous[i];
           if (j == invalid)
           {
-            std::copy_n(slave_position(cloud, i), 3, &position[3 * i]);
+            std::copy_n(slaves.position(i), 3, &position[3 * i]);
             visit(i, *grid, false, take);
             if (patch)
               visit(i, news, false, take);
@@ -1724,6 +1741,7 @@ namespace hyfrac
     const double *const v        = solid.velocity.begin();
     const double *const m        = solid.mass.begin();
     const std::size_t   n_slaves = candidate_start.size() - 1;
+    const SlaveView     slaves   = slave_view(cloud);
     // Read through these, not the members: a store into a hit might alias
     // a vector's own pointers for all the compiler knows, which reloaded
     // them at every candidate.
@@ -1743,7 +1761,7 @@ namespace hyfrac
         {
           if (starts[i] == starts[i + 1])
             continue;
-          const double *p = slave_position(cloud, i);
+          const double *p = slaves.position(i);
           // The nearest candidate (the smaller key between equally near
           // ones): over its triangle, behind its plane and not deeper than
           // the segment's size. Failing that, one beside its triangle by at
@@ -1924,10 +1942,7 @@ namespace hyfrac
               velocity[d] += hit.weights[a] * v[3 * n + d];
           }
           // The reduced mass of the slave and the contact point.
-          const bool   is_node = i < nodes.size();
-          const double slave_mass
-            = is_node ? node_mass(i) : cloud->mass[i - nodes.size()];
-          hit.reduced_mass = 1 / (1 / slave_mass + inverse_mass);
+          hit.reduced_mass = 1 / (1 / slaves.mass(i) + inverse_mass);
           std::copy_n(velocity, 3, hit.point_velocity);
           // The depth the penalty ignores (the slave's state of the last
           // step is read here, where the hit's own fields are in cache,
@@ -1937,12 +1952,7 @@ namespace hyfrac
           // relative to the new plane, so a slave that was already behind
           // it (it was there before the segment was, or it passes from one
           // segment to another) gets no kick.
-          const std::size_t  j    = i - nodes.size();
-          const ContactState last = is_node
-                                      ? last_state(i)
-                                      : ContactState{cloud->surface_key[j],
-                                                     cloud->surface_offset[j],
-                                                     cloud->surface_gap[j]};
+          const ContactState last = slaves.last_state(i);
           if (last.key == hit.key)
           {
             hit.offset = std::min(0.0, std::max(last.offset, hit.gap));
@@ -1956,9 +1966,8 @@ namespace hyfrac
           // a new one at every step; the plane of the previous positions,
           // made exactly, had cost 3.5 % of the contact's instructions on
           // the elastic stack.
-          const double *vs
-            = is_node ? node_velocity(i) : cloud->velocity.data() + 3 * j;
-          const double previous_gap
+          const double *vs = slaves.velocity(i);
+          const double  previous_gap
             = hit.gap
               - previous_step
                   * ((vs[0] - velocity[0]) * hit.normal[0]
@@ -2108,87 +2117,65 @@ namespace hyfrac
       bool          here;
       const double *vs;
     };
-    const auto side_of = [&](const Hit &h)
+    // Of a gathered cloud, this rank's part [begin, end).
+    struct OwnParticles
+    {
+      bool        gathered;
+      std::size_t begin, end;
+    };
+    const auto side_of
+      = [](const SlaveView &slaves, const OwnParticles &own, const Hit &h)
     {
       Side side;
-      side.is_node      = h.slave < nodes.size();
-      side.j            = h.slave - nodes.size();
-      side.local        = side.is_node ? owned_local(h.slave) : none;
-      side.own_particle = !side.is_node && gathered
-                          && side.j >= particle_begin[rank]
-                          && side.j < particle_begin[rank + 1];
-      side.here
-        = side.is_node ? side.local != none : !gathered || side.own_particle;
-      side.vs
-        = side.is_node ? node_velocity(h.slave) : &cloud->velocity[3 * side.j];
+      side.is_node      = slaves.is_node(h.slave);
+      side.j            = h.slave - slaves.n_nodes;
+      side.local        = side.is_node ? slaves.owned_local(h.slave) : none;
+      side.own_particle = !side.is_node && own.gathered && side.j >= own.begin
+                          && side.j < own.end;
+      side.here = side.is_node ? side.local != none
+                               : !own.gathered || side.own_particle;
+      side.vs   = slaves.velocity(h.slave);
       return side;
     };
-    // A part's hits in three passes: each contact's state and gap; the
-    // law, four pressed contacts at a time (its divisions and root, one
-    // after another in each contact, had been most of a contact's time);
-    // then in hit order the records and sums.
+    // What the passes below read, in the locals of each part: through the
+    // members and captures, every pointer had been loaded again at every
+    // hit (after a store the compiler could not tell apart from it).
+    const SlaveView    slave_records = slave_view(cloud);
+    const OwnParticles own_particles
+      = gathered
+          ? OwnParticles{true, particle_begin[rank], particle_begin[rank + 1]}
+          : OwnParticles{false, 0, 0};
+    const Law          node_law = body_law, particle_law = debris_law;
+    const unsigned int this_rank = rank;
+    // A part's hits in order: each contact's state and gap; the law of the
+    // pressed ones four at a time, in vector lanes (its divisions and
+    // root, one after another in each contact, had been most of a
+    // contact's time), as soon as four are gathered; then their records
+    // and the sums, in hit order. The four are kept on the stack: in a
+    // vector of blocks for the part, every block had been written and
+    // read again cold, after the element kernel's sweep.
     const auto law_of_part
       = [&](const Hit *const first, const std::size_t n_hits, AppliedPart &out)
     {
-      out.applied.clear();
-      out.pressed.clear();
-      out.law.resize(n_hits / W + 1);
-      for (std::size_t n = 0; n < n_hits; ++n)
-      {
-        const Hit &h    = first[n];
-        const Side side = side_of(h);
-        if (!side.here && h.rank != rank)
-          continue;
-        const std::size_t j      = side.j;
-        const double      offset = h.offset;
-        const double      gap    = h.gap - offset;
-        if (side.is_node)
-        {
-          if (side.local != none)
-          {
-            // One hit per slave: any part may write its state (every
-            // hit read the last states in find_hits()). Field by field:
-            // an aggregate built on the stack and copied had stalled on
-            // store forwarding (11 % of this loop's samples).
-            ContactState &state = node_state[side.local];
-            state.key           = h.key;
-            state.offset        = offset;
-            state.gap           = std::min(gap, 0.0);
-            state.step          = contact_step + 1;
-          }
-        }
-        else
-        {
-          particle_key[j]    = h.key;
-          particle_offset[j] = offset;
-          particle_gap[j]    = std::min(gap, 0.0);
-        }
-        if (gap >= 0)
-          continue;
-        const unsigned int l     = out.pressed.size() % W;
-        LawBlock          &block = out.law[out.pressed.size() / W];
-        out.pressed.push_back(n);
-        const Law &law        = side.is_node ? body_law : debris_law;
-        block.reduced_mass[l] = h.reduced_mass;
-        block.rate[l]         = h.element_rate;
-        block.gap[l]          = gap;
-        block.damping[l]      = law.damping_ratio;
-        block.friction[l]     = law.friction;
-        for (unsigned int d = 0; d < 3; ++d)
-        {
-          block.v_rel[d][l]  = side.vs[d] - h.point_velocity[d];
-          block.normal[d][l] = h.normal[d];
-        }
-      }
-      // The lanes past the last pressed contact: a unit mass at rest.
-      for (unsigned int l = out.pressed.size() % W; l > 0 && l < W; ++l)
-      {
-        LawBlock &block       = out.law[out.pressed.size() / W];
-        block.reduced_mass[l] = 1;
-        block.rate[l] = block.gap[l] = block.damping[l] = block.friction[l] = 0;
-        for (unsigned int d = 0; d < 3; ++d)
-          block.v_rel[d][l] = block.normal[d][l] = 0;
-      }
+      const SlaveView      slaves    = slave_records;
+      const OwnParticles   own       = own_particles;
+      const unsigned int   here_rank = this_rank;
+      const std::uint64_t  written   = slaves.step + 1;
+      const double         kappa     = penalty_factor;
+      ContactState *const  states    = node_state.data();
+      std::uint64_t *const p_key     = particle_key.data();
+      double *const        p_offset  = particle_offset.data();
+      double *const        p_gap     = particle_gap.data();
+      double *const particle_force   = cloud ? cloud->force.data() : nullptr;
+      out.applied.resize(n_hits);
+      Applied *const records   = out.applied.data();
+      std::size_t    n_applied = 0;
+      // The sums in registers: a store into a record might alias them for
+      // all the compiler knows, and each had waited on its own store and
+      // reload (a fifth of the law's samples).
+      double pending = 0, spring_energy = 0, max_penetration = 0,
+             normal_force = 0;
+
       using L        = lanes::Lanes;
       const auto get = [](const double(&x)[W])
       {
@@ -2198,16 +2185,80 @@ namespace hyfrac
       };
       const auto put
         = [](const L y, double(&x)[W]) { __builtin_memcpy(x, &y, sizeof(L)); };
-      for (std::size_t b = 0; b < (out.pressed.size() + W - 1) / W; ++b)
+      LawBlock   block;
+      const Hit *lane_hit[W];
+      Side       lane_side[W];
+      // Up to four pressed contacts gathered, their law, then their records
+      // and sums in order.
+      std::size_t n = 0;
+      while (true)
       {
-        LawBlock &block = out.law[b];
-        const L   rate = get(block.rate), gap = get(block.gap);
-        const L   v_rel[3]
+        unsigned int n_lanes = 0;
+        for (; n < n_hits && n_lanes < W; ++n)
+        {
+          const Hit &h    = first[n];
+          const Side side = side_of(slaves, own, h);
+          if (!side.here && h.rank != here_rank)
+            continue;
+          const std::size_t j      = side.j;
+          const double      offset = h.offset;
+          const double      gap    = h.gap - offset;
+          if (side.is_node)
+          {
+            if (side.local != none)
+            {
+              // One hit per slave: any part may write its state (every
+              // hit read the last states in find_hits()). Field by field:
+              // an aggregate built on the stack and copied had stalled on
+              // store forwarding (11 % of this loop's samples).
+              ContactState &state = states[side.local];
+              state.key           = h.key;
+              state.offset        = offset;
+              state.gap           = std::min(gap, 0.0);
+              state.step          = written;
+            }
+          }
+          else
+          {
+            p_key[j]    = h.key;
+            p_offset[j] = offset;
+            p_gap[j]    = std::min(gap, 0.0);
+          }
+          if (gap >= 0)
+            continue;
+          const unsigned int l  = n_lanes++;
+          lane_hit[l]           = &h;
+          lane_side[l]          = side;
+          const Law &law        = side.is_node ? node_law : particle_law;
+          block.reduced_mass[l] = h.reduced_mass;
+          block.rate[l]         = h.element_rate;
+          block.gap[l]          = gap;
+          block.damping[l]      = law.damping_ratio;
+          block.friction[l]     = law.friction;
+          for (unsigned int d = 0; d < 3; ++d)
+          {
+            block.v_rel[d][l]  = side.vs[d] - h.point_velocity[d];
+            block.normal[d][l] = h.normal[d];
+          }
+        }
+        if (n_lanes == 0)
+          break;
+        // The lanes past the last contact: a unit mass at rest.
+        for (unsigned int l = n_lanes; l < W; ++l)
+        {
+          block.reduced_mass[l] = 1;
+          block.rate[l] = block.gap[l] = block.damping[l] = block.friction[l]
+            = 0;
+          for (unsigned int d = 0; d < 3; ++d)
+            block.v_rel[d][l] = block.normal[d][l] = 0;
+        }
+        const L rate = get(block.rate), gap = get(block.gap);
+        const L v_rel[3]
           = {get(block.v_rel[0]), get(block.v_rel[1]), get(block.v_rel[2])};
         const L normal[3]
           = {get(block.normal[0]), get(block.normal[1]), get(block.normal[2])};
         const L mu = get(block.reduced_mass);
-        const L k  = penalty_factor * mu * rate * rate;
+        const L k  = kappa * mu * rate * rate;
         L       vn = lanes::splat<L>(0.0);
         for (unsigned int d = 0; d < 3; ++d)
           vn += v_rel[d] * normal[d];
@@ -2234,73 +2285,67 @@ namespace hyfrac
         }
         put(fn, block.fn);
         put(k, block.k);
-      }
-      // The sums in registers: a store into a record might alias them for
-      // all the compiler knows, and each had waited on its own store and
-      // reload (a fifth of the law's samples).
-      double pending = 0, spring_energy = 0, max_penetration = 0,
-             normal_force = 0;
-      for (std::size_t q = 0; q < out.pressed.size(); ++q)
-      {
-        const Hit         &h     = first[out.pressed[q]];
-        const Side         side  = side_of(h);
-        const LawBlock    &block = out.law[q / W];
-        const unsigned int l     = q % W;
-        const std::size_t  j     = side.j;
-        const double       force[3]
-          = {block.force[0][l], block.force[1][l], block.force[2][l]};
-        const double beyond_spring[3] = {block.beyond_spring[0][l],
-                                         block.beyond_spring[1][l],
-                                         block.beyond_spring[2][l]};
-        // The work of friction and damping (the force beyond the spring's)
-        // is charged once the step's velocity update is known
-        // (charge_work): on the slave's side by its owner, on the
-        // segment's by the segment's rank.
-        Applied &applied = out.applied.emplace_back();
-        std::copy_n(beyond_spring, 3, applied.beyond_spring);
-        applied.particle = !side.is_node;
-        if (side.is_node)
-          applied.work_slave = side.local;
-        else if (gathered)
-          applied.work_slave
-            = side.own_particle ? j - particle_begin[rank] : none;
-        else
-          applied.work_slave = h.rank == rank ? j : none;
-        // The part's sums, in hit order: the power of the force beyond the
-        // spring's with the velocities before the update (on the slave if
-        // this rank charges it), then the segment's side.
-        const double *const vs = side.vs;
-        if (applied.work_slave != none)
-          pending += beyond_spring[0] * vs[0] + beyond_spring[1] * vs[1]
-                     + beyond_spring[2] * vs[2];
-        std::copy_n(force, 3, applied.force);
 
-        // A particle is one hit's slave only: its force is written here.
-        applied.slave_node = side.local;
-        if (!side.is_node)
-          for (unsigned int d = 0; d < 3; ++d)
-            cloud->force[3 * j + d] += force[d];
-        applied.segment_here = h.rank == rank;
-        if (!applied.segment_here)
-          continue;
-        // Element by element (std::copy_n from one record to another is a
-        // call into the library, as they might overlap).
-        for (unsigned int a = 0; a < 3; ++a)
+        for (unsigned int l = 0; l < n_lanes; ++l)
         {
-          applied.nodes[a]   = h.nodes[a];
-          applied.weights[a] = h.weights[a];
+          const Hit        &h    = *lane_hit[l];
+          const Side       &side = lane_side[l];
+          const std::size_t j    = side.j;
+          const double      force[3]
+            = {block.force[0][l], block.force[1][l], block.force[2][l]};
+          const double beyond_spring[3] = {block.beyond_spring[0][l],
+                                           block.beyond_spring[1][l],
+                                           block.beyond_spring[2][l]};
+          // The work of friction and damping (the force beyond the
+          // spring's) is charged once the step's velocity update is known
+          // (charge_work): on the slave's side by its owner, on the
+          // segment's by the segment's rank.
+          Applied &applied = records[n_applied++];
+          std::copy_n(beyond_spring, 3, applied.beyond_spring);
+          applied.particle = !side.is_node;
+          if (side.is_node)
+            applied.work_slave = side.local;
+          else if (own.gathered)
+            applied.work_slave = side.own_particle ? j - own.begin : none;
+          else
+            applied.work_slave = h.rank == here_rank ? j : none;
+          // The part's sums, in hit order: the power of the force beyond
+          // the spring's with the velocities before the update (on the
+          // slave if this rank charges it), then the segment's side.
+          const double *const vs = side.vs;
+          if (applied.work_slave != none)
+            pending += beyond_spring[0] * vs[0] + beyond_spring[1] * vs[1]
+                       + beyond_spring[2] * vs[2];
+          std::copy_n(force, 3, applied.force);
+
+          // A particle is one hit's slave only: its force is written here.
+          applied.slave_node = side.local;
+          if (!side.is_node)
+            for (unsigned int d = 0; d < 3; ++d)
+              particle_force[3 * j + d] += force[d];
+          applied.segment_here = h.rank == here_rank;
+          if (!applied.segment_here)
+            continue;
+          // Element by element (std::copy_n from one record to another is
+          // a call into the library, as they might overlap).
+          for (unsigned int a = 0; a < 3; ++a)
+          {
+            applied.nodes[a]   = h.nodes[a];
+            applied.weights[a] = h.weights[a];
+          }
+          // The segment's nodes' share by the weights, sum_a w_a F . v_a:
+          // the force on the contact point's velocity.
+          pending -= beyond_spring[0] * h.point_velocity[0]
+                     + beyond_spring[1] * h.point_velocity[1]
+                     + beyond_spring[2] * h.point_velocity[2];
+          const double gap    = block.gap[l];
+          const double spring = 0.5 * block.k[l] * gap;
+          spring_energy += spring * gap;
+          max_penetration = std::max(max_penetration, -gap);
+          normal_force += side.is_node ? block.fn[l] : 0.0; // nodes only
         }
-        // The segment's nodes' share by the weights, sum_a w_a F . v_a:
-        // the force on the contact point's velocity.
-        pending -= beyond_spring[0] * h.point_velocity[0]
-                   + beyond_spring[1] * h.point_velocity[1]
-                   + beyond_spring[2] * h.point_velocity[2];
-        const double gap    = block.gap[l];
-        const double spring = 0.5 * block.k[l] * gap;
-        spring_energy += spring * gap;
-        max_penetration = std::max(max_penetration, -gap);
-        normal_force += side.is_node ? block.fn[l] : 0.0; // slave nodes only
       }
+      out.applied.resize(n_applied);
       out.pending         = pending;
       out.spring_energy   = spring_energy;
       out.max_penetration = max_penetration;
@@ -2494,9 +2539,10 @@ namespace hyfrac
     // records (checkpoints of either layout read the same).
     std::vector<std::uint64_t> key(node_state.size());
     std::vector<double> offset(node_state.size()), gap(node_state.size());
+    const SlaveView     last_step = slave_view(nullptr);
     for (unsigned int n = 0; n < node_state.size(); ++n)
     {
-      const ContactState last = last_state_of_local(n);
+      const ContactState last = last_step.last_state_of_local(n);
       key[n]                  = last.key;
       offset[n]               = last.offset;
       gap[n]                  = last.gap;

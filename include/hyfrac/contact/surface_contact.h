@@ -360,9 +360,6 @@ namespace hyfrac
     /// Under MPI: this rank's hits joined, every rank's gathered, and the
     /// nearest per slave of those (the same on every rank).
     std::vector<Hit> own_hits, gathered_hits, hits;
-    const double *
-    slave_position(const ParticleCloud *cloud, const std::size_t i) const;
-
     /// On one rank the node slaves' records hold only what changes with
     /// the surface (who they are); their positions, velocities, masses and
     /// last contact states are read in place, from the solid's arrays of
@@ -374,31 +371,6 @@ namespace hyfrac
     /// The surface nodes the records were made for (one rank): slave i is
     /// local node recorded_surface[i], read without touching its record.
     std::vector<unsigned int> recorded_surface;
-    const double *
-    node_position(const std::size_t i) const
-    {
-      return in_place ? step_position + 3 * recorded_surface[i] : nodes[i].x;
-    }
-    const double *
-    node_velocity(const std::size_t i) const
-    {
-      return in_place ? step_velocity + 3 * recorded_surface[i] : nodes[i].v;
-    }
-    double
-    node_mass(const std::size_t i) const
-    {
-      return in_place ? step_mass[3 * recorded_surface[i]] : nodes[i].mass;
-    }
-    /// Slave node i's local index if this rank owns it, else
-    /// numbers::invalid_unsigned_int.
-    unsigned int
-    owned_local(const std::size_t i) const
-    {
-      if (in_place)
-        return recorded_surface[i];
-      return nodes[i].rank == rank ? nodes[i].local
-                                   : dealii::numbers::invalid_unsigned_int;
-    }
     /// A node's contact state (see NodeSlave): the segment (no_surface if
     /// none), the depth its penalty ignores and its penalty's gap; and the
     /// step that wrote it (the add_forces() calls done by its end).
@@ -409,21 +381,86 @@ namespace hyfrac
       double        gap    = 0;
       std::uint64_t step   = 0;
     };
-    /// The contact state the last step left slave node i in.
-    ContactState
-    last_state(const std::size_t i) const
+    /// Where slave i's position, velocity, mass and last contact state are
+    /// read this step: the nodes first, then the particles. A hot loop
+    /// takes a copy into its locals (read through the members, each pointer
+    /// had been loaded again after every store the compiler could not tell
+    /// apart from it).
+    struct SlaveView
     {
-      if (in_place)
-        return last_state_of_local(recorded_surface[i]);
-      return ContactState{nodes[i].key, nodes[i].offset, nodes[i].gap};
-    }
-    /// Of the owned node @p n: its record, if the last step wrote it.
-    ContactState
-    last_state_of_local(const unsigned int n) const
-    {
-      const ContactState &state = node_state[n];
-      return state.step == contact_step ? state : ContactState{};
-    }
+      const NodeSlave     *records;
+      std::size_t          n_nodes;
+      bool                 in_place;
+      const unsigned int  *recorded;
+      const double        *node_x, *node_v, *node_m; ///< in place
+      const ContactState  *states;                   ///< in place
+      std::uint64_t        step;                     ///< contact_step
+      unsigned int         rank;
+      const double        *particle_x, *particle_v, *particle_m;
+      const std::uint64_t *particle_key;
+      const double        *particle_offset, *particle_gap;
+
+      bool
+      is_node(const std::size_t i) const
+      {
+        return i < n_nodes;
+      }
+      const double *
+      position(const std::size_t i) const
+      {
+        if (!is_node(i))
+          return particle_x + 3 * (i - n_nodes);
+        return in_place ? node_x + 3 * recorded[i] : records[i].x;
+      }
+      const double *
+      velocity(const std::size_t i) const
+      {
+        if (!is_node(i))
+          return particle_v + 3 * (i - n_nodes);
+        return in_place ? node_v + 3 * recorded[i] : records[i].v;
+      }
+      double
+      mass(const std::size_t i) const
+      {
+        if (!is_node(i))
+          return particle_m[i - n_nodes];
+        return in_place ? node_m[3 * recorded[i]] : records[i].mass;
+      }
+      /// Slave node i's local index if this rank owns it, else
+      /// numbers::invalid_unsigned_int.
+      unsigned int
+      owned_local(const std::size_t i) const
+      {
+        if (in_place)
+          return recorded[i];
+        return records[i].rank == rank ? records[i].local
+                                       : dealii::numbers::invalid_unsigned_int;
+      }
+      /// The contact state the last step left slave i in.
+      ContactState
+      last_state(const std::size_t i) const
+      {
+        if (!is_node(i))
+        {
+          const std::size_t j = i - n_nodes;
+          return ContactState{particle_key[j],
+                              particle_offset[j],
+                              particle_gap[j]};
+        }
+        if (in_place)
+          return last_state_of_local(recorded[i]);
+        return ContactState{records[i].key, records[i].offset, records[i].gap};
+      }
+      /// Of the owned node @p n: its record, if the last step wrote it.
+      ContactState
+      last_state_of_local(const unsigned int n) const
+      {
+        const ContactState &state = states[n];
+        return state.step == step ? state : ContactState{};
+      }
+    };
+    SlaveView
+    slave_view(const ParticleCloud *cloud) const;
 
     Law          body_law, debris_law;
     double       penalty_factor = 0.1;
@@ -590,15 +627,11 @@ namespace hyfrac
     struct AppliedPart
     {
       std::vector<Applied> applied;
-      /// The part's pressed contacts (indices into its hits) and their
-      /// laws, four at a time.
-      std::vector<std::size_t> pressed;
-      std::vector<LawBlock>    law;
-      double                   pending         = 0;
-      double                   spring_energy   = 0;
-      double                   max_penetration = 0;
-      double                   normal_force    = 0;
-      double                   after           = 0;
+      double               pending         = 0;
+      double               spring_energy   = 0;
+      double               max_penetration = 0;
+      double               normal_force    = 0;
+      double               after           = 0;
     };
     std::vector<AppliedPart> applied_parts;
 
