@@ -2176,18 +2176,19 @@ namespace hyfrac
       double pending = 0, spring_energy = 0, max_penetration = 0,
              normal_force = 0;
 
-      using L        = lanes::Lanes;
-      const auto get = [](const double(&x)[W])
-      {
-        L y;
-        __builtin_memcpy(&y, x, sizeof(L));
-        return y;
-      };
+      using L = lanes::Lanes;
       const auto put
         = [](const L y, double(&x)[W]) { __builtin_memcpy(x, &y, sizeof(L)); };
-      LawBlock   block;
-      const Hit *lane_hit[W];
-      Side       lane_side[W];
+      LawBlock block;
+      // The block's contacts, and past the last one a unit mass at rest.
+      Hit rest{};
+      rest.reduced_mass                  = 1;
+      static constexpr double at_rest[3] = {0, 0, 0};
+      const Law               no_law{};
+      const Hit              *lane_hit[W];
+      const double           *lane_vs[W];
+      const Law              *lane_law[W];
+      Side                    lane_side[W];
       // Up to four pressed contacts gathered, their law, then their records
       // and sums in order.
       std::size_t n = 0;
@@ -2226,46 +2227,54 @@ namespace hyfrac
           }
           if (gap >= 0)
             continue;
-          const unsigned int l  = n_lanes++;
-          lane_hit[l]           = &h;
-          lane_side[l]          = side;
-          const Law &law        = side.is_node ? node_law : particle_law;
-          block.reduced_mass[l] = h.reduced_mass;
-          block.rate[l]         = h.element_rate;
-          block.gap[l]          = gap;
-          block.damping[l]      = law.damping_ratio;
-          block.friction[l]     = law.friction;
-          for (unsigned int d = 0; d < 3; ++d)
-          {
-            block.v_rel[d][l]  = side.vs[d] - h.point_velocity[d];
-            block.normal[d][l] = h.normal[d];
-          }
+          const unsigned int l = n_lanes++;
+          lane_hit[l]          = &h;
+          lane_side[l]         = side;
+          lane_vs[l]           = side.vs;
+          lane_law[l]          = side.is_node ? &node_law : &particle_law;
         }
         if (n_lanes == 0)
           break;
-        // The lanes past the last contact: a unit mass at rest.
         for (unsigned int l = n_lanes; l < W; ++l)
         {
-          block.reduced_mass[l] = 1;
-          block.rate[l] = block.gap[l] = block.damping[l] = block.friction[l]
-            = 0;
-          for (unsigned int d = 0; d < 3; ++d)
-            block.v_rel[d][l] = block.normal[d][l] = 0;
+          lane_hit[l] = &rest;
+          lane_vs[l]  = at_rest;
+          lane_law[l] = &no_law;
         }
-        const L rate = get(block.rate), gap = get(block.gap);
-        const L v_rel[3]
-          = {get(block.v_rel[0]), get(block.v_rel[1]), get(block.v_rel[2])};
-        const L normal[3]
-          = {get(block.normal[0]), get(block.normal[1]), get(block.normal[2])};
-        const L mu = get(block.reduced_mass);
+        // Each input into its lanes straight from the records, with the
+        // same arithmetic lane by lane as one contact alone (not written
+        // lane by lane into a block and read back at once as vectors, a
+        // read that can wait on store forwarding).
+        const auto gather = [](const auto &value) {
+          return L{value(0), value(1), value(2), value(3)};
+        };
+        const L mu   = gather([&](const unsigned int l)
+                            { return lane_hit[l]->reduced_mass; });
+        const L rate = gather([&](const unsigned int l)
+                              { return lane_hit[l]->element_rate; });
+        const L gap
+          = gather([&](const unsigned int l) { return lane_hit[l]->gap; })
+            - gather([&](const unsigned int l) { return lane_hit[l]->offset; });
+        const L damping = gather([&](const unsigned int l)
+                                 { return lane_law[l]->damping_ratio; });
+        const L friction
+          = gather([&](const unsigned int l) { return lane_law[l]->friction; });
+        L v_rel[3], normal[3];
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          v_rel[d] = gather([&](const unsigned int l) { return lane_vs[l][d]; })
+                     - gather([&](const unsigned int l)
+                              { return lane_hit[l]->point_velocity[d]; });
+          normal[d] = gather([&](const unsigned int l)
+                             { return lane_hit[l]->normal[d]; });
+        }
         const L k  = kappa * mu * rate * rate;
         L       vn = lanes::splat<L>(0.0);
         for (unsigned int d = 0; d < 3; ++d)
           vn += v_rel[d] * normal[d];
         // The dashpot may pull while the slave is inside (the exact
         // restitution of a spring-dashpot; see Ground).
-        const L fn
-          = -k * gap - 2 * get(block.damping) * root_penalty * mu * rate * vn;
+        const L fn = -k * gap - 2 * damping * root_penalty * mu * rate * vn;
         L       ft[3], t2 = lanes::splat<L>(0.0);
         const L stopping = -mu * inverse_dt;
         for (unsigned int d = 0; d < 3; ++d)
@@ -2273,8 +2282,7 @@ namespace hyfrac
           ft[d] = stopping * (v_rel[d] - vn * normal[d]);
           t2 += ft[d] * ft[d];
         }
-        const L limit
-          = get(block.friction) * (fn < 0 ? lanes::splat<L>(0.0) : fn);
+        const L    limit = friction * (fn < 0 ? lanes::splat<L>(0.0) : fn);
         const auto slip  = t2 > limit * limit;
         const L    scale = limit / lanes::sqrt(t2);
         for (unsigned int d = 0; d < 3; ++d)
@@ -2285,6 +2293,7 @@ namespace hyfrac
         }
         put(fn, block.fn);
         put(k, block.k);
+        put(gap, block.gap);
 
         for (unsigned int l = 0; l < n_lanes; ++l)
         {

@@ -601,17 +601,11 @@ namespace hyfrac
       double       force[3];
       double       beyond_spring[3];
     };
-    /// Four pressed contacts' law (add_forces()), lane l one contact:
-    /// what it reads, then what it gives.
+    /// What the law of four pressed contacts gives (add_forces()), lane l
+    /// one contact.
     struct alignas(32) LawBlock
     {
-      double reduced_mass[4];
-      double rate[4]; ///< the segment element's
-      double gap[4];  ///< the penalty's, < 0
-      double damping[4];
-      double friction[4];
-      double v_rel[3][4]; ///< slave - contact point
-      double normal[3][4];
+      double gap[4];      ///< the penalty's, < 0
       double force[3][4]; ///< on the slave
       double beyond_spring[3][4];
       double fn[4]; ///< normal force
