@@ -251,11 +251,51 @@ namespace hyfrac
       in_order(n, work, parts, all);
       return all;
     }
+
+    /// A segment's frame at a build or patch: its plane (a vertex and the
+    /// unit normal, zero for a degenerate triangle or an empty slot), the
+    /// dual vectors giving the barycentric weights of its other two
+    /// vertices, w = d . (p - a), and its body; one record, as a query reads
+    /// them together.
+    struct SegmentFrame
+    {
+      double       origin[3];
+      double       normal[3];
+      double       b[3];
+      double       c[3];
+      unsigned int body;
+    };
+
+    /// The frame of slot @p s at positions @p x (@p element_body: each
+    /// local element's body).
+    void
+    segment_frame(const double                    *x,
+                  const BoundarySurface           &surface,
+                  const std::vector<unsigned int> &element_body,
+                  const unsigned int               s,
+                  SegmentFrame                    &g)
+    {
+      if (!surface.alive(s))
+      {
+        // No plane: never a candidate, never a normal.
+        g      = SegmentFrame{};
+        g.body = numbers::invalid_unsigned_int;
+        return;
+      }
+      const auto   &segment = surface.segments()[s];
+      const auto   &nodes   = segment.nodes;
+      const double *a = x + 3 * nodes[0], *b = x + 3 * nodes[1],
+                   *c = x + 3 * nodes[2];
+      std::copy_n(a, 3, g.origin);
+      plane_and_duals(a, b, c, g.normal, g.b, g.c);
+      g.body = element_body[segment.element];
+    }
   } // namespace
 
 
   /// A uniform grid (bucket sort) of segments by their centres, each with
-  /// its search sphere (centre and radius) stored beside it in cell order:
+  /// its search sphere (centre and radius) and its frame stored beside it
+  /// in cell order:
   /// a point looks at the cells within the largest radius and tests the
   /// spheres there, reading memory in sequence. The cells are half the
   /// largest radius wide, so a query tests the segments of a box 2.5 to 3
@@ -288,23 +328,13 @@ namespace hyfrac
         levels[k].load(in, "contact/grid/" + std::to_string(k) + "/");
     }
 
-    /// What a query may test of a segment before reading its records: its
-    /// unit normal and its body, as they were when the grid was made.
-    struct Facing
-    {
-      double       normal[3];
-      unsigned int body;
-    };
-
     /// The segments @p members with their centres (3 per slot) and the
-    /// radii of their search spheres (per slot); @p facing (per slot, or
-    /// null) is kept by entry, next to the spheres, with @p own_reach (per
-    /// slot, given with @p facing): the search radius less the grid's
-    /// margin, for a query of its own margin.
+    /// radii of their search spheres (per slot); @p own_reach (per slot, or
+    /// null): the search radius less the grid's margin, for a query of its
+    /// own margin. Their frames are set by update_frames().
     SegmentGrid(const std::vector<unsigned int> &members,
                 const std::vector<double>       &centre,
                 const std::vector<double>       &search,
-                const std::vector<Facing>       *facing    = nullptr,
                 const std::vector<double>       *own_reach = nullptr)
     {
       double largest = 0;
@@ -323,13 +353,37 @@ namespace hyfrac
       }
       for (const auto &level_members : by_level)
         if (!level_members.empty())
-          levels.emplace_back(level_members, centre, search, facing, own_reach);
+          levels.emplace_back(level_members, centre, search, own_reach);
     }
 
-    /// Calls @p f(s, facing) for the segments s whose search sphere holds
-    /// @p p, in an order that depends on the grid only (facing: the
-    /// segment's at the grid's making, or null if it keeps none). With a
-    /// @p margin (>= 0) and facings kept, the sphere is the segment's own
+    /// Each entry's frame from @p fill(s, frame) for its segment s, on all
+    /// threads: the queries read a segment's frame next to its sphere, in
+    /// cell order (a frame per slot, read by the queries at random, had
+    /// been a second copy of every segment's plane, fresh memory at the
+    /// first build, where its page faults cost more than its making).
+    template <typename Fill>
+    void
+    update_frames(const Fill &fill)
+    {
+      for (Level &level : levels)
+      {
+        level.frames.resize(level.entries.size());
+        parallel::apply_to_subranges(
+          std::size_t(0),
+          level.entries.size(),
+          [&](const std::size_t begin, const std::size_t end)
+          {
+            for (std::size_t e = begin; e < end; ++e)
+              fill(level.entries[e], level.frames[e]);
+          },
+          std::size_t(1024));
+      }
+    }
+
+    /// Calls @p f(s, frame) for the segments s whose search sphere holds
+    /// @p p, in an order that depends on the grid only (frame: the
+    /// segment's at the last update_frames()). With a
+    /// @p margin (>= 0) and own reaches kept, the sphere is the segment's own
     /// reach plus the margin instead, a part in 1e12 wider (the caller's own
     /// test of that radius decides): the full build's query, whose margin
     /// is less than the grid's, tests a smaller box.
@@ -349,7 +403,6 @@ namespace hyfrac
       Level(const std::vector<unsigned int> &members,
             const std::vector<double>       &centre,
             const std::vector<double>       &search,
-            const std::vector<Facing>       *facing,
             const std::vector<double>       *own_reach)
       {
         for (unsigned int d = 0; d < 3; ++d)
@@ -360,7 +413,7 @@ namespace hyfrac
         for (const unsigned int s : members)
         {
           radius = std::max(radius, search[s]);
-          if (facing)
+          if (own_reach)
             largest_reach = std::max(largest_reach, (*own_reach)[s]);
           for (unsigned int d = 0; d < 3; ++d)
           {
@@ -400,8 +453,7 @@ namespace hyfrac
         entries.resize(members.size());
         spheres.assign(4 * (members.size() + W),
                        std::numeric_limits<double>::quiet_NaN());
-        facings.resize(facing ? members.size() : 0);
-        reaches.assign(facing ? members.size() + W : 0, 0.0);
+        reaches.assign(own_reach ? members.size() + W : 0, 0.0);
         std::vector<unsigned int> fill(cell_start.begin(),
                                        cell_start.end() - 1);
         for (std::size_t k = 0; k < members.size(); ++k)
@@ -411,11 +463,8 @@ namespace hyfrac
           entries[e]           = s;
           std::copy_n(&centre[3 * s], 3, &spheres[4 * e]);
           spheres[4 * e + 3] = search[s] * search[s];
-          if (facing)
-          {
-            facings[e] = (*facing)[s];
+          if (own_reach)
             reaches[e] = (*own_reach)[s];
-          }
         }
       }
 
@@ -468,7 +517,7 @@ namespace hyfrac
       {
         using L                      = lanes::Lanes;
         constexpr unsigned int W     = lanes::n_lanes;
-        const bool             own   = margin >= 0 && !facings.empty();
+        const bool             own   = margin >= 0 && !reaches.empty();
         const double           reach = own ? largest_reach + margin : radius;
         std::size_t            from[3], to[3];
         for (unsigned int d = 0; d < 3; ++d)
@@ -515,7 +564,7 @@ namespace hyfrac
               for (; in != 0; in &= in - 1)
               {
                 const unsigned int at = e + __builtin_ctz(in);
-                f(entries[at], facings.empty() ? nullptr : &facings[at]);
+                f(entries[at], frames[at]);
               }
             }
           }
@@ -535,12 +584,13 @@ namespace hyfrac
       double                    largest_reach = 0; ///< of reaches
       std::size_t               dims[3]       = {1, 1, 1};
       std::vector<unsigned int> cell_start, entries;
-      /// Per entry: its segment's centre and squared search radius, and
-      /// (if kept) its facing and its own reach, the reaches by themselves
-      /// for whole-vector loads; neither is checkpointed.
-      std::vector<double> spheres;
-      std::vector<Facing> facings;
-      std::vector<double> reaches;
+      /// Per entry: its segment's centre and squared search radius, its
+      /// frame, and (if kept) its own reach, the reaches by themselves for
+      /// whole-vector loads; neither the frames nor the reaches are
+      /// checkpointed (the frames are made again before any query).
+      std::vector<double>       spheres;
+      std::vector<SegmentFrame> frames;
+      std::vector<double>       reaches;
     };
 
     /// By decreasing radius; none when there is no segment.
@@ -1130,9 +1180,16 @@ namespace hyfrac
       SolidModel::Vector sum;
       sum.reinit(solid.mass);
       for (std::size_t s = 0; s < n_slots; ++s)
-        for (const unsigned int n : segments[s].nodes)
+      {
+        if (!surface.alive(s))
+          continue;
+        const auto &n = segments[s].nodes;
+        double      u[3], w[3], normal[3];
+        unit_normal(x + 3 * n[0], x + 3 * n[1], x + 3 * n[2], u, w, normal);
+        for (const unsigned int node : n)
           for (unsigned int d = 0; d < 3; ++d)
-            sum.local_element(3 * n + d) += frames[s].normal[d];
+            sum.local_element(3 * node + d) += normal[d];
+      }
       sum.compress(VectorOperation::add);
       std::vector<double> mine(3 * solid.surface_nodes.size());
       for (std::size_t k = 0; k < solid.surface_nodes.size(); ++k)
@@ -1218,7 +1275,6 @@ namespace hyfrac
         }
       }
       size_sum += segment_reach[s];
-      frames[s].reach = segment_reach[s];
     }
     if (!patch)
     {
@@ -1247,22 +1303,22 @@ namespace hyfrac
           live.push_back(s);
           reach[s] = std::sqrt(2.0) * segment_reach[s] + 2.5 * skin;
         }
-      // The normals and bodies the queries test first, next to the
-      // spheres: most segments near a slave fail those tests, which then
-      // read no record of theirs.
-      std::vector<SegmentGrid::Facing> facing(n_slots);
-      std::vector<double>              own_reach(n_slots);
+      std::vector<double> own_reach(n_slots);
       for (const unsigned int s : live)
-      {
-        std::copy_n(frames[s].normal, 3, facing[s].normal);
-        facing[s].body = solid.element_body[segments[s].element];
-        own_reach[s]   = std::sqrt(2.0) * segment_reach[s];
-      }
-      grid = std::make_shared<const SegmentGrid>(
-        live, centre, reach, &facing, &own_reach);
+        own_reach[s] = std::sqrt(2.0) * segment_reach[s];
+      grid = std::make_shared<SegmentGrid>(live, centre, reach, &own_reach);
     }
     // The segments new since the full build, with the patch's reach.
-    const SegmentGrid news(added, centre, search);
+    SegmentGrid news(added, centre, search);
+    // Every segment's frame now, next to its sphere in the grids: the
+    // normals and bodies the queries test first (most segments near a
+    // slave fail those tests), then its plane and dual vectors. In a
+    // patch the full build's grid may hold empty slots and slots a new
+    // segment took since.
+    const auto frame_of = [&](const unsigned int s, SegmentFrame &g)
+    { segment_frame(x, surface, solid.element_body, s, g); };
+    grid->update_frames(frame_of);
+    news.update_frames(frame_of);
 
     // Node slaves by name, (rank, local index), increasing in the gathered
     // order (particles are always listed again).
@@ -1296,12 +1352,10 @@ namespace hyfrac
       const double     margin = node ? node_margin : 2 * skin;
       in.for_each(
         p,
-        [&](const unsigned int s, const SegmentGrid::Facing *kept)
+        [&](const unsigned int s, const SegmentFrame &g)
         {
-          // A grid made at this full build keeps its segments' normals and
-          // bodies (all of them alive): read there, not from the records.
-          const SegmentGrid::Facing *facing = patch ? nullptr : kept;
-          if (!facing && (only_fresh ? !fresh[s] : !surface.alive(s)))
+          // A grid made at this full build holds live segments only.
+          if (patch && (only_fresh ? !fresh[s] : !surface.alive(s)))
             return;
           // The cheapest filters first: most segments near a node slave
           // are its own surface's, which faces the same way.
@@ -1311,11 +1365,10 @@ namespace hyfrac
             // (not merely by round-off, as a face's own neighbours at
             // right angles would be).
             const double *m = &node_normal[3 * i];
-            const double *n = facing ? facing->normal : frames[s].normal;
+            const double *n = g.normal;
             if (m[0] * n[0] + m[1] * n[1] + m[2] * n[2] > -0.2)
               return;
-            const unsigned int body
-              = facing ? facing->body : solid.element_body[segments[s].element];
+            const unsigned int body = g.body;
             if ((!self && body == node->body)
                 || !slave_side[node->body * n_bodies + body])
               return;
@@ -1326,9 +1379,8 @@ namespace hyfrac
                 && std::find(own.begin(), own.end(), node->global) != own.end())
               return;
           }
-          const SegmentFrame &g = frames[s];
-          const double radius   = std::sqrt(2.0) * segment_reach[s] + margin;
-          double       d2       = 0;
+          const double radius = std::sqrt(2.0) * segment_reach[s] + margin;
+          double       d2     = 0;
           for (unsigned int d = 0; d < 3; ++d)
             d2 += std::pow(p[d] - centre[3 * s + d], 2);
           if (d2 > radius * radius)
@@ -1438,52 +1490,6 @@ namespace hyfrac
   }
 
   void
-  SurfaceContact::compute_frame(const double          *x,
-                                const BoundarySurface &surface,
-                                const unsigned int     s,
-                                SegmentFrame          &g) const
-  {
-    if (!surface.alive(s))
-    {
-      // No plane: never a hit, never a normal.
-      g = SegmentFrame{};
-      return;
-    }
-    const auto &nodes = surface.segments()[s].nodes;
-    plane_frame(x + 3 * nodes[0], x + 3 * nodes[1], x + 3 * nodes[2], g);
-    // The reach is set by the list build, which follows a change of the
-    // segments.
-    g.reach = s < segment_reach.size() ? segment_reach[s] : 0;
-  }
-
-  void
-  SurfaceContact::plane_frame(const double *a,
-                              const double *b,
-                              const double *c,
-                              SegmentFrame &g)
-  {
-    std::copy_n(a, 3, g.origin);
-    plane_and_duals(a, b, c, g.normal, g.b, g.c);
-  }
-
-  void
-  SurfaceContact::update_frames(const SolidModel      &solid,
-                                const BoundarySurface &surface)
-  {
-    const double *const x = solid.position.begin();
-    frames.resize(surface.segments().size());
-    parallel::apply_to_subranges(
-      std::size_t(0),
-      frames.size(),
-      [&](const std::size_t begin, const std::size_t end)
-      {
-        for (std::size_t s = begin; s < end; ++s)
-          compute_frame(x, surface, s, frames[s]);
-      },
-      std::size_t(1024));
-  }
-
-  void
   SurfaceContact::update_listed_frames(const SolidModel &solid)
   {
     using L                  = lanes::Lanes;
@@ -1492,7 +1498,7 @@ namespace hyfrac
     const std::size_t      n_x
       = solid.position.locally_owned_size()
         + solid.position.get_partitioner()->n_ghost_indices();
-    // Four segments at a time, plane_frame()'s arithmetic lane by lane;
+    // Four segments at a time, segment_frame()'s arithmetic lane by lane;
     // from what index_listed() copied (the surface's segment records
     // are in slot order, scattered in memory): the lists are indexed again
     // whenever the surface changes, so keys, nodes and reaches are current.
@@ -2028,7 +2034,6 @@ namespace hyfrac
     {
       if (!nodes_current)
         gather_node_slaves(solid, true);
-      update_frames(solid, surface);
       build_candidates(
         solid, surface, cloud, with_nodes, state != Search::rebuild);
     }

@@ -209,20 +209,6 @@ namespace hyfrac
       double element_rate; ///< 1 / the segment element's step, 1/s
     };
 
-    /// A segment's frame this step: its plane (a vertex and the unit
-    /// normal, zero for a degenerate triangle or an empty slot), its depth
-    /// limit, and the dual vectors giving the barycentric weights of its
-    /// other two vertices, w = d . (p - a); one record, as the narrow phase
-    /// reads them together.
-    struct SegmentFrame
-    {
-      double origin[3];
-      double normal[3];
-      double reach; ///< the depth limit R (set when the segment is listed)
-      double b[3];
-      double c[3];
-    };
-
     /// A listed segment in one cache line: its plane this step, as the
     /// unit normal n and level n . a (so that a slave p is n . p - level
     /// in front: the first test reads four doubles, not seven; both zero
@@ -241,8 +227,9 @@ namespace hyfrac
       std::uint64_t key;
       unsigned int  nodes[3];
     };
-    /// The dual vectors of a listed segment this step (see SegmentFrame)
-    /// with their levels, w_b = b . p - b . a, w_c likewise: read only for
+    /// The dual vectors of a listed segment this step, which give the
+    /// barycentric weights of its vertices b and c, with their levels:
+    /// w_b = b . p - b . a, w_c likewise; read only for
     /// the slaves behind its plane, four doubles at a time.
     struct alignas(64) ListedDual
     {
@@ -255,23 +242,6 @@ namespace hyfrac
     /// Self contact is on (its mode, and whether the surface has opened).
     bool
     self_contact_on(const BoundarySurface &surface) const;
-    /// The plane and dual vectors of the triangle (@p a, @p b, @p c) into
-    /// @p g (its reach untouched).
-    static void
-    plane_frame(const double *a,
-                const double *b,
-                const double *c,
-                SegmentFrame &g);
-    /// The plane, dual vectors and depth limit of slot @p s at positions
-    /// @p x (no plane for an empty slot).
-    void
-    compute_frame(const double          *x,
-                  const BoundarySurface &surface,
-                  const unsigned int     s,
-                  SegmentFrame          &g) const;
-    /// The frames of every slot (for a build or a patch).
-    void
-    update_frames(const SolidModel &solid, const BoundarySurface &surface);
     /// The listed segments' planes and dual vectors (for the narrow
     /// phase).
     void
@@ -532,10 +502,9 @@ namespace hyfrac
     /// The grid of the last full build, wide enough for the queries of the
     /// patches until the next one, and the slots that took a new segment
     /// since.
-    std::shared_ptr<const SegmentGrid> grid;
-    std::vector<unsigned int>          added;
-    std::vector<double>                segment_reach; ///< per slot
-    std::vector<SegmentFrame> frames; ///< per slot, at builds and patches
+    std::shared_ptr<SegmentGrid> grid;
+    std::vector<unsigned int>    added;
+    std::vector<double>          segment_reach; ///< per slot
     /// The slots some slave lists, in the order the slaves (which are in
     /// mesh order, along a space-filling curve) first list them, so that
     /// the narrow phase reads their frames nearly in sequence; for each
