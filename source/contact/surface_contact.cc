@@ -174,6 +174,27 @@ namespace hyfrac
       return true;
     }
 
+    /// Runs @p work(k) for every k in [0, @p n) on all threads, in ranges
+    /// of at least @p grain: for the loops that write a fresh array first
+    /// (UninitializedVector), so that its page faults are taken on every
+    /// thread.
+    template <typename Work>
+    void
+    for_each_index(const std::size_t n,
+                   const Work       &work,
+                   const std::size_t grain = 4096)
+    {
+      parallel::apply_to_subranges(
+        std::size_t(0),
+        n,
+        [&](const std::size_t begin, const std::size_t end)
+        {
+          for (std::size_t k = begin; k < end; ++k)
+            work(k);
+        },
+        grain);
+    }
+
     /// The size of in_parts()' chunks, and of the parts of the hits whose
     /// contact laws add_forces() works out on all threads.
     constexpr std::size_t chunk_size = 512;
@@ -333,9 +354,9 @@ namespace hyfrac
     /// null): the search radius less the grid's margin, for a query of its
     /// own margin. Their frames are set by update_frames().
     SegmentGrid(const std::vector<unsigned int> &members,
-                const std::vector<double>       &centre,
-                const std::vector<double>       &search,
-                const std::vector<double>       *own_reach = nullptr)
+                const double                    *centre,
+                const double                    *search,
+                const double                    *own_reach = nullptr)
     {
       double largest = 0;
       for (const unsigned int s : members)
@@ -401,9 +422,9 @@ namespace hyfrac
       Level() = default;
 
       Level(const std::vector<unsigned int> &members,
-            const std::vector<double>       &centre,
-            const std::vector<double>       &search,
-            const std::vector<double>       *own_reach)
+            const double                    *centre,
+            const double                    *search,
+            const double                    *own_reach)
       {
         for (unsigned int d = 0; d < 3; ++d)
         {
@@ -414,7 +435,7 @@ namespace hyfrac
         {
           radius = std::max(radius, search[s]);
           if (own_reach)
-            largest_reach = std::max(largest_reach, (*own_reach)[s]);
+            largest_reach = std::max(largest_reach, own_reach[s]);
           for (unsigned int d = 0; d < 3; ++d)
           {
             lower[d] = std::min(lower[d], centre[3 * s + d]);
@@ -434,8 +455,8 @@ namespace hyfrac
           width *= std::cbrt(cells / most);
         for (unsigned int d = 0; d < 3; ++d)
           dims[d] = static_cast<std::size_t>((upper[d] - lower[d]) / width) + 1;
-        const std::size_t        n_cells = dims[0] * dims[1] * dims[2];
-        std::vector<std::size_t> cell_of(members.size());
+        const std::size_t         n_cells = dims[0] * dims[1] * dims[2];
+        std::vector<unsigned int> cell_of(members.size());
         cell_start.assign(n_cells + 1, 0);
         for (std::size_t k = 0; k < members.size(); ++k)
         {
@@ -451,21 +472,31 @@ namespace hyfrac
         // for the query's loads.
         constexpr unsigned int W = lanes::n_lanes;
         entries.resize(members.size());
-        spheres.assign(4 * (members.size() + W),
-                       std::numeric_limits<double>::quiet_NaN());
-        reaches.assign(own_reach ? members.size() + W : 0, 0.0);
         std::vector<unsigned int> fill(cell_start.begin(),
                                        cell_start.end() - 1);
         for (std::size_t k = 0; k < members.size(); ++k)
-        {
-          const unsigned int e = fill[cell_of[k]]++;
-          const unsigned int s = members[k];
-          entries[e]           = s;
-          std::copy_n(&centre[3 * s], 3, &spheres[4 * e]);
-          spheres[4 * e + 3] = search[s] * search[s];
-          if (own_reach)
-            reaches[e] = (*own_reach)[s];
-        }
+          entries[fill[cell_of[k]]++] = members[k];
+        spheres.resize(4 * (members.size() + W));
+        reaches.resize(own_reach ? members.size() + W : 0);
+        for_each_index(members.size() + W,
+                       [&](const std::size_t e)
+                       {
+                         if (e >= members.size())
+                         {
+                           std::fill_n(
+                             &spheres[4 * e],
+                             4,
+                             std::numeric_limits<double>::quiet_NaN());
+                           if (own_reach)
+                             reaches[e] = 0;
+                           return;
+                         }
+                         const unsigned int s = entries[e];
+                         std::copy_n(&centre[3 * s], 3, &spheres[4 * e]);
+                         spheres[4 * e + 3] = search[s] * search[s];
+                         if (own_reach)
+                           reaches[e] = own_reach[s];
+                       });
       }
 
       void
@@ -578,19 +609,19 @@ namespace hyfrac
           std::clamp(c, 0.0, double(dims[d] - 1)));
       }
 
-      double                    lower[3] = {1, 1, 1}, upper[3] = {0, 0, 0};
-      double                    width  = 1;
-      double                    radius = 0; ///< the largest search radius
-      double                    largest_reach = 0; ///< of reaches
-      std::size_t               dims[3]       = {1, 1, 1};
-      std::vector<unsigned int> cell_start, entries;
+      double      lower[3] = {1, 1, 1}, upper[3] = {0, 0, 0};
+      double      width         = 1;
+      double      radius        = 0; ///< the largest search radius
+      double      largest_reach = 0; ///< of reaches
+      std::size_t dims[3]       = {1, 1, 1};
+      UninitializedVector<unsigned int> cell_start, entries;
       /// Per entry: its segment's centre and squared search radius, its
       /// frame, and (if kept) its own reach, the reaches by themselves for
       /// whole-vector loads; neither the frames nor the reaches are
       /// checkpointed (the frames are made again before any query).
-      std::vector<double>       spheres;
-      std::vector<SegmentFrame> frames;
-      std::vector<double>       reaches;
+      UninitializedVector<double>       spheres;
+      UninitializedVector<SegmentFrame> frames;
+      UninitializedVector<double>       reaches;
     };
 
     /// By decreasing radius; none when there is no segment.
@@ -1251,31 +1282,37 @@ namespace hyfrac
     // builds and patches alike. The full build's grid holds every segment
     // as far as a query can need it, the centres having moved half the
     // skin too.
-    std::vector<double> centre(3 * n_slots);
+    UninitializedVector<double> centre(3 * n_slots);
     segment_reach.resize(n_slots, 0.0);
+    for_each_index(n_slots,
+                   [&](const std::size_t s)
+                   {
+                     double c[3] = {0, 0, 0};
+                     if (surface.alive(s))
+                     {
+                       const auto &sg = segments[s];
+                       for (const unsigned int node : sg.nodes)
+                         for (unsigned int d = 0; d < 3; ++d)
+                           c[d] += x[3 * node + d] / 3;
+                       if (fresh[s])
+                       {
+                         double reach = 0;
+                         for (const unsigned int node : sg.nodes)
+                         {
+                           double r2 = 0;
+                           for (unsigned int d = 0; d < 3; ++d)
+                             r2 += std::pow(x[3 * node + d] - c[d], 2);
+                           reach = std::max(reach, std::sqrt(r2));
+                         }
+                         segment_reach[s] = reach;
+                       }
+                     }
+                     std::copy_n(c, 3, &centre[3 * s]);
+                   });
     double size_sum = 0;
     for (std::size_t s = 0; s < n_slots; ++s)
-    {
-      if (!surface.alive(s))
-        continue;
-      const auto &sg = segments[s];
-      double     *c  = &centre[3 * s];
-      for (const unsigned int node : sg.nodes)
-        for (unsigned int d = 0; d < 3; ++d)
-          c[d] += x[3 * node + d] / 3;
-      if (fresh[s])
-      {
-        segment_reach[s] = 0;
-        for (const unsigned int node : sg.nodes)
-        {
-          double r2 = 0;
-          for (unsigned int d = 0; d < 3; ++d)
-            r2 += std::pow(x[3 * node + d] - c[d], 2);
-          segment_reach[s] = std::max(segment_reach[s], std::sqrt(r2));
-        }
-      }
-      size_sum += segment_reach[s];
-    }
+      if (surface.alive(s))
+        size_sum += segment_reach[s];
     if (!patch)
     {
       const double total
@@ -1289,27 +1326,35 @@ namespace hyfrac
     // the debris' fast movers, always twice the skin, so that they may move
     // a whole skin before the lists are built again (moved_too_far); a
     // patch lists them all again.
-    const double        node_margin = patch ? 2 * skin : skin;
-    std::vector<double> search(n_slots);
-    for (std::size_t s = 0; s < n_slots; ++s)
-      search[s] = std::sqrt(2.0) * segment_reach[s] + 2 * skin;
+    const double node_margin = patch ? 2 * skin : skin;
+    // The search radii of a patch's new segments, of the full build's
+    // grid, and the segments' own (the full build's queries).
+    UninitializedVector<double> search(n_slots);
+    for_each_index(n_slots,
+                   [&](const std::size_t s) {
+                     search[s] = std::sqrt(2.0) * segment_reach[s] + 2 * skin;
+                   });
     if (!patch)
     {
       std::vector<unsigned int> live;
-      std::vector<double>       reach(n_slots);
       for (std::size_t s = 0; s < n_slots; ++s)
         if (surface.alive(s))
-        {
           live.push_back(s);
-          reach[s] = std::sqrt(2.0) * segment_reach[s] + 2.5 * skin;
-        }
-      std::vector<double> own_reach(n_slots);
-      for (const unsigned int s : live)
-        own_reach[s] = std::sqrt(2.0) * segment_reach[s];
-      grid = std::make_shared<SegmentGrid>(live, centre, reach, &own_reach);
+      UninitializedVector<double> reach(n_slots), own_reach(n_slots);
+      for_each_index(n_slots,
+                     [&](const std::size_t s)
+                     {
+                       own_reach[s] = std::sqrt(2.0) * segment_reach[s];
+                       reach[s]
+                         = std::sqrt(2.0) * segment_reach[s] + 2.5 * skin;
+                     });
+      grid = std::make_shared<SegmentGrid>(live,
+                                           centre.data(),
+                                           reach.data(),
+                                           own_reach.data());
     }
     // The segments new since the full build, with the patch's reach.
-    SegmentGrid news(added, centre, search);
+    SegmentGrid news(added, centre.data(), search.data());
     // Every segment's frame now, next to its sphere in the grids: the
     // normals and bodies the queries test first (most segments near a
     // slave fail those tests), then its plane and dual vectors. In a
@@ -1322,7 +1367,7 @@ namespace hyfrac
 
     // Node slaves by name, (rank, local index), increasing in the gathered
     // order (particles are always listed again).
-    std::vector<std::uint64_t> ids(n_nodes);
+    UninitializedVector<std::uint64_t> ids(n_nodes);
     for (std::size_t i = 0; i < n_nodes; ++i)
       ids[i] = (std::uint64_t(nodes[i].rank) << 32) | nodes[i].local;
     // Where each slave was in the lists (invalid: new, or its node's
@@ -1413,16 +1458,18 @@ namespace hyfrac
     };
 
     // One pass: each chunk of slaves lists its candidates in slave order
-    // and the chunks join in order (the same lists on any number of
-    // threads); counting then gives each slave's start. A slave that keeps
+    // (the same lists on any number of threads); counting then gives each
+    // slave's start, and each chunk's list goes to its place (no joined
+    // copy of them all first). A slave that keeps
     // its list adds the segments new in this patch; any other is listed
     // against them all (a segment may come twice: no harm).
     struct Entry
     {
       unsigned int slave, segment;
     };
-    std::vector<double>      position(3 * n_slaves);
-    const std::vector<Entry> found = in_order<Entry>(
+    UninitializedVector<double>     position(3 * n_slaves);
+    std::vector<std::vector<Entry>> found;
+    in_parts<Entry>(
       n_slaves,
       [&](const std::size_t   begin,
           const std::size_t   end,
@@ -1449,7 +1496,8 @@ namespace hyfrac
               take(candidates[k]);
           visit(i, news, true, take);
         }
-      });
+      },
+      found);
 
     built               = true;
     patched_since_build = patch;
@@ -1463,29 +1511,39 @@ namespace hyfrac
     slave_ids           = std::move(ids);
     if (!patch)
     {
-      motion_at_check       = solid.motion_bound;
-      displacement_at_check = 0;
-      built_node_position.assign(solid.position.begin(),
-                                 solid.position.begin()
-                                   + 3 * solid.n_owned_nodes());
+      motion_at_check         = solid.motion_bound;
+      displacement_at_check   = 0;
+      const double *const now = solid.position.begin();
+      built_node_position.resize(3 * solid.n_owned_nodes());
+      for_each_index(built_node_position.size(),
+                     [&](const std::size_t k)
+                     { built_node_position[k] = now[k]; });
     }
     built_keys.resize(n_slots);
     built_segment_nodes.resize(3 * n_slots);
-    for (std::size_t s = 0; s < n_slots; ++s)
-    {
-      built_keys[s] = segments[s].key;
-      std::copy_n(segments[s].global_nodes.begin(),
-                  3,
-                  &built_segment_nodes[3 * s]);
-    }
+    for_each_index(n_slots,
+                   [&](const std::size_t s)
+                   {
+                     built_keys[s] = segments[s].key;
+                     std::copy_n(segments[s].global_nodes.begin(),
+                                 3,
+                                 &built_segment_nodes[3 * s]);
+                   });
     candidate_start.assign(n_slaves + 1, 0);
-    for (const Entry &e : found)
-      ++candidate_start[e.slave + 1];
+    for (const auto &part : found)
+      for (const Entry &e : part)
+        ++candidate_start[e.slave + 1];
     for (std::size_t i = 0; i < n_slaves; ++i)
       candidate_start[i + 1] += candidate_start[i];
-    candidates.resize(found.size());
-    for (std::size_t k = 0; k < found.size(); ++k)
-      candidates[k] = found[k].segment;
+    // Chunk k's entries start at its first slave's.
+    candidates.resize(candidate_start.back());
+    each_part(found.size(),
+              [&](const std::size_t k)
+              {
+                unsigned int at = candidate_start[k * chunk_size];
+                for (const Entry &e : found[k])
+                  candidates[at++] = e.segment;
+              });
     index_listed(surface);
   }
 
@@ -1605,7 +1663,11 @@ namespace hyfrac
       frame_start[i + 1]
         = frame_start[i]
           + (candidate_start[i + 1] - candidate_start[i] + W - 1) / W * W;
-    candidate_frame.assign(frame_start.back(), none);
+    // Touched first on all threads, then filled in listing order, which
+    // only one thread can follow.
+    candidate_frame.resize(frame_start.back());
+    for_each_index(candidate_frame.size(),
+                   [&](const std::size_t f) { candidate_frame[f] = none; });
     for (std::size_t i = 0; i < n_slaves; ++i)
       for (unsigned int k = candidate_start[i], f = frame_start[i];
            k < candidate_start[i + 1];
@@ -1619,43 +1681,56 @@ namespace hyfrac
         }
         candidate_frame[f] = j;
       }
-    std::replace(candidate_frame.begin(),
-                 candidate_frame.end(),
-                 none,
-                 static_cast<unsigned int>(listed_slots.size()));
+    const std::size_t n = listed_slots.size();
+    for_each_index(candidate_frame.size(),
+                   [&](const std::size_t f)
+                   {
+                     if (candidate_frame[f] == none)
+                       candidate_frame[f] = n;
+                   });
     // What does not change until the next build or patch. An empty slot
     // keeps no plane; a live one its reach, its plane set every step
-    // (update_listed_frames).
-    const std::size_t n = listed_slots.size();
+    // (update_listed_frames). And the sentinel (find_hits), in whole
+    // blocks (update_listed_frames), each written whole here first, on all
+    // threads.
     listed_rate.resize(n);
-    // And the sentinel (find_hits), in whole blocks (update_listed_frames).
     const std::size_t n_blocks = n / W + 1;
-    listed_planes.assign(W * n_blocks, ListedPlane{});
-    listed_duals.assign(W * n_blocks, ListedDual{});
-    for (std::size_t j = 0; j < n; ++j)
-    {
-      const auto &sg = surface.segments()[listed_slots[j]];
-      std::copy_n(sg.nodes.begin(), 3, listed_planes[j].nodes);
-      listed_rate[j]       = element_rate[sg.element];
-      listed_planes[j].key = sg.key;
-      if (sg.key != BoundarySurface::no_key
-          && listed_slots[j] < segment_reach.size())
-        listed_planes[j].reach = segment_reach[listed_slots[j]];
-    }
-    listed_blocks.assign(n_blocks, ListedBlock{});
-    for (std::size_t block = 0; block < n_blocks; ++block)
-      for (unsigned int l = 0; l < W; ++l)
+    listed_planes.resize(W * n_blocks);
+    listed_duals.resize(W * n_blocks);
+    listed_blocks.resize(n_blocks);
+    const auto &segments = surface.segments();
+    for_each_index(
+      n_blocks,
+      [&](const std::size_t block)
       {
-        const std::size_t j  = W * block + l;
-        ListedBlock      &lb = listed_blocks[block];
-        const bool        live
-          = j < n && listed_planes[j].key != BoundarySurface::no_key;
-        for (unsigned int a = 0; a < 3; ++a)
+        ListedBlock lb;
+        for (unsigned int l = 0; l < W; ++l)
         {
-          lb.node[a][l] = live ? listed_planes[j].nodes[a] : 0;
-          lb.highest    = std::max(lb.highest, lb.node[a][l]);
+          const std::size_t j     = W * block + l;
+          ListedPlane      &plane = listed_planes[j];
+          plane                   = ListedPlane{};
+          listed_duals[j]         = ListedDual{};
+          bool live               = false;
+          if (j < n)
+          {
+            const unsigned int s  = listed_slots[j];
+            const auto        &sg = segments[s];
+            std::copy_n(sg.nodes.begin(), 3, plane.nodes);
+            plane.key      = sg.key;
+            live           = sg.key != BoundarySurface::no_key;
+            listed_rate[j] = live ? element_rate[sg.element] : 0;
+            if (live && s < segment_reach.size())
+              plane.reach = segment_reach[s];
+          }
+          for (unsigned int a = 0; a < 3; ++a)
+          {
+            lb.node[a][l] = live ? plane.nodes[a] : 0;
+            lb.highest    = std::max(lb.highest, lb.node[a][l]);
+          }
         }
-      }
+        listed_blocks[block] = lb;
+      },
+      256);
   }
 
   void

@@ -12,11 +12,11 @@ namespace hyfrac
   /// The concatenation, in rank order, of every rank's @p mine (plain
   /// records, sent as bytes: no serialisation), into @p all: a vector kept
   /// from one call to the next keeps its memory.
-  template <typename T>
+  template <typename T, typename Mine, typename All>
   void
-  all_gather_records(const MPI_Comm        communicator,
-                     const std::vector<T> &mine,
-                     std::vector<T>       &all)
+  all_gather_records(const MPI_Comm              communicator,
+                     const std::vector<T, Mine> &mine,
+                     std::vector<T, All>        &all)
   {
     static_assert(std::is_trivially_copyable_v<T>);
     int n_ranks;

@@ -24,9 +24,9 @@ namespace hyfrac
 
     CheckpointWriter();
 
-    template <typename T>
+    template <typename T, typename Allocator>
     void
-    put(const std::string &name, const std::vector<T> &values)
+    put(const std::string &name, const std::vector<T, Allocator> &values)
     {
       static_assert(std::is_trivially_copyable_v<T>);
       block(name, sizeof(T), values.size(), values.data());
@@ -83,9 +83,9 @@ namespace hyfrac
     /// if it is missing, short, corrupt or of another version.
     explicit CheckpointReader(const std::string &file_name);
 
-    template <typename T>
+    template <typename T, typename Allocator>
     void
-    get(const std::string &name, std::vector<T> &values)
+    get(const std::string &name, std::vector<T, Allocator> &values)
     {
       static_assert(std::is_trivially_copyable_v<T>);
       const auto [count, data] = block(name, sizeof(T));

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <hyfrac/base/parameter_file.h>
+#include <hyfrac/base/uninitialized_vector.h>
 #include <limits>
 #include <memory>
 #include <mpi.h>
@@ -448,7 +449,7 @@ namespace hyfrac
     /// state, 1/s (the penalty's law multiplies by it).
     std::vector<double> element_rate;
 
-    std::vector<NodeSlave> nodes; ///< this step's, in rank order
+    UninitializedVector<NodeSlave> nodes; ///< this step's, in rank order
     /// Under MPI: the surface nodes of each rank at the last full gather
     /// and where each rank's begin in nodes; the own slaves (indices into
     /// solid.surface_nodes) sent to each rank between builds, the slots
@@ -480,25 +481,25 @@ namespace hyfrac
     /// read all three of a node, and the law writes all three. A record
     /// the last step did not write is no contact: the nodes that left
     /// contact need no pass to clear them.
-    std::vector<ContactState> node_state;
+    UninitializedVector<ContactState> node_state;
     /// The add_forces() calls done (since the start or the restart).
     std::uint64_t contact_step = 0;
 
     // The candidate segments of slave i (nodes first, then particles):
     // candidates[candidate_start[i] .. candidate_start[i + 1]).
-    std::vector<unsigned int> candidate_start, candidates;
+    UninitializedVector<unsigned int> candidate_start, candidates;
     /// Each slave's position when its list was built (or built anew in a
     /// patch).
-    std::vector<double> built_position;
+    UninitializedVector<double> built_position;
     /// The node slaves of the lists by (rank, local index), in increasing
     /// order.
-    std::vector<std::uint64_t> slave_ids;
+    UninitializedVector<std::uint64_t> slave_ids;
     /// The owned nodes' positions at the last full build (the segments'
     /// motion).
-    std::vector<double> built_node_position;
+    UninitializedVector<double> built_node_position;
     /// Per segment slot, at the last build or patch: its key and global
     /// nodes (3 per slot).
-    std::vector<std::uint64_t> built_keys, built_segment_nodes;
+    UninitializedVector<std::uint64_t> built_keys, built_segment_nodes;
     /// The grid of the last full build, wide enough for the queries of the
     /// patches until the next one, and the slots that took a new segment
     /// since.
@@ -511,11 +512,12 @@ namespace hyfrac
     /// candidate, its slot's place there (slave i's from frame_start[i], in
     /// whole fours filled up with the sentinel: the last listed plane,
     /// behind which no slave is); and the listed frames.
-    std::vector<unsigned int> listed_slots, frame_start, candidate_frame;
-    std::vector<ListedPlane>  listed_planes;
-    std::vector<ListedDual>   listed_duals;
+    UninitializedVector<unsigned int> listed_slots, frame_start,
+      candidate_frame;
+    UninitializedVector<ListedPlane> listed_planes;
+    UninitializedVector<ListedDual>  listed_duals;
     /// The listed segments' element rates (1 / the element's stable step).
-    std::vector<double> listed_rate;
+    UninitializedVector<double> listed_rate;
     /// The listed segments' nodes four at a time, as update_listed_frames()
     /// gathers them (lane l of block k: listed segment 4 k + l). An empty
     /// slot, the sentinel and the lanes past it read node 0 three times: a
@@ -526,8 +528,8 @@ namespace hyfrac
       unsigned int node[3][4];
       unsigned int highest = 0; ///< of node
     };
-    std::vector<ListedBlock> listed_blocks;
-    bool                     built = false;
+    UninitializedVector<ListedBlock> listed_blocks;
+    bool                             built = false;
     /// Whether the lists were patched since the last full build.
     bool         patched_since_build = false;
     bool         built_nodes         = false;
