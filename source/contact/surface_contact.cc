@@ -349,32 +349,52 @@ namespace hyfrac
         levels[k].load(in, "contact/grid/" + std::to_string(k) + "/");
     }
 
-    /// The segments @p members with their centres (3 per slot) and the
-    /// radii of their search spheres (per slot); @p own_reach (per slot, or
-    /// null): the search radius less the grid's margin, for a query of its
-    /// own margin. Their frames are set by update_frames().
+    /// A segment's search radius sqrt(2) R + margin from its size R (per
+    /// slot); with @p own, its own reach sqrt(2) R is kept too, for a query
+    /// of its own margin. Worked out where they are read: three arrays per
+    /// slot had been fresh memory at the first build.
+    struct Radii
+    {
+      const double *size;
+      double        margin;
+      bool          own;
+
+      double
+      own_reach(const unsigned int s) const
+      {
+        return std::sqrt(2.0) * size[s];
+      }
+      double
+      search(const unsigned int s) const
+      {
+        return std::sqrt(2.0) * size[s] + margin;
+      }
+    };
+
+    /// The segments @p members with their centres (3 per slot) and
+    /// @p radii. Their frames are set by update_frames().
     SegmentGrid(const std::vector<unsigned int> &members,
                 const double                    *centre,
-                const double                    *search,
-                const double                    *own_reach = nullptr)
+                const Radii                     &radii)
     {
       double largest = 0;
       for (const unsigned int s : members)
-        largest = std::max(largest, search[s]);
+        largest = std::max(largest, radii.search(s));
       // Level k: radii in (largest / 2^(k+1), largest / 2^k]; the last
       // takes the rest.
       constexpr unsigned int                 n_levels = 12;
       std::vector<std::vector<unsigned int>> by_level(n_levels);
       for (const unsigned int s : members)
       {
-        unsigned int k = 0;
-        for (double r = largest / 2; k + 1 < n_levels && search[s] <= r; r /= 2)
+        unsigned int k      = 0;
+        const double search = radii.search(s);
+        for (double r = largest / 2; k + 1 < n_levels && search <= r; r /= 2)
           ++k;
         by_level[k].push_back(s);
       }
       for (const auto &level_members : by_level)
         if (!level_members.empty())
-          levels.emplace_back(level_members, centre, search, own_reach);
+          levels.emplace_back(level_members, centre, radii);
     }
 
     /// Each entry's frame from @p fill(s, frame) for its segment s, on all
@@ -423,8 +443,7 @@ namespace hyfrac
 
       Level(const std::vector<unsigned int> &members,
             const double                    *centre,
-            const double                    *search,
-            const double                    *own_reach)
+            const Radii                     &radii)
       {
         for (unsigned int d = 0; d < 3; ++d)
         {
@@ -433,9 +452,9 @@ namespace hyfrac
         }
         for (const unsigned int s : members)
         {
-          radius = std::max(radius, search[s]);
-          if (own_reach)
-            largest_reach = std::max(largest_reach, own_reach[s]);
+          radius = std::max(radius, radii.search(s));
+          if (radii.own)
+            largest_reach = std::max(largest_reach, radii.own_reach(s));
           for (unsigned int d = 0; d < 3; ++d)
           {
             lower[d] = std::min(lower[d], centre[3 * s + d]);
@@ -472,12 +491,15 @@ namespace hyfrac
         // for the query's loads.
         constexpr unsigned int W = lanes::n_lanes;
         entries.resize(members.size());
-        std::vector<unsigned int> fill(cell_start.begin(),
-                                       cell_start.end() - 1);
+        // cell_start[c + 1] as the cursor of cell c, then each start
+        // back in its place.
         for (std::size_t k = 0; k < members.size(); ++k)
-          entries[fill[cell_of[k]]++] = members[k];
+          entries[cell_start[cell_of[k]]++] = members[k];
+        for (std::size_t c = n_cells; c > 0; --c)
+          cell_start[c] = cell_start[c - 1];
+        cell_start[0] = 0;
         spheres.resize(4 * (members.size() + W));
-        reaches.resize(own_reach ? members.size() + W : 0);
+        reaches.resize(radii.own ? members.size() + W : 0);
         for_each_index(members.size() + W,
                        [&](const std::size_t e)
                        {
@@ -487,15 +509,16 @@ namespace hyfrac
                              &spheres[4 * e],
                              4,
                              std::numeric_limits<double>::quiet_NaN());
-                           if (own_reach)
+                           if (radii.own)
                              reaches[e] = 0;
                            return;
                          }
                          const unsigned int s = entries[e];
                          std::copy_n(&centre[3 * s], 3, &spheres[4 * e]);
-                         spheres[4 * e + 3] = search[s] * search[s];
-                         if (own_reach)
-                           reaches[e] = own_reach[s];
+                         const double search = radii.search(s);
+                         spheres[4 * e + 3]  = search * search;
+                         if (radii.own)
+                           reaches[e] = radii.own_reach(s);
                        });
       }
 
@@ -1327,34 +1350,21 @@ namespace hyfrac
     // a whole skin before the lists are built again (moved_too_far); a
     // patch lists them all again.
     const double node_margin = patch ? 2 * skin : skin;
-    // The search radii of a patch's new segments, of the full build's
-    // grid, and the segments' own (the full build's queries).
-    UninitializedVector<double> search(n_slots);
-    for_each_index(n_slots,
-                   [&](const std::size_t s) {
-                     search[s] = std::sqrt(2.0) * segment_reach[s] + 2 * skin;
-                   });
     if (!patch)
     {
       std::vector<unsigned int> live;
       for (std::size_t s = 0; s < n_slots; ++s)
         if (surface.alive(s))
           live.push_back(s);
-      UninitializedVector<double> reach(n_slots), own_reach(n_slots);
-      for_each_index(n_slots,
-                     [&](const std::size_t s)
-                     {
-                       own_reach[s] = std::sqrt(2.0) * segment_reach[s];
-                       reach[s]
-                         = std::sqrt(2.0) * segment_reach[s] + 2.5 * skin;
-                     });
-      grid = std::make_shared<SegmentGrid>(live,
-                                           centre.data(),
-                                           reach.data(),
-                                           own_reach.data());
+      grid = std::make_shared<SegmentGrid>(
+        live,
+        centre.data(),
+        SegmentGrid::Radii{segment_reach.data(), 2.5 * skin, true});
     }
     // The segments new since the full build, with the patch's reach.
-    SegmentGrid news(added, centre.data(), search.data());
+    SegmentGrid news(added,
+                     centre.data(),
+                     SegmentGrid::Radii{segment_reach.data(), 2 * skin, false});
     // Every segment's frame now, next to its sphere in the grids: the
     // normals and bodies the queries test first (most segments near a
     // slave fail those tests), then its plane and dual vectors. In a
@@ -1654,6 +1664,7 @@ namespace hyfrac
     constexpr unsigned int    W    = lanes::n_lanes;
     std::vector<unsigned int> place(surface.segments().size(), none);
     listed_slots.clear();
+    listed_slots.reserve(surface.segments().size());
     // Each slave's list in whole fours for the narrow phase, filled up
     // with the sentinel (the last listed plane, behind which no slave is).
     const std::size_t n_slaves = candidate_start.size() - 1;
