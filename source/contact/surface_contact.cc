@@ -273,17 +273,18 @@ namespace hyfrac
       return all;
     }
 
-    /// A segment's frame at a build or patch: its plane (a vertex and the
-    /// unit normal, zero for a degenerate triangle or an empty slot), the
-    /// dual vectors giving the barycentric weights of its other two
-    /// vertices, w = d . (p - a), and its body; one record, as a query reads
-    /// them together.
+    /// A segment's frame at a build or patch: its plane (its first vertex
+    /// a, by its node, and the unit normal, zero for a degenerate triangle
+    /// or an empty slot), the dual vectors giving the barycentric weights
+    /// of its other two vertices, w = d . (p - a), and its body; one
+    /// record, as a query reads them together. (The vertex by its position
+    /// had been a fifth of the first build's fresh memory in the grid.)
     struct SegmentFrame
     {
-      double       origin[3];
       double       normal[3];
       double       b[3];
       double       c[3];
+      unsigned int vertex;
       unsigned int body;
     };
 
@@ -299,15 +300,16 @@ namespace hyfrac
       if (!surface.alive(s))
       {
         // No plane: never a candidate, never a normal.
-        g      = SegmentFrame{};
-        g.body = numbers::invalid_unsigned_int;
+        g        = SegmentFrame{};
+        g.vertex = 0;
+        g.body   = numbers::invalid_unsigned_int;
         return;
       }
       const auto   &segment = surface.segments()[s];
       const auto   &nodes   = segment.nodes;
       const double *a = x + 3 * nodes[0], *b = x + 3 * nodes[1],
                    *c = x + 3 * nodes[2];
-      std::copy_n(a, 3, g.origin);
+      g.vertex        = nodes[0];
       plane_and_duals(a, b, c, g.normal, g.b, g.c);
       g.body = element_body[segment.element];
     }
@@ -1275,9 +1277,17 @@ namespace hyfrac
         if (had && built_keys[s] == segments[s].key)
           continue;
         if (had)
-          dirty.insert(dirty.end(),
-                       built_segment_nodes.begin() + 3 * s,
-                       built_segment_nodes.begin() + 3 * s + 3);
+        {
+          // The old segment's nodes from its key (4 times its cell's global
+          // index, plus the vertex its face is opposite): the cell is this
+          // rank's, failed or not.
+          const std::uint64_t key = built_keys[s];
+          const unsigned int  e   = solid.global_cells.local_element[key / 4];
+          const unsigned int  k   = key % 4;
+          for (unsigned int v = 1; v < 4; ++v)
+            dirty.push_back(
+              solid.global_node_index(solid.connectivity[e][(k + v) % 4]));
+        }
         if (surface.alive(s))
         {
           fresh[s] = true;
@@ -1443,16 +1453,16 @@ namespace hyfrac
           // Within reach of the narrow phase, with the margin: at
           // most R deep (or in front), on this step's plane of the
           // segment.
-          const double gap = g.normal[0] * (p[0] - g.origin[0])
-                             + g.normal[1] * (p[1] - g.origin[1])
-                             + g.normal[2] * (p[2] - g.origin[2]);
+          const double *const a   = x + 3 * g.vertex;
+          const double        gap = g.normal[0] * (p[0] - a[0])
+                             + g.normal[1] * (p[1] - a[1])
+                             + g.normal[2] * (p[2] - a[2]);
           if (std::abs(gap) > segment_reach[s] + margin)
             return;
           // Nor beside it by more than a quarter of the depth it
           // may reach, once the slave has moved the margin
           // against it.
-          const double q[3]
-            = {p[0] - g.origin[0], p[1] - g.origin[1], p[2] - g.origin[2]};
+          const double q[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
           const double wb   = g.b[0] * q[0] + g.b[1] * q[1] + g.b[2] * q[2];
           const double wc   = g.c[0] * q[0] + g.c[1] * q[1] + g.c[2] * q[2];
           const double w[3] = {1 - wb - wc, wb, wc};
@@ -1530,15 +1540,9 @@ namespace hyfrac
                      { built_node_position[k] = now[k]; });
     }
     built_keys.resize(n_slots);
-    built_segment_nodes.resize(3 * n_slots);
     for_each_index(n_slots,
                    [&](const std::size_t s)
-                   {
-                     built_keys[s] = segments[s].key;
-                     std::copy_n(segments[s].global_nodes.begin(),
-                                 3,
-                                 &built_segment_nodes[3 * s]);
-                   });
+                   { built_keys[s] = segments[s].key; });
     candidate_start.assign(n_slaves + 1, 0);
     for (const auto &part : found)
       for (const Entry &e : part)
@@ -2626,7 +2630,6 @@ namespace hyfrac
     a("contact/slave_ids", self.slave_ids);
     a("contact/built_node_position", self.built_node_position);
     a("contact/built_keys", self.built_keys);
-    a("contact/built_segment_nodes", self.built_segment_nodes);
     a("contact/added", self.added);
     a("contact/segment_reach", self.segment_reach);
   }

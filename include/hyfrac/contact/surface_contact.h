@@ -497,9 +497,9 @@ namespace hyfrac
     /// The owned nodes' positions at the last full build (the segments'
     /// motion).
     UninitializedVector<double> built_node_position;
-    /// Per segment slot, at the last build or patch: its key and global
-    /// nodes (3 per slot).
-    UninitializedVector<std::uint64_t> built_keys, built_segment_nodes;
+    /// Per segment slot, at the last build or patch: its key (which names
+    /// its nodes too).
+    UninitializedVector<std::uint64_t> built_keys;
     /// The grid of the last full build, wide enough for the queries of the
     /// patches until the next one, and the slots that took a new segment
     /// since.
