@@ -648,7 +648,7 @@ namespace hyfrac
   }
 
   void
-  Simulator::integrate()
+  Simulator::integrate_nodes()
   {
     SolidModel  &solid      = *solid_model;
     const double dt_average = 0.5 * (previous_step + next_step);
@@ -673,11 +673,23 @@ namespace hyfrac
     constraints.apply(solid, current_time + 0.5 * next_step);
     solid.move_nodes(next_step);
     solid.update_ghosts();
+  }
+
+  void
+  Simulator::charge_contact_work()
+  {
     if (boundary_surface)
-      surface_contact.charge_work(
-        solid, debris_cloud ? &debris_cloud->cloud() : nullptr, dt_average);
+      surface_contact.charge_work(*solid_model,
+                                  debris_cloud ? &debris_cloud->cloud()
+                                               : nullptr,
+                                  0.5 * (previous_step + next_step));
+  }
+
+  void
+  Simulator::finish_step()
+  {
     if (debris_cloud)
-      debris_cloud->integrate(dt_average, next_step);
+      debris_cloud->integrate(0.5 * (previous_step + next_step), next_step);
 
     current_time += next_step;
     previous_step = next_step;
@@ -1194,7 +1206,16 @@ namespace hyfrac
       return false;
     {
       const Part part(timer, "integration");
-      integrate();
+      integrate_nodes();
+    }
+    // Contact's share of the step includes the charging of its work.
+    {
+      const Part part(timer, "surface contact");
+      charge_contact_work();
+    }
+    {
+      const Part part(timer, "integration");
+      finish_step();
     }
     print_progress(false);
     return true;

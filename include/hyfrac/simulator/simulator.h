@@ -180,8 +180,16 @@ namespace hyfrac
     add_surface_contact_forces();
     void
     add_ground_forces();
+    /// The nodes' velocities and positions of the step (equation 1).
     void
-    integrate();
+    integrate_nodes();
+    /// The contact's friction and damping work, once the nodes' velocities
+    /// are known and before the particles move.
+    void
+    charge_contact_work();
+    /// The particles' motion, the clock and the energy check.
+    void
+    finish_step();
     void
     fail_and_convert();
 
