@@ -7,7 +7,8 @@
 # issue names, 100,000 intact tetrahedra and 50,021 slave nodes and
 # particles: the full-model stack under a debris cloud that keeps it pressed
 # (prm/benchmarks/contact_cloud.prm). Prints hyfrac's step breakdown per
-# run; "surface contact" is the search and the forces. Each case runs ROUNDS
+# run; "surface contact" is the search, the forces and the charge of their
+# work (timed as integration before session 23). Each case runs ROUNDS
 # times (default 3; the development VM's speed moves by 20 % between runs)
 # and ends with the median contact share. PASSES=one runs every scene with
 # Contact/Passes = one instead of the default two.
