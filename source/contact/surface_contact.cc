@@ -205,15 +205,7 @@ namespace hyfrac
     void
     each_part(const std::size_t n, const Work &work)
     {
-      parallel::apply_to_subranges(
-        std::size_t(0),
-        n,
-        [&](const std::size_t begin, const std::size_t end)
-        {
-          for (std::size_t k = begin; k < end; ++k)
-            work(k);
-        },
-        std::size_t(1));
+      for_each_index(n, work, 1);
     }
 
     /// Runs @p work(begin, end, out) over fixed chunks of [0, n) on all
@@ -300,9 +292,8 @@ namespace hyfrac
       if (!surface.alive(s))
       {
         // No plane: never a candidate, never a normal.
-        g        = SegmentFrame{};
-        g.vertex = 0;
-        g.body   = numbers::invalid_unsigned_int;
+        g      = SegmentFrame{};
+        g.body = numbers::invalid_unsigned_int;
         return;
       }
       const auto   &segment = surface.segments()[s];
@@ -411,15 +402,10 @@ namespace hyfrac
       for (Level &level : levels)
       {
         level.frames.resize(level.entries.size());
-        parallel::apply_to_subranges(
-          std::size_t(0),
+        for_each_index(
           level.entries.size(),
-          [&](const std::size_t begin, const std::size_t end)
-          {
-            for (std::size_t e = begin; e < end; ++e)
-              fill(level.entries[e], level.frames[e]);
-          },
-          std::size_t(1024));
+          [&](const std::size_t e) { fill(level.entries[e], level.frames[e]); },
+          1024);
       }
     }
 
