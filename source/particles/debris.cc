@@ -716,6 +716,7 @@ namespace hyfrac
     a("debris/gravity_now", self.gravity_now);
     a("debris/lower", self.lower);
     a("debris/upper", self.upper);
+    MolecularDynamics::transfer_lists(a, self.md);
   }
 
   void
@@ -728,9 +729,11 @@ namespace hyfrac
   Debris::load(CheckpointReader &in)
   {
     transfer(in, *this);
-    md.invalidate();
     // Each rank holds its own particles again: the slabs and ghosts are
-    // found anew at the next step.
+    // found anew at the next step, and the lists, which list the ghosts
+    // too, with them. One cloud for all goes on with its lists.
+    if (distributed())
+      md.invalidate();
     exchange_stale = true;
   }
 } // namespace hyfrac

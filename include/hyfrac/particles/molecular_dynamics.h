@@ -123,6 +123,16 @@ namespace hyfrac
       return lists;
     }
 
+    /// The neighbour lists and whether every pressure is released, into or
+    /// out of a checkpoint (see NeighbourList::transfer).
+    template <typename Archive, typename Self>
+    static void
+    transfer_lists(Archive &archive, Self &self)
+    {
+      NeighbourList::transfer(archive, self.lists, "debris/lists/");
+      archive("debris/pressures_released", self.released);
+    }
+
     /// A particle as the pair loop reads it: x, y, z, r, K, p, V, padding;
     /// one cache line, aligned to one, so that a neighbour costs one line
     /// fetch, not two.

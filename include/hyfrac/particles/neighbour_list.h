@@ -2,6 +2,7 @@
 #define hyfrac_particles_neighbour_list_h
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 namespace hyfrac
@@ -78,6 +79,25 @@ namespace hyfrac
     n_builds() const
     {
       return builds;
+    }
+
+    /// The lists as they are, into or out of a checkpoint (blocks named
+    /// from @p prefix): a resumed run goes on with the pairs in the order
+    /// the uninterrupted run sums them, and rebuilds them when it would.
+    /// Lists built anew at the restart had summed the pairs in another
+    /// order, and the fracture scene's chaos grew that rounding past 1e-9
+    /// within a few frames (tests/restart.sh, stopped at steps 238-246).
+    template <typename Archive, typename Self>
+    static void
+    transfer(Archive &archive, Self &self, const std::string &prefix)
+    {
+      archive(prefix + "offset", self.offset);
+      archive(prefix + "entries", self.entries);
+      archive(prefix + "built_at", self.built_at);
+      archive(prefix + "order", self.sorted);
+      archive(prefix + "half_skin2", self.half_skin2);
+      archive(prefix + "valid", self.valid);
+      archive(prefix + "builds", self.builds);
     }
 
   private:
