@@ -615,9 +615,7 @@ namespace hyfrac
     // The particles' total force starts from their interaction forces,
     // with gravity and the ground.
     if (debris_cloud)
-      debris_cloud->add_external_forces(gravity,
-                                        ground,
-                                        0.5 * (previous_step + next_step));
+      debris_cloud->add_external_forces(gravity, ground, average_step());
     if (gravity.norm() == 0)
       return;
     SolidModel &solid = *solid_model;
@@ -636,7 +634,7 @@ namespace hyfrac
                                               : nullptr,
                                  debris_cloud && debris_cloud->distributed(),
                                  previous_step,
-                                 0.5 * (previous_step + next_step));
+                                 average_step());
   }
 
   void
@@ -644,14 +642,14 @@ namespace hyfrac
   {
     // Last for the nodes: the ground's friction is computed from the total
     // force.
-    ground.add_forces(*solid_model, 0.5 * (previous_step + next_step));
+    ground.add_forces(*solid_model, average_step());
   }
 
   void
   Simulator::integrate_nodes()
   {
     SolidModel  &solid      = *solid_model;
-    const double dt_average = 0.5 * (previous_step + next_step);
+    const double dt_average = average_step();
     constraints.store_old_velocities(solid);
     double *const       v      = solid.velocity.begin();
     const double *const f      = solid.force.begin();
@@ -682,14 +680,14 @@ namespace hyfrac
       surface_contact.charge_work(*solid_model,
                                   debris_cloud ? &debris_cloud->cloud()
                                                : nullptr,
-                                  0.5 * (previous_step + next_step));
+                                  average_step());
   }
 
   void
   Simulator::finish_step()
   {
     if (debris_cloud)
-      debris_cloud->integrate(0.5 * (previous_step + next_step), next_step);
+      debris_cloud->integrate(average_step(), next_step);
 
     current_time += next_step;
     previous_step = next_step;
@@ -925,7 +923,7 @@ namespace hyfrac
     // an interpolated v_n: the high-frequency modes near the stability limit
     // would otherwise show as a spurious energy error. The update to
     // v_{n+1/2} is predicted without the velocity constraints.
-    const double step    = 0.5 * (previous_step + next_step);
+    const double step    = average_step();
     double       kinetic = 0, gravity_work = 0;
     for (unsigned int i = 0; i < 3 * solid.n_owned_nodes(); ++i)
     {

@@ -195,6 +195,13 @@ namespace hyfrac
 
     double
     next_time_step(const double stable_step) const;
+    /// The step of the velocity update between the last step and the next
+    /// (the leapfrog's half steps on either side of the positions).
+    double
+    average_step() const
+    {
+      return 0.5 * (previous_step + next_step);
+    }
     /// Writes a checkpoint if one is due or a signal asked to stop; false
     /// if the run must stop.
     bool
