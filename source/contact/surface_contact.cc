@@ -22,6 +22,17 @@ namespace hyfrac
   {
     constexpr std::uint64_t no_segment = ParticleCloud::no_surface;
 
+    /// How far ahead the narrow phase asks for the memory it reads through
+    /// indices, which no hardware prefetcher can follow: the listed frames
+    /// of the slave this many slaves on, and the node positions and the
+    /// frames' lines of the segment blocks this many blocks on. The lines
+    /// are in cache when their turn comes, the element kernel's sweep
+    /// having evicted them since the last step. Eight, measured on the
+    /// debris-cloud benchmark against 1, 2, 4 and 16 (doc/performance.md,
+    /// session 24).
+    constexpr unsigned int slaves_ahead = 8;
+    constexpr unsigned int blocks_ahead = 8;
+
     /// Where a slave lies against a segment: its signed distance from the
     /// plane (< 0 behind), its distance in the plane beside the triangle
     /// ("lateral": 0 over it), and the barycentric weights of the closest
@@ -1630,7 +1641,24 @@ namespace hyfrac
         {
           const std::size_t first = 2 * pair;
           const bool        both  = first + 1 < n_blocks;
-          L                 corner[2][3][3], normal[2][3], b[2][3], c[2][3];
+          // The pair of blocks_ahead blocks on: its nodes' positions, and
+          // its frames' lines to be written (each written in part, so read
+          // first).
+          if (first + blocks_ahead + 1 < n_blocks)
+            for (std::size_t k = first + blocks_ahead;
+                 k < first + blocks_ahead + 2;
+                 ++k)
+            {
+              for (unsigned int a = 0; a < 3; ++a)
+                for (unsigned int l = 0; l < W; ++l)
+                  __builtin_prefetch(x + 3 * listed_blocks[k].node[a][l]);
+              for (unsigned int l = 0; l < W; ++l)
+              {
+                __builtin_prefetch(&listed_planes[W * k + l], 1);
+                __builtin_prefetch(&listed_duals[W * k + l], 1);
+              }
+            }
+          L corner[2][3][3], normal[2][3], b[2][3], c[2][3];
           load(first, corner[0]);
           if (both)
             load(first + 1, corner[1]);
@@ -1841,6 +1869,14 @@ namespace hyfrac
       {
         for (std::size_t i = begin; i < end; ++i)
         {
+          if (i + slaves_ahead < end)
+            for (unsigned int k = starts[i + slaves_ahead];
+                 k < starts[i + slaves_ahead + 1];
+                 ++k)
+            {
+              __builtin_prefetch(planes + frames[k]);
+              __builtin_prefetch(duals + frames[k]);
+            }
           if (starts[i] == starts[i + 1])
             continue;
           const double *p = slaves.position(i);
