@@ -1642,8 +1642,8 @@ namespace hyfrac
           const std::size_t first = 2 * pair;
           const bool        both  = first + 1 < n_blocks;
           // The pair of blocks_ahead blocks on: its nodes' positions, and
-          // its frames' lines to be written (each written in part, so read
-          // first).
+          // its frames' lines to be written (32 bytes at a time, so each
+          // line is read first).
           if (first + blocks_ahead + 1 < n_blocks)
             for (std::size_t k = first + blocks_ahead;
                  k < first + blocks_ahead + 2;
