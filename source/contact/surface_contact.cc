@@ -210,6 +210,13 @@ namespace hyfrac
     /// contact laws add_forces() works out on all threads.
     constexpr std::size_t chunk_size = 512;
 
+    /// The number of in_parts()' chunks of @p n items.
+    constexpr std::size_t
+    n_chunks(const std::size_t n)
+    {
+      return (n + chunk_size - 1) / chunk_size;
+    }
+
     /// Runs @p work(k) for every k in [0, @p n) on all threads, one part
     /// per task.
     template <typename Work>
@@ -230,10 +237,9 @@ namespace hyfrac
              const Work                     &work,
              std::vector<std::vector<Item>> &parts)
     {
-      constexpr std::size_t chunk    = chunk_size;
-      const std::size_t     n_chunks = (n + chunk - 1) / chunk;
-      parts.resize(n_chunks);
-      each_part(n_chunks,
+      constexpr std::size_t chunk = chunk_size;
+      parts.resize(n_chunks(n));
+      each_part(parts.size(),
                 [&](const std::size_t k)
                 {
                   parts[k].clear();
@@ -1845,7 +1851,8 @@ namespace hyfrac
   void
   SurfaceContact::find_hits(const SolidModel    &solid,
                             const ParticleCloud *cloud,
-                            const double         previous_step)
+                            const double         previous_step,
+                            const ChunkHits     *found)
   {
     const double *const x        = solid.position.begin();
     const double *const v        = solid.velocity.begin();
@@ -2094,6 +2101,8 @@ namespace hyfrac
           const double last_gap = last.key == no_segment ? 0.0 : last.gap;
           hit.offset            = std::min(0.0, previous_gap - last_gap);
         }
+        if (found)
+          (*found)(begin / chunk_size, out);
       },
       hit_parts);
   }
@@ -2156,50 +2165,6 @@ namespace hyfrac
     if (frame_start.size() != candidate_start.size()) // after a restart
       index_listed(surface);
     update_listed_frames(solid);
-    find_hits(solid, cloud, previous_step);
-    if (n_ranks > 1)
-    {
-      // Every rank sees every hit and keeps, per slave, the nearest one
-      // (ties: the smaller key): the same choice everywhere.
-      join(hit_parts, own_hits);
-      all_gather_records(solid.communicator, own_hits, gathered_hits);
-      // Each rank's hits come in slave order (one per slave at most): the
-      // gathered list is a few sorted runs, merged here (sorting the
-      // hit records had been 4.5 % of a 2-rank contact scene's run).
-      std::vector<std::size_t> head, end;
-      for (std::size_t k = 0; k < gathered_hits.size(); ++k)
-        if (k == 0 || gathered_hits[k].slave <= gathered_hits[k - 1].slave)
-        {
-          if (k > 0)
-            end.push_back(k);
-          head.push_back(k);
-        }
-      end.push_back(gathered_hits.size());
-      const auto before = [](const Hit &a, const Hit &b)
-      {
-        if (a.slave != b.slave)
-          return a.slave < b.slave;
-        if (a.distance2 != b.distance2)
-          return a.distance2 < b.distance2;
-        return a.key < b.key;
-      };
-      hits.clear();
-      while (true)
-      {
-        std::size_t best = head.size();
-        for (std::size_t r = 0; r < head.size(); ++r)
-          if (head[r] < end[r]
-              && (best == head.size()
-                  || before(gathered_hits[head[r]], gathered_hits[head[best]])))
-            best = r;
-        if (best == head.size())
-          break;
-        const Hit &h = gathered_hits[head[best]++];
-        if (hits.empty() || hits.back().slave != h.slave)
-          hits.push_back(h);
-      }
-    }
-
     const bool         parallel_run = n_ranks > 1;
     SolidModel::Vector reactions;
     if (parallel_run)
@@ -2240,10 +2205,16 @@ namespace hyfrac
       bool        gathered;
       std::size_t begin, end;
     };
-    const auto side_of
-      = [](const SlaveView &slaves, const OwnParticles &own, const Hit &h)
+    // Written field by field into its lane's record, where the law reads
+    // it: a Side made on the stack and copied there had been loaded as one
+    // vector right after its narrow stores, a load that waits for them and
+    // every older store to drain (the law's hottest instruction, 80 % of
+    // its samples on two threads).
+    const auto set_side = [](const SlaveView    &slaves,
+                             const OwnParticles &own,
+                             const Hit          &h,
+                             Side               &side)
     {
-      Side side;
       side.is_node      = slaves.is_node(h.slave);
       side.j            = h.slave - slaves.n_nodes;
       side.local        = side.is_node ? slaves.owned_local(h.slave) : none;
@@ -2252,7 +2223,6 @@ namespace hyfrac
       side.here = side.is_node ? side.local != none
                                : !own.gathered || side.own_particle;
       side.vs   = slaves.velocity(h.slave);
-      return side;
     };
     // What the passes below read, in the locals of each part: through the
     // members and captures, every pointer had been loaded again at every
@@ -2314,8 +2284,10 @@ namespace hyfrac
         unsigned int n_lanes = 0;
         for (; n < n_hits && n_lanes < W; ++n)
         {
-          const Hit &h    = first[n];
-          const Side side = side_of(slaves, own, h);
+          const Hit &h = first[n];
+          // Kept only if pressed: the next hit may take the lane.
+          Side &side = lane_side[n_lanes];
+          set_side(slaves, own, h, side);
           if (!side.here && h.rank != here_rank)
             continue;
           const std::size_t j      = side.j;
@@ -2325,8 +2297,9 @@ namespace hyfrac
           {
             if (side.local != none)
             {
-              // One hit per slave: any part may write its state (every
-              // hit read the last states in find_hits()). Field by field:
+              // One hit per slave: any part may write its state (its hit
+              // read the last one in find_hits(), before the part's law,
+              // and no other reads it). Field by field:
               // an aggregate built on the stack and copied had stalled on
               // store forwarding (11 % of this loop's samples).
               ContactState &state = states[side.local];
@@ -2346,7 +2319,6 @@ namespace hyfrac
             continue;
           const unsigned int l = n_lanes++;
           lane_hit[l]          = &h;
-          lane_side[l]         = side;
           lane_vs[l]           = side.vs;
           lane_law[l]          = side.is_node ? &node_law : &particle_law;
         }
@@ -2477,25 +2449,75 @@ namespace hyfrac
       out.max_penetration = max_penetration;
       out.normal_force    = normal_force;
     };
-    // On one rank the hits are this rank's, in their chunks in order
-    // (joining them would copy every hit record once more).
-    constexpr std::size_t chunk = chunk_size;
-    const std::size_t     n_parts
-      = n_ranks > 1 ? (hits.size() + chunk - 1) / chunk : hit_parts.size();
-    applied_parts.resize(n_parts);
-    each_part(n_parts,
-              [&](const std::size_t k)
-              {
-                if (n_ranks > 1)
+    if (n_ranks > 1)
+    {
+      find_hits(solid, cloud, previous_step, nullptr);
+      // Every rank sees every hit and keeps, per slave, the nearest one
+      // (ties: the smaller key): the same choice everywhere.
+      join(hit_parts, own_hits);
+      all_gather_records(solid.communicator, own_hits, gathered_hits);
+      // Each rank's hits come in slave order (one per slave at most): the
+      // gathered list is a few sorted runs, merged here (sorting the
+      // hit records had been 4.5 % of a 2-rank contact scene's run).
+      std::vector<std::size_t> head, end;
+      for (std::size_t k = 0; k < gathered_hits.size(); ++k)
+        if (k == 0 || gathered_hits[k].slave <= gathered_hits[k - 1].slave)
+        {
+          if (k > 0)
+            end.push_back(k);
+          head.push_back(k);
+        }
+      end.push_back(gathered_hits.size());
+      const auto before = [](const Hit &a, const Hit &b)
+      {
+        if (a.slave != b.slave)
+          return a.slave < b.slave;
+        if (a.distance2 != b.distance2)
+          return a.distance2 < b.distance2;
+        return a.key < b.key;
+      };
+      hits.clear();
+      while (true)
+      {
+        std::size_t best = head.size();
+        for (std::size_t r = 0; r < head.size(); ++r)
+          if (head[r] < end[r]
+              && (best == head.size()
+                  || before(gathered_hits[head[r]], gathered_hits[head[best]])))
+            best = r;
+        if (best == head.size())
+          break;
+        const Hit &h = gathered_hits[head[best]++];
+        if (hits.empty() || hits.back().slave != h.slave)
+          hits.push_back(h);
+      }
+      constexpr std::size_t chunk   = chunk_size;
+      const std::size_t     n_parts = n_chunks(hits.size());
+      applied_parts.resize(n_parts);
+      each_part(n_parts,
+                [&](const std::size_t k)
+                {
                   law_of_part(hits.data() + k * chunk,
                               std::min(hits.size(), (k + 1) * chunk)
                                 - k * chunk,
                               applied_parts[k]);
-                else
-                  law_of_part(hit_parts[k].data(),
-                              hit_parts[k].size(),
-                              applied_parts[k]);
-              });
+                });
+    }
+    else
+    {
+      // On one rank the hits are this rank's: each chunk's law as soon as
+      // they are found, on the same thread, while they are in its cache
+      // (after a pass over all of them, the law had read them back from
+      // memory, and on two threads half of them from the other core's
+      // cache: it had been slower on two threads than on one). A chunk's
+      // law writes the contact states of its own slaves only, which
+      // find_hits() has read by then.
+      applied_parts.resize(n_chunks(candidate_start.size() - 1));
+      const ChunkHits law
+        = [&](const std::size_t k, const std::vector<Hit> &part)
+      { law_of_part(part.data(), part.size(), applied_parts[k]); };
+      find_hits(solid, cloud, previous_step, &law);
+    }
     for (const AppliedPart &part : applied_parts)
     {
       mine.spring_energy += part.spring_energy;

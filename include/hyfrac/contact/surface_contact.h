@@ -2,6 +2,7 @@
 #define hyfrac_contact_surface_contact_h
 
 #include <cstdint>
+#include <functional>
 #include <hyfrac/base/parameter_file.h>
 #include <hyfrac/base/uninitialized_vector.h>
 #include <limits>
@@ -321,12 +322,18 @@ namespace hyfrac
                    const unsigned int first,
                    const unsigned int last,
                    Nearest           &best) const;
+    /// What is done with chunk k's hits (of slaves k * chunk to (k + 1)
+    /// chunk) on the thread that found them.
+    using ChunkHits
+      = std::function<void(std::size_t, const std::vector<Hit> &)>;
     /// This rank's hits this step, one per slave in contact, in slave
-    /// order, by chunks of slaves (hit_parts).
+    /// order, by chunks of slaves (hit_parts); each chunk's to @p found
+    /// (may be null) as soon as they are found.
     void
                                   find_hits(const SolidModel    &solid,
                                             const ParticleCloud *cloud,
-                                            const double         previous_step);
+                                            const double         previous_step,
+                                            const ChunkHits     *found);
     std::vector<std::vector<Hit>> hit_parts;
     /// Under MPI: this rank's hits joined, every rank's gathered, and the
     /// nearest per slave of those (the same on every rank).
