@@ -2525,47 +2525,32 @@ namespace hyfrac
         = std::max(mine.max_penetration, part.max_penetration);
       mine.normal_force += part.normal_force;
     }
-    // The forces on the nodes, in hit order, on all threads: each takes a
-    // range of the nodes and adds, reading every contact, what falls in
-    // it. A node's terms are added in the same order by any number of
-    // threads (in one loop on one thread, this had been a tenth of the
-    // contact's time on two).
-    double *const     slave_f = solid.force.begin();
-    const std::size_t n_local
-      = solid.force.locally_owned_size()
-        + solid.force.get_partitioner()->n_ghost_indices();
-    const std::size_t  n_nodes  = n_local / 3;
-    const unsigned int n_ranges = MultithreadInfo::n_threads();
-    parallel::apply_to_subranges(
-      0U,
-      n_ranges,
-      [&](const unsigned int first_range, const unsigned int end_range)
+    // The forces on the nodes, in hit order, in one loop: a node's terms
+    // are added in the same order on any number of threads. (Split by
+    // ranges of the nodes over the threads, every thread had read every
+    // record, which took as long as one loop, and the law's writes to the
+    // records at the next step had waited on the other core's copies: 40
+    // ms of the debris cloud's 300 steps on two threads, session 25.)
+    double *const slave_f = solid.force.begin();
+    for (const AppliedPart &part : applied_parts)
+      for (const Applied &a : part.applied)
       {
-        const std::size_t lo = n_nodes * first_range / n_ranges;
-        const std::size_t hi = n_nodes * end_range / n_ranges;
-        for (const AppliedPart &part : applied_parts)
-          for (const Applied &a : part.applied)
-          {
-            if (a.slave_node != none && a.slave_node >= lo && a.slave_node < hi)
-              for (unsigned int d = 0; d < 3; ++d)
-                slave_f[3 * a.slave_node + d] += a.force[d];
-            if (!a.segment_here)
-              continue;
-            // Read once: a store through f might alias the record for all
-            // the compiler knows.
-            const double force[3] = {a.force[0], a.force[1], a.force[2]};
-            for (unsigned int n = 0; n < 3; ++n)
-            {
-              if (a.nodes[n] < lo || a.nodes[n] >= hi)
-                continue;
-              double *const node_force = f + 3 * a.nodes[n];
-              const double  weight     = a.weights[n];
-              for (unsigned int d = 0; d < 3; ++d)
-                node_force[d] -= weight * force[d];
-            }
-          }
-      },
-      1U);
+        if (a.slave_node != none)
+          for (unsigned int d = 0; d < 3; ++d)
+            slave_f[3 * a.slave_node + d] += a.force[d];
+        if (!a.segment_here)
+          continue;
+        // Read once: a store through f might alias the record for all the
+        // compiler knows.
+        const double force[3] = {a.force[0], a.force[1], a.force[2]};
+        for (unsigned int n = 0; n < 3; ++n)
+        {
+          double *const node_force = f + 3 * a.nodes[n];
+          const double  weight     = a.weights[n];
+          for (unsigned int d = 0; d < 3; ++d)
+            node_force[d] -= weight * force[d];
+        }
+      }
     ++contact_step; // the states written are the last step's now
     if (cloud)
     {
