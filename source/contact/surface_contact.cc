@@ -2048,13 +2048,15 @@ namespace hyfrac
             hit.normal[a]  = plane.normal[a];
             hit.nodes[a]   = plane.nodes[a];
           }
-          hit.element_rate = rates[best.at];
+          hit.listed = best.at;
         }
-        // The contact points' masses and velocities, and where the slaves
-        // were against their planes, in a loop of their own: the masses
-        // are cold at every step (the element kernel's sweep has passed
-        // since), and a slave's search held so many instructions that its
-        // reads of them had been the only ones in flight.
+        // The contact points' masses and velocities, the segments' element
+        // rates, and where the slaves were against their planes, in a loop
+        // of their own: the masses and rates are cold at every step (the
+        // element kernel's sweep has passed since), and a slave's search
+        // held so many instructions that its reads of them had been the
+        // only ones in flight (the rate's, read in the search, had stalled
+        // it: 15 ms of the debris cloud's 300 steps on one thread).
         for (Hit &hit : out)
         {
           const std::size_t i            = hit.slave;
@@ -2068,6 +2070,7 @@ namespace hyfrac
           }
           // The reduced mass of the slave and the contact point.
           hit.reduced_mass = 1 / (1 / slaves.mass(i) + inverse_mass);
+          hit.element_rate = rates[hit.listed];
           std::copy_n(velocity, 3, hit.point_velocity);
           // The depth the penalty ignores (the slave's state of the last
           // step is read here, where the hit's own fields are in cache,

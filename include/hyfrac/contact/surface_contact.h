@@ -197,6 +197,8 @@ namespace hyfrac
       unsigned int slave;
       unsigned int nodes[3]; ///< the segment's, on its rank
       unsigned int rank;
+      /// The segment's place in the listed frames (in what was padding).
+      unsigned int listed;
       /// The depth the penalty ignores (<= 0), from the slave's last step.
       double        offset;
       std::uint64_t key;
