@@ -324,8 +324,8 @@ namespace hyfrac
                    const unsigned int first,
                    const unsigned int last,
                    Nearest           &best) const;
-    /// What is done with chunk k's hits (of slaves k * chunk to (k + 1)
-    /// chunk) on the thread that found them.
+    /// What is done with the hits of chunk k of the slaves (k times the
+    /// chunk size on), on the thread that found them.
     using ChunkHits
       = std::function<void(std::size_t, const std::vector<Hit> &)>;
     /// This rank's hits this step, one per slave in contact, in slave
