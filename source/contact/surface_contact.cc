@@ -1,7 +1,6 @@
 #include <algorithm>
 #include <cmath>
 #include <deal.II/base/mpi.h>
-#include <deal.II/base/multithread_info.h>
 #include <deal.II/base/parallel.h>
 #include <hyfrac/base/all_gather.h>
 #include <hyfrac/base/checkpoint_archive.h>
@@ -2111,6 +2110,48 @@ namespace hyfrac
   }
 
   void
+  SurfaceContact::nearest_hits_of_all_ranks(const MPI_Comm communicator)
+  {
+    join(hit_parts, own_hits);
+    all_gather_records(communicator, own_hits, gathered_hits);
+    // Each rank's hits come in slave order (one per slave at most): the
+    // gathered list is a few sorted runs, merged here (sorting the
+    // hit records had been 4.5 % of a 2-rank contact scene's run).
+    std::vector<std::size_t> head, end;
+    for (std::size_t k = 0; k < gathered_hits.size(); ++k)
+      if (k == 0 || gathered_hits[k].slave <= gathered_hits[k - 1].slave)
+      {
+        if (k > 0)
+          end.push_back(k);
+        head.push_back(k);
+      }
+    end.push_back(gathered_hits.size());
+    const auto before = [](const Hit &a, const Hit &b)
+    {
+      if (a.slave != b.slave)
+        return a.slave < b.slave;
+      if (a.distance2 != b.distance2)
+        return a.distance2 < b.distance2;
+      return a.key < b.key;
+    };
+    hits.clear();
+    while (true)
+    {
+      std::size_t best = head.size();
+      for (std::size_t r = 0; r < head.size(); ++r)
+        if (head[r] < end[r]
+            && (best == head.size()
+                || before(gathered_hits[head[r]], gathered_hits[head[best]])))
+          best = r;
+      if (best == head.size())
+        break;
+      const Hit &h = gathered_hits[head[best]++];
+      if (hits.empty() || hits.back().slave != h.slave)
+        hits.push_back(h);
+    }
+  }
+
+  void
   SurfaceContact::add_forces(SolidModel            &solid,
                              const BoundarySurface &surface,
                              ParticleCloud         *local_cloud,
@@ -2455,45 +2496,7 @@ namespace hyfrac
     if (n_ranks > 1)
     {
       find_hits(solid, cloud, previous_step, nullptr);
-      // Every rank sees every hit and keeps, per slave, the nearest one
-      // (ties: the smaller key): the same choice everywhere.
-      join(hit_parts, own_hits);
-      all_gather_records(solid.communicator, own_hits, gathered_hits);
-      // Each rank's hits come in slave order (one per slave at most): the
-      // gathered list is a few sorted runs, merged here (sorting the
-      // hit records had been 4.5 % of a 2-rank contact scene's run).
-      std::vector<std::size_t> head, end;
-      for (std::size_t k = 0; k < gathered_hits.size(); ++k)
-        if (k == 0 || gathered_hits[k].slave <= gathered_hits[k - 1].slave)
-        {
-          if (k > 0)
-            end.push_back(k);
-          head.push_back(k);
-        }
-      end.push_back(gathered_hits.size());
-      const auto before = [](const Hit &a, const Hit &b)
-      {
-        if (a.slave != b.slave)
-          return a.slave < b.slave;
-        if (a.distance2 != b.distance2)
-          return a.distance2 < b.distance2;
-        return a.key < b.key;
-      };
-      hits.clear();
-      while (true)
-      {
-        std::size_t best = head.size();
-        for (std::size_t r = 0; r < head.size(); ++r)
-          if (head[r] < end[r]
-              && (best == head.size()
-                  || before(gathered_hits[head[r]], gathered_hits[head[best]])))
-            best = r;
-        if (best == head.size())
-          break;
-        const Hit &h = gathered_hits[head[best]++];
-        if (hits.empty() || hits.back().slave != h.slave)
-          hits.push_back(h);
-      }
+      nearest_hits_of_all_ranks(solid.communicator);
       constexpr std::size_t chunk   = chunk_size;
       const std::size_t     n_parts = n_chunks(hits.size());
       applied_parts.resize(n_parts);

@@ -340,6 +340,10 @@ namespace hyfrac
     /// Under MPI: this rank's hits joined, every rank's gathered, and the
     /// nearest per slave of those (the same on every rank).
     std::vector<Hit> own_hits, gathered_hits, hits;
+    /// Every rank's hits gathered, and per slave the nearest one (ties: the
+    /// smaller key) into hits: the same choice on every rank.
+    void
+    nearest_hits_of_all_ranks(const MPI_Comm communicator);
     /// On one rank the node slaves' records hold only what changes with
     /// the surface (who they are); their positions, velocities, masses and
     /// last contact states are read in place, from the solid's arrays of
