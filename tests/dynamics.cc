@@ -2,7 +2,7 @@
 //
 // 1. Dilatational wave in a bar whose lateral faces are on rollers (uniaxial
 //    strain, nu = 0.3, so the wave speed is c_d = sqrt((lambda + 2 mu) /
-//    rho), REFERENCES.md "Elastic waves"): one end driven at v0; the
+//    rho), doc/references.md "Elastic waves"): one end driven at v0; the
 //    half-amplitude point of the front must travel at c_d within 2 %, and
 //    the error must fall when the mesh is refined.
 // 2. An elastic cube dropped on the ground: total energy (kinetic + strain +

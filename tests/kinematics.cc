@@ -2,7 +2,7 @@
 //
 // 1. Simple shear to g = 2 with every node prescribed (F = [[1, g], [0, 1]]):
 //    the Truesdell rate of linear hypoelasticity integrates in closed form to
-//    sigma_12 = G g, sigma_11 = G g^2, all others zero (REFERENCES.md,
+//    sigma_12 = G g, sigma_11 = G g^2, all others zero (doc/references.md,
 //    "Simple shear"); within 1e-6 relative to G g^2.
 // 2. A pre-stressed body carried through a full turn of exact rigid rotation
 //    (nodes placed on R(theta) X every step): the stress must come back to

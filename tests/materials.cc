@@ -31,7 +31,7 @@ using namespace hyfrac_test;
 
 namespace
 {
-  // OFHC copper (REFERENCES.md): the Johnson-Cook constants, E, nu, rho, c.
+  // OFHC copper (doc/references.md): the Johnson-Cook constants, E, nu, rho, c.
   const double E = 124e9, nu = 0.34, G = E / (2 * (1 + nu)),
                K = E / (3 * (1 - 2 * nu)), rho = 8960, c = 383;
 

@@ -1,5 +1,5 @@
 // Johnson-Cook plasticity in the explicit solver: a coarse Taylor bar (OFHC
-// copper, 190 m/s onto a rigid wall, REFERENCES.md).
+// copper, 190 m/s onto a rigid wall, doc/references.md).
 //
 // The coarse bar (1,920 tets, plain) is checked against conservation laws,
 // the bar of prm/benchmarks/taylor_bar.prm (15,360 tets, nodal pressure)
@@ -146,7 +146,7 @@ namespace
   /**
    * The bar of prm/benchmarks/taylor_bar.prm (library copper, averaged
    * nodal pressure, 15,360 tetrahedra) against the experiment (Johnson and
-   * Cook 1983, REFERENCES.md): final length 16.2 mm, footprint 13.56 mm.
+   * Cook 1983, doc/references.md): final length 16.2 mm, footprint 13.56 mm.
    * The footprint is held to the issue's 4 %; the length to 7 %, not the
    * issue's 1.5 %: with these Johnson-Cook constants the length converges
    * to 17.2 mm under refinement, with either element and in OpenRadioss

@@ -3,7 +3,7 @@
 // 1. Mie-Grueneisen (equation 8) at one point against its closed form in
 //    compression and in tension, and the isentropic sound speed against a
 //    finite difference of p along dE = -p dJ.
-// 2. Symmetric plate impact, OFHC copper at 1000 m/s (REFERENCES.md:
+// 2. Symmetric plate impact, OFHC copper at 1000 m/s (doc/references.md:
 //    Us = c0 + s up = 4684.5 m/s, P = rho0 Us up = 20.92 GPa with
 //    rho0 = 8930 kg/m^3, c0 = 3940 m/s, s = 1.489, up = 500 m/s): a column
 //    of tetrahedra, 20 mm long, lateral rollers (uniaxial strain), the two

@@ -7,7 +7,7 @@ namespace hyfrac
   void
   ArtificialViscosity::declare_parameters(ParameterHandler &prm)
   {
-    // LS-DYNA's defaults (REFERENCES.md: Abaqus 1.2 / 0.06, Radioss 1.1 /
+    // LS-DYNA's defaults (doc/references.md: Abaqus 1.2 / 0.06, Radioss 1.1 /
     // 0.05).
     prm.declare_entry("Quadratic coefficient",
                       "1.5",

@@ -8,7 +8,7 @@ namespace hyfrac
   JohnsonCookDamage::declare_parameters(ParameterHandler &prm)
   {
     // Defaults: OFHC copper (Johnson and Cook 1985, as in Uintah's library;
-    // REFERENCES.md).
+    // doc/references.md).
     prm.declare_entry("D1",
                       "0.54",
                       Patterns::Double(),

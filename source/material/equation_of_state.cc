@@ -7,7 +7,7 @@ namespace hyfrac
   void
   EquationOfState::declare_parameters(ParameterHandler &prm)
   {
-    // Defaults: OFHC copper (REFERENCES.md; Steinberg's tables, as in
+    // Defaults: OFHC copper (doc/references.md; Steinberg's tables, as in
     // LS-DYNA and Autodyn libraries).
     prm.declare_entry("Bulk sound speed",
                       "3940",

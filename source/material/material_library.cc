@@ -18,7 +18,7 @@ namespace hyfrac
     library()
     {
       static const std::map<std::string, Entries> materials
-        = {// REFERENCES.md: Johnson-Cook constants of the Abaqus example
+        = {// doc/references.md: Johnson-Cook constants of the Abaqus example
            // "oblique impact of a copper rod" (also Uintah's library); elastic
            // constants and specific heat from the same source.
            {"OFHC copper",
@@ -35,11 +35,11 @@ namespace hyfrac
              {"Johnson-Cook", "m", "1.09"},
              {"Johnson-Cook", "Melting temperature", "1356"},
              {"Johnson-Cook", "Room temperature", "298"},
-             // REFERENCES.md (Steinberg's tables).
+             // doc/references.md (Steinberg's tables).
              {"Mie-Grueneisen", "Bulk sound speed", "3940"},
              {"Mie-Grueneisen", "Hugoniot slope", "1.489"},
              {"Mie-Grueneisen", "Grueneisen gamma", "2.02"},
-             // REFERENCES.md: Johnson and Cook (1985), via Uintah.
+             // doc/references.md: Johnson and Cook (1985), via Uintah.
              {"Johnson-Cook damage", "D1", "0.54"},
              {"Johnson-Cook damage", "D2", "4.89"},
              {"Johnson-Cook damage", "D3", "-3.03"},
@@ -67,7 +67,7 @@ namespace hyfrac
              {"Mie-Grueneisen", "Bulk sound speed", "4578"},
              {"Mie-Grueneisen", "Hugoniot slope", "1.33"},
              {"Mie-Grueneisen", "Grueneisen gamma", "1.67"},
-             // REFERENCES.md: Johnson and Cook (1985).
+             // doc/references.md: Johnson and Cook (1985).
              {"Johnson-Cook damage", "D1", "0.05"},
              {"Johnson-Cook damage", "D2", "3.44"},
              {"Johnson-Cook damage", "D3", "-2.12"},
