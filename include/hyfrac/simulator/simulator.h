@@ -171,6 +171,44 @@ namespace hyfrac
     advance();
 
   private:
+    // Set-up (parameters.cc, setup.cc, output.cc, checkpoint_restart.cc),
+    // in the order the constructor calls them.
+
+    /// The Simulator's own parameters, the bodies', the ground's and the
+    /// contact's, from @p prm (read by read_parameters()).
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
+    /// parameters.prm and parameters.json in the output directory (rank 0).
+    void
+    write_parameter_files(const dealii::ParameterHandler &prm) const;
+    /// The bodies' meshes into the solid, with their initial conditions and
+    /// velocity constraints.
+    void
+    build_solid();
+    /// Fracture, debris, the boundary surface and its contact, each only
+    /// in a scene where it can act; their parameters are read in every
+    /// scene.
+    void
+    set_up_fracture_and_contact(dealii::ParameterHandler &prm);
+    /// The statistics and the frames.
+    void
+    open_output();
+    /// The checkpoint to resume from (Checkpoints/Resume computation), or
+    /// an empty string for a run from the start.
+    std::string
+    find_resume_checkpoint();
+    /// The snapshot writer, where snapshots are asked for; @p fresh_run: a
+    /// run from the start (earlier snapshots are removed).
+    void
+    open_snapshots(const bool fresh_run);
+    /// The initial energy, mass and fastest speed the guards and the
+    /// ledger measure against.
+    void
+    record_initial_state();
+    /// The state of the checkpoint @p resume_from.
+    void
+    resume(const std::string &resume_from);
+
     // The pieces of one step, in the order of equation (1).
     double
     compute_internal_forces();
@@ -226,6 +264,13 @@ namespace hyfrac
     check_energy_growth() const;
     void
     print_progress(const bool last);
+    /// The run's time per part of the step: a line on the terminal, the
+    /// spread over the ranks in timing.txt.
+    void
+    print_timing();
+    /// The file 'output' of Output/Test summary (rank 0).
+    void
+    write_test_summary() const;
 
     MPI_Comm                   communicator;
     ParameterFile              file;

@@ -1,0 +1,148 @@
+// The Simulator's checkpoints: the state it writes and reads itself, the
+// modules' blocks in a fixed order, when a checkpoint is due, and which one
+// a run resumes from.
+
+#include <hyfrac/base/checkpoint_archive.h>
+#include <hyfrac/base/stop_request.h>
+#include <hyfrac/contact/boundary_surface.h>
+#include <hyfrac/fracture/fracture.h>
+#include <hyfrac/output/checkpoints.h>
+#include <hyfrac/output/frame_output.h>
+#include <hyfrac/particles/debris.h>
+#include <hyfrac/simulator/simulator.h>
+
+namespace hyfrac
+{
+  using namespace dealii;
+
+  template <typename Archive, typename Self>
+  void
+  Simulator::transfer(Archive &a, Self &self)
+  {
+    a("simulator/time", self.current_time);
+    a("simulator/step", self.step_number);
+    a("simulator/previous_step", self.previous_step);
+    a("simulator/next_step", self.next_step);
+    a("simulator/last_stable", self.last_stable);
+    a("simulator/initial_strain_energy", self.initial_strain_energy);
+    a("simulator/initial_energy", self.initial_energy);
+    a("simulator/initial_mass", self.initial_mass);
+    a("simulator/next_frame", self.next_frame);
+    a("simulator/next_checkpoint", self.next_checkpoint);
+    a("simulator/n_snapshots", self.n_snapshots);
+    a("simulator/conversion_momentum_error", self.conversion_momentum_error);
+    a("simulator/conversion_contact_loss", self.conversion_contact_loss);
+    a("simulator/first_step", self.first_step);
+  }
+
+  void
+  Simulator::save_state(CheckpointWriter &out) const
+  {
+    transfer(out, *this);
+    solid_model->save(out);
+    ground.save(out);
+    constraints.save(out);
+    if (boundary_surface)
+    {
+      boundary_surface->save(out);
+      surface_contact.save(out);
+    }
+    if (fracture_model)
+      fracture_model->save(out);
+    if (debris_cloud)
+      debris_cloud->save(out);
+    frames->save(out);
+    stats.save(out);
+  }
+
+  void
+  Simulator::load_state(CheckpointReader &in)
+  {
+    transfer(in, *this);
+    solid_model->load(in);
+    ground.load(in);
+    constraints.load(in);
+    if (boundary_surface)
+    {
+      boundary_surface->load(in);
+      surface_contact.load(in);
+    }
+    if (fracture_model)
+      fracture_model->load(in);
+    if (debris_cloud)
+      debris_cloud->load(in);
+    frames->load(in);
+    stats.load(in);
+  }
+
+  bool
+  Simulator::checkpoint_if_due()
+  {
+    const double wall = wall_timer.wall_time();
+    int          due  = 0;
+    if (checkpoint_interval > 0
+        && current_time >= next_checkpoint * checkpoint_interval * (1 - 1e-12))
+      due = 1;
+    if (checkpoint_wall_interval > 0
+        && wall - last_checkpoint_wall >= checkpoint_wall_interval)
+      due = 1;
+    int stop = stop_signal();
+    if (Utilities::MPI::n_mpi_processes(communicator) > 1)
+    {
+      // Wall clocks and signals differ between ranks: all or none, in one
+      // reduction (a stop writes a checkpoint whether one is due or not).
+      const int both = Utilities::MPI::max(2 * stop + due, communicator);
+      stop           = both / 2;
+      due            = both % 2;
+    }
+    if (due == 0 && stop == 0)
+      return true;
+    while (checkpoint_interval > 0
+           && next_checkpoint * checkpoint_interval
+                <= current_time * (1 + 1e-12))
+      ++next_checkpoint;
+    last_checkpoint_wall = wall;
+    const std::string where
+      = checkpoints->write(step_number,
+                           [this](CheckpointWriter &out) { save_state(out); });
+    if (stop == 0)
+      return true;
+    stopped_by = stop;
+    pcout << "hyfrac: stopped by signal " << stop << " at t = " << current_time
+          << " s, step " << step_number << "; checkpoint " << where
+          << " (continue with Checkpoints/Resume computation = auto)"
+          << std::endl;
+    return false;
+  }
+
+  std::string
+  Simulator::find_resume_checkpoint()
+  {
+    frames      = std::make_unique<FrameOutput>(output_directory, communicator);
+    checkpoints = std::make_unique<Checkpoints>(output_directory, communicator);
+    std::string resume_from;
+    if (resume_mode != "false")
+    {
+      std::string skipped;
+      resume_from = checkpoints->latest_valid(skipped);
+      if (!skipped.empty())
+        pcout << "hyfrac: skipped checkpoints: " << skipped << std::endl;
+      if (resume_from.empty() && resume_mode == "true")
+        file.error({"Checkpoints"},
+                   "Resume computation",
+                   "no valid checkpoint in " + output_directory
+                     + "/checkpoints to resume from");
+    }
+    return resume_from;
+  }
+
+  void
+  Simulator::resume(const std::string &resume_from)
+  {
+    checkpoints->read(resume_from,
+                      [this](CheckpointReader &in) { load_state(in); });
+    pcout << "hyfrac: resumed from " << resume_from
+          << " at t = " << current_time << " s, step " << step_number
+          << std::endl;
+  }
+} // namespace hyfrac

@@ -1,0 +1,95 @@
+// The Simulator's energy ledger: the energies, works and momentum of the
+// mesh, the particles and the contacts, summed over the ranks, and the
+// relative balance error (doc/verification.md).
+
+#include <hyfrac/contact/boundary_surface.h>
+#include <hyfrac/fracture/fracture.h>
+#include <hyfrac/particles/debris.h>
+#include <hyfrac/simulator/simulator.h>
+
+namespace hyfrac
+{
+  using namespace dealii;
+
+  Simulator::Balance
+  Simulator::balance() const
+  {
+    const SolidModel &solid = *solid_model;
+    Balance           b;
+    // The leapfrog conserves (for a linear system and a constant step)
+    // v_{n-1/2} M v_{n+1/2} / 2 + x_n K x_n / 2, not the kinetic energy of
+    // an interpolated v_n: the high-frequency modes near the stability limit
+    // would otherwise show as a spurious energy error. The update to
+    // v_{n+1/2} is predicted without the velocity constraints.
+    const double step    = average_step();
+    double       kinetic = 0, gravity_work = 0;
+    for (unsigned int i = 0; i < 3 * solid.n_owned_nodes(); ++i)
+    {
+      const double m     = solid.mass.local_element(i);
+      const double v_old = solid.velocity.local_element(i);
+      const double v_new
+        = v_old + step * solid.force.local_element(i) * solid.inverse_mass[i];
+      kinetic += 0.5 * m * v_old * v_new;
+      b.momentum[i % 3] += 0.5 * m * (v_old + v_new);
+      gravity_work
+        += m * gravity[i % 3]
+           * (solid.position.local_element(i) - solid.reference_position[i]);
+    }
+    double work = 0;
+    for (const double w : solid.stress_work)
+      work += w;
+    b.kinetic_energy = Utilities::MPI::sum(kinetic, communicator);
+    for (unsigned int d = 0; d < 3; ++d)
+      b.momentum[d] = Utilities::MPI::sum(b.momentum[d], communicator);
+    b.strain_energy
+      = Utilities::MPI::sum(work, communicator) + initial_strain_energy;
+    b.external_work = Utilities::MPI::sum(gravity_work, communicator)
+                      + constraints.work(solid);
+    const Ground::Report contact = ground.report(solid);
+    b.contact_energy             = contact.spring_energy;
+    b.friction_work              = contact.friction_work;
+    b.max_penetration            = contact.max_penetration;
+    b.mesh_mass                  = solid.mesh_mass();
+
+    if (debris_cloud)
+    {
+      const Debris::Report d = debris_cloud->report(gravity, ground, step);
+      b.kinetic_energy += d.kinetic_energy;
+      b.external_work += d.gravity_work;
+      b.contact_energy += d.spring_energy;
+      b.friction_work += d.friction_work;
+      b.max_penetration = std::max(b.max_penetration, d.max_penetration);
+      b.momentum += d.momentum;
+      b.particle_mass           = d.mass;
+      b.n_particles             = d.n_particles;
+      b.n_lost_particles        = d.n_lost;
+      b.lost_particle_mass      = d.lost_mass;
+      b.debris_interaction_work = d.interaction_work;
+      b.conversion_loss
+        = Utilities::MPI::sum(fracture_model->conversion_loss(), communicator)
+          + d.birth_contact_loss + conversion_contact_loss;
+    }
+
+    if (boundary_surface)
+    {
+      const SurfaceContact::Report c = surface_contact.report(communicator);
+      b.contact_energy += c.spring_energy;
+      b.friction_work += c.dissipated;
+      b.max_penetration       = std::max(b.max_penetration, c.max_penetration);
+      b.surface_contact_force = c.normal_force;
+    }
+
+    // The debris' interaction forces and the conversions are sources and
+    // sinks the ledger lists (doc/debris.md).
+    const double total = b.kinetic_energy + b.strain_energy;
+    const double error = total + b.contact_energy - initial_energy
+                         - b.external_work - b.friction_work
+                         - b.debris_interaction_work + b.conversion_loss;
+    const double scale = std::max({std::abs(initial_energy),
+                                   std::abs(total),
+                                   std::abs(b.external_work),
+                                   1e-300});
+    b.relative_error   = error / scale;
+    return b;
+  }
+} // namespace hyfrac

@@ -1,0 +1,149 @@
+// The Simulator's set-up: the bodies' meshes into the solid, the initial
+// conditions, and the modules a scene needs (fracture, debris, the boundary
+// surface and its contact) created only where they can act.
+
+#include <deal.II/base/function_parser.h>
+#include <deal.II/lac/vector.h>
+#include <hyfrac/contact/boundary_surface.h>
+#include <hyfrac/fracture/fracture.h>
+#include <hyfrac/material/material_model.h>
+#include <hyfrac/mesh/body_mesh.h>
+#include <hyfrac/particles/debris.h>
+#include <hyfrac/simulator/simulator.h>
+
+namespace hyfrac
+{
+  using namespace dealii;
+
+  void
+  Simulator::build_solid()
+  {
+    const unsigned int    rank = Utilities::MPI::this_mpi_process(communicator);
+    std::vector<BodyMesh> meshes;
+    for (const auto &body : body_parameters)
+      meshes.push_back(make_body_mesh(
+        body,
+        output_directory + "/meshes"
+          + (rank == 0 ? std::string() : "." + std::to_string(rank))));
+
+    solid_model = std::make_unique<SolidModel>(communicator);
+    std::vector<std::shared_ptr<MaterialModel>> materials;
+    for (const auto &body : body_parameters)
+      materials.push_back(body.material);
+    const bool bodies_can_touch
+      = surface_contact.bodies_can_touch(body_parameters.size());
+    solid_model->build(meshes, materials, bodies_can_touch);
+    set_initial_conditions(meshes);
+    constraints.initialize(*solid_model, body_parameters);
+  }
+
+  void
+  Simulator::set_up_fracture_and_contact(ParameterHandler &prm)
+  {
+    const bool bodies_can_touch
+      = surface_contact.bodies_can_touch(body_parameters.size());
+    // Fracture and debris parameters are checked in every scene, but the
+    // modules exist only in scenes in which something can break.
+    fracture_model = std::make_unique<Fracture>();
+    fracture_model->parse_parameters(prm, file);
+    debris_cloud = std::make_unique<Debris>();
+    debris_cloud->parse_parameters(prm, file);
+    if (!solid_model->failed.empty() || bodies_can_touch)
+    {
+      boundary_surface = std::make_unique<BoundarySurface>();
+      boundary_surface->build(*solid_model);
+      surface_contact.initialize(*solid_model, body_parameters.size());
+    }
+    if (!solid_model->failed.empty())
+    {
+      fracture_model->initialize(*solid_model, *boundary_surface);
+      debris_cloud->initialize(*solid_model);
+      // Under MPI each rank moves the particles of its slab of space.
+      if (Utilities::MPI::n_mpi_processes(communicator) > 1)
+        debris_cloud->distribute(communicator);
+    }
+    else
+    {
+      fracture_model.reset();
+      debris_cloud.reset();
+    }
+    initial_mass = solid_model->mesh_mass();
+  }
+
+  void
+  Simulator::record_initial_state()
+  {
+    initial_strain_energy = solid_model->stored_elastic_energy();
+    const Balance start   = balance();
+    initial_energy        = start.kinetic_energy + start.strain_energy;
+    total_mass            = initial_mass;
+    {
+      double fastest = 0;
+      for (unsigned int i = 0; i < solid_model->n_owned_nodes(); ++i)
+      {
+        double v2 = 0;
+        for (unsigned int d = 0; d < 3; ++d)
+          v2 += std::pow(solid_model->velocity.local_element(3 * i + d), 2);
+        fastest = std::max(fastest, v2);
+      }
+      fastest_initial_speed
+        = std::sqrt(Utilities::MPI::max(fastest, communicator));
+    }
+  }
+
+  void
+  Simulator::set_initial_conditions(const std::vector<BodyMesh> &meshes)
+  {
+    SolidModel           &solid = *solid_model;
+    std::vector<Point<3>> centre(meshes.size());
+    for (unsigned int b = 0; b < meshes.size(); ++b)
+    {
+      double volume = 0;
+      for (const auto &c : meshes[b].cells)
+      {
+        const auto  &x = meshes[b].vertices;
+        const double v = signed_volume(x[c[0]], x[c[1]], x[c[2]], x[c[3]]);
+        for (const unsigned int i : c)
+          centre[b] += 0.25 * v * x[i];
+        volume += v;
+      }
+      centre[b] /= volume;
+    }
+
+    std::vector<std::unique_ptr<FunctionParser<3>>> functions;
+    for (const auto &body : body_parameters)
+    {
+      functions.emplace_back();
+      if (!body.initial_velocity_function.empty())
+      {
+        functions.back() = std::make_unique<FunctionParser<3>>(3);
+        functions.back()->initialize("x,y,z",
+                                     body.initial_velocity_function,
+                                     {{"pi", M_PI}});
+      }
+    }
+
+    Vector<double> value(3);
+    for (unsigned int n = 0; n < solid.n_local_nodes(); ++n)
+    {
+      const unsigned int    b    = solid.node_body[n];
+      const BodyParameters &body = body_parameters[b];
+      const double         *r    = &solid.reference_position[3 * n];
+      const Point<3>        x(r[0], r[1], r[2]);
+      Tensor<1, 3>          v;
+      if (functions[b])
+      {
+        functions[b]->vector_value(x, value);
+        for (unsigned int d = 0; d < 3; ++d)
+          v[d] = value[d];
+      }
+      else
+        v = body.velocity
+            + cross_product_3d(body.angular_velocity, x - centre[b]);
+      for (unsigned int d = 0; d < 3; ++d)
+        solid.velocity.local_element(3 * n + d) = v[d];
+    }
+    for (unsigned int e = 0; e < solid.n_elements(); ++e)
+      solid.stress[e] = body_parameters[solid.element_body[e]].initial_stress;
+  }
+} // namespace hyfrac
