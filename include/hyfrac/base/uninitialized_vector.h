@@ -15,7 +15,7 @@ namespace hyfrac
    * next. That loop, on all threads, is then the first to touch the memory:
    * a fresh array's page faults (3 to 9 us each on the development VM) are
    * taken on every thread, not in a serial zeroing pass first
-   * (doc/performance.md, session 23). Types with default member
+   * (doc/performance.md). Types with default member
    * initialisers still get them.
    */
   template <typename T>
