@@ -7,6 +7,8 @@
 #include <hyfrac/base/lanes.h>
 #include <hyfrac/base/parallel_chunks.h>
 #include <hyfrac/contact/boundary_surface.h>
+#include <hyfrac/contact/candidate_lists.h>
+#include <hyfrac/contact/contact_slaves.h>
 #include <hyfrac/contact/ground.h>
 #include <hyfrac/contact/segment_grid.h>
 #include <hyfrac/contact/surface_contact.h>
@@ -186,10 +188,8 @@ namespace hyfrac
         = solid.materials[solid.element_body[e]]->reference_step_speed();
       element_rate[e] = largest * speed / (3 * solid.reference_volume[e]);
     }
-    static_assert(ContactState{}.key == no_segment,
-                  "a node without contact has no segment");
-    node_state.assign(solid.n_owned_nodes(), ContactState{});
-    contact_step = 0;
+    contact_slaves.initialize(solid);
+    lists.initialize(solid, skin_factor);
 
     // Which body's nodes are the slaves of which body's segments: all of
     // them with two passes; with one, those of the body named first of a
@@ -199,751 +199,6 @@ namespace hyfrac
       for (unsigned int p = 0; p < n_bodies; ++p)
         for (unsigned int q = 0; q < p; ++q)
           slave_side[p * n_bodies + q] = 0;
-  }
-
-  SurfaceContact::SlaveView
-  SurfaceContact::slave_view(const ParticleCloud *cloud) const
-  {
-    SlaveView view;
-    view.records         = nodes.data();
-    view.n_nodes         = nodes.size();
-    view.in_place        = in_place;
-    view.recorded        = recorded_surface.data();
-    view.node_x          = step_position;
-    view.node_v          = step_velocity;
-    view.node_m          = step_mass;
-    view.states          = node_state.data();
-    view.step            = contact_step;
-    view.rank            = rank;
-    view.particle_x      = cloud ? cloud->position.data() : nullptr;
-    view.particle_v      = cloud ? cloud->velocity.data() : nullptr;
-    view.particle_m      = cloud ? cloud->mass.data() : nullptr;
-    view.particle_key    = cloud ? cloud->surface_key.data() : nullptr;
-    view.particle_offset = cloud ? cloud->surface_offset.data() : nullptr;
-    view.particle_gap    = cloud ? cloud->surface_gap.data() : nullptr;
-    return view;
-  }
-
-  void
-  SurfaceContact::gather_node_slaves(const SolidModel &solid, const bool full)
-  {
-    const std::size_t         n_own        = solid.surface_nodes.size();
-    const MPI_Comm            communicator = solid.communicator;
-    std::vector<unsigned int> counts;
-    bool                      sparse = false;
-    if (n_ranks > 1)
-    {
-      counts = all_gather_records(communicator,
-                                  std::vector<unsigned int>{
-                                    static_cast<unsigned int>(n_own)});
-      sparse = !full && refresh_valid && counts == gathered_counts;
-    }
-    // The records are filled in place (on one rank, or between builds in
-    // this rank's block), else in a kept buffer for the all-gather: no
-    // buffer of the size of the surface is made and freed at every step.
-    NodeSlave *out;
-    if (n_ranks == 1)
-    {
-      in_place      = true;
-      step_position = solid.position.begin();
-      step_velocity = solid.velocity.begin();
-      step_mass     = solid.mass.begin();
-      nodes_current = true;
-      if (nodes.size() == n_own && recorded_surface == solid.surface_nodes)
-        return;
-      recorded_surface = solid.surface_nodes;
-      nodes.resize(n_own);
-      out = nodes.data();
-    }
-    else if (sparse)
-      out = nodes.data() + node_begin[rank];
-    else
-    {
-      own_slaves.resize(n_own);
-      out = own_slaves.data();
-    }
-    const SlaveView last_step = slave_view(nullptr);
-    parallel::apply_to_subranges(
-      std::size_t(0),
-      n_own,
-      [&](const std::size_t begin, const std::size_t end)
-      {
-        for (std::size_t k = begin; k < end; ++k)
-        {
-          const unsigned int n    = solid.surface_nodes[k];
-          NodeSlave         &s    = out[k];
-          s.global                = solid.global_node_index(n);
-          const ContactState last = last_step.last_state_of_local(n);
-          s.key                   = last.key;
-          s.offset                = last.offset;
-          s.gap                   = last.gap;
-          for (unsigned int d = 0; d < 3; ++d)
-          {
-            s.x[d] = solid.position.local_element(3 * n + d);
-            s.v[d] = solid.velocity.local_element(3 * n + d);
-          }
-          s.mass  = solid.mass.local_element(3 * n);
-          s.body  = solid.node_body[n];
-          s.rank  = rank;
-          s.local = n;
-        }
-      },
-      std::size_t(2048));
-    nodes_current = true;
-    if (n_ranks == 1)
-      return;
-    if (!sparse)
-    {
-      all_gather_records(communicator, own_slaves, nodes);
-      gathered_counts = counts;
-      node_begin.assign(1, 0);
-      for (const unsigned int n : counts)
-        node_begin.push_back(node_begin.back() + n);
-      refresh_valid = false;
-      return;
-    }
-    send_slaves.resize(n_ranks);
-    for (unsigned int r = 0; r < n_ranks; ++r)
-    {
-      send_slaves[r].clear();
-      for (const unsigned int k : refresh_for[r])
-        send_slaves[r].push_back(out[k]);
-    }
-    std::vector<int>             received;
-    const std::vector<NodeSlave> arriving
-      = all_to_all_records(communicator, send_slaves, received);
-    std::size_t at = 0;
-    for (unsigned int r = 0; r < n_ranks; ++r)
-      for (int m = 0; m < received[r]; ++m)
-        nodes[requested_from[r][m]] = arriving[at++];
-    nodes_current = false;
-  }
-
-  void
-  SurfaceContact::find_refresh_lists(const MPI_Comm communicator)
-  {
-    std::vector<std::vector<unsigned int>> requests(n_ranks);
-    requested_from.assign(n_ranks, {});
-    for (std::size_t i = 0; i < nodes.size(); ++i)
-    {
-      const unsigned int owner = nodes[i].rank;
-      if (owner != rank && candidate_start[i] != candidate_start[i + 1])
-      {
-        requested_from[owner].push_back(i);
-        requests[owner].push_back(i - node_begin[owner]);
-      }
-    }
-    std::vector<int>                received;
-    const std::vector<unsigned int> asked
-      = all_to_all_records(communicator, requests, received);
-    refresh_for.assign(n_ranks, {});
-    std::size_t at = 0;
-    for (unsigned int r = 0; r < n_ranks; ++r)
-    {
-      refresh_for[r].assign(asked.begin() + at,
-                            asked.begin() + at + received[r]);
-      at += received[r];
-    }
-    refresh_valid = true;
-  }
-
-  void
-  SurfaceContact::gather_particle_slaves(const MPI_Comm       communicator,
-                                         const ParticleCloud &cloud)
-  {
-    struct Record
-    {
-      double        x[3], v[3], mass, offset, gap;
-      std::uint64_t key;
-    };
-    std::vector<Record> mine(cloud.size());
-    for (std::size_t i = 0; i < cloud.size(); ++i)
-    {
-      Record &r = mine[i];
-      for (unsigned int d = 0; d < 3; ++d)
-      {
-        r.x[d] = cloud.position[3 * i + d];
-        r.v[d] = cloud.velocity[3 * i + d];
-      }
-      r.mass   = cloud.mass[i];
-      r.offset = cloud.surface_offset[i];
-      r.gap    = cloud.surface_gap[i];
-      r.key    = cloud.surface_key[i];
-    }
-    const std::vector<Record> all = all_gather_records(communicator, mine);
-    const std::vector<unsigned int> counts
-      = all_gather_records(communicator,
-                           std::vector<unsigned int>{
-                             static_cast<unsigned int>(mine.size())});
-    particle_begin.assign(1, 0);
-    for (const unsigned int n : counts)
-      particle_begin.push_back(particle_begin.back() + n);
-
-    if (!gathered_particles)
-      gathered_particles = std::make_shared<ParticleCloud>();
-    ParticleCloud    &g = *gathered_particles;
-    const std::size_t n = all.size();
-    g.position.resize(3 * n);
-    g.velocity.resize(3 * n);
-    g.force.assign(3 * n, 0.0);
-    g.mass.resize(n);
-    g.surface_key.resize(n);
-    g.surface_offset.resize(n);
-    g.surface_gap.resize(n);
-    for (std::size_t i = 0; i < n; ++i)
-    {
-      const Record &r = all[i];
-      for (unsigned int d = 0; d < 3; ++d)
-      {
-        g.position[3 * i + d] = r.x[d];
-        g.velocity[3 * i + d] = r.v[d];
-      }
-      g.mass[i]           = r.mass;
-      g.surface_offset[i] = r.offset;
-      g.surface_gap[i]    = r.gap;
-      g.surface_key[i]    = r.key;
-    }
-    // Changes whenever any rank's particles do (every change counts up).
-    g.revision = Utilities::MPI::sum(cloud.revision, communicator);
-  }
-
-  void
-  SurfaceContact::scatter_particle_results(ParticleCloud &cloud) const
-  {
-    const ParticleCloud &g     = *gathered_particles;
-    const unsigned int   begin = particle_begin[rank];
-    for (std::size_t i = 0; i < cloud.size(); ++i)
-    {
-      for (unsigned int d = 0; d < 3; ++d)
-        cloud.force[3 * i + d] += g.force[3 * (begin + i) + d];
-      cloud.surface_key[i]    = g.surface_key[begin + i];
-      cloud.surface_offset[i] = g.surface_offset[begin + i];
-      cloud.surface_gap[i]    = g.surface_gap[begin + i];
-    }
-  }
-
-  SurfaceContact::Search
-  SurfaceContact::search_state(const SolidModel      &solid,
-                               const BoundarySurface &surface,
-                               const ParticleCloud   *cloud,
-                               const bool             with_nodes) const
-  {
-    if (!built || built_nodes != with_nodes
-        || built_self != self_contact_on(surface) || built_one_pass != one_pass)
-      return Search::rebuild;
-    // The slaves' indices change with the surface and the particles: a
-    // patch first, then the test of how far they moved.
-    if (built_surface != surface.revision()
-        || built_cloud != (cloud ? cloud->revision : 0)
-        || built_n_nodes != nodes.size())
-      return Search::patch;
-    switch (moved_too_far(solid, cloud))
-    {
-      case Motion::within:
-        return Search::current;
-      case Motion::particles:
-        return Search::patch_for_particles;
-      default:
-        return Search::rebuild;
-    }
-  }
-
-  SurfaceContact::Motion
-  SurfaceContact::moved_too_far(const SolidModel    &solid,
-                                const ParticleCloud *cloud) const
-  {
-    // Since its list was made, a node slave may move half the skin and a
-    // particle (listed with twice the margin) a whole skin. Each rank
-    // checks the slaves it owns (all of them on one rank, or the particles
-    // of a replicated cloud), and all take the answer of any.
-    const std::size_t n_built    = built_position.size() / 3;
-    std::size_t       first_node = 0, last_node = built_n_nodes;
-    std::size_t       first_particle = built_n_nodes, last_particle = n_built;
-    if (n_ranks > 1)
-    {
-      // The gathered nodes are in rank order.
-      const auto own = std::equal_range(
-        nodes.begin(),
-        nodes.begin() + built_n_nodes,
-        rank,
-        [](const auto &a, const auto &b)
-        {
-          if constexpr (std::is_same_v<std::decay_t<decltype(a)>, NodeSlave>)
-            return a.rank < b;
-          else
-            return a < b.rank;
-        });
-      first_node = own.first - nodes.begin();
-      last_node  = own.second - nodes.begin();
-      if (particles_gathered)
-      {
-        first_particle = built_n_nodes + particle_begin[rank];
-        last_particle  = built_n_nodes + particle_begin[rank + 1];
-      }
-    }
-    // The nodes' displacement since their listing (at the full build or a
-    // later patch) is at most the largest found at the last check plus
-    // the growth of the solid's motion bound since: under half the skin,
-    // only the particles are checked. A check that finds every node
-    // within sets the bound again from what it found, so that the nodes
-    // are not all checked at every step once the bound of the fastest
-    // node has passed half the skin (from step 177 of 300 on the
-    // debris-cloud benchmark, 2 % of the contact's time); the answers are
-    // the same.
-    const bool nodes_within
-      = displacement_at_check + (solid.motion_bound - motion_at_check)
-        < 0.5 * skin * (1 - 1e-9);
-    const std::size_t n_own_nodes = nodes_within ? 0 : last_node - first_node;
-    const std::size_t n      = n_own_nodes + (last_particle - first_particle);
-    const double      limit2 = 0.25 * skin * skin;
-    // The worst found, as the rank of its Motion (within < particles <
-    // nodes): every rank takes the largest. And the nodes' largest
-    // displacement squared.
-    const auto worst = [](const Motion m) { return static_cast<unsigned>(m); };
-    struct Found
-    {
-      unsigned int beyond;
-      double       largest2;
-    };
-    const SlaveView          slaves = slave_view(cloud);
-    const std::vector<Found> found  = in_order<Found>(
-      n,
-      [&](const std::size_t   begin,
-          const std::size_t   end,
-          std::vector<Found> &out)
-      {
-        Found chunk{0, 0.0};
-        for (std::size_t k = begin; k < end; ++k)
-        {
-          const std::size_t i  = k < n_own_nodes
-                                    ? first_node + k
-                                    : first_particle + (k - n_own_nodes);
-          const double     *p  = slaves.position(i);
-          double            d2 = 0;
-          for (unsigned int d = 0; d < 3; ++d)
-            d2 += std::pow(p[d] - built_position[3 * i + d], 2);
-          if (i < built_n_nodes)
-            chunk.largest2 = std::max(chunk.largest2, d2);
-          if (d2 > (i < built_n_nodes ? limit2 : 4 * limit2))
-            chunk.beyond
-              = std::max(chunk.beyond,
-                         worst(i < built_n_nodes ? Motion::nodes
-                                                 : Motion::particles));
-        }
-        out.push_back(chunk);
-      });
-    unsigned int beyond   = 0;
-    double       largest2 = 0;
-    for (const Found &f : found)
-    {
-      beyond   = std::max(beyond, f.beyond);
-      largest2 = std::max(largest2, f.largest2);
-    }
-    const auto answer
-      = [](const unsigned int b) { return static_cast<Motion>(b); };
-    // Every node within: the bound starts again from the largest.
-    const auto checked = [&](const double largest_squared)
-    {
-      displacement_at_check = std::sqrt(largest_squared);
-      motion_at_check       = solid.motion_bound;
-    };
-    if (beyond == worst(Motion::nodes) && n_ranks == 1)
-      return Motion::nodes;
-    if (nodes_within && n_ranks == 1)
-      return answer(beyond);
-    // On one rank, with no patch since the full build, the slave nodes are
-    // the surface nodes, with the same positions then: checked already.
-    if (n_ranks == 1 && built_nodes
-        && built_n_nodes == solid.surface_nodes.size() && !patched_since_build)
-    {
-      checked(largest2);
-      return answer(beyond);
-    }
-    // The segments, half the skin since the full build (the grid holds them
-    // where they were then): each rank tracks its own surface nodes, and
-    // all take the largest.
-    const unsigned int *const surface_nodes = solid.surface_nodes.data();
-    bool                      beyond_nodes  = false;
-    if (!nodes_within)
-    {
-      const std::vector<double> largest = in_order<double>(
-        solid.surface_nodes.size(),
-        [&](const std::size_t    begin,
-            const std::size_t    end,
-            std::vector<double> &out)
-        {
-          double chunk = 0;
-          for (std::size_t k = begin; k < end; ++k)
-          {
-            double d2 = 0;
-            for (unsigned int d = 0, j = 3 * surface_nodes[k]; d < 3; ++d, ++j)
-              d2 += std::pow(solid.position.local_element(j)
-                               - built_node_position[j],
-                             2);
-            chunk = std::max(chunk, d2);
-          }
-          out.push_back(chunk);
-        });
-      for (const double l : largest)
-        largest2 = std::max(largest2, l);
-      beyond_nodes = largest2 > limit2;
-      if (!beyond_nodes && beyond != worst(Motion::nodes))
-        checked(largest2);
-    }
-    if (beyond_nodes)
-      beyond = worst(Motion::nodes);
-    if (n_ranks > 1)
-      beyond = Utilities::MPI::max(beyond, solid.communicator);
-    return answer(beyond);
-  }
-
-  void
-  SurfaceContact::build_candidates(const SolidModel      &solid,
-                                   const BoundarySurface &surface,
-                                   const ParticleCloud   *cloud,
-                                   const bool             with_nodes,
-                                   const bool             patch)
-  {
-    ++(patch ? patches : searches);
-    const auto         &segments = surface.segments();
-    const double *const x        = solid.position.begin();
-    const std::size_t   n_nodes  = nodes.size();
-    const std::size_t   n_slaves = n_nodes + (cloud ? cloud->size() : 0);
-    const std::size_t   n_slots  = segments.size();
-    const bool          self     = self_contact_on(surface);
-    constexpr auto      invalid  = numbers::invalid_unsigned_int;
-
-    // The slave nodes' normals: the mean of the unit normals of their
-    // segments on every rank.
-    std::vector<double> node_normal;
-    if (with_nodes)
-    {
-      SolidModel::Vector sum;
-      sum.reinit(solid.mass);
-      for (std::size_t s = 0; s < n_slots; ++s)
-      {
-        if (!surface.alive(s))
-          continue;
-        const auto &n = segments[s].nodes;
-        double      u[3], w[3], normal[3];
-        unit_normal(x + 3 * n[0], x + 3 * n[1], x + 3 * n[2], u, w, normal);
-        for (const unsigned int node : n)
-          for (unsigned int d = 0; d < 3; ++d)
-            sum.local_element(3 * node + d) += normal[d];
-      }
-      sum.compress(VectorOperation::add);
-      std::vector<double> mine(3 * solid.surface_nodes.size());
-      for (std::size_t k = 0; k < solid.surface_nodes.size(); ++k)
-      {
-        const unsigned int n      = solid.surface_nodes[k];
-        double             length = 0;
-        for (unsigned int d = 0; d < 3; ++d)
-          length += std::pow(sum.local_element(3 * n + d), 2);
-        length = std::sqrt(length);
-        for (unsigned int d = 0; d < 3; ++d)
-          mine[3 * k + d]
-            = length > 0 ? sum.local_element(3 * n + d) / length : 0;
-      }
-      node_normal = n_ranks == 1 ? std::move(mine)
-                                 : all_gather_records(solid.communicator, mine);
-    }
-
-    // The slots that changed since the last build or patch: their new
-    // segments are listed, and the nodes of the old and the new ones (on
-    // any rank) took a new normal and get new lists.
-    std::vector<bool>          fresh(n_slots, !patch);
-    std::vector<std::uint64_t> dirty;
-    if (patch)
-    {
-      for (std::size_t s = 0; s < n_slots; ++s)
-      {
-        const bool had
-          = s < built_keys.size() && built_keys[s] != BoundarySurface::no_key;
-        if (had && built_keys[s] == segments[s].key)
-          continue;
-        if (had)
-        {
-          // The old segment's nodes from its key (4 times its cell's global
-          // index, plus the vertex its face is opposite): the cell is this
-          // rank's, failed or not.
-          const std::uint64_t key = built_keys[s];
-          const unsigned int  e   = solid.global_cells.local_element[key / 4];
-          const unsigned int  k   = key % 4;
-          for (unsigned int v = 1; v < 4; ++v)
-            dirty.push_back(
-              solid.global_node_index(solid.connectivity[e][(k + v) % 4]));
-        }
-        if (surface.alive(s))
-        {
-          fresh[s] = true;
-          added.push_back(s);
-          dirty.insert(dirty.end(),
-                       segments[s].global_nodes.begin(),
-                       segments[s].global_nodes.end());
-        }
-      }
-      if (n_ranks > 1)
-        dirty = all_gather_records(solid.communicator, dirty);
-      std::sort(dirty.begin(), dirty.end());
-      dirty.erase(std::unique(dirty.begin(), dirty.end()), dirty.end());
-    }
-    else
-      added.clear();
-
-    // Segments: centre now, size R (largest distance to a vertex when
-    // listed: the depth limit). The segments' nodes move at most half the
-    // skin between full builds (moved_too_far). A node slave can touch a
-    // segment within a build's life if it is within sqrt(2) R + skin of
-    // its centre. A patch comes after the points have moved up to half the
-    // skin, and then they may move as much again: twice the skin. A
-    // particle may move a whole skin after its listing: twice the skin in
-    // builds and patches alike. The full build's grid holds every segment
-    // as far as a query can need it, the centres having moved half the
-    // skin too.
-    UninitializedVector<double> centre(3 * n_slots);
-    segment_reach.resize(n_slots, 0.0);
-    for_each_index(n_slots,
-                   [&](const std::size_t s)
-                   {
-                     double c[3] = {0, 0, 0};
-                     if (surface.alive(s))
-                     {
-                       const auto &sg = segments[s];
-                       for (const unsigned int node : sg.nodes)
-                         for (unsigned int d = 0; d < 3; ++d)
-                           c[d] += x[3 * node + d] / 3;
-                       if (fresh[s])
-                       {
-                         double reach = 0;
-                         for (const unsigned int node : sg.nodes)
-                         {
-                           double r2 = 0;
-                           for (unsigned int d = 0; d < 3; ++d)
-                             r2 += std::pow(x[3 * node + d] - c[d], 2);
-                           reach = std::max(reach, std::sqrt(r2));
-                         }
-                         segment_reach[s] = reach;
-                       }
-                     }
-                     std::copy_n(c, 3, &centre[3 * s]);
-                   });
-    double size_sum = 0;
-    for (std::size_t s = 0; s < n_slots; ++s)
-      if (surface.alive(s))
-        size_sum += segment_reach[s];
-    if (!patch)
-    {
-      const double total
-        = Utilities::MPI::sum(double(surface.n_segments()), solid.communicator);
-      skin = total > 0
-               ? skin_factor * Utilities::MPI::sum(size_sum, solid.communicator)
-                   / total
-               : 0;
-    }
-    // Node slaves: the skin in a full build, twice in a patch. Particles,
-    // the debris' fast movers, always twice the skin, so that they may move
-    // a whole skin before the lists are built again (moved_too_far); a
-    // patch lists them all again.
-    const double node_margin = patch ? 2 * skin : skin;
-    if (!patch)
-    {
-      std::vector<unsigned int> live;
-      for (std::size_t s = 0; s < n_slots; ++s)
-        if (surface.alive(s))
-          live.push_back(s);
-      grid = std::make_shared<SegmentGrid>(
-        live,
-        centre.data(),
-        SegmentGrid::Radii{segment_reach.data(), 2.5 * skin, true});
-    }
-    // The segments new since the full build, with the patch's reach.
-    SegmentGrid news(added,
-                     centre.data(),
-                     SegmentGrid::Radii{segment_reach.data(), 2 * skin, false});
-    // Every segment's frame now, next to its sphere in the grids: the
-    // normals and bodies the queries test first (most segments near a
-    // slave fail those tests), then its plane and dual vectors. In a
-    // patch the full build's grid may hold empty slots and slots a new
-    // segment took since.
-    const auto frame_of = [&](const unsigned int s, SegmentFrame &g)
-    { segment_frame(x, surface, solid.element_body, s, g); };
-    grid->update_frames(frame_of);
-    news.update_frames(frame_of);
-
-    // Node slaves by name, (rank, local index), increasing in the gathered
-    // order (particles are always listed again).
-    UninitializedVector<std::uint64_t> ids(n_nodes);
-    for (std::size_t i = 0; i < n_nodes; ++i)
-      ids[i] = (std::uint64_t(nodes[i].rank) << 32) | nodes[i].local;
-    // Where each slave was in the lists (invalid: new, or its node's
-    // surroundings changed).
-    std::vector<unsigned int> previous(n_slaves, invalid);
-    if (patch)
-    {
-      const std::size_t old_nodes = built_n_nodes;
-      for (std::size_t i = 0, j = 0; i < n_nodes; ++i)
-      {
-        while (j < old_nodes && slave_ids[j] < ids[i])
-          ++j;
-        if (j < old_nodes && slave_ids[j] == ids[i]
-            && !std::binary_search(dirty.begin(), dirty.end(), nodes[i].global))
-          previous[i] = j;
-      }
-    }
-
-    const SlaveView slaves = slave_view(cloud);
-    const auto      visit  = [&](const std::size_t  i,
-                           const SegmentGrid &in,
-                           const bool         only_fresh,
-                           const auto        &f)
-    {
-      const double    *p      = slaves.position(i);
-      const NodeSlave *node   = i < n_nodes ? &nodes[i] : nullptr;
-      const double     margin = node ? node_margin : 2 * skin;
-      in.for_each(
-        p,
-        [&](const unsigned int s, const SegmentFrame &g)
-        {
-          // A grid made at this full build holds live segments only.
-          if (patch && (only_fresh ? !fresh[s] : !surface.alive(s)))
-            return;
-          // The cheapest filters first: most segments near a node slave
-          // are its own surface's, which faces the same way.
-          if (node)
-          {
-            // Facing each other, within about 80 degrees of head-on
-            // (not merely by round-off, as a face's own neighbours at
-            // right angles would be).
-            const double *m = &node_normal[3 * i];
-            const double *n = g.normal;
-            if (m[0] * n[0] + m[1] * n[1] + m[2] * n[2] > -0.2)
-              return;
-            const unsigned int body = g.body;
-            if ((!self && body == node->body)
-                || !slave_side[node->body * n_bodies + body])
-              return;
-            // Its own segments, of its own body: read only then (the
-            // segments' records are scattered and cold).
-            const auto &own = segments[s].global_nodes;
-            if (body == node->body
-                && std::find(own.begin(), own.end(), node->global) != own.end())
-              return;
-          }
-          const double radius = std::sqrt(2.0) * segment_reach[s] + margin;
-          double       d2     = 0;
-          for (unsigned int d = 0; d < 3; ++d)
-            d2 += std::pow(p[d] - centre[3 * s + d], 2);
-          if (d2 > radius * radius)
-            return;
-          // Within reach of the narrow phase, with the margin: at
-          // most R deep (or in front), on this step's plane of the
-          // segment.
-          const double *const a   = x + 3 * g.vertex;
-          const double        gap = g.normal[0] * (p[0] - a[0])
-                             + g.normal[1] * (p[1] - a[1])
-                             + g.normal[2] * (p[2] - a[2]);
-          if (std::abs(gap) > segment_reach[s] + margin)
-            return;
-          // Nor beside it by more than a quarter of the depth it
-          // may reach, once the slave has moved the margin
-          // against it.
-          const double q[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
-          const double wb   = g.b[0] * q[0] + g.b[1] * q[1] + g.b[2] * q[2];
-          const double wc   = g.c[0] * q[0] + g.c[1] * q[1] + g.c[2] * q[2];
-          const double w[3] = {1 - wb - wc, wb, wc};
-          const double allowed
-            = 0.25 * std::min(segment_reach[s], std::abs(gap) + margin)
-              + margin;
-          if (!beside_within(g.b, g.c, w, allowed * allowed))
-            return;
-          f(s);
-        },
-        // The full build's own margin, not the grid's, for a grid it made.
-        patch ? -1.0 : margin);
-    };
-
-    // One pass: each chunk of slaves lists its candidates in slave order
-    // (the same lists on any number of threads); counting then gives each
-    // slave's start, and each chunk's list goes to its place (no joined
-    // copy of them all first). A slave that keeps
-    // its list adds the segments new in this patch; any other is listed
-    // against them all (a segment may come twice: no harm).
-    struct Entry
-    {
-      unsigned int slave, segment;
-    };
-    UninitializedVector<double>     position(3 * n_slaves);
-    std::vector<std::vector<Entry>> found;
-    in_parts<Entry>(
-      n_slaves,
-      [&](const std::size_t   begin,
-          const std::size_t   end,
-          std::vector<Entry> &out)
-      {
-        for (std::size_t i = begin; i < end; ++i)
-        {
-          const auto take = [&](const unsigned int s) {
-            out.push_back({static_cast<unsigned int>(i), s});
-          };
-          const unsigned int j = previous[i];
-          if (j == invalid)
-          {
-            std::copy_n(slaves.position(i), 3, &position[3 * i]);
-            visit(i, *grid, false, take);
-            if (patch)
-              visit(i, news, false, take);
-            continue;
-          }
-          std::copy_n(&built_position[3 * j], 3, &position[3 * i]);
-          for (unsigned int k = candidate_start[j]; k < candidate_start[j + 1];
-               ++k)
-            if (surface.alive(candidates[k]))
-              take(candidates[k]);
-          visit(i, news, true, take);
-        }
-      },
-      found);
-
-    built               = true;
-    patched_since_build = patch;
-    built_nodes         = with_nodes;
-    built_self          = self;
-    built_one_pass      = one_pass;
-    built_surface       = surface.revision();
-    built_cloud         = cloud ? cloud->revision : 0;
-    built_n_nodes       = n_nodes;
-    built_position      = std::move(position);
-    slave_ids           = std::move(ids);
-    if (!patch)
-    {
-      motion_at_check         = solid.motion_bound;
-      displacement_at_check   = 0;
-      const double *const now = solid.position.begin();
-      built_node_position.resize(3 * solid.n_owned_nodes());
-      for_each_index(built_node_position.size(),
-                     [&](const std::size_t k)
-                     { built_node_position[k] = now[k]; });
-    }
-    built_keys.resize(n_slots);
-    for_each_index(n_slots,
-                   [&](const std::size_t s)
-                   { built_keys[s] = segments[s].key; });
-    candidate_start.assign(n_slaves + 1, 0);
-    for (const auto &part : found)
-      for (const Entry &e : part)
-        ++candidate_start[e.slave + 1];
-    for (std::size_t i = 0; i < n_slaves; ++i)
-      candidate_start[i + 1] += candidate_start[i];
-    // Chunk k's entries start at its first slave's.
-    candidates.resize(candidate_start.back());
-    each_part(found.size(),
-              [&](const std::size_t k)
-              {
-                unsigned int at = candidate_start[k * chunk_size];
-                for (const Entry &e : found[k])
-                  candidates[at++] = e.segment;
-              });
-    index_listed(surface);
   }
 
   void
@@ -1066,8 +321,11 @@ namespace hyfrac
   void
   SurfaceContact::index_listed(const BoundarySurface &surface)
   {
-    constexpr auto            none = numbers::invalid_unsigned_int;
-    constexpr unsigned int    W    = lanes::n_lanes;
+    constexpr auto            none            = numbers::invalid_unsigned_int;
+    constexpr unsigned int    W               = lanes::n_lanes;
+    const auto               &candidate_start = lists.start();
+    const auto               &candidates      = lists.candidates();
+    const auto               &segment_reach   = lists.segment_reach();
     std::vector<unsigned int> place(surface.segments().size(), none);
     listed_slots.clear();
     listed_slots.reserve(surface.segments().size());
@@ -1239,8 +497,8 @@ namespace hyfrac
     const double *const x        = solid.position.begin();
     const double *const v        = solid.velocity.begin();
     const double *const m        = solid.mass.begin();
-    const std::size_t   n_slaves = candidate_start.size() - 1;
-    const SlaveView     slaves   = slave_view(cloud);
+    const std::size_t   n_slaves = lists.start().size() - 1;
+    const SlaveView     slaves   = contact_slaves.view(cloud);
     // Read through these, not the members: a store into a hit might alias
     // a vector's own pointers for all the compiler knows, which reloaded
     // them at every candidate.
@@ -1550,46 +808,55 @@ namespace hyfrac
     // state go back to its owner at the end.
     const bool     gathered = local_cloud && cloud_is_distributed;
     ParticleCloud *cloud    = local_cloud;
-    particles_gathered      = gathered;
     if (gathered)
-    {
-      gather_particle_slaves(solid.communicator, *local_cloud);
-      cloud = gathered_particles.get();
-    }
+      cloud = contact_slaves.gather_particles(solid.communicator, *local_cloud);
+    else
+      contact_slaves.use_own_particles();
     const bool        with_nodes  = nodes_are_slaves(surface);
     const std::size_t n_particles = cloud ? cloud->size() : 0;
     if (!with_nodes && n_particles == 0)
     {
       // The search is skipped entirely: one body that cannot touch
       // itself, no debris.
-      nodes.clear();
-      built         = false;
-      refresh_valid = false;
-      ++contact_step; // no node is in contact
+      contact_slaves.clear_nodes();
+      lists.invalidate();
+      contact_slaves.end_step(); // no node is in contact
       return;
     }
     if (with_nodes)
-      gather_node_slaves(solid, false);
+      contact_slaves.gather_nodes(solid, false);
     else
-    {
-      nodes.clear();
-      refresh_valid = false;
-    }
+      contact_slaves.clear_nodes();
     // A build or a patch reads every segment's plane (the normals, the
     // filters); the narrow phase the listed segments' only.
-    const Search state = search_state(solid, surface, cloud, with_nodes);
+    using Search                        = CandidateLists::Search;
+    const CandidateLists::Pairing pairs = pairing(surface);
+    const Search                  state
+      = lists.state(solid, surface, cloud, contact_slaves, with_nodes, pairs);
     if (state != Search::current)
     {
-      if (!nodes_current)
-        gather_node_slaves(solid, true);
-      build_candidates(
-        solid, surface, cloud, with_nodes, state != Search::rebuild);
+      if (!contact_slaves.all_current())
+        contact_slaves.gather_nodes(solid, true);
+      lists.build(solid,
+                  surface,
+                  cloud,
+                  contact_slaves,
+                  with_nodes,
+                  pairs,
+                  state != Search::rebuild);
+      index_listed(surface);
     }
     // After a patch for a changed surface or cloud, the motion on the new
     // indices (the patch listed the particles again, not the nodes).
-    if (state == Search::patch && moved_too_far(solid, cloud) == Motion::nodes)
-      build_candidates(solid, surface, cloud, with_nodes, false);
-    if (frame_start.size() != candidate_start.size()) // after a restart
+    if (state == Search::patch
+        && lists.moved_too_far(solid, cloud, contact_slaves)
+             == CandidateLists::Motion::nodes)
+    {
+      lists.build(
+        solid, surface, cloud, contact_slaves, with_nodes, pairs, false);
+      index_listed(surface);
+    }
+    if (frame_start.size() != lists.start().size()) // after a restart
       index_listed(surface);
     update_listed_frames(solid);
     const bool         parallel_run = n_ranks > 1;
@@ -1654,11 +921,12 @@ namespace hyfrac
     // What the passes below read, in the locals of each part: through the
     // members and captures, every pointer had been loaded again at every
     // hit (after a store the compiler could not tell apart from it).
-    const SlaveView    slave_records = slave_view(cloud);
+    const SlaveView    slave_records = contact_slaves.view(cloud);
     const OwnParticles own_particles
-      = gathered
-          ? OwnParticles{true, particle_begin[rank], particle_begin[rank + 1]}
-          : OwnParticles{false, 0, 0};
+      = gathered ? OwnParticles{true,
+                                contact_slaves.particle_begin(rank),
+                                contact_slaves.particle_begin(rank + 1)}
+                 : OwnParticles{false, 0, 0};
     const Law          node_law = body_law, particle_law = debris_law;
     const unsigned int this_rank = rank;
     // A part's hits in order: each contact's state and gap; the law of the
@@ -1676,7 +944,7 @@ namespace hyfrac
       const unsigned int   here_rank = this_rank;
       const std::uint64_t  written   = slaves.step + 1;
       const double         kappa     = penalty_factor;
-      ContactState *const  states    = node_state.data();
+      ContactState *const  states    = contact_slaves.states();
       std::uint64_t *const p_key     = particle_key.data();
       double *const        p_offset  = particle_offset.data();
       double *const        p_gap     = particle_gap.data();
@@ -1901,7 +1169,7 @@ namespace hyfrac
       // cache: it had been slower on two threads than on one). A chunk's
       // law writes the contact states of its own slaves only, which
       // find_hits() has read by then.
-      applied_parts.resize(n_chunks(candidate_start.size() - 1));
+      applied_parts.resize(n_chunks(lists.start().size() - 1));
       const ChunkHits law
         = [&](const std::size_t k, const std::vector<Hit> &part)
       { law_of_part(part.data(), part.size(), applied_parts[k]); };
@@ -1940,7 +1208,7 @@ namespace hyfrac
             node_force[d] -= weight * force[d];
         }
       }
-    ++contact_step; // the states written are the last step's now
+    contact_slaves.end_step(); // the states written are the last step's now
     if (cloud)
     {
       cloud->surface_key    = std::move(particle_key);
@@ -1948,9 +1216,10 @@ namespace hyfrac
       cloud->surface_gap    = std::move(particle_gap);
     }
     if (gathered)
-      scatter_particle_results(*local_cloud);
-    if (n_ranks > 1 && with_nodes && !refresh_valid)
-      find_refresh_lists(solid.communicator);
+      contact_slaves.scatter_particle_results(*local_cloud);
+    if (n_ranks > 1 && with_nodes && !contact_slaves.refresh_lists_valid())
+      contact_slaves.find_refresh_lists(solid.communicator,
+                                        lists.start().data());
     if (parallel_run)
     {
       reactions.compress(VectorOperation::add);
@@ -2028,76 +1297,22 @@ namespace hyfrac
   SurfaceContact::transfer(Archive &a, Self &self)
   {
     a("contact/report", self.mine);
-    a("contact/searches", self.searches);
-    a("contact/patches", self.patches);
-    // The lists as they are: a patched list may differ from a new one in
-    // the slaves it filtered by their normals, and the run goes on as if
-    // never stopped.
-    a("contact/built", self.built);
-    a("contact/patched_since_build", self.patched_since_build);
-    a("contact/built_nodes", self.built_nodes);
-    a("contact/built_self", self.built_self);
-    a("contact/built_one_pass", self.built_one_pass);
-    a("contact/built_surface", self.built_surface);
-    a("contact/built_cloud", self.built_cloud);
-    a("contact/built_n_nodes", self.built_n_nodes);
-    a("contact/skin", self.skin);
-    a("contact/candidate_start", self.candidate_start);
-    a("contact/candidates", self.candidates);
-    a("contact/built_position", self.built_position);
-    a("contact/slave_ids", self.slave_ids);
-    a("contact/built_node_position", self.built_node_position);
-    a("contact/built_keys", self.built_keys);
-    a("contact/added", self.added);
-    a("contact/segment_reach", self.segment_reach);
   }
 
   void
   SurfaceContact::save(CheckpointWriter &out) const
   {
     transfer(out, *this);
-    // The nodes' states by field, as they were kept before they were
-    // records (checkpoints of either layout read the same).
-    std::vector<std::uint64_t> key(node_state.size());
-    std::vector<double> offset(node_state.size()), gap(node_state.size());
-    const SlaveView     last_step = slave_view(nullptr);
-    for (unsigned int n = 0; n < node_state.size(); ++n)
-    {
-      const ContactState last = last_step.last_state_of_local(n);
-      key[n]                  = last.key;
-      offset[n]               = last.offset;
-      gap[n]                  = last.gap;
-    }
-    out.put("contact/node_key", key);
-    out.put("contact/node_offset", offset);
-    out.put("contact/node_gap", gap);
-    const bool has_grid = grid != nullptr;
-    out.put("contact/has_grid", has_grid);
-    if (has_grid)
-      grid->save(out);
+    lists.save(out);
+    contact_slaves.save(out);
   }
 
   void
   SurfaceContact::load(CheckpointReader &in)
   {
     transfer(in, *this);
-    std::vector<std::uint64_t> key;
-    std::vector<double>        offset, gap;
-    in.get("contact/node_key", key);
-    in.get("contact/node_offset", offset);
-    in.get("contact/node_gap", gap);
-    AssertThrow(offset.size() == key.size() && gap.size() == key.size(),
-                ExcMessage("the contact states of the checkpoint do not "
-                           "match"));
-    contact_step = 0;
-    node_state.resize(key.size());
-    for (std::size_t n = 0; n < key.size(); ++n)
-      node_state[n] = ContactState{key[n], offset[n], gap[n], contact_step};
-    refresh_valid = false;
-    // The solid's motion bound starts again: the nodes are checked in full
-    // once, and then the bound holds from what that found.
-    motion_at_check       = -std::numeric_limits<double>::infinity();
-    displacement_at_check = 0;
+    lists.load(in);
+    contact_slaves.load(in);
     // The listed frames are indexed again at the next step.
     frame_start.clear();
     candidate_frame.clear();
@@ -2106,14 +1321,5 @@ namespace hyfrac
     listed_planes.clear();
     listed_duals.clear();
     listed_blocks.clear();
-    bool has_grid = false;
-    in.get("contact/has_grid", has_grid);
-    grid.reset();
-    if (has_grid)
-    {
-      auto g = std::make_shared<SegmentGrid>();
-      g->load(in);
-      grid = g;
-    }
   }
 } // namespace hyfrac

@@ -63,10 +63,10 @@ namespace hyfrac
   /// spheres there, reading memory in sequence. The cells are half the
   /// largest radius wide, so a query tests the segments of a box 2.5 to 3
   /// radii wide (binning each segment into every cell its sphere touches
-  /// would make it test a box 4 radii wide). Segments of very different sizes (a
-  /// coarse body beside a fine one) go to levels of radii within a factor
-  /// of two, each a grid of its own, so that a few large segments do not
-  /// make every query scan the cells of their radius.
+  /// would make it test a box 4 radii wide). Segments of very different sizes
+  /// (a coarse body beside a fine one) go to levels of radii within a factor of
+  /// two, each a grid of its own, so that a few large segments do not make
+  /// every query scan the cells of their radius.
   class SegmentGrid
   {
   public:

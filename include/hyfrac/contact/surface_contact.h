@@ -5,6 +5,8 @@
 #include <functional>
 #include <hyfrac/base/parameter_file.h>
 #include <hyfrac/base/uninitialized_vector.h>
+#include <hyfrac/contact/candidate_lists.h>
+#include <hyfrac/contact/contact_slaves.h>
 #include <limits>
 #include <memory>
 #include <mpi.h>
@@ -134,12 +136,12 @@ namespace hyfrac
     unsigned int
     n_searches() const
     {
-      return searches;
+      return lists.n_searches();
     }
     unsigned int
     n_patches() const
     {
-      return patches;
+      return lists.n_patches();
     }
 
     /// The state a restart needs: written into a checkpoint, read back.
@@ -149,6 +151,10 @@ namespace hyfrac
     load(CheckpointReader &in);
 
   private:
+    using NodeSlave    = ContactSlaves::NodeSlave;
+    using ContactState = ContactSlaves::ContactState;
+    using SlaveView    = ContactSlaves::View;
+
     /// Names each block of a checkpoint once, for save() and load().
     template <typename Archive, typename Self>
     static void
@@ -166,20 +172,6 @@ namespace hyfrac
       double damping_ratio = 0;
     };
 
-    /// A surface node of some rank as every rank sees it this step.
-    struct NodeSlave
-    {
-      std::uint64_t global;
-      std::uint64_t key; ///< the segment touched at the last step, or none
-      double        x[3];
-      double        v[3];
-      double        mass;
-      double        offset;
-      double        gap; ///< the penalty's at the last step
-      unsigned int  body;
-      unsigned int  rank;
-      unsigned int  local; ///< on its rank
-    };
 
     /// A slave behind one of this rank's segments.
     struct Hit
@@ -254,55 +246,6 @@ namespace hyfrac
     /// elements and reaches from the candidate lists.
     void
     index_listed(const BoundarySurface &surface);
-    /// This step's node slaves (nodes). Under MPI every rank holds a slot
-    /// for every slave of every rank, in rank order; @p full: every slot
-    /// refreshed (an all-gather), as a build or patch needs. Otherwise,
-    /// between builds, only this rank's own slaves and those it listed
-    /// candidates for are refreshed (the refresh lists), sent by their
-    /// owners: no slave without candidates here can touch a segment of
-    /// this rank before the next build. The other slots are stale.
-    void
-    gather_node_slaves(const SolidModel &solid, const bool full);
-    /// After a full gather: which slaves each rank needs from this one
-    /// between builds, and where those it needs go (refresh_for,
-    /// requested_from).
-    void
-    find_refresh_lists(const MPI_Comm communicator);
-    /// Whether the candidate lists hold: current; to be patched because
-    /// the surface or the particles changed (the motion is tested after
-    /// the patch, on the new indices) or because only particles moved too
-    /// far (tested already); to be built again.
-    enum class Search
-    {
-      current,
-      patch,
-      patch_for_particles,
-      rebuild
-    };
-    Search
-    search_state(const SolidModel      &solid,
-                 const BoundarySurface &surface,
-                 const ParticleCloud   *cloud,
-                 const bool             with_nodes) const;
-    /// Which slaves have moved beyond their margins since their lists were
-    /// made: none; particles only (listed again in a patch, against the
-    /// full build's grid); a slave node, or some segment half the skin
-    /// since the full build (the lists are built again). The same answer
-    /// on every rank.
-    enum class Motion
-    {
-      within    = 0,
-      particles = 1,
-      nodes     = 2
-    };
-    Motion
-    moved_too_far(const SolidModel &solid, const ParticleCloud *cloud) const;
-    void
-    build_candidates(const SolidModel      &solid,
-                     const BoundarySurface &surface,
-                     const ParticleCloud   *cloud,
-                     const bool             with_nodes,
-                     const bool             patch);
     /// A slave's nearest candidate so far: its distance squared, its key
     /// (the smaller one between equally near candidates), its depth, the
     /// weights of its vertices and its place in the listed planes.
@@ -344,107 +287,6 @@ namespace hyfrac
     /// smaller key) into hits: the same choice on every rank.
     void
     nearest_hits_of_all_ranks(const MPI_Comm communicator);
-    /// On one rank the node slaves' records hold only what changes with
-    /// the surface (who they are); their positions, velocities, masses and
-    /// last contact states are read in place, from the solid's arrays of
-    /// this step (an all-gather's copies otherwise).
-    bool          in_place      = false;
-    const double *step_position = nullptr;
-    const double *step_velocity = nullptr;
-    const double *step_mass     = nullptr;
-    /// The surface nodes the records were made for (one rank): slave i is
-    /// local node recorded_surface[i], read without touching its record.
-    std::vector<unsigned int> recorded_surface;
-    /// A node's contact state (see NodeSlave): the segment (no_surface if
-    /// none), the depth its penalty ignores and its penalty's gap; and the
-    /// step that wrote it (the add_forces() calls done by its end).
-    struct ContactState
-    {
-      std::uint64_t key    = ~std::uint64_t(0); ///< ParticleCloud::no_surface
-      double        offset = 0;
-      double        gap    = 0;
-      std::uint64_t step   = 0;
-    };
-    /// Where slave i's position, velocity, mass and last contact state are
-    /// read this step: the nodes first, then the particles. A hot loop
-    /// takes a copy into its locals (read through the members, each pointer
-    /// had been loaded again after every store the compiler could not tell
-    /// apart from it).
-    struct SlaveView
-    {
-      const NodeSlave     *records;
-      std::size_t          n_nodes;
-      bool                 in_place;
-      const unsigned int  *recorded;
-      const double        *node_x, *node_v, *node_m; ///< in place
-      const ContactState  *states;                   ///< in place
-      std::uint64_t        step;                     ///< contact_step
-      unsigned int         rank;
-      const double        *particle_x, *particle_v, *particle_m;
-      const std::uint64_t *particle_key;
-      const double        *particle_offset, *particle_gap;
-
-      bool
-      is_node(const std::size_t i) const
-      {
-        return i < n_nodes;
-      }
-      const double *
-      position(const std::size_t i) const
-      {
-        if (!is_node(i))
-          return particle_x + 3 * (i - n_nodes);
-        return in_place ? node_x + 3 * recorded[i] : records[i].x;
-      }
-      const double *
-      velocity(const std::size_t i) const
-      {
-        if (!is_node(i))
-          return particle_v + 3 * (i - n_nodes);
-        return in_place ? node_v + 3 * recorded[i] : records[i].v;
-      }
-      double
-      mass(const std::size_t i) const
-      {
-        if (!is_node(i))
-          return particle_m[i - n_nodes];
-        return in_place ? node_m[3 * recorded[i]] : records[i].mass;
-      }
-      /// Slave node i's local index if this rank owns it, else
-      /// numbers::invalid_unsigned_int.
-      unsigned int
-      owned_local(const std::size_t i) const
-      {
-        if (in_place)
-          return recorded[i];
-        return records[i].rank == rank ? records[i].local
-                                       : dealii::numbers::invalid_unsigned_int;
-      }
-      /// The contact state the last step left slave i in.
-      ContactState
-      last_state(const std::size_t i) const
-      {
-        if (!is_node(i))
-        {
-          const std::size_t j = i - n_nodes;
-          return ContactState{particle_key[j],
-                              particle_offset[j],
-                              particle_gap[j]};
-        }
-        if (in_place)
-          return last_state_of_local(recorded[i]);
-        return ContactState{records[i].key, records[i].offset, records[i].gap};
-      }
-      /// Of the owned node @p n: its record, if the last step wrote it.
-      ContactState
-      last_state_of_local(const unsigned int n) const
-      {
-        const ContactState &state = states[n];
-        return state.step == step ? state : ContactState{};
-      }
-    };
-    SlaveView
-    slave_view(const ParticleCloud *cloud) const;
 
     Law          body_law, debris_law;
     double       penalty_factor = 0.1;
@@ -458,67 +300,21 @@ namespace hyfrac
     std::vector<std::uint8_t> slave_side;
     unsigned int              rank    = 0;
     unsigned int              n_ranks = 1;
+    /// This step's slaves and their contact states.
+    ContactSlaves contact_slaves;
+    /// The broad phase: each slave's candidate segments.
+    CandidateLists lists;
+    /// Which slaves may touch which segments now.
+    CandidateLists::Pairing
+    pairing(const BoundarySurface &surface) const
+    {
+      return {self_contact_on(surface), one_pass, n_bodies, slave_side.data()};
+    }
     /// Inverse of the stable step of each local element at the reference
     /// state, 1/s (the penalty's law multiplies by it).
     std::vector<double> element_rate;
 
-    UninitializedVector<NodeSlave> nodes; ///< this step's, in rank order
-    /// Under MPI: the surface nodes of each rank at the last full gather
-    /// and where each rank's begin in nodes; the own slaves (indices into
-    /// solid.surface_nodes) sent to each rank between builds, the slots
-    /// refreshed from each rank; whether those lists hold, and whether
-    /// every slot is current this step.
-    std::vector<unsigned int>              gathered_counts, node_begin;
-    std::vector<std::vector<unsigned int>> refresh_for, requested_from;
-    bool                                   refresh_valid = false;
-    /// Kept buffers: this rank's slaves for the all-gather, the records
-    /// sent to each rank between builds.
-    std::vector<NodeSlave>              own_slaves;
-    std::vector<std::vector<NodeSlave>> send_slaves;
-    bool                                nodes_current = true;
-    /// A distributed cloud's particles as this step's slaves, gathered
-    /// from every rank in rank order (position, velocity, mass, contact
-    /// state; the force starts at zero), rank r's from
-    /// particle_begin[r] on.
-    std::shared_ptr<ParticleCloud> gathered_particles;
-    std::vector<unsigned int>      particle_begin;
-    /// Whether this step's particles are gathered_particles.
-    bool particles_gathered = false;
-    void
-    gather_particle_slaves(const MPI_Comm       communicator,
-                           const ParticleCloud &cloud);
-    /// The gathered particles' forces and contact states to their owner.
-    void
-    scatter_particle_results(ParticleCloud &cloud) const;
-    /// The contact state of the owned nodes, in one record each: the hits
-    /// read all three of a node, and the law writes all three. A record
-    /// the last step did not write is no contact: the nodes that left
-    /// contact need no pass to clear them.
-    UninitializedVector<ContactState> node_state;
-    /// The add_forces() calls done (since the start or the restart).
-    std::uint64_t contact_step = 0;
 
-    // The candidate segments of slave i (nodes first, then particles):
-    // candidates[candidate_start[i] .. candidate_start[i + 1]).
-    UninitializedVector<unsigned int> candidate_start, candidates;
-    /// Each slave's position when its list was built (or built anew in a
-    /// patch).
-    UninitializedVector<double> built_position;
-    /// The node slaves of the lists by (rank, local index), in increasing
-    /// order.
-    UninitializedVector<std::uint64_t> slave_ids;
-    /// The owned nodes' positions at the last full build (the segments'
-    /// motion).
-    UninitializedVector<double> built_node_position;
-    /// Per segment slot, at the last build or patch: its key (which names
-    /// its nodes too).
-    UninitializedVector<std::uint64_t> built_keys;
-    /// The grid of the last full build, wide enough for the queries of the
-    /// patches until the next one, and the slots that took a new segment
-    /// since.
-    std::shared_ptr<SegmentGrid> grid;
-    std::vector<unsigned int>    added;
-    std::vector<double>          segment_reach; ///< per slot
     /// The slots some slave lists, in the order the slaves (which are in
     /// mesh order, along a space-filling curve) first list them, so that
     /// the narrow phase reads their frames nearly in sequence; for each
@@ -542,25 +338,6 @@ namespace hyfrac
       unsigned int highest = 0; ///< of node
     };
     UninitializedVector<ListedBlock> listed_blocks;
-    bool                             built = false;
-    /// Whether the lists were patched since the last full build.
-    bool         patched_since_build = false;
-    bool         built_nodes         = false;
-    bool         built_self          = false;
-    bool         built_one_pass      = false;
-    unsigned int built_surface       = 0;
-    unsigned int built_cloud         = 0;
-    std::size_t  built_n_nodes       = 0;
-    double       skin                = 0;
-    /// The solid's motion bound when the nodes were last checked in full
-    /// or at the full build (-inf: unknown), and the largest displacement
-    /// of a node since its listing found then (0 at the build):
-    /// moved_too_far() bounds the nodes' displacement from these (a cache
-    /// of its own answers, hence mutable).
-    mutable double motion_at_check = -std::numeric_limits<double>::infinity();
-    mutable double displacement_at_check = 0;
-    unsigned int   searches              = 0;
-    unsigned int   patches               = 0;
 
     /// What a contact of this step does (add_forces works it out on any
     /// thread, then books it in hit order): the force on the slave (a node
