@@ -7,6 +7,7 @@
 #include <hyfrac/base/uninitialized_vector.h>
 #include <hyfrac/contact/candidate_lists.h>
 #include <hyfrac/contact/contact_slaves.h>
+#include <hyfrac/contact/narrow_phase.h>
 #include <limits>
 #include <memory>
 #include <mpi.h>
@@ -173,120 +174,10 @@ namespace hyfrac
     };
 
 
-    /// A slave behind one of this rank's segments.
-    struct Hit
-    {
-      /// For a record whose every field is set next (find_hits): not
-      /// zeroed first.
-      static constexpr struct Unset
-      {
-      } unset{};
-      Hit() = default;
-      explicit Hit(Unset)
-      {
-      }
-
-      unsigned int slave;
-      unsigned int nodes[3]; ///< the segment's, on its rank
-      unsigned int rank;
-      /// The segment's place in the listed frames (in what was padding).
-      unsigned int listed;
-      /// The depth the penalty ignores (<= 0), from the slave's last step.
-      double        offset;
-      std::uint64_t key;
-      double        gap;       ///< < 0
-      double        distance2; ///< to the closest point, squared
-      double        weights[3];
-      double        normal[3];
-      double        point_velocity[3];
-      /// Of the slave and the contact point, whose mass is
-      /// 1 / sum_a (w_a^2 / m_a).
-      double reduced_mass;
-      double element_rate; ///< 1 / the segment element's step, 1/s
-    };
-
-    /// A listed segment in one cache line: its plane this step, as the
-    /// unit normal n and level n . a (so that a slave p is n . p - level
-    /// in front: the first test reads four doubles, not seven; both zero
-    /// for an empty slot); then what is set when it is listed and read
-    /// only for a block of candidates with a lane behind the plane: its
-    /// depth limit, its key (which decides between equally near segments)
-    /// and its nodes, which a hit reads next. (In a record of their own the
-    /// nodes were cold at every step, behind the element kernel's sweep,
-    /// and the hit's reads of the nodes' masses and velocities waited on
-    /// them.)
-    struct alignas(64) ListedPlane
-    {
-      double        normal[3];
-      double        level;
-      double        reach;
-      std::uint64_t key;
-      unsigned int  nodes[3];
-    };
-    /// The dual vectors of a listed segment this step, which give the
-    /// barycentric weights of its vertices b and c, with their levels:
-    /// w_b = b . p - b . a, w_c likewise; read only for
-    /// the slaves behind its plane, four doubles at a time.
-    struct alignas(64) ListedDual
-    {
-      double b[3];
-      double b_level;
-      double c[3];
-      double c_level;
-    };
 
     /// Self contact is on (its mode, and whether the surface has opened).
     bool
     self_contact_on(const BoundarySurface &surface) const;
-    /// The listed segments' planes and dual vectors (for the narrow
-    /// phase).
-    void
-    update_listed_frames(const SolidModel &solid);
-    /// listed_slots, candidate_frame and the listed segments' keys, nodes,
-    /// elements and reaches from the candidate lists.
-    void
-    index_listed(const BoundarySurface &surface);
-    /// A slave's nearest candidate so far: its distance squared, its key
-    /// (the smaller one between equally near candidates), its depth, the
-    /// weights of its vertices and its place in the listed planes.
-    struct Nearest
-    {
-      double        distance2;
-      std::uint64_t key;
-      double        gap;
-      double        weights[3];
-      unsigned int  at;
-    };
-    /// For a slave at @p p behind some of its candidates
-    /// candidate_frame[@p first, @p last) but over none of their triangles:
-    /// the nearest of those it is beside by at most a quarter of its depth,
-    /// by the closest point of their edges (positions @p x), into @p best.
-    void
-    nearest_beside(const double      *x,
-                   const double      *p,
-                   const unsigned int first,
-                   const unsigned int last,
-                   Nearest           &best) const;
-    /// What is done with the hits of chunk k of the slaves (k times the
-    /// chunk size on), on the thread that found them.
-    using ChunkHits
-      = std::function<void(std::size_t, const std::vector<Hit> &)>;
-    /// This rank's hits this step, one per slave in contact, in slave
-    /// order, by chunks of slaves (hit_parts); each chunk's to @p found
-    /// (may be null) as soon as they are found.
-    void
-                                  find_hits(const SolidModel    &solid,
-                                            const ParticleCloud *cloud,
-                                            const double         previous_step,
-                                            const ChunkHits     *found);
-    std::vector<std::vector<Hit>> hit_parts;
-    /// Under MPI: this rank's hits joined, every rank's gathered, and the
-    /// nearest per slave of those (the same on every rank).
-    std::vector<Hit> own_hits, gathered_hits, hits;
-    /// Every rank's hits gathered, and per slave the nearest one (ties: the
-    /// smaller key) into hits: the same choice on every rank.
-    void
-    nearest_hits_of_all_ranks(const MPI_Comm communicator);
 
     Law          body_law, debris_law;
     double       penalty_factor = 0.1;
@@ -302,6 +193,10 @@ namespace hyfrac
     unsigned int              n_ranks = 1;
     /// This step's slaves and their contact states.
     ContactSlaves contact_slaves;
+    /// The narrow phase: the listed segments' frames and this step's hits.
+    NarrowPhase narrow;
+    using Hit       = NarrowPhase::Hit;
+    using ChunkHits = NarrowPhase::ChunkHits;
     /// The broad phase: each slave's candidate segments.
     CandidateLists lists;
     /// Which slaves may touch which segments now.
@@ -315,29 +210,6 @@ namespace hyfrac
     std::vector<double> element_rate;
 
 
-    /// The slots some slave lists, in the order the slaves (which are in
-    /// mesh order, along a space-filling curve) first list them, so that
-    /// the narrow phase reads their frames nearly in sequence; for each
-    /// candidate, its slot's place there (slave i's from frame_start[i], in
-    /// whole fours filled up with the sentinel: the last listed plane,
-    /// behind which no slave is); and the listed frames.
-    UninitializedVector<unsigned int> listed_slots, frame_start,
-      candidate_frame;
-    UninitializedVector<ListedPlane> listed_planes;
-    UninitializedVector<ListedDual>  listed_duals;
-    /// The listed segments' element rates (1 / the element's stable step).
-    UninitializedVector<double> listed_rate;
-    /// The listed segments' nodes four at a time, as update_listed_frames()
-    /// gathers them (lane l of block k: listed segment 4 k + l). An empty
-    /// slot, the sentinel and the lanes past it read node 0 three times: a
-    /// degenerate triangle, whose zero normal and level no slave is behind,
-    /// as the empty plane's.
-    struct ListedBlock
-    {
-      unsigned int node[3][4];
-      unsigned int highest = 0; ///< of node
-    };
-    UninitializedVector<ListedBlock> listed_blocks;
 
     /// What a contact of this step does (add_forces works it out on any
     /// thread, then books it in hit order): the force on the slave (a node
