@@ -8,6 +8,8 @@
 #include <hyfrac/base/parallel_chunks.h>
 #include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/contact/candidate_lists.h>
+#include <hyfrac/contact/contact_forces.h>
+#include <hyfrac/contact/contact_law.h>
 #include <hyfrac/contact/contact_slaves.h>
 #include <hyfrac/contact/ground.h>
 #include <hyfrac/contact/narrow_phase.h>
@@ -200,9 +202,7 @@ namespace hyfrac
                              const double           previous_step,
                              const double           dt)
   {
-    mine.spring_energy   = 0;
-    mine.max_penetration = 0;
-    mine.normal_force    = 0;
+    forces.start_step();
     // A distributed cloud: every rank sees every particle as a slave,
     // gathered as the surface nodes are; each particle's force and contact
     // state go back to its owner at the end.
@@ -327,7 +327,7 @@ namespace hyfrac
                                 contact_slaves.particle_begin(rank),
                                 contact_slaves.particle_begin(rank + 1)}
                  : OwnParticles{false, 0, 0};
-    const Law          node_law = body_law, particle_law = debris_law;
+    const ContactLaw   node_law = body_law, particle_law = debris_law;
     const unsigned int this_rank = rank;
     // A part's hits in order: each contact's state and gap; the law of the
     // pressed ones four at a time, in vector lanes (its divisions and
@@ -336,8 +336,9 @@ namespace hyfrac
     // and the sums, in hit order. The four are kept on the stack: in a
     // vector of blocks for the part, every block had been written and
     // read again cold, after the element kernel's sweep.
-    const auto law_of_part
-      = [&](const Hit *const first, const std::size_t n_hits, AppliedPart &out)
+    const auto law_of_part = [&](const Hit *const     first,
+                                 const std::size_t    n_hits,
+                                 ContactForces::Part &out)
     {
       const SlaveView      slaves    = slave_records;
       const OwnParticles   own       = own_particles;
@@ -350,8 +351,8 @@ namespace hyfrac
       double *const        p_gap     = particle_gap.data();
       double *const particle_force   = cloud ? cloud->force.data() : nullptr;
       out.applied.resize(n_hits);
-      Applied *const records   = out.applied.data();
-      std::size_t    n_applied = 0;
+      ContactForces::Applied *const records   = out.applied.data();
+      std::size_t                   n_applied = 0;
       // The sums in registers: a store into a record might alias them for
       // all the compiler knows, and each had waited on its own store and
       // reload (a fifth of the law's samples).
@@ -366,10 +367,10 @@ namespace hyfrac
       Hit rest{};
       rest.reduced_mass                  = 1;
       static constexpr double at_rest[3] = {0, 0, 0};
-      const Law               no_law{};
+      const ContactLaw        no_law{};
       const Hit              *lane_hit[W];
       const double           *lane_vs[W];
-      const Law              *lane_law[W];
+      const ContactLaw       *lane_law[W];
       Side                    lane_side[W];
       // Up to four pressed contacts gathered, their law, then their records
       // and sums in order.
@@ -452,31 +453,23 @@ namespace hyfrac
           normal[d] = gather([&](const unsigned int l)
                              { return lane_hit[l]->normal[d]; });
         }
-        const L k  = kappa * mu * rate * rate;
-        L       vn = lanes::splat<L>(0.0);
-        for (unsigned int d = 0; d < 3; ++d)
-          vn += v_rel[d] * normal[d];
-        // The dashpot may pull while the slave is inside (the exact
-        // restitution of a spring-dashpot; see Ground).
-        const L fn = -k * gap - 2 * damping * root_penalty * mu * rate * vn;
-        L       ft[3], t2 = lanes::splat<L>(0.0);
-        const L stopping = -mu * inverse_dt;
-        for (unsigned int d = 0; d < 3; ++d)
-        {
-          ft[d] = stopping * (v_rel[d] - vn * normal[d]);
-          t2 += ft[d] * ft[d];
-        }
-        const L    limit = friction * (fn < 0 ? lanes::splat<L>(0.0) : fn);
-        const auto slip  = t2 > limit * limit;
-        const L    scale = limit / lanes::sqrt(t2);
+        const ContactLaw::Result<L> law = ContactLaw::apply(kappa,
+                                                            root_penalty,
+                                                            inverse_dt,
+                                                            mu,
+                                                            rate,
+                                                            gap,
+                                                            normal,
+                                                            v_rel,
+                                                            damping,
+                                                            friction);
         for (unsigned int d = 0; d < 3; ++d)
         {
-          const L force = fn * normal[d] + (slip ? ft[d] * scale : ft[d]);
-          put(force, block.force[d]);
-          put(force + k * gap * normal[d], block.beyond_spring[d]);
+          put(law.force[d], block.force[d]);
+          put(law.beyond_spring[d], block.beyond_spring[d]);
         }
-        put(fn, block.fn);
-        put(k, block.k);
+        put(law.normal_force, block.fn);
+        put(law.stiffness, block.k);
         put(gap, block.gap);
 
         for (unsigned int l = 0; l < n_lanes; ++l)
@@ -493,7 +486,7 @@ namespace hyfrac
           // spring's) is charged once the step's velocity update is known
           // (charge_work): on the slave's side by its owner, on the
           // segment's by the segment's rank.
-          Applied &applied = records[n_applied++];
+          ContactForces::Applied &applied = records[n_applied++];
           std::copy_n(beyond_spring, 3, applied.beyond_spring);
           applied.particle = !side.is_node;
           if (side.is_node)
@@ -548,17 +541,17 @@ namespace hyfrac
     {
       narrow.find_hits(solid, slave_records, previous_step, nullptr);
       narrow.nearest_hits_of_all_ranks(solid.communicator);
-      const std::vector<Hit> &hits    = narrow.hits();
-      constexpr std::size_t   chunk   = chunk_size;
-      const std::size_t       n_parts = n_chunks(hits.size());
-      applied_parts.resize(n_parts);
+      const std::vector<Hit>           &hits    = narrow.hits();
+      constexpr std::size_t             chunk   = chunk_size;
+      const std::size_t                 n_parts = n_chunks(hits.size());
+      std::vector<ContactForces::Part> &parts   = forces.parts(n_parts);
       each_part(n_parts,
                 [&](const std::size_t k)
                 {
                   law_of_part(hits.data() + k * chunk,
                               std::min(hits.size(), (k + 1) * chunk)
                                 - k * chunk,
-                              applied_parts[k]);
+                              parts[k]);
                 });
     }
     else
@@ -570,45 +563,14 @@ namespace hyfrac
       // cache: it had been slower on two threads than on one). A chunk's
       // law writes the contact states of its own slaves only, which
       // find_hits() has read by then.
-      applied_parts.resize(n_chunks(lists.start().size() - 1));
+      std::vector<ContactForces::Part> &parts
+        = forces.parts(n_chunks(lists.start().size() - 1));
       const ChunkHits law
         = [&](const std::size_t k, const std::vector<Hit> &part)
-      { law_of_part(part.data(), part.size(), applied_parts[k]); };
+      { law_of_part(part.data(), part.size(), parts[k]); };
       narrow.find_hits(solid, slave_records, previous_step, &law);
     }
-    for (const AppliedPart &part : applied_parts)
-    {
-      mine.spring_energy += part.spring_energy;
-      mine.max_penetration
-        = std::max(mine.max_penetration, part.max_penetration);
-      mine.normal_force += part.normal_force;
-    }
-    // The forces on the nodes, in hit order, in one loop: a node's terms
-    // are added in the same order on any number of threads. (Split by
-    // ranges of the nodes over the threads, every thread had read every
-    // record, which took as long as one loop, and the law's writes to the
-    // records at the next step had waited on the other core's copies: 40
-    // ms of the debris cloud's 300 steps on two threads, session 25.)
-    double *const slave_f = solid.force.begin();
-    for (const AppliedPart &part : applied_parts)
-      for (const Applied &a : part.applied)
-      {
-        if (a.slave_node != none)
-          for (unsigned int d = 0; d < 3; ++d)
-            slave_f[3 * a.slave_node + d] += a.force[d];
-        if (!a.segment_here)
-          continue;
-        // Read once: a store through f might alias the record for all the
-        // compiler knows.
-        const double force[3] = {a.force[0], a.force[1], a.force[2]};
-        for (unsigned int n = 0; n < 3; ++n)
-        {
-          double *const node_force = f + 3 * a.nodes[n];
-          const double  weight     = a.weights[n];
-          for (unsigned int d = 0; d < 3; ++d)
-            node_force[d] -= weight * force[d];
-        }
-      }
+    forces.book(solid.force.begin(), f);
     contact_slaves.end_step(); // the states written are the last step's now
     if (cloud)
     {
@@ -630,80 +592,9 @@ namespace hyfrac
   }
 
   void
-  SurfaceContact::charge_work(const SolidModel    &solid,
-                              const ParticleCloud *cloud,
-                              const double         dt)
-  {
-    // F . (v_{n-1/2} + v_{n+1/2}) / 2 dt: the leapfrog's own measure of
-    // work, with the velocities every force of the step made, not this
-    // force's alone. The particles' velocities are updated after this: from
-    // their total force.
-    // By the law's parts, on any thread, then summed in part order: the
-    // same on any number of threads.
-    constexpr auto      none = numbers::invalid_unsigned_int;
-    const double *const v    = solid.velocity.begin();
-    each_part(applied_parts.size(),
-              [&](const std::size_t k)
-              {
-                AppliedPart &part  = applied_parts[k];
-                double       after = 0;
-                for (const Applied &w : part.applied)
-                {
-                  const double *const force = w.beyond_spring;
-                  if (w.work_slave != none)
-                    for (unsigned int d = 0; d < 3; ++d)
-                    {
-                      const std::size_t i = 3 * w.work_slave + d;
-                      after += force[d]
-                               * (w.particle ? cloud->velocity[i]
-                                                 + dt * cloud->force[i]
-                                                     / cloud->mass[w.work_slave]
-                                             : v[i]);
-                    }
-                  if (w.segment_here)
-                    for (unsigned int a = 0; a < 3; ++a)
-                      after -= w.weights[a]
-                               * (force[0] * v[3 * w.nodes[a]]
-                                  + force[1] * v[3 * w.nodes[a] + 1]
-                                  + force[2] * v[3 * w.nodes[a] + 2]);
-                }
-                part.after = after;
-                part.applied.clear();
-              });
-    // Each part's power before the update is charged once (a step whose
-    // search is skipped makes no parts).
-    double before = 0, after = 0;
-    for (AppliedPart &part : applied_parts)
-    {
-      before += part.pending;
-      after += part.after;
-      part.pending = 0;
-    }
-    mine.dissipated += 0.5 * (before + after) * dt;
-  }
-
-  SurfaceContact::Report
-  SurfaceContact::report(const MPI_Comm communicator) const
-  {
-    Report r;
-    r.spring_energy   = Utilities::MPI::sum(mine.spring_energy, communicator);
-    r.dissipated      = Utilities::MPI::sum(mine.dissipated, communicator);
-    r.max_penetration = Utilities::MPI::max(mine.max_penetration, communicator);
-    r.normal_force    = Utilities::MPI::sum(mine.normal_force, communicator);
-    return r;
-  }
-
-  template <typename Archive, typename Self>
-  void
-  SurfaceContact::transfer(Archive &a, Self &self)
-  {
-    a("contact/report", self.mine);
-  }
-
-  void
   SurfaceContact::save(CheckpointWriter &out) const
   {
-    transfer(out, *this);
+    forces.save(out);
     lists.save(out);
     contact_slaves.save(out);
   }
@@ -711,7 +602,7 @@ namespace hyfrac
   void
   SurfaceContact::load(CheckpointReader &in)
   {
-    transfer(in, *this);
+    forces.load(in);
     lists.load(in);
     contact_slaves.load(in);
     // The listed frames are indexed again at the next step.

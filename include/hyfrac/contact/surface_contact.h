@@ -6,6 +6,8 @@
 #include <hyfrac/base/parameter_file.h>
 #include <hyfrac/base/uninitialized_vector.h>
 #include <hyfrac/contact/candidate_lists.h>
+#include <hyfrac/contact/contact_forces.h>
+#include <hyfrac/contact/contact_law.h>
 #include <hyfrac/contact/contact_slaves.h>
 #include <hyfrac/contact/narrow_phase.h>
 #include <limits>
@@ -112,20 +114,20 @@ namespace hyfrac
     void
     charge_work(const SolidModel    &solid,
                 const ParticleCloud *cloud,
-                const double         dt);
+                const double         dt)
+    {
+      forces.charge_work(solid, cloud, dt);
+    }
 
     /// Summed over ranks: the energy now in the springs, the work of
     /// friction and damping so far (J), the deepest penetration now (m),
     /// the normal force now between bodies (slave nodes only, N).
-    struct Report
-    {
-      double spring_energy   = 0;
-      double dissipated      = 0;
-      double max_penetration = 0;
-      double normal_force    = 0;
-    };
+    using Report = ContactForces::Report;
     Report
-    report(const MPI_Comm communicator) const;
+    report(const MPI_Comm communicator) const
+    {
+      return forces.report(communicator);
+    }
 
     /// Whether the slave nodes take part (several bodies, or the surface
     /// of one has opened).
@@ -156,21 +158,12 @@ namespace hyfrac
     using ContactState = ContactSlaves::ContactState;
     using SlaveView    = ContactSlaves::View;
 
-    /// Names each block of a checkpoint once, for save() and load().
-    template <typename Archive, typename Self>
-    static void
-    transfer(Archive &archive, Self &self);
 
     enum class SelfContact
     {
       automatic,
       always,
       never
-    };
-    struct Law
-    {
-      double friction      = 0;
-      double damping_ratio = 0;
     };
 
 
@@ -179,7 +172,7 @@ namespace hyfrac
     bool
     self_contact_on(const BoundarySurface &surface) const;
 
-    Law          body_law, debris_law;
+    ContactLaw   body_law, debris_law;
     double       penalty_factor = 0.1;
     double       skin_factor    = 0.25;
     SelfContact  self_contact   = SelfContact::automatic;
@@ -211,29 +204,6 @@ namespace hyfrac
 
 
 
-    /// What a contact of this step does (add_forces works it out on any
-    /// thread, then books it in hit order): the force on the slave (a node
-    /// of this rank, or none) and against the segment's nodes with the
-    /// weights (if the segment is this rank's). The force beyond the
-    /// spring's then waits for its work (charge_work), on the slave it is
-    /// this rank's to charge (a local node or a particle; invalid
-    /// otherwise) and on the segment's nodes.
-    struct Applied
-    {
-      /// Filled in by the law (only what the flags say is read): not
-      /// zeroed first.
-      Applied()
-      {
-      }
-      unsigned int slave_node;
-      unsigned int work_slave;
-      unsigned int nodes[3];
-      bool         segment_here;
-      bool         particle;
-      double       weights[3];
-      double       force[3];
-      double       beyond_spring[3];
-    };
     /// What the law of four pressed contacts gives (add_forces()), lane l
     /// one contact.
     struct alignas(32) LawBlock
@@ -244,25 +214,8 @@ namespace hyfrac
       double fn[4]; ///< normal force
       double k[4];  ///< spring
     };
-    /// A part of the hits: its contacts, the contact states of the owned
-    /// slave nodes it made, and its terms of the sums, in hit order: the
-    /// power of the forces beyond the springs' with the velocities before
-    /// the update (pending), the springs' energy, the deepest penetration,
-    /// the normal force between bodies (slave nodes only), and the power
-    /// after the update (charge_work). Kept from step to step, with their
-    /// memory; the sums are added part by part, in order.
-    struct AppliedPart
-    {
-      std::vector<Applied> applied;
-      double               pending         = 0;
-      double               spring_energy   = 0;
-      double               max_penetration = 0;
-      double               normal_force    = 0;
-      double               after           = 0;
-    };
-    std::vector<AppliedPart> applied_parts;
-
-    Report mine; ///< this rank's part
+    /// The forces booked and their work.
+    ContactForces forces;
   };
 } // namespace hyfrac
 
