@@ -19,6 +19,14 @@ foreach(_file ${_bad_inputs})
   set_tests_properties(hyfrac/bad_input/${_name} PROPERTIES LABELS hyfrac)
 endforeach()
 
+# doc/architecture.md names only what exists; the folders stay layers.
+add_test(NAME hyfrac/architecture_doc
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/architecture_doc.sh ${CMAKE_SOURCE_DIR})
+add_test(NAME hyfrac/include_layering
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/include_layering.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(hyfrac/architecture_doc hyfrac/include_layering
+  PROPERTIES LABELS hyfrac)
+
 add_test(NAME hyfrac/parameters_doc
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/parameters_doc.sh
           $<TARGET_FILE:hyfrac> ${CMAKE_SOURCE_DIR}/doc/parameters.md)

@@ -6,12 +6,12 @@
 #include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/base/lanes.h>
 #include <hyfrac/base/parallel_chunks.h>
+#include <hyfrac/boundary/ground.h>
 #include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/contact/candidate_lists.h>
 #include <hyfrac/contact/contact_forces.h>
 #include <hyfrac/contact/contact_law.h>
 #include <hyfrac/contact/contact_slaves.h>
-#include <hyfrac/contact/ground.h>
 #include <hyfrac/contact/narrow_phase.h>
 #include <hyfrac/contact/segment_grid.h>
 #include <hyfrac/contact/surface_contact.h>
@@ -194,6 +194,376 @@ namespace hyfrac
           slave_side[p * n_bodies + q] = 0;
   }
 
+  namespace
+  {
+    using Hit                   = NarrowPhase::Hit;
+    using SlaveView             = ContactSlaves::View;
+    using ContactState          = ContactSlaves::ContactState;
+    using L                     = lanes::Lanes;
+    constexpr unsigned int W    = lanes::n_lanes;
+    constexpr auto         none = numbers::invalid_unsigned_int;
+
+    /// Of a gathered cloud, this rank's part [begin, end).
+    struct OwnParticles
+    {
+      bool        gathered;
+      std::size_t begin, end;
+    };
+
+    /// The slave's side of a hit, and whether this rank applies its force:
+    /// it holds the slave (a copy of a replicated cloud's particle counts)
+    /// or the segment; other ranks' slaves without candidates here may have
+    /// stale records. On one rank read from the compact index, not the
+    /// slave's record.
+    struct Side
+    {
+      bool          is_node;
+      std::size_t   j; ///< the particle, if not a node
+      unsigned int  local;
+      bool          own_particle; ///< of this rank's part of a gathered cloud
+      bool          here;
+      const double *vs;
+    };
+
+    /// Written field by field into its lane's record, where the law reads
+    /// it: a Side made on the stack and copied there would be loaded as one
+    /// vector right after its narrow stores, a load that waits for them and
+    /// every older store to drain (store forwarding).
+    HYFRAC_INLINE void
+    set_side(const SlaveView    &slaves,
+             const OwnParticles &own,
+             const Hit          &h,
+             Side               &side)
+    {
+      side.is_node      = slaves.is_node(h.slave);
+      side.j            = h.slave - slaves.n_nodes;
+      side.local        = side.is_node ? slaves.owned_local(h.slave) : none;
+      side.own_particle = !side.is_node && own.gathered && side.j >= own.begin
+                          && side.j < own.end;
+      side.here = side.is_node ? side.local != none
+                               : !own.gathered || side.own_particle;
+      side.vs   = slaves.velocity(h.slave);
+    }
+
+    /// What the law of a step's contacts reads and writes besides the hits:
+    /// copied into the locals of each part, so that a store into a record
+    /// does not make the compiler load every pointer again.
+    struct LawInputs
+    {
+      SlaveView      slaves;
+      OwnParticles   own;
+      unsigned int   rank;
+      double         kappa, root_kappa, inverse_dt;
+      ContactLaw     node_law, particle_law;
+      ContactState  *states;
+      std::uint64_t *particle_key;
+      double        *particle_offset, *particle_gap, *particle_force;
+    };
+
+    /// What the law of four pressed contacts gives, lane l one contact.
+    struct alignas(32) LawBlock
+    {
+      double gap[4];      ///< the penalty's, < 0
+      double force[3][4]; ///< on the slave
+      double beyond_spring[3][4];
+      double fn[4]; ///< normal force
+      double k[4];  ///< spring
+    };
+
+    /// Up to four pressed contacts of a part, from hit @p n on, into the
+    /// lanes (returns how many, @p n moved past them): each hit's contact
+    /// state is written on the way (a slave node's by the rank that owns
+    /// it, a particle's in the step's particle states), and a hit that is
+    /// not pressed (the penalty ignores its depth) leaves its lane to the
+    /// next. One hit per slave: any part may write its state (its hit read
+    /// the last one in find_hits(), before the part's law, and no other
+    /// reads it).
+    HYFRAC_INLINE unsigned int
+    take_pressed(const LawInputs  &in,
+                 const Hit *const  first,
+                 const std::size_t n_hits,
+                 std::size_t      &n,
+                 const Hit *(&lane_hit)[W],
+                 const double *(&lane_vs)[W],
+                 const ContactLaw *(&lane_law)[W],
+                 Side (&lane_side)[W])
+    {
+      const std::uint64_t written = in.slaves.step + 1;
+      unsigned int        n_lanes = 0;
+      for (; n < n_hits && n_lanes < W; ++n)
+      {
+        const Hit &h    = first[n];
+        Side      &side = lane_side[n_lanes];
+        set_side(in.slaves, in.own, h, side);
+        if (!side.here && h.rank != in.rank)
+          continue;
+        const std::size_t j      = side.j;
+        const double      offset = h.offset;
+        const double      gap    = h.gap - offset;
+        if (side.is_node)
+        {
+          if (side.local != none)
+          {
+            // Field by field: an aggregate built on the stack and copied
+            // would stall on store forwarding.
+            ContactState &state = in.states[side.local];
+            state.key           = h.key;
+            state.offset        = offset;
+            state.gap           = std::min(gap, 0.0);
+            state.step          = written;
+          }
+        }
+        else
+        {
+          in.particle_key[j]    = h.key;
+          in.particle_offset[j] = offset;
+          in.particle_gap[j]    = std::min(gap, 0.0);
+        }
+        if (gap >= 0)
+          continue;
+        const unsigned int l = n_lanes++;
+        lane_hit[l]          = &h;
+        lane_vs[l]           = side.vs;
+        lane_law[l]          = side.is_node ? &in.node_law : &in.particle_law;
+      }
+      return n_lanes;
+    }
+
+    /// The law of the four contacts in the lanes into @p block. Each input
+    /// goes into its lanes straight from the records, with the same
+    /// arithmetic lane by lane as one contact alone (not written lane by
+    /// lane into a block and read back at once as vectors, a read that can
+    /// wait on store forwarding).
+    HYFRAC_INLINE void
+    law_of_lanes(const LawInputs &in,
+                 const Hit *const (&lane_hit)[W],
+                 const double *const (&lane_vs)[W],
+                 const ContactLaw *const (&lane_law)[W],
+                 LawBlock &block)
+    {
+      const auto put
+        = [](const L y, double(&x)[W]) { __builtin_memcpy(x, &y, sizeof(L)); };
+      const auto gather = [](const auto &value) {
+        return L{value(0), value(1), value(2), value(3)};
+      };
+      const L mu   = gather([&](const unsigned int l)
+                          { return lane_hit[l]->reduced_mass; });
+      const L rate = gather([&](const unsigned int l)
+                            { return lane_hit[l]->element_rate; });
+      const L gap
+        = gather([&](const unsigned int l) { return lane_hit[l]->gap; })
+          - gather([&](const unsigned int l) { return lane_hit[l]->offset; });
+      const L damping = gather([&](const unsigned int l)
+                               { return lane_law[l]->damping_ratio; });
+      const L friction
+        = gather([&](const unsigned int l) { return lane_law[l]->friction; });
+      L v_rel[3], normal[3];
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        v_rel[d] = gather([&](const unsigned int l) { return lane_vs[l][d]; })
+                   - gather([&](const unsigned int l)
+                            { return lane_hit[l]->point_velocity[d]; });
+        normal[d] = gather([&](const unsigned int l)
+                           { return lane_hit[l]->normal[d]; });
+      }
+      const ContactLaw::Result<L> law = ContactLaw::apply(in.kappa,
+                                                          in.root_kappa,
+                                                          in.inverse_dt,
+                                                          mu,
+                                                          rate,
+                                                          gap,
+                                                          normal,
+                                                          v_rel,
+                                                          damping,
+                                                          friction);
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        put(law.force[d], block.force[d]);
+        put(law.beyond_spring[d], block.beyond_spring[d]);
+      }
+      put(law.normal_force, block.fn);
+      put(law.stiffness, block.k);
+      put(gap, block.gap);
+    }
+
+    /// The part's sums so far, in registers: a store into a record might
+    /// alias them for all the compiler knows.
+    struct PartSums
+    {
+      double pending = 0, spring_energy = 0, max_penetration = 0,
+             normal_force = 0;
+    };
+
+    /// Lane @p l's contact recorded for the booking, its particle's force
+    /// written (a particle is one hit's slave only), and its terms added to
+    /// the part's sums in hit order: the power of the force beyond the
+    /// spring's with the velocities before the update (on the slave if this
+    /// rank charges it, then the segment's side), the spring's energy, the
+    /// depth, and the normal force between bodies (slave nodes only). The
+    /// work of friction and damping is charged once the step's velocity
+    /// update is known (ContactForces::charge_work()): on the slave's side
+    /// by its owner, on the segment's by the segment's rank.
+    HYFRAC_INLINE void
+    record_lane(const LawInputs        &in,
+                const unsigned int      l,
+                const Hit              &h,
+                const Side             &side,
+                const LawBlock         &block,
+                ContactForces::Applied &applied,
+                PartSums               &sums)
+    {
+      const std::size_t   j   = side.j;
+      const OwnParticles &own = in.own;
+      const double        force[3]
+        = {block.force[0][l], block.force[1][l], block.force[2][l]};
+      const double beyond_spring[3] = {block.beyond_spring[0][l],
+                                       block.beyond_spring[1][l],
+                                       block.beyond_spring[2][l]};
+      std::copy_n(beyond_spring, 3, applied.beyond_spring);
+      applied.particle = !side.is_node;
+      if (side.is_node)
+        applied.work_slave = side.local;
+      else if (own.gathered)
+        applied.work_slave = side.own_particle ? j - own.begin : none;
+      else
+        applied.work_slave = h.rank == in.rank ? j : none;
+      const double *const vs = side.vs;
+      if (applied.work_slave != none)
+        sums.pending += beyond_spring[0] * vs[0] + beyond_spring[1] * vs[1]
+                        + beyond_spring[2] * vs[2];
+      std::copy_n(force, 3, applied.force);
+
+      applied.slave_node = side.local;
+      if (!side.is_node)
+        for (unsigned int d = 0; d < 3; ++d)
+          in.particle_force[3 * j + d] += force[d];
+      applied.segment_here = h.rank == in.rank;
+      if (!applied.segment_here)
+        return;
+      // Element by element (std::copy_n from one record to another is a
+      // call into the library, as they might overlap).
+      for (unsigned int a = 0; a < 3; ++a)
+      {
+        applied.nodes[a]   = h.nodes[a];
+        applied.weights[a] = h.weights[a];
+      }
+      // The segment's nodes' share by the weights, sum_a w_a F . v_a: the
+      // force on the contact point's velocity.
+      sums.pending -= beyond_spring[0] * h.point_velocity[0]
+                      + beyond_spring[1] * h.point_velocity[1]
+                      + beyond_spring[2] * h.point_velocity[2];
+      const double gap    = block.gap[l];
+      const double spring = 0.5 * block.k[l] * gap;
+      sums.spring_energy += spring * gap;
+      sums.max_penetration = std::max(sums.max_penetration, -gap);
+      sums.normal_force += side.is_node ? block.fn[l] : 0.0; // nodes only
+    }
+
+    /// A part's hits in order: each contact's state and gap; the law of the
+    /// pressed ones four at a time, in vector lanes (its divisions and root
+    /// are most of a contact's cost), as soon as four are gathered; then
+    /// their records and the sums, in hit order. The four are kept on the
+    /// stack, where they stay in cache.
+    void
+    law_of_part(const LawInputs     &inputs,
+                const Hit *const     first,
+                const std::size_t    n_hits,
+                ContactForces::Part &out)
+    {
+      const LawInputs in = inputs;
+      out.applied.resize(n_hits);
+      ContactForces::Applied *const records   = out.applied.data();
+      std::size_t                   n_applied = 0;
+      PartSums                      sums;
+      LawBlock                      block;
+      // Past the last contact, the lanes hold a unit mass at rest.
+      Hit rest{};
+      rest.reduced_mass                  = 1;
+      static constexpr double at_rest[3] = {0, 0, 0};
+      const ContactLaw        no_law{};
+      const Hit              *lane_hit[W];
+      const double           *lane_vs[W];
+      const ContactLaw       *lane_law[W];
+      Side                    lane_side[W];
+      std::size_t             n = 0;
+      while (true)
+      {
+        const unsigned int n_lanes = take_pressed(
+          in, first, n_hits, n, lane_hit, lane_vs, lane_law, lane_side);
+        if (n_lanes == 0)
+          break;
+        for (unsigned int l = n_lanes; l < W; ++l)
+        {
+          lane_hit[l] = &rest;
+          lane_vs[l]  = at_rest;
+          lane_law[l] = &no_law;
+        }
+        law_of_lanes(in, lane_hit, lane_vs, lane_law, block);
+        for (unsigned int l = 0; l < n_lanes; ++l)
+          record_lane(in,
+                      l,
+                      *lane_hit[l],
+                      lane_side[l],
+                      block,
+                      records[n_applied++],
+                      sums);
+      }
+      out.applied.resize(n_applied);
+      out.pending         = sums.pending;
+      out.spring_energy   = sums.spring_energy;
+      out.max_penetration = sums.max_penetration;
+      out.normal_force    = sums.normal_force;
+    }
+    /// This step's hits and their law into the parts of @p forces: on one
+    /// rank each chunk's as soon as @p narrow has found it; under MPI
+    /// after the ranks' hits are merged.
+    void
+    find_hits_and_apply_law(NarrowPhase      &narrow,
+                            ContactForces    &forces,
+                            const std::size_t n_slaves,
+                            const bool        parallel_run,
+                            const SolidModel &solid,
+                            const SlaveView  &slaves,
+                            const LawInputs  &inputs,
+                            const double      previous_step)
+    {
+      // Each contact's law on any thread, by parts of the hits.
+      if (parallel_run)
+      {
+        narrow.find_hits(solid, slaves, previous_step, nullptr);
+        narrow.nearest_hits_of_all_ranks(solid.communicator);
+        const std::vector<Hit>           &hits    = narrow.hits();
+        constexpr std::size_t             chunk   = chunk_size;
+        const std::size_t                 n_parts = n_chunks(hits.size());
+        std::vector<ContactForces::Part> &parts   = forces.parts(n_parts);
+        each_part(n_parts,
+                  [&](const std::size_t k)
+                  {
+                    law_of_part(inputs,
+                                hits.data() + k * chunk,
+                                std::min(hits.size(), (k + 1) * chunk)
+                                  - k * chunk,
+                                parts[k]);
+                  });
+      }
+      else
+      {
+        // On one rank the hits are this rank's: each chunk's law as soon as
+        // they are found, on the same thread, while they are in its cache (a
+        // pass over all of them first would read them back from memory, on
+        // two threads half of them from the other core's cache). A chunk's
+        // law writes the contact states of its own slaves only, which
+        // find_hits() has read by then.
+        std::vector<ContactForces::Part> &parts
+          = forces.parts(n_chunks(n_slaves));
+        const NarrowPhase::ChunkHits law
+          = [&](const std::size_t k, const std::vector<Hit> &part)
+        { law_of_part(inputs, part.data(), part.size(), parts[k]); };
+        narrow.find_hits(solid, slaves, previous_step, &law);
+      }
+    }
+  } // namespace
+
   void
   SurfaceContact::add_forces(SolidModel            &solid,
                              const BoundarySurface &surface,
@@ -227,6 +597,76 @@ namespace hyfrac
       contact_slaves.gather_nodes(solid, false);
     else
       contact_slaves.clear_nodes();
+    update_candidates(solid, surface, cloud, with_nodes);
+    narrow.update_frames(solid);
+
+    // Under MPI the segments' forces go to a vector of their own, summed
+    // over the ranks at the end.
+    const bool         parallel_run = n_ranks > 1;
+    SolidModel::Vector reactions;
+    if (parallel_run)
+      reactions.reinit(solid.force);
+    double *const f = parallel_run ? reactions.begin() : solid.force.begin();
+    // The particles' contact states this step (none if not in contact).
+    std::vector<std::uint64_t> particle_key(n_particles, no_segment);
+    std::vector<double>        particle_offset(n_particles, 0.0),
+      particle_gap(n_particles, 0.0);
+    const SlaveView slaves = contact_slaves.view(cloud);
+    const LawInputs inputs{
+      slaves,
+      gathered ? OwnParticles{true,
+                              contact_slaves.particle_begin(rank),
+                              contact_slaves.particle_begin(rank + 1)}
+               : OwnParticles{false, 0, 0},
+      rank,
+      penalty_factor,
+      std::sqrt(penalty_factor),
+      1 / dt,
+      body_law,
+      debris_law,
+      contact_slaves.states(),
+      particle_key.data(),
+      particle_offset.data(),
+      particle_gap.data(),
+      cloud ? cloud->force.data() : nullptr};
+    find_hits_and_apply_law(narrow,
+                            forces,
+                            lists.start().size() - 1,
+                            parallel_run,
+                            solid,
+                            slaves,
+                            inputs,
+                            previous_step);
+    // What two contacts may share (the forces on nodes, which may be one's
+    // slave and another's segment node) and the sums, in hit order, exactly
+    // as one loop over the hits would make them.
+    forces.book(solid.force.begin(), f);
+    contact_slaves.end_step(); // the states written are the last step's now
+    if (cloud)
+    {
+      cloud->surface_key    = std::move(particle_key);
+      cloud->surface_offset = std::move(particle_offset);
+      cloud->surface_gap    = std::move(particle_gap);
+    }
+    if (gathered)
+      contact_slaves.scatter_particle_results(*local_cloud);
+    if (n_ranks > 1 && with_nodes && !contact_slaves.refresh_lists_valid())
+      contact_slaves.find_refresh_lists(solid.communicator,
+                                        lists.start().data());
+    if (parallel_run)
+    {
+      reactions.compress(VectorOperation::add);
+      for (unsigned int i = 0; i < 3 * solid.n_owned_nodes(); ++i)
+        solid.force.local_element(i) += reactions.local_element(i);
+    }
+  }
+
+  void
+  SurfaceContact::update_candidates(const SolidModel      &solid,
+                                    const BoundarySurface &surface,
+                                    const ParticleCloud   *cloud,
+                                    const bool             with_nodes)
+  {
     // A build or a patch reads every segment's plane (the normals, the
     // filters); the narrow phase the listed segments' only.
     using Search                        = CandidateLists::Search;
@@ -258,337 +698,6 @@ namespace hyfrac
     }
     if (!narrow.indexed_for(lists)) // after a restart
       narrow.index(surface, lists, element_rate);
-    narrow.update_frames(solid);
-    const bool         parallel_run = n_ranks > 1;
-    SolidModel::Vector reactions;
-    if (parallel_run)
-      reactions.reinit(solid.force);
-    double *const f = parallel_run ? reactions.begin() : solid.force.begin();
-
-    std::vector<std::uint64_t> particle_key(n_particles, no_segment);
-    std::vector<double>        particle_offset(n_particles, 0.0),
-      particle_gap(n_particles, 0.0);
-
-    // Each contact's law on any thread, by parts of the hits; then, in hit
-    // order, what two contacts may share (the forces on nodes, which may be
-    // one's slave and another's segment node) and the sums, exactly as one
-    // loop over the hits would make them.
-    // sqrt(k mu) = sqrt(kappa) mu / dt_e; no division or root per contact
-    // but the reduced mass's.
-    const double           root_penalty = std::sqrt(penalty_factor);
-    const double           inverse_dt   = 1 / dt;
-    constexpr auto         none         = numbers::invalid_unsigned_int;
-    constexpr unsigned int W            = lanes::n_lanes;
-    // The slave's side of a hit, and whether this rank applies its force:
-    // it holds the slave (a copy of a replicated cloud's particle counts)
-    // or the segment; other ranks' slaves without candidates here may have
-    // stale records. On one rank read from the compact index, not the
-    // slave's record.
-    struct Side
-    {
-      bool          is_node;
-      std::size_t   j; ///< the particle, if not a node
-      unsigned int  local;
-      bool          own_particle; ///< of this rank's part of a gathered cloud
-      bool          here;
-      const double *vs;
-    };
-    // Of a gathered cloud, this rank's part [begin, end).
-    struct OwnParticles
-    {
-      bool        gathered;
-      std::size_t begin, end;
-    };
-    // Written field by field into its lane's record, where the law reads
-    // it: a Side made on the stack and copied there had been loaded as one
-    // vector right after its narrow stores, a load that waits for them and
-    // every older store to drain (the law's hottest instruction, 80 % of
-    // its samples on two threads).
-    const auto set_side = [](const SlaveView    &slaves,
-                             const OwnParticles &own,
-                             const Hit          &h,
-                             Side               &side)
-    {
-      side.is_node      = slaves.is_node(h.slave);
-      side.j            = h.slave - slaves.n_nodes;
-      side.local        = side.is_node ? slaves.owned_local(h.slave) : none;
-      side.own_particle = !side.is_node && own.gathered && side.j >= own.begin
-                          && side.j < own.end;
-      side.here = side.is_node ? side.local != none
-                               : !own.gathered || side.own_particle;
-      side.vs   = slaves.velocity(h.slave);
-    };
-    // What the passes below read, in the locals of each part: through the
-    // members and captures, every pointer had been loaded again at every
-    // hit (after a store the compiler could not tell apart from it).
-    const SlaveView    slave_records = contact_slaves.view(cloud);
-    const OwnParticles own_particles
-      = gathered ? OwnParticles{true,
-                                contact_slaves.particle_begin(rank),
-                                contact_slaves.particle_begin(rank + 1)}
-                 : OwnParticles{false, 0, 0};
-    const ContactLaw   node_law = body_law, particle_law = debris_law;
-    const unsigned int this_rank = rank;
-    // A part's hits in order: each contact's state and gap; the law of the
-    // pressed ones four at a time, in vector lanes (its divisions and
-    // root, one after another in each contact, had been most of a
-    // contact's time), as soon as four are gathered; then their records
-    // and the sums, in hit order. The four are kept on the stack: in a
-    // vector of blocks for the part, every block had been written and
-    // read again cold, after the element kernel's sweep.
-    const auto law_of_part = [&](const Hit *const     first,
-                                 const std::size_t    n_hits,
-                                 ContactForces::Part &out)
-    {
-      const SlaveView      slaves    = slave_records;
-      const OwnParticles   own       = own_particles;
-      const unsigned int   here_rank = this_rank;
-      const std::uint64_t  written   = slaves.step + 1;
-      const double         kappa     = penalty_factor;
-      ContactState *const  states    = contact_slaves.states();
-      std::uint64_t *const p_key     = particle_key.data();
-      double *const        p_offset  = particle_offset.data();
-      double *const        p_gap     = particle_gap.data();
-      double *const particle_force   = cloud ? cloud->force.data() : nullptr;
-      out.applied.resize(n_hits);
-      ContactForces::Applied *const records   = out.applied.data();
-      std::size_t                   n_applied = 0;
-      // The sums in registers: a store into a record might alias them for
-      // all the compiler knows, and each had waited on its own store and
-      // reload (a fifth of the law's samples).
-      double pending = 0, spring_energy = 0, max_penetration = 0,
-             normal_force = 0;
-
-      using L = lanes::Lanes;
-      const auto put
-        = [](const L y, double(&x)[W]) { __builtin_memcpy(x, &y, sizeof(L)); };
-      LawBlock block;
-      // The block's contacts, and past the last one a unit mass at rest.
-      Hit rest{};
-      rest.reduced_mass                  = 1;
-      static constexpr double at_rest[3] = {0, 0, 0};
-      const ContactLaw        no_law{};
-      const Hit              *lane_hit[W];
-      const double           *lane_vs[W];
-      const ContactLaw       *lane_law[W];
-      Side                    lane_side[W];
-      // Up to four pressed contacts gathered, their law, then their records
-      // and sums in order.
-      std::size_t n = 0;
-      while (true)
-      {
-        unsigned int n_lanes = 0;
-        for (; n < n_hits && n_lanes < W; ++n)
-        {
-          const Hit &h = first[n];
-          // Kept only if pressed: the next hit may take the lane.
-          Side &side = lane_side[n_lanes];
-          set_side(slaves, own, h, side);
-          if (!side.here && h.rank != here_rank)
-            continue;
-          const std::size_t j      = side.j;
-          const double      offset = h.offset;
-          const double      gap    = h.gap - offset;
-          if (side.is_node)
-          {
-            if (side.local != none)
-            {
-              // One hit per slave: any part may write its state (its hit
-              // read the last one in find_hits(), before the part's law,
-              // and no other reads it). Field by field:
-              // an aggregate built on the stack and copied had stalled on
-              // store forwarding (11 % of this loop's samples).
-              ContactState &state = states[side.local];
-              state.key           = h.key;
-              state.offset        = offset;
-              state.gap           = std::min(gap, 0.0);
-              state.step          = written;
-            }
-          }
-          else
-          {
-            p_key[j]    = h.key;
-            p_offset[j] = offset;
-            p_gap[j]    = std::min(gap, 0.0);
-          }
-          if (gap >= 0)
-            continue;
-          const unsigned int l = n_lanes++;
-          lane_hit[l]          = &h;
-          lane_vs[l]           = side.vs;
-          lane_law[l]          = side.is_node ? &node_law : &particle_law;
-        }
-        if (n_lanes == 0)
-          break;
-        for (unsigned int l = n_lanes; l < W; ++l)
-        {
-          lane_hit[l] = &rest;
-          lane_vs[l]  = at_rest;
-          lane_law[l] = &no_law;
-        }
-        // Each input into its lanes straight from the records, with the
-        // same arithmetic lane by lane as one contact alone (not written
-        // lane by lane into a block and read back at once as vectors, a
-        // read that can wait on store forwarding).
-        const auto gather = [](const auto &value) {
-          return L{value(0), value(1), value(2), value(3)};
-        };
-        const L mu   = gather([&](const unsigned int l)
-                            { return lane_hit[l]->reduced_mass; });
-        const L rate = gather([&](const unsigned int l)
-                              { return lane_hit[l]->element_rate; });
-        const L gap
-          = gather([&](const unsigned int l) { return lane_hit[l]->gap; })
-            - gather([&](const unsigned int l) { return lane_hit[l]->offset; });
-        const L damping = gather([&](const unsigned int l)
-                                 { return lane_law[l]->damping_ratio; });
-        const L friction
-          = gather([&](const unsigned int l) { return lane_law[l]->friction; });
-        L v_rel[3], normal[3];
-        for (unsigned int d = 0; d < 3; ++d)
-        {
-          v_rel[d] = gather([&](const unsigned int l) { return lane_vs[l][d]; })
-                     - gather([&](const unsigned int l)
-                              { return lane_hit[l]->point_velocity[d]; });
-          normal[d] = gather([&](const unsigned int l)
-                             { return lane_hit[l]->normal[d]; });
-        }
-        const ContactLaw::Result<L> law = ContactLaw::apply(kappa,
-                                                            root_penalty,
-                                                            inverse_dt,
-                                                            mu,
-                                                            rate,
-                                                            gap,
-                                                            normal,
-                                                            v_rel,
-                                                            damping,
-                                                            friction);
-        for (unsigned int d = 0; d < 3; ++d)
-        {
-          put(law.force[d], block.force[d]);
-          put(law.beyond_spring[d], block.beyond_spring[d]);
-        }
-        put(law.normal_force, block.fn);
-        put(law.stiffness, block.k);
-        put(gap, block.gap);
-
-        for (unsigned int l = 0; l < n_lanes; ++l)
-        {
-          const Hit        &h    = *lane_hit[l];
-          const Side       &side = lane_side[l];
-          const std::size_t j    = side.j;
-          const double      force[3]
-            = {block.force[0][l], block.force[1][l], block.force[2][l]};
-          const double beyond_spring[3] = {block.beyond_spring[0][l],
-                                           block.beyond_spring[1][l],
-                                           block.beyond_spring[2][l]};
-          // The work of friction and damping (the force beyond the
-          // spring's) is charged once the step's velocity update is known
-          // (charge_work): on the slave's side by its owner, on the
-          // segment's by the segment's rank.
-          ContactForces::Applied &applied = records[n_applied++];
-          std::copy_n(beyond_spring, 3, applied.beyond_spring);
-          applied.particle = !side.is_node;
-          if (side.is_node)
-            applied.work_slave = side.local;
-          else if (own.gathered)
-            applied.work_slave = side.own_particle ? j - own.begin : none;
-          else
-            applied.work_slave = h.rank == here_rank ? j : none;
-          // The part's sums, in hit order: the power of the force beyond
-          // the spring's with the velocities before the update (on the
-          // slave if this rank charges it), then the segment's side.
-          const double *const vs = side.vs;
-          if (applied.work_slave != none)
-            pending += beyond_spring[0] * vs[0] + beyond_spring[1] * vs[1]
-                       + beyond_spring[2] * vs[2];
-          std::copy_n(force, 3, applied.force);
-
-          // A particle is one hit's slave only: its force is written here.
-          applied.slave_node = side.local;
-          if (!side.is_node)
-            for (unsigned int d = 0; d < 3; ++d)
-              particle_force[3 * j + d] += force[d];
-          applied.segment_here = h.rank == here_rank;
-          if (!applied.segment_here)
-            continue;
-          // Element by element (std::copy_n from one record to another is
-          // a call into the library, as they might overlap).
-          for (unsigned int a = 0; a < 3; ++a)
-          {
-            applied.nodes[a]   = h.nodes[a];
-            applied.weights[a] = h.weights[a];
-          }
-          // The segment's nodes' share by the weights, sum_a w_a F . v_a:
-          // the force on the contact point's velocity.
-          pending -= beyond_spring[0] * h.point_velocity[0]
-                     + beyond_spring[1] * h.point_velocity[1]
-                     + beyond_spring[2] * h.point_velocity[2];
-          const double gap    = block.gap[l];
-          const double spring = 0.5 * block.k[l] * gap;
-          spring_energy += spring * gap;
-          max_penetration = std::max(max_penetration, -gap);
-          normal_force += side.is_node ? block.fn[l] : 0.0; // nodes only
-        }
-      }
-      out.applied.resize(n_applied);
-      out.pending         = pending;
-      out.spring_energy   = spring_energy;
-      out.max_penetration = max_penetration;
-      out.normal_force    = normal_force;
-    };
-    if (n_ranks > 1)
-    {
-      narrow.find_hits(solid, slave_records, previous_step, nullptr);
-      narrow.nearest_hits_of_all_ranks(solid.communicator);
-      const std::vector<Hit>           &hits    = narrow.hits();
-      constexpr std::size_t             chunk   = chunk_size;
-      const std::size_t                 n_parts = n_chunks(hits.size());
-      std::vector<ContactForces::Part> &parts   = forces.parts(n_parts);
-      each_part(n_parts,
-                [&](const std::size_t k)
-                {
-                  law_of_part(hits.data() + k * chunk,
-                              std::min(hits.size(), (k + 1) * chunk)
-                                - k * chunk,
-                              parts[k]);
-                });
-    }
-    else
-    {
-      // On one rank the hits are this rank's: each chunk's law as soon as
-      // they are found, on the same thread, while they are in its cache
-      // (after a pass over all of them, the law had read them back from
-      // memory, and on two threads half of them from the other core's
-      // cache: it had been slower on two threads than on one). A chunk's
-      // law writes the contact states of its own slaves only, which
-      // find_hits() has read by then.
-      std::vector<ContactForces::Part> &parts
-        = forces.parts(n_chunks(lists.start().size() - 1));
-      const ChunkHits law
-        = [&](const std::size_t k, const std::vector<Hit> &part)
-      { law_of_part(part.data(), part.size(), parts[k]); };
-      narrow.find_hits(solid, slave_records, previous_step, &law);
-    }
-    forces.book(solid.force.begin(), f);
-    contact_slaves.end_step(); // the states written are the last step's now
-    if (cloud)
-    {
-      cloud->surface_key    = std::move(particle_key);
-      cloud->surface_offset = std::move(particle_offset);
-      cloud->surface_gap    = std::move(particle_gap);
-    }
-    if (gathered)
-      contact_slaves.scatter_particle_results(*local_cloud);
-    if (n_ranks > 1 && with_nodes && !contact_slaves.refresh_lists_valid())
-      contact_slaves.find_refresh_lists(solid.communicator,
-                                        lists.start().data());
-    if (parallel_run)
-    {
-      reactions.compress(VectorOperation::add);
-      for (unsigned int i = 0; i < 3 * solid.n_owned_nodes(); ++i)
-        solid.force.local_element(i) += reactions.local_element(i);
-    }
   }
 
   void

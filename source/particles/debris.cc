@@ -4,7 +4,7 @@
 #include <hyfrac/base/all_gather.h>
 #include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/base/input_error.h>
-#include <hyfrac/contact/ground.h>
+#include <hyfrac/boundary/ground.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/particles/debris.h>
 #include <hyfrac/solid/solid_model.h>

@@ -11,6 +11,15 @@
  * of the scalar code become selects, so a lane computes what the scalar
  * code would; rare cases (a pow() outside a series' range) go to scalar
  * code lane by lane.
+ *
+ * Why not deal.II's VectorizedArray: the kernels need what it does not
+ * offer as one operation: a mask type and selects between lanes on it,
+ * 64-bit integer lanes (keys, indices) beside the doubles, shuffles
+ * across lanes (the narrow phase's reduction of four candidates), and
+ * transposing loads and stores of four records of four doubles, which
+ * GCC's vector extension gives as plain expressions the compiler
+ * schedules. The width is fixed at four, the width of the development
+ * machine's AVX2 registers; with SSE2 only, each vector is two registers.
  */
 
 #include <cmath>

@@ -2,16 +2,12 @@
 #define hyfrac_contact_surface_contact_h
 
 #include <cstdint>
-#include <functional>
 #include <hyfrac/base/parameter_file.h>
-#include <hyfrac/base/uninitialized_vector.h>
 #include <hyfrac/contact/candidate_lists.h>
 #include <hyfrac/contact/contact_forces.h>
 #include <hyfrac/contact/contact_law.h>
 #include <hyfrac/contact/contact_slaves.h>
 #include <hyfrac/contact/narrow_phase.h>
-#include <limits>
-#include <memory>
 #include <mpi.h>
 #include <vector>
 
@@ -22,7 +18,6 @@ namespace hyfrac
   class BoundarySurface;
   class SolidModel;
   struct ParticleCloud;
-  class SegmentGrid;
 
   /**
    * Contact of slave points with the master segments of the intact mesh
@@ -33,46 +28,36 @@ namespace hyfrac
    * of every body (when more than one body is in the scene, or a body can
    * touch itself) and every debris particle (its centre). Every surface
    * node is a slave and every surface face a master (two passes, symmetric
-   * between the bodies).
+   * between the bodies; one pass with Contact/Passes = one). Slave nodes
+   * never touch their own segments, and a slave node and a segment must
+   * face each other (the node's normal, the mean of its segments', against
+   * the segment's): neighbouring faces of a body's own surface are never in
+   * contact.
    *
-   * A slave is in contact with a segment when it lies behind the segment's
-   * plane, by less than the segment's size, and its projection on the
-   * plane falls inside the triangle or beside it by at most a quarter of
-   * the depth
-   * (the gaps between the prisms of a bent surface); of several, the one
-   * whose closest point is nearest. It is ignored if
-   * it was already behind that plane at the previous step without being in
-   * contact (it was there before the segment was: an initial overlap, a
-   * particle born inside, a face that a failure just uncovered): the
-   * penalty then counts only the penetration beyond that depth, which
-   * follows the slave out. A slave that passes from one segment to another
-   * keeps the penetration it had. Slave nodes never touch their own segments,
-   * and a slave node and a segment must face each other (the node's normal, the
-   * mean of its segments', against the segment's): neighbouring faces of a
-   * body's own surface are never in contact.
+   * This class runs the phases of a contact step in order, each a class of
+   * its own (after Lethe's dem/):
+   *  1. ContactSlaves: the step's slaves, gathered over the ranks, and the
+   *     contact state each carries from the last step;
+   *  2. CandidateLists: the broad phase, each slave's candidate segments
+   *     from a grid, built anew or patched only when the slaves or the
+   *     surface moved or changed beyond the skin;
+   *  3. NarrowPhase: every step, each slave against its candidates: its
+   *     hit (the nearest segment it is behind), with the depth the penalty
+   *     ignores (a slave already behind a plane before the segment was
+   *     there: an initial overlap, a particle born inside, a face a failure
+   *     just uncovered);
+   *  4. ContactLaw: penalty spring, dashpot and Coulomb friction, four
+   *     contacts at a time in vector lanes;
+   *  5. ContactForces: the forces booked onto the slave and (opposite, by
+   *     the weights) the segment's nodes in hit order, and the work of
+   *     friction and damping charged after the velocity update.
    *
-   * Law: normal spring k = kappa mu / dt_e^2, with mu the reduced mass of
-   * the slave and the contact point (whose mass is 1 / sum_a w_a^2 / m_a
-   * for the barycentric weights w_a) and dt_e the stable step of the
-   * master's element (its smallest altitude over its wave speed): the
-   * element's stiffness and size, and omega dt <= sqrt(kappa) whatever the
-   * mesh, so that the explicit step stays stable. A dashpot for a chosen
-   * restitution, Coulomb friction (the force that stops the relative
-   * sliding in one step, capped at mu_f F_N), and every force applied to
-   * both sides: to the slave, and (opposite) to the segment's nodes by the
-   * weights.
-   *
-   * Search: candidate segments per slave within reach plus a skin, from a
-   * uniform grid (bucket sort) of the segments; rebuilt when any slave has
-   * moved half the skin, or the surface or the particles changed. The
-   * narrow phase runs every step on the candidates. Both are linear in the
-   * number of slaves and segments and run on all threads, as does each
-   * contact's law; the forces and sums are added in slave order, so the
-   * result does not depend on the number of threads. Under MPI every rank sees
-   * every slave (the surface nodes and the particles of a distributed cloud are
-   * gathered) and tests them against its own segments; the contacts found are
-   * gathered and each slave keeps the same one on every rank (doc/contact.md:
-   * what this costs).
+   * Every phase runs on all threads by fixed chunks of slaves or hits, and
+   * the forces and sums are added in slave order, so the result does not
+   * depend on the number of threads. Under MPI every rank sees every slave
+   * and tests them against its own segments; the hits are merged so that
+   * each slave keeps the same one on every rank (doc/contact.md: what this
+   * costs).
    */
   class SurfaceContact
   {
@@ -154,10 +139,8 @@ namespace hyfrac
     load(CheckpointReader &in);
 
   private:
-    using NodeSlave    = ContactSlaves::NodeSlave;
-    using ContactState = ContactSlaves::ContactState;
-    using SlaveView    = ContactSlaves::View;
-
+    using SlaveView = ContactSlaves::View;
+    using Hit       = NarrowPhase::Hit;
 
     enum class SelfContact
     {
@@ -166,7 +149,14 @@ namespace hyfrac
       never
     };
 
-
+    /// The candidate lists as this step needs them: built, patched or kept
+    /// (CandidateLists::state()), and the narrow phase's listed segments
+    /// indexed after any change.
+    void
+    update_candidates(const SolidModel      &solid,
+                      const BoundarySurface &surface,
+                      const ParticleCloud   *cloud,
+                      const bool             with_nodes);
 
     /// Self contact is on (its mode, and whether the surface has opened).
     bool
@@ -188,8 +178,6 @@ namespace hyfrac
     ContactSlaves contact_slaves;
     /// The narrow phase: the listed segments' frames and this step's hits.
     NarrowPhase narrow;
-    using Hit       = NarrowPhase::Hit;
-    using ChunkHits = NarrowPhase::ChunkHits;
     /// The broad phase: each slave's candidate segments.
     CandidateLists lists;
     /// Which slaves may touch which segments now.
@@ -201,19 +189,6 @@ namespace hyfrac
     /// Inverse of the stable step of each local element at the reference
     /// state, 1/s (the penalty's law multiplies by it).
     std::vector<double> element_rate;
-
-
-
-    /// What the law of four pressed contacts gives (add_forces()), lane l
-    /// one contact.
-    struct alignas(32) LawBlock
-    {
-      double gap[4];      ///< the penalty's, < 0
-      double force[3][4]; ///< on the slave
-      double beyond_spring[3][4];
-      double fn[4]; ///< normal force
-      double k[4];  ///< spring
-    };
     /// The forces booked and their work.
     ContactForces forces;
   };

@@ -6,7 +6,7 @@
 #include <deal.II/base/tensor.h>
 #include <deal.II/base/timer.h>
 #include <hyfrac/base/parameter_file.h>
-#include <hyfrac/contact/ground.h>
+#include <hyfrac/boundary/ground.h>
 #include <hyfrac/contact/surface_contact.h>
 #include <hyfrac/mesh/body.h>
 #include <hyfrac/output/statistics.h>

@@ -3,7 +3,7 @@
 #include <deal.II/base/utilities.h>
 #include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/base/input_error.h>
-#include <hyfrac/contact/ground.h>
+#include <hyfrac/boundary/ground.h>
 #include <hyfrac/solid/solid_model.h>
 
 namespace hyfrac

@@ -1,5 +1,5 @@
-#ifndef hyfrac_contact_ground_h
-#define hyfrac_contact_ground_h
+#ifndef hyfrac_boundary_ground_h
+#define hyfrac_boundary_ground_h
 
 #include <deal.II/base/point.h>
 #include <hyfrac/base/parameter_file.h>
