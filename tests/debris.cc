@@ -26,7 +26,7 @@
 
 #include <fstream>
 #include <hyfrac/contact/boundary_surface.h>
-#include <hyfrac/contact/ground.h>
+#include <hyfrac/boundary/ground.h>
 #include <hyfrac/fracture/fracture.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/particles/debris.h>

@@ -25,7 +25,7 @@
 
 #include <deal.II/base/mpi.h>
 #include <fstream>
-#include <hyfrac/contact/ground.h>
+#include <hyfrac/boundary/ground.h>
 #include <hyfrac/particles/debris.h>
 #include <iostream>
 #include <map>

@@ -14,7 +14,7 @@
 #include <deal.II/base/multithread_info.h>
 #include <deal.II/base/timer.h>
 #include <deal.II/base/utilities.h>
-#include <hyfrac/contact/ground.h>
+#include <hyfrac/boundary/ground.h>
 #include <hyfrac/particles/debris.h>
 #include <iomanip>
 #include <iostream>
