@@ -25,8 +25,8 @@
 #include "tests.h"
 
 #include <fstream>
-#include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/boundary/ground.h>
+#include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/fracture/fracture.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/particles/debris.h>
@@ -289,7 +289,8 @@ namespace
       debris.compute_interaction_forces(time);
       if (dt_old == 0)
         dt_old = dt;
-      debris.add_external_forces(Tensor<1, 3>(), ground, 0.5 * (dt + dt_old));
+      debris.add_body_forces(Tensor<1, 3>());
+      debris.add_ground_forces(ground, 0.5 * (dt + dt_old));
       debris.integrate(0.5 * (dt + dt_old), dt);
       dt_old = dt;
       time += dt;

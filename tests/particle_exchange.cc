@@ -116,9 +116,8 @@ namespace
         = 0.5 * std::min(debris.compute_interaction_forces(time), 1e-6);
       if (step == 0)
         dt_old = dt;
-      debris.add_external_forces(dealii::Tensor<1, 3>(),
-                                 ground,
-                                 0.5 * (dt + dt_old));
+      debris.add_body_forces(dealii::Tensor<1, 3>());
+      debris.add_ground_forces(ground, 0.5 * (dt + dt_old));
       debris.integrate(0.5 * (dt + dt_old), dt);
       dt_old = dt;
       time += dt;

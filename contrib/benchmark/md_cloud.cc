@@ -31,14 +31,14 @@ namespace
   {
     const MPI_Comm     world = MPI_COMM_WORLD;
     const unsigned int ranks = dealii::Utilities::MPI::n_mpi_processes(world);
-    const bool         root  = dealii::Utilities::MPI::this_mpi_process(world) == 0;
+    const bool root = dealii::Utilities::MPI::this_mpi_process(world) == 0;
     dealii::MultithreadInfo::set_thread_limit(threads);
     // Granite-like debris: K = 36.7 GPa, rho = 2650 kg/m^3, 1 mm spacing.
-    const double       K = 36.7e9, rho = 2650, spacing = 1e-3;
-    const double       a     = spacing * std::sqrt(2.0); // cube edge
-    const double       sigma = 0.45 * spacing; // contact at 0.9 spacing
-    Debris             debris;
-    const double       size = cells * a;
+    const double K = 36.7e9, rho = 2650, spacing = 1e-3;
+    const double a     = spacing * std::sqrt(2.0); // cube edge
+    const double sigma = 0.45 * spacing;           // contact at 0.9 spacing
+    Debris       debris;
+    const double size = cells * a;
     debris.set_domain(dealii::Point<3>(-size, -size, -size),
                       dealii::Point<3>(2 * size, 2 * size, 2 * size),
                       {K},
@@ -46,8 +46,9 @@ namespace
     std::mt19937                           random(12345);
     std::uniform_real_distribution<double> jitter(-1, 1);
     std::vector<ParticleCloud::Birth>      births;
-    const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-    const double volume      = 4.0 / 3 * M_PI * std::pow(sigma, 3);
+    const double                           basis[4][3]
+      = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+    const double volume = 4.0 / 3 * M_PI * std::pow(sigma, 3);
     for (unsigned int k = 0; k < cells; ++k)
       for (unsigned int j = 0; j < cells; ++j)
         for (unsigned int i = 0; i < cells; ++i)
@@ -59,13 +60,13 @@ namespace
             p.volume = volume;
             p.radius = sigma;
             // 1 MPa, released over microseconds to a thermal gas.
-            p.pressure = 1e6;
+            p.pressure                  = 1e6;
             const unsigned int index[3] = {i, j, k};
             for (unsigned int d = 0; d < 3; ++d)
             {
-              p.position[d] = (index[d] + b[d]) * a;
+              p.position[d]           = (index[d] + b[d]) * a;
               p.reference_position[d] = p.position[d];
-              p.velocity[d] = 2.0 * jitter(random); // m/s
+              p.velocity[d]           = 2.0 * jitter(random); // m/s
             }
             births.push_back(p);
           }
@@ -78,8 +79,8 @@ namespace
       std::cout << "setup " << setup.wall_time() << " s" << std::endl;
 
     dealii::Tensor<1, 3> start;
-    const auto          &c = debris.cloud();
-    const auto momentum = [&]()
+    const auto          &c        = debris.cloud();
+    const auto           momentum = [&]()
     {
       dealii::Tensor<1, 3> p;
       for (std::size_t i = 0; i < c.size(); ++i)
@@ -96,7 +97,8 @@ namespace
       dt                  = 0.5 * std::min(stable, 1e-6);
       if (step == 0)
         dt_old = dt;
-      debris.add_external_forces(dealii::Tensor<1, 3>(), ground, 0.5 * (dt + dt_old));
+      debris.add_body_forces(dealii::Tensor<1, 3>());
+      debris.add_ground_forces(ground, 0.5 * (dt + dt_old));
       debris.integrate(0.5 * (dt + dt_old), dt);
       dt_old = dt;
       time += dt;
@@ -110,8 +112,8 @@ namespace
       = dealii::Utilities::MPI::sum(double(c.size()), world);
     const double listed = dealii::Utilities::MPI::sum(
       double(debris.dynamics().neighbour_list().neighbours().size()), world);
-    const double drift = (momentum() - start).norm() / scale;
-    const double rate  = n_particles * steps / wall;
+    const double       drift = (momentum() - start).norm() / scale;
+    const double       rate  = n_particles * steps / wall;
     const unsigned int cores = threads * ranks;
     if (root)
       std::cout << std::setprecision(3) << "threads " << threads << ", ranks "
@@ -119,10 +121,10 @@ namespace
                 << listed / n_particles << " listed neighbours each, " << steps
                 << " steps in " << wall << " s, "
                 << debris.dynamics().neighbour_list().n_builds()
-                << " list builds, ghosts on rank 0 "
-                << debris.ghosts().size() << ", momentum drift " << drift
-                << " of sum m|v|: " << rate << " particle-steps/s ("
-                << rate / cores << " per core)" << std::endl;
+                << " list builds, ghosts on rank 0 " << debris.ghosts().size()
+                << ", momentum drift " << drift << " of sum m|v|: " << rate
+                << " particle-steps/s (" << rate / cores << " per core)"
+                << std::endl;
     return rate / cores;
   }
 } // namespace
@@ -131,8 +133,8 @@ int
 main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  const unsigned int steps  = argc > 1 ? std::stoi(argv[1]) : 1000;
-  const unsigned int cells  = argc > 2 ? std::stoi(argv[2]) : 37;
+  const unsigned int steps = argc > 1 ? std::stoi(argv[1]) : 1000;
+  const unsigned int cells = argc > 2 ? std::stoi(argv[2]) : 37;
   const bool         root
     = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
   const double single = run(1, steps, cells);

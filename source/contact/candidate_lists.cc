@@ -97,9 +97,7 @@ namespace hyfrac
     // only the particles are checked. A check that finds every node
     // within sets the bound again from what it found, so that the nodes
     // are not all checked at every step once the bound of the fastest
-    // node has passed half the skin (from step 177 of 300 on the
-    // debris-cloud benchmark, 2 % of the contact's time); the answers are
-    // the same.
+    // node has passed half the skin; the answers are the same.
     const bool nodes_within
       = displacement_at_check + (solid.motion_bound - motion_at_check)
         < 0.5 * skin * (1 - 1e-9);
@@ -443,6 +441,8 @@ namespace hyfrac
                 for (const Entry &e : found[k])
                   candidate[at++] = e.segment;
               });
+    AssertDimension(candidate_start.size(), n_slaves + 1);
+    AssertDimension(built_position.size(), 3 * n_slaves);
   }
 
   std::vector<double>

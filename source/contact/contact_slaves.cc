@@ -34,6 +34,7 @@ namespace hyfrac
     View view;
     view.records         = node_records.data();
     view.n_nodes         = node_records.size();
+    view.n_particles     = cloud ? cloud->size() : 0;
     view.in_place        = in_place;
     view.recorded        = recorded_surface.data();
     view.node_x          = step_position;

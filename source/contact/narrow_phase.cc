@@ -75,10 +75,9 @@ namespace hyfrac
       }
     };
     // Whole halves of records, the lanes transposed: the normal and its
-    // level, each dual and its level (lane by lane, each value had been
-    // extracted and stored alone: a third of this loop's time). What
-    // index_listed() set (the reach, the key, the nodes) is not written
-    // again. The arrays hold whole blocks.
+    // level, each dual and its level (not each value extracted from its lane
+    // and stored alone). What index() set (the reach, the key, the nodes) is
+    // not written again. The arrays hold whole blocks.
     const auto store = [&](const std::size_t block,
                            const L(&corner)[3][3],
                            const L(&normal)[3],
@@ -163,6 +162,7 @@ namespace hyfrac
     listed_slots.reserve(surface.segments().size());
     // Each slave's list in whole fours for the narrow phase, filled up
     // with the sentinel (the last listed plane, behind which no slave is).
+    Assert(!candidate_start.empty(), ExcInternalError());
     const std::size_t n_slaves = candidate_start.size() - 1;
     frame_start.resize(n_slaves + 1);
     frame_start[0] = 0;
@@ -326,10 +326,11 @@ namespace hyfrac
                          const double               previous_step,
                          const ChunkHits           *found)
   {
-    const double *const x        = solid.position.begin();
-    const double *const v        = solid.velocity.begin();
-    const double *const m        = solid.mass.begin();
-    const std::size_t   n_slaves = frame_start.size() - 1;
+    const double *const x = solid.position.begin();
+    const double *const v = solid.velocity.begin();
+    const double *const m = solid.mass.begin();
+    Assert(!frame_start.empty(), ExcMessage("find_hits() before index()"));
+    const std::size_t n_slaves = frame_start.size() - 1;
     // Read through these, not the members: a store into a hit might alias
     // a vector's own pointers for all the compiler knows, which reloaded
     // them at every candidate.
@@ -382,20 +383,17 @@ namespace hyfrac
           // Four candidates at a time, the list filled up to whole fours
           // with the sentinel plane, which no slave is behind (no scalar
           // remainder); each lane keeps its nearest over-triangle
-          // candidate by selects. A slave at a vertex of a pressed
-          // interface is behind and over four or more triangles, which a
-          // branch and a call each had tested one by one (this loop and
-          // the fill took 5 % off the contact's time on the debris-cloud
-          // benchmark).
+          // candidate by selects, without a branch per candidate: a slave
+          // at a vertex of a pressed interface is behind and over four or
+          // more triangles.
           using L                      = lanes::Lanes;
           using Keys                   = lanes::Integers;
           constexpr unsigned int W     = lanes::n_lanes;
           const unsigned int     first = starts[i], last = starts[i + 1];
           L                      lane_distance2
             = lanes::splat<L>(std::numeric_limits<double>::max());
-          // Each in its register: an array of lanes set to {} had been
-          // zeroed through the stack (a microcoded string store per slave,
-          // 7 % of this loop's time).
+          // Each in its register (an array of lanes set to {} is zeroed
+          // through the stack, a string store per slave).
           L lane_gap = lanes::splat<L>(0.0), lane_w0 = lane_gap,
             lane_wb = lane_gap, lane_wc = lane_gap;
           Keys lane_key   = lanes::splat_integer(no_lane_key);
@@ -442,8 +440,8 @@ namespace hyfrac
               = behind & (w0 >= over) & (wb >= over) & (wc >= over)
                 & ((distance < lane_distance2)
                    | ((distance == lane_distance2) & (key < lane_key)));
-            // std::max(w, 0.0), as the weights of the scalar narrow phase
-            // had been, -0 kept.
+            // std::max(w, 0.0) lane by lane, -0 kept: the weights a scalar
+            // narrow phase would give.
             const L zero   = lanes::splat<L>(0.0);
             lane_distance2 = nearer ? distance : lane_distance2;
             lane_gap       = nearer ? gap : lane_gap;
@@ -457,8 +455,9 @@ namespace hyfrac
             continue;
           // The lanes' nearest (the smaller key between equally near ones;
           // no two lanes hold one segment, so it is one lane's), in every
-          // lane after two rounds of swaps: neighbours, then halves. A
-          // branch per lane had been mispredicted as often as taken.
+          // lane after two rounds of swaps: neighbours, then halves, without
+          // a branch per lane (which would be mispredicted as often as
+          // taken).
           for (const Keys swap : {Keys{1, 0, 3, 2}, Keys{2, 3, 0, 1}})
           {
             const L other_distance2 = __builtin_shuffle(lane_distance2, swap);
@@ -501,11 +500,10 @@ namespace hyfrac
             for (double &weight : best.weights)
               weight /= sum;
           }
-          // Each field set once, element by element: value-initialised
-          // by emplace_back() and filled by std::copy_n, a new record had
-          // been zeroed and its normal and nodes copied by calls into the
-          // library (the lists might alias the hits for all the compiler
-          // knew): 4 % of the contact's instructions.
+          // Each field set once, element by element: a value-initialised
+          // record would be zeroed first, and std::copy_n would copy the
+          // normal and nodes by calls into the library (the lists might
+          // alias the hits for all the compiler knows).
           Hit &hit                 = out.emplace_back(Hit::unset);
           hit.distance2            = best.distance2;
           hit.key                  = best.key;
@@ -524,10 +522,9 @@ namespace hyfrac
         // The contact points' masses and velocities, the segments' element
         // rates, and where the slaves were against their planes, in a loop
         // of their own: the masses and rates are cold at every step (the
-        // element kernel's sweep has passed since), and a slave's search
-        // held so many instructions that its reads of them had been the
-        // only ones in flight (the rate's, read in the search, had stalled
-        // it: 15 ms of the debris cloud's 300 steps on one thread).
+        // element kernel's sweep has passed since), and here many of their
+        // reads are in flight at once, where inside a slave's long search
+        // each would stall it.
         for (Hit &hit : out)
         {
           const std::size_t i            = hit.slave;
@@ -562,9 +559,9 @@ namespace hyfrac
           // plane's, which leaves out the plane's turn in that step (an
           // error of the gap times the angle). Matching meshes tie the
           // triangles around a vertex up to rounding, so most contacts take
-          // a new one at every step; the plane of the previous positions,
-          // made exactly, had cost 3.5 % of the contact's instructions on
-          // the elastic stack.
+          // a new one at every step, and making the plane of the previous
+          // positions exactly for each would cost more than all the rest of
+          // a hit.
           const double *vs = slaves.velocity(i);
           const double  previous_gap
             = hit.gap
@@ -587,8 +584,8 @@ namespace hyfrac
     join(parts, own_hits);
     all_gather_records(communicator, own_hits, gathered_hits);
     // Each rank's hits come in slave order (one per slave at most): the
-    // gathered list is a few sorted runs, merged here (sorting the
-    // hit records had been 4.5 % of a 2-rank contact scene's run).
+    // gathered list is a few sorted runs, merged here in linear time rather
+    // than sorted.
     std::vector<std::size_t> head, end;
     for (std::size_t k = 0; k < gathered_hits.size(); ++k)
       if (k == 0 || gathered_hits[k].slave <= gathered_hits[k - 1].slave)

@@ -137,8 +137,7 @@ namespace hyfrac
      * through their centroids and numbers the vertices in the order the
      * cells first use them: neighbours in space become neighbours in
      * memory. A mesher's own order can be far from that (gmsh's HXT is):
-     * the element loop gathers its nodes from all over memory, and the
-     * first 0.4 ms of the vase ran 25 % slower in it.
+     * the element loop would gather its nodes from all over memory.
      */
     void
     order_for_locality(BodyMesh &mesh)

@@ -448,9 +448,7 @@ namespace hyfrac
   }
 
   void
-  Debris::add_external_forces(const Tensor<1, 3> &gravity,
-                              const Ground       &ground,
-                              const double        dt_average)
+  Debris::add_body_forces(const Tensor<1, 3> &gravity)
   {
     ParticleCloud    &c = particles;
     const std::size_t n = c.size();
@@ -467,6 +465,13 @@ namespace hyfrac
               = c.interaction_force[3 * i + d] + c.mass[i] * gravity[d];
       },
       std::size_t(4096));
+  }
+
+  void
+  Debris::add_ground_forces(const Ground &ground, const double dt_average)
+  {
+    ParticleCloud    &c = particles;
+    const std::size_t n = c.size();
     ground.add_forces({static_cast<unsigned int>(n),
                        nullptr,
                        c.position.data(),

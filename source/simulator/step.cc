@@ -44,7 +44,7 @@ namespace hyfrac
     }
     next_step = next_time_step(stable);
     {
-      const Part part(timer, "body and ground forces");
+      const Part part(timer, "body forces");
       add_body_forces();
     }
     {
@@ -52,7 +52,7 @@ namespace hyfrac
       add_surface_contact_forces();
     }
     {
-      const Part part(timer, "body and ground forces");
+      const Part part(timer, "ground contact");
       add_ground_forces();
     }
 
@@ -72,7 +72,8 @@ namespace hyfrac
       const Part part(timer, "integration");
       integrate_nodes();
     }
-    // Contact's share of the step includes the charging of its work.
+    // The surface contact's friction and damping work, which needs the
+    // velocities of the update, is part of its cost.
     {
       const Part part(timer, "surface contact");
       charge_contact_work();
@@ -113,10 +114,8 @@ namespace hyfrac
   void
   Simulator::add_body_forces()
   {
-    // The particles' total force starts from their interaction forces,
-    // with gravity and the ground.
     if (debris_cloud)
-      debris_cloud->add_external_forces(gravity, ground, average_step());
+      debris_cloud->add_body_forces(gravity);
     if (gravity.norm() == 0)
       return;
     SolidModel &solid = *solid_model;
@@ -141,8 +140,10 @@ namespace hyfrac
   void
   Simulator::add_ground_forces()
   {
-    // Last for the nodes: the ground's friction is computed from the total
-    // force.
+    // Last: the ground's friction stops the velocity that every other
+    // force of the step gives.
+    if (debris_cloud)
+      debris_cloud->add_ground_forces(ground, average_step());
     ground.add_forces(*solid_model, average_step());
   }
 

@@ -1,8 +1,10 @@
 #ifndef hyfrac_base_uninitialized_vector_h
 #define hyfrac_base_uninitialized_vector_h
 
+#include <cstring>
 #include <memory>
 #include <new>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -33,10 +35,18 @@ namespace hyfrac
     {
     }
 
+    /// In a Debug build a new plain element is filled with 0xff bytes (a
+    /// NaN for a double, the largest value for an unsigned integer), so
+    /// that a read before the loop that must write it shows in the results
+    /// or in an index check, instead of reading whatever the memory held.
     template <typename U>
     void
     construct(U *const p)
     {
+#ifdef DEBUG
+      if constexpr (std::is_trivially_default_constructible_v<U>)
+        std::memset(static_cast<void *>(p), 0xff, sizeof(U));
+#endif
       ::new (static_cast<void *>(p)) U;
     }
     template <typename U, typename... Args>

@@ -2,6 +2,7 @@
 #define hyfrac_contact_contact_slaves_h
 
 #include <cstdint>
+#include <deal.II/base/exceptions.h>
 #include <deal.II/base/types.h>
 #include <hyfrac/base/uninitialized_vector.h>
 #include <memory>
@@ -75,6 +76,7 @@ namespace hyfrac
     {
       const NodeSlave     *records;
       std::size_t          n_nodes;
+      std::size_t          n_particles;
       bool                 in_place;
       const unsigned int  *recorded;
       const double        *node_x, *node_v, *node_m; ///< in place
@@ -93,6 +95,7 @@ namespace hyfrac
       const double *
       position(const std::size_t i) const
       {
+        AssertIndexRange(i, n_nodes + n_particles);
         if (!is_node(i))
           return particle_x + 3 * (i - n_nodes);
         return in_place ? node_x + 3 * recorded[i] : records[i].x;
@@ -100,6 +103,7 @@ namespace hyfrac
       const double *
       velocity(const std::size_t i) const
       {
+        AssertIndexRange(i, n_nodes + n_particles);
         if (!is_node(i))
           return particle_v + 3 * (i - n_nodes);
         return in_place ? node_v + 3 * recorded[i] : records[i].v;
@@ -107,6 +111,7 @@ namespace hyfrac
       double
       mass(const std::size_t i) const
       {
+        AssertIndexRange(i, n_nodes + n_particles);
         if (!is_node(i))
           return particle_m[i - n_nodes];
         return in_place ? node_m[3 * recorded[i]] : records[i].mass;
@@ -116,6 +121,7 @@ namespace hyfrac
       unsigned int
       owned_local(const std::size_t i) const
       {
+        Assert(is_node(i), dealii::ExcInternalError());
         if (in_place)
           return recorded[i];
         return records[i].rank == rank ? records[i].local
@@ -125,6 +131,7 @@ namespace hyfrac
       ContactState
       last_state(const std::size_t i) const
       {
+        AssertIndexRange(i, n_nodes + n_particles);
         if (!is_node(i))
         {
           const std::size_t j = i - n_nodes;

@@ -96,12 +96,15 @@ namespace hyfrac
       return ghost_particles;
     }
 
-    /// Adds gravity and the ground's contact forces (the step's other
-    /// forces must be in).
+    /// The particles' total force of the step: their interaction forces
+    /// and gravity, to which the contacts add theirs.
     void
-    add_external_forces(const dealii::Tensor<1, 3> &gravity,
-                        const Ground               &ground,
-                        const double                dt_average);
+    add_body_forces(const dealii::Tensor<1, 3> &gravity);
+    /// The ground's contact forces, after every other force of the step
+    /// (its friction stops the velocity they give); @p dt_average the
+    /// velocity update's step.
+    void
+    add_ground_forces(const Ground &ground, const double dt_average);
 
     /// v_{n+1/2} = v_{n-1/2} + dt_average a_n, x_{n+1} = x_n + dt_next
     /// v_{n+1/2}; then takes out the particles that left the region.

@@ -83,10 +83,9 @@ namespace hyfrac
 
     /// The lists as they are, into or out of a checkpoint (blocks named
     /// from @p prefix): a resumed run goes on with the pairs in the order
-    /// the uninterrupted run sums them, and rebuilds them when it would.
-    /// Lists built anew at the restart had summed the pairs in another
-    /// order, and the fracture scene's chaos grew that rounding past 1e-9
-    /// within a few frames (tests/restart.sh, stopped at steps 238-246).
+    /// the uninterrupted run sums them, and rebuilds them when it would:
+    /// lists built anew would sum the pairs in another order, and a
+    /// fracture scene's chaos grows that rounding within a few frames.
     template <typename Archive, typename Self>
     static void
     transfer(Archive &archive, Self &self, const std::string &prefix)

@@ -165,6 +165,7 @@ namespace hyfrac
     dealii::types::global_dof_index
     global_node_index(const unsigned int n) const
     {
+      AssertIndexRange(n, n_local_nodes());
       return position.get_partitioner()->local_to_global(3 * n) / 3;
     }
 
