@@ -6,6 +6,7 @@
 #include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/base/lanes.h>
 #include <hyfrac/base/parallel_chunks.h>
+#include <hyfrac/base/statistics.h>
 #include <hyfrac/boundary/ground.h>
 #include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/contact/candidate_lists.h>
@@ -716,5 +717,12 @@ namespace hyfrac
     contact_slaves.load(in);
     // The listed frames are indexed again at the next step.
     narrow.clear();
+  }
+
+  void
+  SurfaceContact::add_statistics(Statistics    &stats,
+                                 const MPI_Comm communicator) const
+  {
+    stats.add("surface contact force (N)", report(communicator).normal_force);
   }
 } // namespace hyfrac

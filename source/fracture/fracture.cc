@@ -3,7 +3,9 @@
 #include <hyfrac/base/all_gather.h>
 #include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/base/rotation.h>
+#include <hyfrac/base/statistics.h>
 #include <hyfrac/fracture/fracture.h>
+#include <hyfrac/fracture/fragments.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/solid/solid_model.h>
 
@@ -302,5 +304,23 @@ namespace hyfrac
     in.get("fracture/failed_sums", failed_sums);
     in.get("fracture/kinetic_loss", kinetic_loss);
     records.clear();
+  }
+
+  void
+  Fracture::add_statistics(Statistics          &stats,
+                           const SolidModel    &solid,
+                           const ParticleCloud *every_particle,
+                           const double         initial_mass) const
+  {
+    stats.add("failed elements", solid.n_failed_elements());
+    const FragmentCensus census = FragmentCensus::take(solid, every_particle);
+    stats.add("fragments", census.piece_mass.size());
+    stats.add("large fragments (>= 1 % of the mass)",
+              census.n_pieces_of_at_least(0.01 * initial_mass));
+    stats.add("largest fragment (mass fraction)",
+              census.piece_mass.empty() ? 0.0
+                                        : census.piece_mass[0] / initial_mass);
+    if (every_particle)
+      stats.add("particles inside intact material", census.particles_inside);
   }
 } // namespace hyfrac

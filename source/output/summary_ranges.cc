@@ -1,6 +1,6 @@
 #include <algorithm>
 #include <hyfrac/base/parameter_file.h>
-#include <hyfrac/output/statistics.h>
+#include <hyfrac/base/statistics.h>
 #include <hyfrac/output/summary_ranges.h>
 #include <sstream>
 

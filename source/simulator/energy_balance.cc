@@ -2,6 +2,7 @@
 // mesh, the particles and the contacts, summed over the ranks, and the
 // relative balance error (doc/verification.md).
 
+#include <deal.II/base/mpi.h>
 #include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/fracture/fracture.h>
 #include <hyfrac/particles/debris.h>
@@ -91,5 +92,55 @@ namespace hyfrac
                                    1e-300});
     b.relative_error   = error / scale;
     return b;
+  }
+
+  void
+  Simulator::add_ledger_statistics(const Balance &b)
+  {
+    stats.add("time (s)", current_time);
+    stats.add("steps", step_number);
+    stats.add("time step (s)", previous_step);
+    stats.add("kinetic energy (J)", b.kinetic_energy);
+    stats.add("strain energy (J)", b.strain_energy);
+    stats.add("external work (J)", b.external_work);
+    stats.add("contact energy (J)", b.contact_energy);
+    stats.add("friction work (J)", b.friction_work);
+    stats.add("energy balance error (relative)", b.relative_error);
+    stats.add("momentum x (kg m/s)", b.momentum[0]);
+    stats.add("momentum y (kg m/s)", b.momentum[1]);
+    stats.add("momentum z (kg m/s)", b.momentum[2]);
+    stats.add("max penetration (m)", b.max_penetration);
+  }
+
+  void
+  Simulator::add_debris_statistics(const Balance &b)
+  {
+    const Debris &debris = *debris_cloud;
+    stats.add("particles", b.n_particles);
+    stats.add("lost particles", b.n_lost_particles);
+    stats.add("merged births", debris.n_merged);
+    stats.add("mesh mass (kg)", b.mesh_mass);
+    stats.add("particle mass (kg)", b.particle_mass);
+    stats.add("lost mass (kg)", b.lost_particle_mass);
+    stats.add("mass error (relative)",
+              (b.mesh_mass + b.particle_mass - initial_mass) / initial_mass);
+    double               particle_kinetic = 0;
+    const ParticleCloud &c                = debris.cloud();
+    for (std::size_t i = 0; i < c.size(); ++i)
+      for (unsigned int d = 0; d < 3; ++d)
+        particle_kinetic
+          += 0.5 * c.mass[i] * c.velocity[3 * i + d] * c.velocity[3 * i + d];
+    if (debris.distributed())
+      particle_kinetic = Utilities::MPI::sum(particle_kinetic, communicator);
+    stats.add("particle kinetic energy (J)", particle_kinetic);
+    stats.add("debris potential energy (J)", debris.potential_energy());
+    stats.add("debris interaction work (J)", b.debris_interaction_work);
+    stats.add("conversion energy loss (J)", b.conversion_loss);
+    stats.add("conversion momentum error (kg m/s)", conversion_momentum_error);
+    double eroded = 0;
+    for (unsigned int e = 0; e < solid_model->n_elements(); ++e)
+      if (solid_model->failed[e])
+        eroded += solid_model->stress_work[e];
+    stats.add("eroded energy (J)", Utilities::MPI::sum(eroded, communicator));
   }
 } // namespace hyfrac

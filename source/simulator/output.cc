@@ -55,79 +55,23 @@ namespace hyfrac
   void
   Simulator::write_frame()
   {
+    // Each module's columns, in the order the first row fixed.
     const Balance b = balance();
-    stats.add("time (s)", current_time);
-    stats.add("steps", step_number);
-    stats.add("time step (s)", previous_step);
-    stats.add("kinetic energy (J)", b.kinetic_energy);
-    stats.add("strain energy (J)", b.strain_energy);
-    stats.add("external work (J)", b.external_work);
-    stats.add("contact energy (J)", b.contact_energy);
-    stats.add("friction work (J)", b.friction_work);
-    stats.add("energy balance error (relative)", b.relative_error);
-    stats.add("momentum x (kg m/s)", b.momentum[0]);
-    stats.add("momentum y (kg m/s)", b.momentum[1]);
-    stats.add("momentum z (kg m/s)", b.momentum[2]);
-    stats.add("max penetration (m)", b.max_penetration);
+    add_ledger_statistics(b);
     if (boundary_surface)
-      stats.add("surface contact force (N)", b.surface_contact_force);
-    if (!solid_model->plastic_state.empty())
-      stats.add("plastic work (J)", solid_model->plastic_work());
-    if (!solid_model->hydro_state.empty())
-    {
-      stats.add("internal energy (J)", solid_model->internal_energy());
-      stats.add("viscous work (J)", solid_model->viscous_work());
-    }
+      surface_contact.add_statistics(stats, communicator);
+    solid_model->add_statistics(stats);
     // Every particle of every rank, gathered once for the census and the
     // frame (the debris exists only where something can fail).
     const ParticleCloud *every_particle
       = debris_cloud ? &debris_cloud->all_particles() : nullptr;
-    if (!solid_model->failed.empty())
-    {
-      stats.add("failed elements", solid_model->n_failed_elements());
-      const FragmentCensus census
-        = FragmentCensus::take(*solid_model, every_particle);
-      stats.add("fragments", census.piece_mass.size());
-      stats.add("large fragments (>= 1 % of the mass)",
-                census.n_pieces_of_at_least(0.01 * initial_mass));
-      stats.add("largest fragment (mass fraction)",
-                census.piece_mass.empty()
-                  ? 0.0
-                  : census.piece_mass[0] / initial_mass);
-      if (debris_cloud)
-        stats.add("particles inside intact material", census.particles_inside);
-    }
+    if (fracture_model)
+      fracture_model->add_statistics(stats,
+                                     *solid_model,
+                                     every_particle,
+                                     initial_mass);
     if (debris_cloud)
-    {
-      const Debris &debris = *debris_cloud;
-      stats.add("particles", b.n_particles);
-      stats.add("lost particles", b.n_lost_particles);
-      stats.add("merged births", debris.n_merged);
-      stats.add("mesh mass (kg)", b.mesh_mass);
-      stats.add("particle mass (kg)", b.particle_mass);
-      stats.add("lost mass (kg)", b.lost_particle_mass);
-      stats.add("mass error (relative)",
-                (b.mesh_mass + b.particle_mass - initial_mass) / initial_mass);
-      double               particle_kinetic = 0;
-      const ParticleCloud &c                = debris.cloud();
-      for (std::size_t i = 0; i < c.size(); ++i)
-        for (unsigned int d = 0; d < 3; ++d)
-          particle_kinetic
-            += 0.5 * c.mass[i] * c.velocity[3 * i + d] * c.velocity[3 * i + d];
-      if (debris.distributed())
-        particle_kinetic = Utilities::MPI::sum(particle_kinetic, communicator);
-      stats.add("particle kinetic energy (J)", particle_kinetic);
-      stats.add("debris potential energy (J)", debris.potential_energy());
-      stats.add("debris interaction work (J)", b.debris_interaction_work);
-      stats.add("conversion energy loss (J)", b.conversion_loss);
-      stats.add("conversion momentum error (kg m/s)",
-                conversion_momentum_error);
-      double eroded = 0;
-      for (unsigned int e = 0; e < solid_model->n_elements(); ++e)
-        if (solid_model->failed[e])
-          eroded += solid_model->stress_work[e];
-      stats.add("eroded energy (J)", Utilities::MPI::sum(eroded, communicator));
-    }
+      add_debris_statistics(b);
     stats.end_row(Utilities::MPI::this_mpi_process(communicator) == 0);
     if (stats.column("time (s)").size() == 1)
       summary_ranges.check_columns(stats, file);

@@ -48,13 +48,13 @@ namespace hyfrac
     fracture_model->parse_parameters(prm, file);
     debris_cloud = std::make_unique<Debris>();
     debris_cloud->parse_parameters(prm, file);
-    if (!solid_model->failed.empty() || bodies_can_touch)
+    if (solid_model->can_fail() || bodies_can_touch)
     {
       boundary_surface = std::make_unique<BoundarySurface>();
       boundary_surface->build(*solid_model);
       surface_contact.initialize(*solid_model, body_parameters.size());
     }
-    if (!solid_model->failed.empty())
+    if (solid_model->can_fail())
     {
       fracture_model->initialize(*solid_model, *boundary_surface);
       debris_cloud->initialize(*solid_model);

@@ -91,7 +91,7 @@ namespace hyfrac
   {
     SolidModel &solid  = *solid_model;
     double      stable = std::numeric_limits<double>::max();
-    if (!solid.nodal_volume_ratio.empty())
+    if (solid.has_nodal_volume_ratio())
       solid.update_nodal_volume_ratios();
     for (const auto &block : solid.blocks)
     {

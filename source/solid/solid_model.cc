@@ -9,6 +9,7 @@
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/grid/tria.h>
 #include <hyfrac/base/checkpoint_archive.h>
+#include <hyfrac/base/statistics.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/mesh/body_mesh.h>
 #include <hyfrac/solid/solid_model.h>
@@ -630,5 +631,17 @@ namespace hyfrac
     restore(in, "solid/mass", mass, true);
     transfer(in, *this);
     update_inverse_mass();
+  }
+
+  void
+  SolidModel::add_statistics(Statistics &stats) const
+  {
+    if (has_plastic_state())
+      stats.add("plastic work (J)", plastic_work());
+    if (has_equation_of_state())
+    {
+      stats.add("internal energy (J)", internal_energy());
+      stats.add("viscous work (J)", viscous_work());
+    }
   }
 } // namespace hyfrac

@@ -18,6 +18,7 @@ namespace hyfrac
   class BoundarySurface;
   class SolidModel;
   struct ParticleCloud;
+  class Statistics;
 
   /**
    * Contact of slave points with the master segments of the intact mesh
@@ -113,6 +114,11 @@ namespace hyfrac
     {
       return forces.report(communicator);
     }
+
+    /// The contact's column in a statistics row: the normal force between
+    /// bodies now (slave nodes only), summed over the ranks.
+    void
+    add_statistics(Statistics &stats, const MPI_Comm communicator) const;
 
     /// Whether the slave nodes take part (several bodies, or the surface
     /// of one has opened).

@@ -14,6 +14,7 @@ namespace hyfrac
   class CheckpointWriter;
   class CheckpointReader;
   class SolidModel;
+  class Statistics;
 
   /**
    * Failed elements out of the mesh, nodes into debris particles (Section
@@ -79,6 +80,17 @@ namespace hyfrac
     {
       return conversion_rule;
     }
+
+    /// The columns of the breakage in a statistics row: the failed elements
+    /// and the census of the fragments (pieces of intact mesh, how many hold
+    /// 1 % of @p initial_mass, the largest's fraction of it) and, with
+    /// debris (@p every_particle, every rank's particles), the particles
+    /// left inside intact material.
+    void
+    add_statistics(Statistics          &stats,
+                   const SolidModel    &solid,
+                   const ParticleCloud *every_particle,
+                   const double         initial_mass) const;
 
     /// Sums over the run: kinetic energy lost in conversions (J).
     double

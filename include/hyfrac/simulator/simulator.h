@@ -6,10 +6,10 @@
 #include <deal.II/base/tensor.h>
 #include <deal.II/base/timer.h>
 #include <hyfrac/base/parameter_file.h>
+#include <hyfrac/base/statistics.h>
 #include <hyfrac/boundary/ground.h>
 #include <hyfrac/contact/surface_contact.h>
 #include <hyfrac/mesh/body.h>
-#include <hyfrac/output/statistics.h>
 #include <hyfrac/output/summary_ranges.h>
 #include <hyfrac/solid/solid_model.h>
 #include <hyfrac/solid/velocity_constraints.h>
@@ -254,6 +254,15 @@ namespace hyfrac
     load_state(CheckpointReader &in);
     void
     write_frame();
+    /// The energy ledger's columns of a statistics row (time, step,
+    /// energies, works, balance error, momentum, penetration), from @p b.
+    void
+    add_ledger_statistics(const Balance &b);
+    /// The debris' columns: particles, births, the masses of mesh and
+    /// particles with the mass error, the debris' energies and the
+    /// conversions' losses, from @p b.
+    void
+    add_debris_statistics(const Balance &b);
     void
     set_initial_conditions(const std::vector<BodyMesh> &meshes);
     void

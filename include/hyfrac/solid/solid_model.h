@@ -28,6 +28,7 @@ namespace dealii
 
 namespace hyfrac
 {
+  class Statistics;
   class CheckpointWriter;
   class CheckpointReader;
   class MaterialModel;
@@ -130,6 +131,37 @@ namespace hyfrac
     /// Number of failed elements on all ranks.
     dealii::types::global_dof_index
     n_failed_elements() const;
+
+    /// Which per-element state some material of the scene keeps: plastic
+    /// state (Johnson-Cook), the equation of state's, and failure.
+    bool
+    has_plastic_state() const
+    {
+      return !plastic_state.empty();
+    }
+    bool
+    has_equation_of_state() const
+    {
+      return !hydro_state.empty();
+    }
+    bool
+    can_fail() const
+    {
+      return !failed.empty();
+    }
+    /// Whether some material uses the averaged nodal volume ratio
+    /// (Tetrahedron = averaged nodal pressure).
+    bool
+    has_nodal_volume_ratio() const
+    {
+      return !nodal_volume_ratio.empty();
+    }
+
+    /// The columns of the solid's material state in a statistics row: the
+    /// plastic work with plasticity, the internal energy and the viscous
+    /// work with an equation of state.
+    void
+    add_statistics(Statistics &stats) const;
 
     /// Sum over all ranks of the complementary elastic energy of the current
     /// stresses, J.

@@ -2,7 +2,7 @@
 #include <hyfrac/base/atomic_file.h>
 #include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/base/input_error.h>
-#include <hyfrac/output/statistics.h>
+#include <hyfrac/base/statistics.h>
 #include <iomanip>
 #include <sstream>
 

@@ -1,5 +1,5 @@
-#ifndef hyfrac_output_statistics_h
-#define hyfrac_output_statistics_h
+#ifndef hyfrac_base_statistics_h
+#define hyfrac_base_statistics_h
 
 #include <string>
 #include <utility>
