@@ -320,6 +320,195 @@ namespace hyfrac
         try_beside(beside[k]);
   }
 
+  HYFRAC_INLINE bool
+  NarrowPhase::nearest_over(const double *const       p,
+                            const unsigned int        first,
+                            const unsigned int        last,
+                            const ListedPlane *const  planes,
+                            const ListedDual *const   duals,
+                            const unsigned int *const frames,
+                            Nearest                  &best,
+                            bool                     &any_behind)
+  {
+    // No candidate over its triangle in a lane yet (a segment's key is four
+    // times its element's index and its face, far below).
+    constexpr long long no_lane_key = std::numeric_limits<long long>::max();
+    // Beside a triangle by at most 1e-6 of an altitude is over it, at
+    // the depth of its plane, with its weights clamped (the contact
+    // point moves by that much; the distance by a part in 1e12 of the
+    // element's size squared). Matching meshes put every slave on an
+    // edge or a vertex, and the slightly bent surfaces of a pressed
+    // stack leave most slaves in the dead zones between the
+    // triangles' prisms within 1e-11 to 1e-6 of an altitude beside
+    // one of them (histogram of the full-model stack); the edge
+    // projection is left for the few really beside.
+    constexpr double over = -1e-6;
+
+    // Four candidates at a time, the list filled up to whole fours
+    // with the sentinel plane, which no slave is behind (no scalar
+    // remainder); each lane keeps its nearest over-triangle
+    // candidate by selects, without a branch per candidate: a slave
+    // at a vertex of a pressed interface is behind and over four or
+    // more triangles.
+    using L                  = lanes::Lanes;
+    using Keys               = lanes::Integers;
+    constexpr unsigned int W = lanes::n_lanes;
+    L lane_distance2 = lanes::splat<L>(std::numeric_limits<double>::max());
+    // Each in its register (an array of lanes set to {} is zeroed
+    // through the stack, a string store per slave).
+    L lane_gap = lanes::splat<L>(0.0), lane_w0 = lane_gap, lane_wb = lane_gap,
+      lane_wc     = lane_gap;
+    Keys lane_key = lanes::splat_integer(no_lane_key);
+    Keys lane_at  = lanes::splat_integer(0);
+    for (unsigned int k = first; k < last; k += W)
+    {
+      const unsigned int *const s = frames + k;
+      // The normals and levels: the first half of each record.
+      L g[4];
+      lanes::transpose_load(planes[s[0]].normal,
+                            planes[s[1]].normal,
+                            planes[s[2]].normal,
+                            planes[s[3]].normal,
+                            g);
+      const L gap = dot3(g, p) - g[3];
+      // Most lanes of a slave in front of its surface.
+      if (lanes::bits(gap < 0) == 0)
+        continue;
+      // The reaches and keys, from the second halves: (reach, key)
+      // of lanes 0 and 2, of 1 and 3, then their evens and odds.
+      using Index  = lanes::Integers;
+      const L even = lanes::pair_load(&planes[s[0]].reach, &planes[s[2]].reach);
+      const L odd  = lanes::pair_load(&planes[s[1]].reach, &planes[s[3]].reach);
+      const L reach  = __builtin_shuffle(even, odd, Index{0, 4, 2, 6});
+      const Keys key = reinterpret_cast<Keys>(
+        __builtin_shuffle(even, odd, Index{1, 5, 3, 7}));
+      const auto behind = (gap < 0) & (gap >= -reach);
+      if (lanes::bits(behind) == 0)
+        continue;
+      any_behind = true;
+      L d[4], e[4];
+      lanes::transpose_load(
+        duals[s[0]].b, duals[s[1]].b, duals[s[2]].b, duals[s[3]].b, d);
+      lanes::transpose_load(
+        duals[s[0]].c, duals[s[1]].c, duals[s[2]].c, duals[s[3]].c, e);
+      const L    wb       = dot3(d, p) - d[3];
+      const L    wc       = dot3(e, p) - e[3];
+      const L    w0       = 1 - wb - wc;
+      const L    distance = gap * gap;
+      const auto nearer
+        = behind & (w0 >= over) & (wb >= over) & (wc >= over)
+          & ((distance < lane_distance2)
+             | ((distance == lane_distance2) & (key < lane_key)));
+      // std::max(w, 0.0) lane by lane, -0 kept: the weights a scalar
+      // narrow phase would give.
+      const L zero   = lanes::splat<L>(0.0);
+      lane_distance2 = nearer ? distance : lane_distance2;
+      lane_gap       = nearer ? gap : lane_gap;
+      lane_key       = nearer ? key : lane_key;
+      lane_at        = nearer ? Keys{s[0], s[1], s[2], s[3]} : lane_at;
+      lane_w0        = nearer ? (w0 < 0 ? zero : w0) : lane_w0;
+      lane_wb        = nearer ? (wb < 0 ? zero : wb) : lane_wb;
+      lane_wc        = nearer ? (wc < 0 ? zero : wc) : lane_wc;
+    }
+    if (!any_behind) // in front of every plane
+      return false;
+    // The lanes' nearest (the smaller key between equally near ones;
+    // no two lanes hold one segment, so it is one lane's), in every
+    // lane after two rounds of swaps: neighbours, then halves, without
+    // a branch per lane (which would be mispredicted as often as
+    // taken).
+    for (const Keys swap : {Keys{1, 0, 3, 2}, Keys{2, 3, 0, 1}})
+    {
+      const L    other_distance2 = __builtin_shuffle(lane_distance2, swap);
+      const Keys other_key       = __builtin_shuffle(lane_key, swap);
+      const auto take
+        = (other_distance2 < lane_distance2)
+          | ((other_distance2 == lane_distance2) & (other_key < lane_key));
+      lane_distance2 = take ? other_distance2 : lane_distance2;
+      lane_key       = take ? other_key : lane_key;
+      lane_at        = take ? __builtin_shuffle(lane_at, swap) : lane_at;
+      lane_gap       = take ? __builtin_shuffle(lane_gap, swap) : lane_gap;
+      lane_w0        = take ? __builtin_shuffle(lane_w0, swap) : lane_w0;
+      lane_wb        = take ? __builtin_shuffle(lane_wb, swap) : lane_wb;
+      lane_wc        = take ? __builtin_shuffle(lane_wc, swap) : lane_wc;
+    }
+    const bool inside = lane_key[0] != no_lane_key; // weights to be normalised
+    if (inside)
+    {
+      best.distance2  = lane_distance2[0];
+      best.key        = lane_key[0];
+      best.gap        = lane_gap[0];
+      best.weights[0] = lane_w0[0];
+      best.weights[1] = lane_wb[0];
+      best.weights[2] = lane_wc[0];
+      best.at         = lane_at[0];
+    }
+    return inside;
+  }
+
+  HYFRAC_INLINE void
+  NarrowPhase::complete_hits(std::vector<Hit>          &out,
+                             const ContactSlaves::View &slaves,
+                             const double *const        v,
+                             const double *const        m,
+                             const double *const        rates,
+                             const double               previous_step)
+  {
+    // The contact points' masses and velocities, the segments' element
+    // rates, and where the slaves were against their planes, in a loop
+    // of their own: the masses and rates are cold at every step (the
+    // element kernel's sweep has passed since), and here many of their
+    // reads are in flight at once, where inside a slave's long search
+    // each would stall it.
+    for (Hit &hit : out)
+    {
+      const std::size_t i            = hit.slave;
+      double            inverse_mass = 0, velocity[3] = {0, 0, 0};
+      for (unsigned int a = 0; a < 3; ++a)
+      {
+        const unsigned int n = hit.nodes[a];
+        inverse_mass += hit.weights[a] * hit.weights[a] / m[3 * n];
+        for (unsigned int d = 0; d < 3; ++d)
+          velocity[d] += hit.weights[a] * v[3 * n + d];
+      }
+      // The reduced mass of the slave and the contact point.
+      hit.reduced_mass = 1 / (1 / slaves.mass(i) + inverse_mass);
+      hit.element_rate = rates[hit.listed];
+      std::copy_n(velocity, 3, hit.point_velocity);
+      // The depth the penalty ignores (the slave's state of the last
+      // step is read here, where the hit's own fields are in cache,
+      // not once more in the law). The same segment: the ignored depth
+      // follows the slave out. A new one: the penalty's gap goes on
+      // from the last step's (0 if none) by the slave's motion
+      // relative to the new plane, so a slave that was already behind
+      // it (it was there before the segment was, or it passes from one
+      // segment to another) gets no kick.
+      const ContactSlaves::ContactState last = slaves.last_state(i);
+      if (last.key == hit.key)
+      {
+        hit.offset = std::min(0.0, std::max(last.offset, hit.gap));
+        continue;
+      }
+      // Where the slave was against this plane at the previous step
+      // (positions x - dt v): the contact point's motion stands for the
+      // plane's, which leaves out the plane's turn in that step (an
+      // error of the gap times the angle). Matching meshes tie the
+      // triangles around a vertex up to rounding, so most contacts take
+      // a new one at every step, and making the plane of the previous
+      // positions exactly for each would cost more than all the rest of
+      // a hit.
+      const double *vs = slaves.velocity(i);
+      const double  previous_gap
+        = hit.gap
+          - previous_step
+              * ((vs[0] - velocity[0]) * hit.normal[0]
+                 + (vs[1] - velocity[1]) * hit.normal[1]
+                 + (vs[2] - velocity[2]) * hit.normal[2]);
+      const double last_gap = last.key == no_segment ? 0.0 : last.gap;
+      hit.offset            = std::min(0.0, previous_gap - last_gap);
+    }
+  }
+
   void
   NarrowPhase::find_hits(const SolidModel          &solid,
                          const ContactSlaves::View &slaves,
@@ -339,9 +528,6 @@ namespace hyfrac
     const double *const       rates  = listed_rate.data();
     const unsigned int *const frames = candidate_frame.data();
     const unsigned int *const starts = frame_start.data();
-    // No candidate over its triangle in a lane yet (a segment's key is
-    // four times its element's index and its face, far below).
-    constexpr long long no_lane_key = std::numeric_limits<long long>::max();
     in_parts<Hit>(
       n_slaves,
       [&](const std::size_t begin, const std::size_t end, std::vector<Hit> &out)
@@ -366,130 +552,24 @@ namespace hyfrac
           // leaves gaps between the triangles' prisms (the dead zones of
           // node-to-segment contact) and at the edge of a face.
           Nearest best;
-          best.distance2 = std::numeric_limits<double>::max();
-          best.key       = no_segment;
-          best.at        = 0;
-          // Beside a triangle by at most 1e-6 of an altitude is over it, at
-          // the depth of its plane, with its weights clamped (the contact
-          // point moves by that much; the distance by a part in 1e12 of the
-          // element's size squared). Matching meshes put every slave on an
-          // edge or a vertex, and the slightly bent surfaces of a pressed
-          // stack leave most slaves in the dead zones between the
-          // triangles' prisms within 1e-11 to 1e-6 of an altitude beside
-          // one of them (histogram of the full-model stack); the edge
-          // projection is left for the few really beside.
-          constexpr double over = -1e-6;
-
-          // Four candidates at a time, the list filled up to whole fours
-          // with the sentinel plane, which no slave is behind (no scalar
-          // remainder); each lane keeps its nearest over-triangle
-          // candidate by selects, without a branch per candidate: a slave
-          // at a vertex of a pressed interface is behind and over four or
-          // more triangles.
-          using L                      = lanes::Lanes;
-          using Keys                   = lanes::Integers;
-          constexpr unsigned int W     = lanes::n_lanes;
-          const unsigned int     first = starts[i], last = starts[i + 1];
-          L                      lane_distance2
-            = lanes::splat<L>(std::numeric_limits<double>::max());
-          // Each in its register (an array of lanes set to {} is zeroed
-          // through the stack, a string store per slave).
-          L lane_gap = lanes::splat<L>(0.0), lane_w0 = lane_gap,
-            lane_wb = lane_gap, lane_wc = lane_gap;
-          Keys lane_key   = lanes::splat_integer(no_lane_key);
-          Keys lane_at    = lanes::splat_integer(0);
-          bool any_behind = false;
-          for (unsigned int k = first; k < last; k += W)
-          {
-            const unsigned int *const s = frames + k;
-            // The normals and levels: the first half of each record.
-            L g[4];
-            lanes::transpose_load(planes[s[0]].normal,
-                                  planes[s[1]].normal,
-                                  planes[s[2]].normal,
-                                  planes[s[3]].normal,
-                                  g);
-            const L gap = dot3(g, p) - g[3];
-            // Most lanes of a slave in front of its surface.
-            if (lanes::bits(gap < 0) == 0)
-              continue;
-            // The reaches and keys, from the second halves: (reach, key)
-            // of lanes 0 and 2, of 1 and 3, then their evens and odds.
-            using Index = lanes::Integers;
-            const L even
-              = lanes::pair_load(&planes[s[0]].reach, &planes[s[2]].reach);
-            const L odd
-              = lanes::pair_load(&planes[s[1]].reach, &planes[s[3]].reach);
-            const L    reach = __builtin_shuffle(even, odd, Index{0, 4, 2, 6});
-            const Keys key   = reinterpret_cast<Keys>(
-              __builtin_shuffle(even, odd, Index{1, 5, 3, 7}));
-            const auto behind = (gap < 0) & (gap >= -reach);
-            if (lanes::bits(behind) == 0)
-              continue;
-            any_behind = true;
-            L d[4], e[4];
-            lanes::transpose_load(
-              duals[s[0]].b, duals[s[1]].b, duals[s[2]].b, duals[s[3]].b, d);
-            lanes::transpose_load(
-              duals[s[0]].c, duals[s[1]].c, duals[s[2]].c, duals[s[3]].c, e);
-            const L    wb       = dot3(d, p) - d[3];
-            const L    wc       = dot3(e, p) - e[3];
-            const L    w0       = 1 - wb - wc;
-            const L    distance = gap * gap;
-            const auto nearer
-              = behind & (w0 >= over) & (wb >= over) & (wc >= over)
-                & ((distance < lane_distance2)
-                   | ((distance == lane_distance2) & (key < lane_key)));
-            // std::max(w, 0.0) lane by lane, -0 kept: the weights a scalar
-            // narrow phase would give.
-            const L zero   = lanes::splat<L>(0.0);
-            lane_distance2 = nearer ? distance : lane_distance2;
-            lane_gap       = nearer ? gap : lane_gap;
-            lane_key       = nearer ? key : lane_key;
-            lane_at        = nearer ? Keys{s[0], s[1], s[2], s[3]} : lane_at;
-            lane_w0        = nearer ? (w0 < 0 ? zero : w0) : lane_w0;
-            lane_wb        = nearer ? (wb < 0 ? zero : wb) : lane_wb;
-            lane_wc        = nearer ? (wc < 0 ? zero : wc) : lane_wc;
-          }
+          best.distance2        = std::numeric_limits<double>::max();
+          best.key              = no_segment;
+          best.at               = 0;
+          bool       any_behind = false;
+          const bool inside     = nearest_over(p,
+                                           starts[i],
+                                           starts[i + 1],
+                                           planes,
+                                           duals,
+                                           frames,
+                                           best,
+                                           any_behind);
           if (!any_behind) // in front of every plane
             continue;
-          // The lanes' nearest (the smaller key between equally near ones;
-          // no two lanes hold one segment, so it is one lane's), in every
-          // lane after two rounds of swaps: neighbours, then halves, without
-          // a branch per lane (which would be mispredicted as often as
-          // taken).
-          for (const Keys swap : {Keys{1, 0, 3, 2}, Keys{2, 3, 0, 1}})
-          {
-            const L other_distance2 = __builtin_shuffle(lane_distance2, swap);
-            const Keys other_key    = __builtin_shuffle(lane_key, swap);
-            const auto take         = (other_distance2 < lane_distance2)
-                              | ((other_distance2 == lane_distance2)
-                                 & (other_key < lane_key));
-            lane_distance2 = take ? other_distance2 : lane_distance2;
-            lane_key       = take ? other_key : lane_key;
-            lane_at        = take ? __builtin_shuffle(lane_at, swap) : lane_at;
-            lane_gap = take ? __builtin_shuffle(lane_gap, swap) : lane_gap;
-            lane_w0  = take ? __builtin_shuffle(lane_w0, swap) : lane_w0;
-            lane_wb  = take ? __builtin_shuffle(lane_wb, swap) : lane_wb;
-            lane_wc  = take ? __builtin_shuffle(lane_wc, swap) : lane_wc;
-          }
-          const bool inside
-            = lane_key[0] != no_lane_key; // weights to be normalised
-          if (inside)
-          {
-            best.distance2  = lane_distance2[0];
-            best.key        = lane_key[0];
-            best.gap        = lane_gap[0];
-            best.weights[0] = lane_w0[0];
-            best.weights[1] = lane_wb[0];
-            best.weights[2] = lane_wc[0];
-            best.at         = lane_at[0];
-          }
-
           // Behind some plane, over no triangle: beside one, or none.
           if (!inside)
           {
-            nearest_beside(x, p, first, last, best);
+            nearest_beside(x, p, starts[i], starts[i + 1], best);
             if (best.key == no_segment)
               continue;
           }
@@ -519,59 +599,7 @@ namespace hyfrac
           }
           hit.listed = best.at;
         }
-        // The contact points' masses and velocities, the segments' element
-        // rates, and where the slaves were against their planes, in a loop
-        // of their own: the masses and rates are cold at every step (the
-        // element kernel's sweep has passed since), and here many of their
-        // reads are in flight at once, where inside a slave's long search
-        // each would stall it.
-        for (Hit &hit : out)
-        {
-          const std::size_t i            = hit.slave;
-          double            inverse_mass = 0, velocity[3] = {0, 0, 0};
-          for (unsigned int a = 0; a < 3; ++a)
-          {
-            const unsigned int n = hit.nodes[a];
-            inverse_mass += hit.weights[a] * hit.weights[a] / m[3 * n];
-            for (unsigned int d = 0; d < 3; ++d)
-              velocity[d] += hit.weights[a] * v[3 * n + d];
-          }
-          // The reduced mass of the slave and the contact point.
-          hit.reduced_mass = 1 / (1 / slaves.mass(i) + inverse_mass);
-          hit.element_rate = rates[hit.listed];
-          std::copy_n(velocity, 3, hit.point_velocity);
-          // The depth the penalty ignores (the slave's state of the last
-          // step is read here, where the hit's own fields are in cache,
-          // not once more in the law). The same segment: the ignored depth
-          // follows the slave out. A new one: the penalty's gap goes on
-          // from the last step's (0 if none) by the slave's motion
-          // relative to the new plane, so a slave that was already behind
-          // it (it was there before the segment was, or it passes from one
-          // segment to another) gets no kick.
-          const ContactSlaves::ContactState last = slaves.last_state(i);
-          if (last.key == hit.key)
-          {
-            hit.offset = std::min(0.0, std::max(last.offset, hit.gap));
-            continue;
-          }
-          // Where the slave was against this plane at the previous step
-          // (positions x - dt v): the contact point's motion stands for the
-          // plane's, which leaves out the plane's turn in that step (an
-          // error of the gap times the angle). Matching meshes tie the
-          // triangles around a vertex up to rounding, so most contacts take
-          // a new one at every step, and making the plane of the previous
-          // positions exactly for each would cost more than all the rest of
-          // a hit.
-          const double *vs = slaves.velocity(i);
-          const double  previous_gap
-            = hit.gap
-              - previous_step
-                  * ((vs[0] - velocity[0]) * hit.normal[0]
-                     + (vs[1] - velocity[1]) * hit.normal[1]
-                     + (vs[2] - velocity[2]) * hit.normal[2]);
-          const double last_gap = last.key == no_segment ? 0.0 : last.gap;
-          hit.offset            = std::min(0.0, previous_gap - last_gap);
-        }
+        complete_hits(out, slaves, v, m, rates, previous_step);
         if (found)
           (*found)(begin / chunk_size, out);
       },

@@ -178,6 +178,31 @@ namespace hyfrac
     /// candidate_frame[@p first, @p last) but over none of their triangles:
     /// the nearest of those it is beside by at most a quarter of its depth,
     /// by the closest point of their edges (positions @p x), into @p best.
+    /// For a slave at @p p: the nearest of its candidates
+    /// frames[@p first, @p last) that it is behind and over (within 1e-6 of
+    /// an altitude; ties: the smaller key) into @p best, its weights not yet
+    /// normalised; whether there is one. @p any_behind: whether it is behind
+    /// any of their planes at all.
+    static bool
+    nearest_over(const double *const       p,
+                 const unsigned int        first,
+                 const unsigned int        last,
+                 const ListedPlane *const  planes,
+                 const ListedDual *const   duals,
+                 const unsigned int *const frames,
+                 Nearest                  &best,
+                 bool                     &any_behind);
+    /// A chunk's hits completed: the contact points' masses and velocities
+    /// (nodal @p v and @p m), the segments' element rates, and the depth
+    /// the penalty ignores, from where the slaves were against the planes
+    /// at the previous step.
+    static void
+    complete_hits(std::vector<Hit>          &hits,
+                  const ContactSlaves::View &slaves,
+                  const double *const        v,
+                  const double *const        m,
+                  const double *const        rates,
+                  const double               previous_step);
     void
     nearest_beside(const double      *x,
                    const double      *p,
