@@ -242,53 +242,16 @@ namespace hyfrac
     // the debris' fast movers, always twice the skin, so that they may move
     // a whole skin before the lists are built again (moved_too_far); a
     // patch lists them all again.
-    const double node_margin = patch ? 2 * skin : skin;
-    if (!patch)
-    {
-      std::vector<unsigned int> live;
-      for (std::size_t s = 0; s < n_slots; ++s)
-        if (surface.alive(s))
-          live.push_back(s);
-      grid = std::make_shared<SegmentGrid>(live,
-                                           centre.data(),
-                                           SegmentGrid::Radii{reach.data(),
-                                                              2.5 * skin,
-                                                              true});
-    }
-    // The segments new since the full build, with the patch's reach.
-    SegmentGrid news(added,
-                     centre.data(),
-                     SegmentGrid::Radii{reach.data(), 2 * skin, false});
-    // Every segment's frame now, next to its sphere in the grids: the
-    // normals and bodies the queries test first (most segments near a
-    // slave fail those tests), then its plane and dual vectors. In a
-    // patch the full build's grid may hold empty slots and slots a new
-    // segment took since.
-    const auto frame_of = [&](const unsigned int s, SegmentFrame &g)
-    { segment_frame(x, surface, solid.element_body, s, g); };
-    grid->update_frames(frame_of);
-    news.update_frames(frame_of);
+    const double      node_margin = patch ? 2 * skin : skin;
+    const SegmentGrid news        = make_grids(solid, surface, centre, patch);
 
     // Node slaves by name, (rank, local index), increasing in the gathered
     // order (particles are always listed again).
     UninitializedVector<std::uint64_t> ids(n_nodes);
     for (std::size_t i = 0; i < n_nodes; ++i)
       ids[i] = (std::uint64_t(nodes[i].rank) << 32) | nodes[i].local;
-    // Where each slave was in the lists (invalid: new, or its node's
-    // surroundings changed).
-    std::vector<unsigned int> previous(n_slaves, invalid);
-    if (patch)
-    {
-      const std::size_t old_nodes = stamp.n_nodes;
-      for (std::size_t i = 0, j = 0; i < n_nodes; ++i)
-      {
-        while (j < old_nodes && slave_ids[j] < ids[i])
-          ++j;
-        if (j < old_nodes && slave_ids[j] == ids[i]
-            && !std::binary_search(dirty.begin(), dirty.end(), nodes[i].global))
-          previous[i] = j;
-      }
-    }
+    const std::vector<unsigned int> previous
+      = previous_places(nodes, ids, dirty, n_slaves, patch);
 
     const ContactSlaves::View slaves = contact_slaves.view(cloud);
     const auto                visit  = [&](const std::size_t  i,
@@ -366,10 +329,6 @@ namespace hyfrac
     // copy of them all first). A slave that keeps
     // its list adds the segments new in this patch; any other is listed
     // against them all (a segment may come twice: no harm).
-    struct Entry
-    {
-      unsigned int slave, segment;
-    };
     UninitializedVector<double>     position(3 * n_slaves);
     std::vector<std::vector<Entry>> found;
     in_parts<Entry>(
@@ -402,17 +361,102 @@ namespace hyfrac
       },
       found);
 
-    stamp          = Stamp{true,
-                  patch,
-                  with_nodes,
-                  self,
-                  pairing.one_pass,
-                  surface.revision(),
-                  cloud ? cloud->revision : 0,
-                  n_nodes};
-    built_position = std::move(position);
-    slave_ids      = std::move(ids);
+    store(solid,
+          surface,
+          std::move(position),
+          std::move(ids),
+          found,
+          Stamp{true,
+                patch,
+                with_nodes,
+                self,
+                pairing.one_pass,
+                surface.revision(),
+                cloud ? cloud->revision : 0,
+                n_nodes});
+    AssertDimension(candidate_start.size(), n_slaves + 1);
+    AssertDimension(built_position.size(), 3 * n_slaves);
+  }
+
+  SegmentGrid
+  CandidateLists::make_grids(const SolidModel                  &solid,
+                             const BoundarySurface             &surface,
+                             const UninitializedVector<double> &centre,
+                             const bool                         patch)
+  {
+    const std::size_t   n_slots = surface.segments().size();
+    const double *const x       = solid.position.begin();
     if (!patch)
+    {
+      std::vector<unsigned int> live;
+      for (std::size_t s = 0; s < n_slots; ++s)
+        if (surface.alive(s))
+          live.push_back(s);
+      grid = std::make_shared<SegmentGrid>(live,
+                                           centre.data(),
+                                           SegmentGrid::Radii{reach.data(),
+                                                              2.5 * skin,
+                                                              true});
+    }
+    // The segments new since the full build, with the patch's reach.
+    SegmentGrid news(added,
+                     centre.data(),
+                     SegmentGrid::Radii{reach.data(), 2 * skin, false});
+    // Every segment's frame now, next to its sphere in the grids: the
+    // normals and bodies the queries test first (most segments near a
+    // slave fail those tests), then its plane and dual vectors. In a
+    // patch the full build's grid may hold empty slots and slots a new
+    // segment took since.
+    const auto frame_of = [&](const unsigned int s, SegmentFrame &g)
+    { segment_frame(x, surface, solid.element_body, s, g); };
+    grid->update_frames(frame_of);
+    news.update_frames(frame_of);
+    return news;
+  }
+
+  std::vector<unsigned int>
+  CandidateLists::previous_places(
+    const UninitializedVector<ContactSlaves::NodeSlave> &nodes,
+    const UninitializedVector<std::uint64_t>            &ids,
+    const std::vector<std::uint64_t>                    &dirty,
+    const std::size_t                                    n_slaves,
+    const bool                                           patch) const
+  {
+    constexpr auto    invalid = numbers::invalid_unsigned_int;
+    const std::size_t n_nodes = nodes.size();
+    // Where each slave was in the lists (invalid: new, or its node's
+    // surroundings changed).
+    std::vector<unsigned int> previous(n_slaves, invalid);
+    if (patch)
+    {
+      const std::size_t old_nodes = stamp.n_nodes;
+      for (std::size_t i = 0, j = 0; i < n_nodes; ++i)
+      {
+        while (j < old_nodes && slave_ids[j] < ids[i])
+          ++j;
+        if (j < old_nodes && slave_ids[j] == ids[i]
+            && !std::binary_search(dirty.begin(), dirty.end(), nodes[i].global))
+          previous[i] = j;
+      }
+    }
+    return previous;
+  }
+
+  void
+  CandidateLists::store(const SolidModel                      &solid,
+                        const BoundarySurface                 &surface,
+                        UninitializedVector<double>          &&position,
+                        UninitializedVector<std::uint64_t>   &&ids,
+                        const std::vector<std::vector<Entry>> &found,
+                        const Stamp                           &made_for)
+  {
+    const auto       &segments = surface.segments();
+    const std::size_t n_slots  = segments.size();
+    const std::size_t n_slaves = position.size() / 3;
+    stamp                      = made_for;
+    built_position             = std::move(position);
+    slave_ids                  = std::move(ids);
+    if (!made_for.patched)
     {
       motion_at_check         = solid.motion_bound;
       displacement_at_check   = 0;
@@ -441,8 +485,6 @@ namespace hyfrac
                 for (const Entry &e : found[k])
                   candidate[at++] = e.segment;
               });
-    AssertDimension(candidate_start.size(), n_slaves + 1);
-    AssertDimension(built_position.size(), 3 * n_slaves);
   }
 
   std::vector<double>

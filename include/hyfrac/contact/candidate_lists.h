@@ -167,6 +167,41 @@ namespace hyfrac
                        const BoundarySurface      &surface,
                        std::vector<bool>          &fresh,
                        std::vector<std::uint64_t> &dirty);
+    /// A candidate found: the slave and the segment's slot.
+    struct Entry
+    {
+      unsigned int slave, segment;
+    };
+    struct Stamp;
+    /// In a full build the grid of every live segment, wide enough for the
+    /// patches until the next build; and the grid of the segments new since
+    /// it (returned), both with this step's frames (the normals and bodies
+    /// the queries test first, then the planes and dual vectors).
+    SegmentGrid
+    make_grids(const SolidModel                  &solid,
+               const BoundarySurface             &surface,
+               const UninitializedVector<double> &centre,
+               const bool                         patch);
+    /// Where each slave node (@p ids: by rank and local index) was in the
+    /// lists, invalid if it is new or its surroundings changed (@p dirty),
+    /// or in a full build; particles are always listed again.
+    std::vector<unsigned int>
+    previous_places(const UninitializedVector<ContactSlaves::NodeSlave> &nodes,
+                    const UninitializedVector<std::uint64_t>            &ids,
+                    const std::vector<std::uint64_t>                    &dirty,
+                    const std::size_t n_slaves,
+                    const bool        patch) const;
+    /// The lists from each chunk's candidates @p found (chunk k's from its
+    /// first slave's start on), with the slaves' positions and names and
+    /// what they were made for; after a full build the nodes' positions
+    /// for the segments' motion.
+    void
+    store(const SolidModel                      &solid,
+          const BoundarySurface                 &surface,
+          UninitializedVector<double>          &&position,
+          UninitializedVector<std::uint64_t>   &&ids,
+          const std::vector<std::vector<Entry>> &found,
+          const Stamp                           &made_for);
     /// Every slot's centre now (3 per slot) and, for the fresh ones, its
     /// size R into reach; in a full build the skin from the mean size.
     UninitializedVector<double>
