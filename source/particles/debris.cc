@@ -218,11 +218,32 @@ namespace hyfrac
     const std::size_t  first = c.size();
     const unsigned int rank
       = exchange ? Utilities::MPI::this_mpi_process(exchange_communicator) : 0;
-
-    // A birth inside the ground starts on it.
     std::vector<ParticleCloud::Birth> lifted = births;
     std::vector<unsigned int>         owner(lifted.size(), rank);
-    double                            largest_birth = 0;
+    const double                      largest_birth
+      = lift_births(lifted, owner, ground, gravity, rank);
+    const std::vector<NearestSurface> nearest
+      = nearest_surfaces(lifted, largest_birth, rank);
+    const std::vector<bool> kept
+      = place_births(lifted, owner, nearest, largest_birth, gravity, rank);
+    std::vector<ParticleCloud::Birth> mine;
+    for (std::size_t k = 0; k < lifted.size(); ++k)
+      if (kept[k] && owner[k] == rank)
+        mine.push_back(lifted[k]);
+    c.add(mine);
+    md.initialize_particles(c, first, bulk_modulus_of_body, density_of_body);
+    md.invalidate();
+    exchange_stale = true;
+  }
+
+  double
+  Debris::lift_births(std::vector<ParticleCloud::Birth> &lifted,
+                      std::vector<unsigned int>         &owner,
+                      const Ground                      &ground,
+                      const Tensor<1, 3>                &gravity,
+                      const unsigned int                 rank)
+  {
+    double largest_birth = 0;
     for (std::size_t k = 0; k < lifted.size(); ++k)
     {
       auto                       &b      = lifted[k];
@@ -238,93 +259,94 @@ namespace hyfrac
             += b.mass * gravity[d] * (b.position[d] - before[d]);
       largest_birth = std::max(largest_birth, b.radius);
     }
+    return largest_birth;
+  }
 
-    // The nearest surface of an existing particle to each birth, over the
-    // ranks (ties: the smaller id). A birth must not overlap one: the
-    // soft-sphere repulsion of a deep overlap holds about K r^3, more than
-    // the kinetic energy of a whole scene. Only the particles that a birth
-    // could overlap matter (closer than the sum of the radii), so each
-    // rank's hashed grid has cells as wide as its own largest radius
-    // could reach.
-    struct Nearest
+  std::vector<Debris::NearestSurface>
+  Debris::nearest_surfaces(const std::vector<ParticleCloud::Birth> &lifted,
+                           const double       largest_birth,
+                           const unsigned int rank) const
+  {
+    const ParticleCloud        &c     = particles;
+    const std::size_t           first = c.size();
+    std::vector<NearestSurface> nearest(lifted.size(),
+                                        {std::numeric_limits<double>::max(),
+                                         ~std::uint64_t(0),
+                                         0,
+                                         numbers::invalid_unsigned_int});
+    double                      largest = largest_birth;
+    for (std::size_t i = 0; i < first; ++i)
+      largest = std::max(largest, c.radius[i]);
+    NearbyGrid grid(lifted, 2 * largest);
+    for (std::size_t i = 0; i < first; ++i)
+      grid.insert_if_near(&c.position[3 * i], i);
+    for (std::size_t k = 0; k < lifted.size(); ++k)
+      grid.for_each_near(lifted[k].position.data(),
+                         [&](const unsigned int j)
+                         {
+                           const double g = distance(lifted[k].position.data(),
+                                                     &c.position[3 * j])
+                                            - c.radius[j];
+                           NearestSurface &n = nearest[k];
+                           if (g < n.gap || (g == n.gap && c.id[j] < n.id))
+                             n = {g, c.id[j], rank, j};
+                         });
+    if (exchange)
     {
-      double        gap;
-      std::uint64_t id;
-      unsigned int  rank, index;
-    };
-    std::vector<Nearest> nearest(lifted.size(),
-                                 {std::numeric_limits<double>::max(),
-                                  ~std::uint64_t(0),
-                                  0,
-                                  numbers::invalid_unsigned_int});
-    {
-      double largest = largest_birth;
-      for (std::size_t i = 0; i < first; ++i)
-        largest = std::max(largest, c.radius[i]);
-      NearbyGrid grid(lifted, 2 * largest);
-      for (std::size_t i = 0; i < first; ++i)
-        grid.insert_if_near(&c.position[3 * i], i);
-      for (std::size_t k = 0; k < lifted.size(); ++k)
-        grid.for_each_near(lifted[k].position.data(),
-                           [&](const unsigned int j)
-                           {
-                             const double g
-                               = distance(lifted[k].position.data(),
-                                          &c.position[3 * j])
-                                 - c.radius[j];
-                             Nearest &n = nearest[k];
-                             if (g < n.gap || (g == n.gap && c.id[j] < n.id))
-                               n = {g, c.id[j], rank, j};
-                           });
-      if (exchange)
-      {
-        const std::vector<Nearest> all
-          = all_gather_records(exchange_communicator, nearest);
-        for (std::size_t r = 0; r < all.size() / lifted.size(); ++r)
-          for (std::size_t k = 0; k < lifted.size(); ++k)
-          {
-            const Nearest &n = all[r * lifted.size() + k];
-            if (n.gap < nearest[k].gap
-                || (n.gap == nearest[k].gap && n.id < nearest[k].id))
-              nearest[k] = n;
-          }
-      }
+      const std::vector<NearestSurface> all
+        = all_gather_records(exchange_communicator, nearest);
+      for (std::size_t r = 0; r < all.size() / lifted.size(); ++r)
+        for (std::size_t k = 0; k < lifted.size(); ++k)
+        {
+          const NearestSurface &n = all[r * lifted.size() + k];
+          if (n.gap < nearest[k].gap
+              || (n.gap == nearest[k].gap && n.id < nearest[k].id))
+            nearest[k] = n;
+        }
     }
+    return nearest;
+  }
 
-    // A birth that joins a particle (or an earlier birth) of @p mass,
-    // @p volume, velocity @p v, position @p x and reference position @p X;
-    // @p book: this rank books the energies.
-    const auto merge = [&](double                     &mass,
-                           double                     &volume,
-                           double                     *v,
-                           const double               *x,
-                           const double               *X,
-                           const ParticleCloud::Birth &b,
-                           const bool                  book)
+  void
+  Debris::merge(double                     &mass,
+                double                     &volume,
+                double                     *v,
+                const double               *x,
+                const double               *X,
+                const ParticleCloud::Birth &b,
+                const Tensor<1, 3>         &gravity,
+                const bool                  book)
+  {
+    const double total          = mass + b.mass;
+    double       kinetic_before = 0, kinetic_after = 0;
+    for (unsigned int d = 0; d < 3; ++d)
     {
-      const double total          = mass + b.mass;
-      double       kinetic_before = 0, kinetic_after = 0;
-      for (unsigned int d = 0; d < 3; ++d)
-      {
-        const double joint = (mass * v[d] + b.mass * b.velocity[d]) / total;
-        kinetic_before += 0.5
-                          * (mass * std::pow(v[d], 2)
-                             + b.mass * b.velocity[d] * b.velocity[d]);
-        kinetic_after += 0.5 * total * joint * joint;
-        if (book)
-          birth_contact_loss
-            += b.mass * gravity[d]
-               * ((x[d] - X[d]) - (b.position[d] - b.reference_position[d]));
-        v[d] = joint;
-      }
+      const double joint = (mass * v[d] + b.mass * b.velocity[d]) / total;
+      kinetic_before += 0.5
+                        * (mass * std::pow(v[d], 2)
+                           + b.mass * b.velocity[d] * b.velocity[d]);
+      kinetic_after += 0.5 * total * joint * joint;
       if (book)
-        birth_contact_loss += kinetic_before - kinetic_after;
-      mass = total;
-      volume += b.volume;
-    };
+        birth_contact_loss
+          += b.mass * gravity[d]
+             * ((x[d] - X[d]) - (b.position[d] - b.reference_position[d]));
+      v[d] = joint;
+    }
+    if (book)
+      birth_contact_loss += kinetic_before - kinetic_after;
+    mass = total;
+    volume += b.volume;
+  }
 
-    // In birth order, against the existing particles and the births kept
-    // before it (those win ties in that order).
+  std::vector<bool>
+  Debris::place_births(std::vector<ParticleCloud::Birth> &lifted,
+                       const std::vector<unsigned int>   &owner,
+                       const std::vector<NearestSurface> &nearest,
+                       const double                       largest_birth,
+                       const Tensor<1, 3>                &gravity,
+                       const unsigned int                 rank)
+  {
+    ParticleCloud    &c = particles;
     std::vector<bool> kept(lifted.size(), false);
     NearbyGrid        kept_grid(lifted, 2 * largest_birth);
     for (std::size_t k = 0; k < lifted.size(); ++k)
@@ -368,6 +390,7 @@ namespace hyfrac
                 t.position.data(),
                 t.reference_position.data(),
                 b,
+                gravity,
                 here);
         }
         else if (here)
@@ -379,6 +402,7 @@ namespace hyfrac
                 &c.position[3 * j],
                 &c.reference_position[3 * j],
                 b,
+                gravity,
                 true);
         }
         c.merged_id.push_back(b.id);
@@ -390,14 +414,7 @@ namespace hyfrac
       kept[k]  = true;
       kept_grid.insert_if_near(b.position.data(), k);
     }
-    std::vector<ParticleCloud::Birth> mine;
-    for (std::size_t k = 0; k < lifted.size(); ++k)
-      if (kept[k] && owner[k] == rank)
-        mine.push_back(lifted[k]);
-    c.add(mine);
-    md.initialize_particles(c, first, bulk_modulus_of_body, density_of_body);
-    md.invalidate();
-    exchange_stale = true;
+    return kept;
   }
 
   double

@@ -176,6 +176,58 @@ namespace hyfrac
     load(CheckpointReader &in);
 
   private:
+    /// The steps of add(). A birth inside the ground starts on it (the
+    /// gravity work of the lift booked by the rank that will hold it);
+    /// returns the largest birth radius; @p owner: each birth's rank.
+    double
+    lift_births(std::vector<ParticleCloud::Birth> &lifted,
+                std::vector<unsigned int>         &owner,
+                const Ground                      &ground,
+                const dealii::Tensor<1, 3>        &gravity,
+                const unsigned int                 rank);
+    /// The nearest surface of an existing particle to a birth, over the
+    /// ranks (ties: the smaller id): its gap, id, rank and index there.
+    struct NearestSurface
+    {
+      double        gap;
+      std::uint64_t id;
+      unsigned int  rank, index;
+    };
+    /// Of each birth: a birth must not overlap an existing particle (the
+    /// soft-sphere repulsion of a deep overlap holds about K r^3, more than
+    /// the kinetic energy of a whole scene). Only the particles a birth
+    /// could overlap matter (closer than the sum of the radii), so each
+    /// rank's hashed grid has cells as wide as its own largest radius could
+    /// reach.
+    std::vector<NearestSurface>
+    nearest_surfaces(const std::vector<ParticleCloud::Birth> &lifted,
+                     const double                             largest_birth,
+                     const unsigned int                       rank) const;
+    /// A birth @p b that joins a particle (or an earlier birth) of @p mass,
+    /// @p volume, velocity @p v, position @p x and reference position @p X;
+    /// @p book: this rank books the energies (relative motion, gravity's
+    /// work) in birth_contact_loss.
+    void
+    merge(double                     &mass,
+          double                     &volume,
+          double                     *v,
+          const double               *x,
+          const double               *X,
+          const ParticleCloud::Birth &b,
+          const dealii::Tensor<1, 3> &gravity,
+          const bool                  book);
+    /// In birth order, against the existing particles and the births kept
+    /// before it (those win ties in that order): each birth's radius cut to
+    /// the gap to the nearest, or, deeper than a quarter of its radius, the
+    /// birth merged; returns which are kept.
+    std::vector<bool>
+    place_births(std::vector<ParticleCloud::Birth> &lifted,
+                 const std::vector<unsigned int>   &owner,
+                 const std::vector<NearestSurface> &nearest,
+                 const double                       largest_birth,
+                 const dealii::Tensor<1, 3>        &gravity,
+                 const unsigned int                 rank);
+
     /// The blocks of save() and load(), named once.
     template <typename Archive, typename Self>
     static void
