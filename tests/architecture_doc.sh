@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # doc/architecture.md matches the code: every function it names (a word
 # followed by "()") is defined or declared somewhere in source/ or include/,
-# every class it names in backquotes exists, and every file or folder path
+# every type it names in backquotes is named in the code, and every file or folder path
 # it names (source/..., include/..., a/b.h) is there.
 # usage: architecture_doc.sh SOURCE_DIR
 set -euo pipefail
@@ -21,10 +21,10 @@ for f in $(grep -o '[A-Za-z_][A-Za-z0-9_:]*()' "$doc" | sed 's/()$//' | sort -u)
   fi
 done
 # Classes and types in backquotes: `Name` starting with a capital letter.
-# A library's type (deal.II's, CGAL's) counts if the code names it.
+# Types in backquotes, hyfrac's or a library's (deal.II's, CGAL's): the
+# code must name them.
 for c in $(grep -o '`[A-Z][A-Za-z0-9_]*`' "$doc" | tr -d '`' | sort -u); do
-  grep -rqE "(class|struct|using) $c\b" "${code[@]}" \
-    || grep -rqw -- "$c" "${code[@]}" || missing "type $c"
+  grep -rqw -- "$c" "${code[@]}" || missing "type $c"
 done
 # Paths: source/..., include/..., and headers named as area/name.h.
 for p in $(grep -oE '(source|include)/[A-Za-z0-9_/.]+' "$doc" | sed 's/[.,]$//' | sort -u); do

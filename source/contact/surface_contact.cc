@@ -19,7 +19,6 @@
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/particles/particle_cloud.h>
 #include <hyfrac/solid/solid_model.h>
-#include <iostream>
 
 namespace hyfrac
 {

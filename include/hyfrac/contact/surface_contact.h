@@ -145,9 +145,6 @@ namespace hyfrac
     load(CheckpointReader &in);
 
   private:
-    using SlaveView = ContactSlaves::View;
-    using Hit       = NarrowPhase::Hit;
-
     enum class SelfContact
     {
       automatic,
