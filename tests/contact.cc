@@ -309,7 +309,7 @@ namespace
       for (const unsigned int n : solid.connectivity[e])
         centre += solid.reference_position[3 * n] / 4;
       if (std::abs(centre) < h / 2)
-        solid.failed[e] = 1;
+        solid.material_state.failed[e] = 1;
     }
     simulator.fracture()->collect_failures(solid);
     const auto births = simulator.fracture()->convert(solid, 0);

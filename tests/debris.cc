@@ -107,7 +107,7 @@ namespace
     for (unsigned int e = 0; e < solid.n_elements(); ++e)
       for (const unsigned int w : which)
         if (solid.element_index_in_body[e] == w)
-          solid.failed[e] = 1;
+          solid.material_state.failed[e] = 1;
     simulator.fracture()->collect_failures(solid);
     return simulator.fracture()->convert(solid, 0);
   }
@@ -439,7 +439,7 @@ namespace
     SolidModel &solid = simulator.solid();
     for (unsigned int e = 0; e < solid.n_elements(); ++e)
       if (solid.element_body[e] == 1)
-        solid.failed[e] = 1;
+        solid.material_state.failed[e] = 1;
     // The lowest height during the whole run: no tunnelling at any time.
     double      lowest = 1;
     const auto &c      = simulator.debris()->cloud();

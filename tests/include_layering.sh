@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
 # The folders are layers: no folder of include/hyfrac and source/ includes,
 # directly or through others, a folder that includes it back. Prints each
-# cycle found; fails on any but the one doc/architecture.md names as not yet
-# removed (material <-> solid).
+# cycle found and fails on any.
 # usage: include_layering.sh SOURCE_DIR
 set -euo pipefail
 root="$1"
@@ -36,13 +35,10 @@ for a in folders:
     group = frozenset(b for b in reachable(a) if a in reachable(b))
     if group:
         groups.add(group)
-# The one cycle left (doc/architecture.md): material and solid share the
-# per-element state, and mesh (the bodies' materials) sits between them.
-known = {frozenset({"material", "solid", "mesh"})}
 for g in sorted(groups, key=sorted):
-    print(" <-> ".join(sorted(g)) + ("" if g in known else "  (new)"))
-if groups - known:
+    print(" <-> ".join(sorted(g)))
+if groups:
     print("FAILED: folders that include each other (a cycle of layers)")
     sys.exit(1)
-print("layers: no new include cycle between folders")
+print("layers: no include cycle between folders")
 PY

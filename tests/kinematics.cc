@@ -135,7 +135,10 @@ end)";
     for (unsigned int k = 1; k <= n_steps; ++k)
     {
       place(2 * M_PI * k / n_steps);
-      solid.materials[0]->update_elements(solid, 0, solid.n_elements(), dt);
+      solid.materials[0]->update_elements(solid.element_arrays(),
+                                          0,
+                                          solid.n_elements(),
+                                          dt);
     }
     const auto before          = invariants(initial);
     double     invariant_error = 0, stress_error = 0;

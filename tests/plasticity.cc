@@ -234,7 +234,8 @@ namespace
     const SolidModel &solid    = simulator.solid();
     double            smallest = 1;
     for (unsigned int e = 0; e < solid.n_elements(); ++e)
-      smallest = std::min(smallest, solid.hydro_state[e].volume_ratio);
+      smallest
+        = std::min(smallest, solid.material_state.hydro_state[e].volume_ratio);
     std::cout << "erosion: " << solid.n_failed_elements() << " of "
               << solid.n_global_elements()
               << " eroded; smallest volume ratio while intact " << smallest
@@ -291,8 +292,8 @@ namespace
       double            law = 0, yield = 0, eps_min = 1;
       for (unsigned int e = 0; e < solid.n_elements(); ++e)
       {
-        const double eps = solid.plastic_state[e].plastic_strain;
-        const double phi = solid.damage[e];
+        const double eps = solid.material_state.plastic_state[e].plastic_strain;
+        const double phi = solid.material_state.damage[e];
         eps_min          = std::min(eps_min, eps);
         law = std::max(law, std::abs(phi - 0.3 * (eps - 0.05) / (0.2 - 0.05)));
         const double flow = 90e6 + 292e6 * std::pow(eps, 0.31);
@@ -440,7 +441,7 @@ end)";
 
   const SolidModel &solid = simulator.solid();
   double            heat  = 0;
-  for (const auto &state : solid.plastic_state)
+  for (const auto &state : solid.material_state.plastic_state)
     heat = std::max(heat,
                     std::abs(state.temperature - 298
                              - 0.9 * state.plastic_work / 383)

@@ -159,7 +159,7 @@ end)";
       const double distance = std::abs(x);
       if (distance < 1e-3 || distance > front - 1e-3)
         continue;
-      const double p = solid.hydro_state[e].pressure;
+      const double p = solid.material_state.hydro_state[e].pressure;
       sum += p;
       count += 1;
       const unsigned int slab = static_cast<unsigned int>(distance / 5e-4);

@@ -109,7 +109,7 @@ namespace hyfrac
         if (g2 == invalid_unsigned_int)
           continue;
         const unsigned int e2 = cells.local_element[g2];
-        if (e2 == invalid_unsigned_int || solid.failed[e2] != 0)
+        if (e2 == invalid_unsigned_int || solid.material_state.failed[e2] != 0)
           continue;
         for (unsigned int k2 = 0; k2 < 4; ++k2)
           if (cells.neighbours[g2][k2] == g)

@@ -86,7 +86,7 @@ namespace hyfrac
   {
     std::vector<Record> mine;
     for (unsigned int e = 0; e < solid.n_elements(); ++e)
-      if (solid.failed[e] != known_failed[e])
+      if (solid.material_state.failed[e] != known_failed[e])
       {
         known_failed[e]         = 1;
         const unsigned int body = solid.element_body[e];
@@ -96,7 +96,7 @@ namespace hyfrac
                  solid.materials[body]->reference_density() * v0,
                  v0,
                  0,
-                 solid.damage[e],
+                 solid.material_state.damage[e],
                  std::numeric_limits<double>::max(),
                  0,
                  {}};
@@ -127,10 +127,10 @@ namespace hyfrac
                          std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]));
           }
         }
-        if (!solid.hydro_state.empty())
+        if (solid.has_equation_of_state())
         {
-          r.volume *= solid.hydro_state[e].volume_ratio;
-          r.pressure = solid.hydro_state[e].pressure;
+          r.volume *= solid.material_state.hydro_state[e].volume_ratio;
+          r.pressure = solid.material_state.hydro_state[e].pressure;
         }
         r.inradius = area > 0 ? 3 * std::abs(r.volume) / area : 0;
 

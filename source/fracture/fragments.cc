@@ -42,7 +42,7 @@ namespace hyfrac
       double size                                 = 0;
       for (unsigned int e = 0; e < solid.n_elements(); ++e)
       {
-        if (solid.failed[e] != 0)
+        if (solid.material_state.failed[e] != 0)
           continue;
         std::array<double, 6> b
           = {{1e300, 1e300, 1e300, -1e300, -1e300, -1e300}};
@@ -160,7 +160,7 @@ namespace hyfrac
       const unsigned int g = solid.element_global_index[e];
       mass[g]              = solid.reference_volume[e]
                 * solid.materials[solid.element_body[e]]->reference_density();
-      broken[g] = solid.failed.empty() ? 0.0 : double(solid.failed[e]);
+      broken[g] = solid.material_state.is_failed(e) ? 1.0 : 0.0;
     }
     for (std::vector<double> *v : {&mass, &broken})
       MPI_Allreduce(MPI_IN_PLACE,
@@ -189,7 +189,7 @@ namespace hyfrac
     std::sort(census.piece_mass.begin(),
               census.piece_mass.end(),
               std::greater<double>());
-    if (cloud != nullptr && !solid.failed.empty())
+    if (cloud != nullptr && solid.can_fail())
       census.particles_inside
         = dealii::Utilities::MPI::sum(count_inside(solid, *cloud),
                                       solid.communicator);

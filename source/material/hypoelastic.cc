@@ -1,5 +1,5 @@
+#include <hyfrac/material/element_kernel.h>
 #include <hyfrac/material/hypoelastic.h>
-#include <hyfrac/solid/element_kernel.h>
 
 namespace hyfrac
 {
@@ -17,12 +17,12 @@ namespace hyfrac
   }
 
   double
-  Hypoelastic::update_elements(SolidModel        &solid,
-                               const unsigned int begin,
-                               const unsigned int end,
-                               const double       dt) const
+  Hypoelastic::update_elements(const ElementArrays &arrays,
+                               const unsigned int   begin,
+                               const unsigned int   end,
+                               const double         dt) const
   {
-    return update_element_block(*this, solid, begin, end, dt);
+    return update_element_block(*this, arrays, begin, end, dt);
   }
 
   double

@@ -1,5 +1,5 @@
+#include <hyfrac/material/element_kernel.h>
 #include <hyfrac/material/inelastic_material.h>
-#include <hyfrac/solid/element_kernel.h>
 
 namespace hyfrac
 {
@@ -359,22 +359,22 @@ namespace hyfrac
   } // namespace
 
   double
-  InelasticMaterial::update_elements(SolidModel        &solid,
-                                     const unsigned int begin,
-                                     const unsigned int end,
-                                     const double       dt) const
+  InelasticMaterial::update_elements(const ElementArrays &arrays,
+                                     const unsigned int   begin,
+                                     const unsigned int   end,
+                                     const double         dt) const
   {
     const bool         damaged = has_damage();
+    MaterialState     &state   = *arrays.state;
     const InelasticLaw law{*this,
-                           flow ? solid.plastic_state.data() : nullptr,
-                           solid.hydro_state.data(),
-                           damaged ? solid.damage.data() : nullptr,
-                           damaged ? solid.failed.data() : nullptr,
-                           solid.connectivity.data(),
-                           nodal_pressure ? solid.nodal_volume_ratio.data()
-                                          : nullptr,
+                           flow ? state.plastic_state.data() : nullptr,
+                           state.hydro_state.data(),
+                           damaged ? state.damage.data() : nullptr,
+                           damaged ? state.failed.data() : nullptr,
+                           arrays.connectivity,
+                           nodal_pressure ? arrays.nodal_volume_ratio : nullptr,
                            4 * elastic.mu / (3 * elastic.density)};
-    return update_element_block(law, solid, begin, end, dt);
+    return update_element_block(law, arrays, begin, end, dt);
   }
 
   double

@@ -92,11 +92,11 @@ namespace hyfrac
     const std::vector<VtuField> point_data = {displacement, node_velocity};
     std::vector<VtuField>       cell_data
       = {stress, pressure, von_mises, work, density, body, element};
-    if (!solid.plastic_state.empty())
+    if (solid.has_plastic_state())
     {
       VtuField plastic{"equivalent plastic strain", 1, {}};
       VtuField temperature{"temperature", 1, {}};
-      for (const auto &state : solid.plastic_state)
+      for (const auto &state : solid.material_state.plastic_state)
       {
         plastic.values.push_back(state.plastic_strain);
         temperature.values.push_back(state.temperature);
@@ -104,20 +104,20 @@ namespace hyfrac
       cell_data.push_back(plastic);
       cell_data.push_back(temperature);
     }
-    if (!solid.hydro_state.empty())
+    if (solid.has_equation_of_state())
     {
       VtuField energy{"internal energy", 1, {}};
       for (unsigned int e = 0; e < n_cells; ++e)
         energy.values.push_back(
-          solid.hydro_state[e].energy
+          solid.material_state.hydro_state[e].energy
           / solid.materials[solid.element_body[e]]->reference_density());
       cell_data.push_back(energy);
     }
-    if (!solid.damage.empty())
+    if (solid.can_fail())
     {
-      VtuField damage{"damage", 1, solid.damage};
+      VtuField damage{"damage", 1, solid.material_state.damage};
       VtuField failed{"failed", 1, {}};
-      for (const std::uint8_t f : solid.failed)
+      for (const std::uint8_t f : solid.material_state.failed)
         failed.values.push_back(f);
       cell_data.push_back(damage);
       cell_data.push_back(failed);
@@ -125,11 +125,11 @@ namespace hyfrac
 
     // Failed elements have left the mesh.
     std::vector<std::array<unsigned int, 4>> cells = solid.connectivity;
-    if (!solid.failed.empty())
+    if (solid.can_fail())
     {
       std::vector<unsigned int> intact;
       for (unsigned int e = 0; e < n_cells; ++e)
-        if (solid.failed[e] == 0)
+        if (solid.material_state.failed[e] == 0)
           intact.push_back(e);
       cells.clear();
       for (const unsigned int e : intact)

@@ -81,11 +81,11 @@ namespace hyfrac
     std::vector<CellRecord> cells(solid.n_elements());
     for (unsigned int e = 0; e < solid.n_elements(); ++e)
     {
-      CellRecord &c    = cells[e];
-      c.global         = solid.element_global_index[e];
-      c.body           = solid.element_body[e];
-      c.failed         = solid.failed.empty() ? 0 : solid.failed[e];
-      c.damage         = solid.damage.empty() ? 0 : solid.damage[e];
+      CellRecord &c = cells[e];
+      c.global      = solid.element_global_index[e];
+      c.body        = solid.element_body[e];
+      c.failed      = solid.material_state.is_failed(e);
+      c.damage      = solid.can_fail() ? solid.material_state.damage[e] : 0.0;
       const double phi = c.failed ? 1 : c.damage;
       for (unsigned int k = 0; k < 4; ++k)
       {

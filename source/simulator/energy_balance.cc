@@ -139,7 +139,7 @@ namespace hyfrac
     stats.add("conversion momentum error (kg m/s)", conversion_momentum_error);
     double eroded = 0;
     for (unsigned int e = 0; e < solid_model->n_elements(); ++e)
-      if (solid_model->failed[e])
+      if (solid_model->material_state.failed[e])
         eroded += solid_model->stress_work[e];
     stats.add("eroded energy (J)", Utilities::MPI::sum(eroded, communicator));
   }

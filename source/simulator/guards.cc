@@ -45,7 +45,7 @@ namespace hyfrac
     } mine{std::numeric_limits<double>::max(), 0, 0};
     for (unsigned int e = 0; e < solid.n_elements(); ++e)
     {
-      if (solid.can_fail() && solid.failed[e])
+      if (solid.can_fail() && solid.material_state.failed[e])
         continue;
       const auto  &c = solid.connectivity[e];
       Tensor<1, 3> p[4];

@@ -96,7 +96,7 @@ namespace hyfrac
     for (const auto &block : solid.blocks)
     {
       const double dt = solid.materials[block.body]->update_elements(
-        solid, block.begin, block.end, previous_step);
+        solid.element_arrays(), block.begin, block.end, previous_step);
       if (dt < 0)
       {
         stable = dt;

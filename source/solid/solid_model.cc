@@ -26,52 +26,100 @@ namespace hyfrac
 
   SolidModel::~SolidModel() = default;
 
-  void
-  SolidModel::build(const std::vector<BodyMesh>                       &bodies,
-                    const std::vector<std::shared_ptr<MaterialModel>> &models,
-                    const bool with_topology)
+  /// All bodies as one mesh, vertices not merged (bodies that touch stay
+  /// separate), the body index as material id.
+  struct SolidModel::MergedBodies
   {
-    materials = models;
-
-    // All bodies go into one triangulation, vertices not merged (bodies that
-    // touch stay separate), the body index as material id.
     std::vector<Point<3>>      vertices;
     std::vector<CellData<3>>   cells;
     std::vector<unsigned int>  vertex_body;
     std::vector<unsigned int>  cell_index_in_body;
     std::vector<std::uint64_t> vertex_ids;
     std::vector<bool>          vertex_on_boundary;
-    for (unsigned int b = 0; b < bodies.size(); ++b)
-    {
-      const unsigned int offset = vertices.size();
-      vertices.insert(vertices.end(),
-                      bodies[b].vertices.begin(),
-                      bodies[b].vertices.end());
-      vertex_body.insert(vertex_body.end(), bodies[b].vertices.size(), b);
-      vertex_ids.insert(vertex_ids.end(),
-                        bodies[b].vertex_boundary_ids.begin(),
-                        bodies[b].vertex_boundary_ids.end());
-      vertex_on_boundary.insert(vertex_on_boundary.end(),
-                                bodies[b].vertex_on_boundary.begin(),
-                                bodies[b].vertex_on_boundary.end());
-      for (unsigned int c = 0; c < bodies[b].cells.size(); ++c)
-      {
-        CellData<3> cell(4);
-        for (unsigned int v = 0; v < 4; ++v)
-          cell.vertices[v] = bodies[b].cells[c][v] + offset;
-        cell.material_id = b;
-        cells.push_back(cell);
-        cell_index_in_body.push_back(c);
-      }
-    }
+    /// Local node of each vertex; invalid where the vertex is not local.
+    std::vector<unsigned int> vertex_node;
 
+    explicit MergedBodies(const std::vector<BodyMesh> &bodies)
+    {
+      for (unsigned int b = 0; b < bodies.size(); ++b)
+      {
+        const unsigned int offset = vertices.size();
+        vertices.insert(vertices.end(),
+                        bodies[b].vertices.begin(),
+                        bodies[b].vertices.end());
+        vertex_body.insert(vertex_body.end(), bodies[b].vertices.size(), b);
+        vertex_ids.insert(vertex_ids.end(),
+                          bodies[b].vertex_boundary_ids.begin(),
+                          bodies[b].vertex_boundary_ids.end());
+        vertex_on_boundary.insert(vertex_on_boundary.end(),
+                                  bodies[b].vertex_on_boundary.begin(),
+                                  bodies[b].vertex_on_boundary.end());
+        for (unsigned int c = 0; c < bodies[b].cells.size(); ++c)
+        {
+          CellData<3> cell(4);
+          for (unsigned int v = 0; v < 4; ++v)
+            cell.vertices[v] = bodies[b].cells[c][v] + offset;
+          cell.material_id = b;
+          cells.push_back(cell);
+          cell_index_in_body.push_back(c);
+        }
+      }
+      vertex_node.assign(vertices.size(), numbers::invalid_unsigned_int);
+    }
+  };
+
+  void
+  SolidModel::build(const std::vector<BodyMesh>                       &bodies,
+                    const std::vector<std::shared_ptr<MaterialModel>> &models,
+                    const bool with_topology)
+  {
+    materials = models;
+    MergedBodies merged(bodies);
+    const auto   partitioner = partition(merged);
+    number_elements(merged, *partitioner);
+    set_node_data(merged);
+    set_element_geometry_and_mass();
+    material_state.allocate(models, element_body);
+    global_cells = GlobalCells();
+    if (material_state.can_fail() || with_topology)
+      set_global_cells(merged);
+
+    with_nodal_volume_ratio
+      = std::any_of(models.begin(),
+                    models.end(),
+                    [](const auto &m) { return m->uses_nodal_pressure(); });
+    nodal_volume_ratio.clear();
+    reference_nodal_volume.clear();
+    if (with_nodal_volume_ratio)
+      nodal_volume_ratio.assign(local_nodes, 1.0);
+
+    blocks.clear();
+    for (unsigned int e = 0; e < n_elements(); ++e)
+      if (blocks.empty() || blocks.back().body != element_body[e])
+        blocks.push_back({e, e + 1, element_body[e]});
+      else
+        blocks.back().end = e + 1;
+
+    set_gather_table();
+    for (unsigned int i = 0; i < 3 * local_nodes; ++i)
+      position.local_element(i) = reference_position[i];
+    if (with_nodal_volume_ratio)
+    {
+      nodal_scratch.reinit(partitioner);
+      sum_element_quarters_at_nodes(reference_volume, reference_nodal_volume);
+    }
+  }
+
+  std::shared_ptr<const Utilities::MPI::Partitioner>
+  SolidModel::partition(const MergedBodies &merged)
+  {
     tria = std::make_unique<parallel::shared::Triangulation<3>>(
       communicator,
       Triangulation<3>::none,
       /*allow_artificial_cells=*/false,
       parallel::shared::Triangulation<3>::partition_metis);
-    const std::vector<CellData<3>> cells_copy = cells;
-    tria->create_triangulation(vertices, cells_copy, SubCellData());
+    const std::vector<CellData<3>> cells_copy = merged.cells;
+    tria->create_triangulation(merged.vertices, cells_copy, SubCellData());
 
     dofs = std::make_unique<DoFHandler<3>>(*tria);
     dofs->distribute_dofs(FESystem<3>(FE_SimplexP<3>(1), 3));
@@ -92,11 +140,15 @@ namespace hyfrac
     local_nodes     = owned_nodes + ghosts.n_elements() / 3;
     global_elements = tria->n_active_cells();
     global_nodes    = dofs->n_dofs() / 3;
+    return partitioner;
+  }
 
-    // Local node of each vertex; the cells keep the vertex order we gave
-    // (created from cells_copy), the dof numbering is deal.II's.
-    std::vector<unsigned int> vertex_node(vertices.size(),
-                                          numbers::invalid_unsigned_int);
+  void
+  SolidModel::number_elements(MergedBodies                      &merged,
+                              const Utilities::MPI::Partitioner &partitioner)
+  {
+    // The cells keep the vertex order we gave (created from a copy of
+    // merged.cells), the dof numbering is deal.II's.
     connectivity.clear();
     element_body.clear();
     element_index_in_body.clear();
@@ -109,39 +161,47 @@ namespace hyfrac
         for (unsigned int v = 0; v < 4; ++v)
         {
           const unsigned int local
-            = partitioner->global_to_local(cell->vertex_dof_index(v, 0));
+            = partitioner.global_to_local(cell->vertex_dof_index(v, 0));
           AssertThrow(local % 3 == 0
-                        && partitioner->global_to_local(
+                        && partitioner.global_to_local(
                              cell->vertex_dof_index(v, 2))
                              == local + 2,
                       ExcInternalError());
-          vertex_node[cell->vertex_index(v)] = local / 3;
+          merged.vertex_node[cell->vertex_index(v)] = local / 3;
         }
         for (unsigned int v = 0; v < 4; ++v)
-          nodes[v] = vertex_node[cells[index].vertices[v]];
+          nodes[v] = merged.vertex_node[merged.cells[index].vertices[v]];
         connectivity.push_back(nodes);
-        element_body.push_back(cells[index].material_id);
-        element_index_in_body.push_back(cell_index_in_body[index]);
+        element_body.push_back(merged.cells[index].material_id);
+        element_index_in_body.push_back(merged.cell_index_in_body[index]);
         element_global_index.push_back(index);
       }
+  }
 
+  void
+  SolidModel::set_node_data(const MergedBodies &merged)
+  {
     reference_position.assign(3 * local_nodes, 0);
     node_body.assign(local_nodes, 0);
     node_boundary_ids.assign(local_nodes, 0);
     surface_nodes.clear();
-    for (unsigned int vertex = 0; vertex < vertices.size(); ++vertex)
-      if (const unsigned int n = vertex_node[vertex];
+    for (unsigned int vertex = 0; vertex < merged.vertices.size(); ++vertex)
+      if (const unsigned int n = merged.vertex_node[vertex];
           n != numbers::invalid_unsigned_int)
       {
         for (unsigned int d = 0; d < 3; ++d)
-          reference_position[3 * n + d] = vertices[vertex][d];
-        node_body[n]         = vertex_body[vertex];
-        node_boundary_ids[n] = vertex_ids[vertex];
-        if (n < owned_nodes && vertex_on_boundary[vertex])
+          reference_position[3 * n + d] = merged.vertices[vertex][d];
+        node_body[n]         = merged.vertex_body[vertex];
+        node_boundary_ids[n] = merged.vertex_ids[vertex];
+        if (n < owned_nodes && merged.vertex_on_boundary[vertex])
           surface_nodes.push_back(n);
       }
     std::sort(surface_nodes.begin(), surface_nodes.end());
+  }
 
+  void
+  SolidModel::set_element_geometry_and_mass()
+  {
     const unsigned int n_elements = connectivity.size();
     stress.assign(n_elements, Sym3{});
     stress_work.assign(n_elements, 0);
@@ -159,7 +219,7 @@ namespace hyfrac
       volume[e] = reference_volume[e] = signed_volume(p(0), p(1), p(2), p(3));
       inverse_reference_volume[e]     = 1 / reference_volume[e];
       const double quarter
-        = 0.25 * models[element_body[e]]->reference_density() * volume[e];
+        = 0.25 * materials[element_body[e]]->reference_density() * volume[e];
       for (unsigned int v = 0; v < 4; ++v)
         for (unsigned int d = 0; d < 3; ++d)
           mass.local_element(3 * connectivity[e][v] + d) += quarter;
@@ -167,86 +227,52 @@ namespace hyfrac
     mass.compress(VectorOperation::add);
     mass.update_ghost_values();
     update_inverse_mass();
+  }
 
-    plastic_state.clear();
-    if (std::any_of(models.begin(),
-                    models.end(),
-                    [](const auto &m) { return m->has_plastic_state(); }))
+  void
+  SolidModel::set_global_cells(const MergedBodies &merged)
+  {
+    const unsigned int invalid = numbers::invalid_unsigned_int;
+    const unsigned int n_cells = tria->n_active_cells();
+    global_cells.local_nodes.assign(n_cells,
+                                    {{invalid, invalid, invalid, invalid}});
+    global_cells.neighbours.assign(n_cells,
+                                   {{invalid, invalid, invalid, invalid}});
+    global_cells.local_element.assign(n_cells, invalid);
+    for (unsigned int e = 0; e < n_elements(); ++e)
+      global_cells.local_element[element_global_index[e]] = e;
+    for (const auto &cell : tria->active_cell_iterators())
     {
-      plastic_state.resize(n_elements);
-      for (unsigned int e = 0; e < n_elements; ++e)
-        plastic_state[e].temperature
-          = models[element_body[e]]->initial_temperature();
-    }
-
-    const auto any = [&](const auto &wants)
-    { return std::any_of(models.begin(), models.end(), wants); };
-    hydro_state.clear();
-    if (any([](const auto &m) { return m->has_hydro_state(); }))
-      hydro_state.resize(n_elements);
-    damage.clear();
-    failed.clear();
-    global_cells = GlobalCells();
-    if (any([](const auto &m) { return m->has_damage(); }))
-    {
-      damage.assign(n_elements, 0.0);
-      failed.assign(n_elements, 0);
-    }
-    if (!failed.empty() || with_topology)
-    {
-      const unsigned int invalid = numbers::invalid_unsigned_int;
-      const unsigned int n_cells = tria->n_active_cells();
-      global_cells.local_nodes.assign(n_cells,
-                                      {{invalid, invalid, invalid, invalid}});
-      global_cells.neighbours.assign(n_cells,
-                                     {{invalid, invalid, invalid, invalid}});
-      global_cells.local_element.assign(n_cells, invalid);
-      for (unsigned int e = 0; e < n_elements; ++e)
-        global_cells.local_element[element_global_index[e]] = e;
-      for (const auto &cell : tria->active_cell_iterators())
+      const unsigned int g        = cell->active_cell_index();
+      const auto        &vertices = merged.cells[g].vertices;
+      // In the order the cell was created with, as for the local
+      // connectivity.
+      for (unsigned int v = 0; v < 4; ++v)
+        global_cells.local_nodes[g][v] = merged.vertex_node[vertices[v]];
+      for (const unsigned int f : cell->face_indices())
       {
-        const unsigned int g = cell->active_cell_index();
-        // In the order the cell was created with (cells[g]), as for the
-        // local connectivity.
+        if (cell->at_boundary(f))
+          continue;
+        // The vertex of the cell that is not on face f.
+        unsigned int opposite = invalid;
         for (unsigned int v = 0; v < 4; ++v)
-          global_cells.local_nodes[g][v] = vertex_node[cells[g].vertices[v]];
-        for (const unsigned int f : cell->face_indices())
         {
-          if (cell->at_boundary(f))
-            continue;
-          // The vertex of the cell that is not on face f.
-          unsigned int opposite = invalid;
-          for (unsigned int v = 0; v < 4; ++v)
-          {
-            bool on_face = false;
-            for (unsigned int i = 0; i < 3; ++i)
-              on_face
-                = on_face
-                  || cell->face(f)->vertex_index(i) == cells[g].vertices[v];
-            if (!on_face)
-              opposite = v;
-          }
-          global_cells.neighbours[g][opposite]
-            = cell->neighbor(f)->active_cell_index();
+          bool on_face = false;
+          for (unsigned int i = 0; i < 3; ++i)
+            on_face = on_face || cell->face(f)->vertex_index(i) == vertices[v];
+          if (!on_face)
+            opposite = v;
         }
+        global_cells.neighbours[g][opposite]
+          = cell->neighbor(f)->active_cell_index();
       }
     }
+  }
 
-    nodal_volume_ratio.clear();
-    reference_nodal_volume.clear();
-    if (std::any_of(models.begin(),
-                    models.end(),
-                    [](const auto &m) { return m->uses_nodal_pressure(); }))
-      nodal_volume_ratio.assign(local_nodes, 1.0);
-
-    blocks.clear();
-    for (unsigned int e = 0; e < n_elements; ++e)
-      if (blocks.empty() || blocks.back().body != element_body[e])
-        blocks.push_back({e, e + 1, element_body[e]});
-      else
-        blocks.back().end = e + 1;
-
-    // The gather table, in increasing element order per node.
+  void
+  SolidModel::set_gather_table()
+  {
+    // In increasing element order per node.
     gather_offset.assign(local_nodes + 1, 0);
     for (const auto &nodes : connectivity)
       for (const unsigned int n : nodes)
@@ -256,22 +282,29 @@ namespace hyfrac
     gather_entry.resize(gather_offset.back());
     std::vector<unsigned int> fill(gather_offset.begin(),
                                    gather_offset.end() - 1);
-    for (unsigned int e = 0; e < n_elements; ++e)
+    for (unsigned int e = 0; e < n_elements(); ++e)
       for (unsigned int v = 0; v < 4; ++v)
         gather_entry[fill[connectivity[e][v]]++] = 12 * e + 3 * v;
     gather_count.resize(local_nodes);
     for (unsigned int n = 0; n < local_nodes; ++n)
       gather_count[n] = gather_offset[n + 1] - gather_offset[n];
-    gather_dropped.assign(failed.size(), 0);
+    gather_dropped.assign(material_state.failed.size(), 0);
+  }
 
-    for (unsigned int i = 0; i < 3 * local_nodes; ++i)
-      position.local_element(i) = reference_position[i];
-
-    if (!nodal_volume_ratio.empty())
-    {
-      nodal_scratch.reinit(partitioner);
-      sum_element_quarters_at_nodes(reference_volume, reference_nodal_volume);
-    }
+  ElementArrays
+  SolidModel::element_arrays()
+  {
+    return {position.begin(),
+            velocity.begin(),
+            connectivity.data(),
+            inverse_reference_volume.data(),
+            with_nodal_volume_ratio ? nodal_volume_ratio.data() : nullptr,
+            stress.data(),
+            volume.data(),
+            stress_work.data(),
+            element_force.data(),
+            &material_state,
+            &failure};
   }
 
   void
@@ -332,7 +365,7 @@ namespace hyfrac
         }
       },
       1024);
-    if (failed.empty())
+    if (!material_state.can_fail())
     {
       sum_element_quarters_at_nodes(volume, nodal_volume_ratio);
       for (unsigned int n = 0; n < local_nodes; ++n)
@@ -395,7 +428,8 @@ namespace hyfrac
     // stress, no pressure) and the earlier failed ones none: leaving them
     // out of a sum that starts at +0 changes no bit of it. Compared a page
     // at a time: most steps drop nothing.
-    constexpr std::size_t page = 4096;
+    constexpr std::size_t            page   = 4096;
+    const std::vector<std::uint8_t> &failed = material_state.failed;
     for (std::size_t first = 0; first < failed.size(); first += page)
     {
       const std::size_t n = std::min(page, failed.size() - first);
@@ -511,10 +545,10 @@ namespace hyfrac
     return integrate_over_reference(
       communicator,
       reference_volume,
-      plastic_state.size(),
+      material_state.plastic_state.size(),
       [&](const unsigned int e)
       {
-        return plastic_state[e].plastic_work
+        return material_state.plastic_state[e].plastic_work
                * materials[element_body[e]]->reference_density();
       });
   }
@@ -522,28 +556,30 @@ namespace hyfrac
   double
   SolidModel::internal_energy() const
   {
-    return integrate_over_reference(communicator,
-                                    reference_volume,
-                                    hydro_state.size(),
-                                    [&](const unsigned int e)
-                                    { return hydro_state[e].energy; });
+    return integrate_over_reference(
+      communicator,
+      reference_volume,
+      material_state.hydro_state.size(),
+      [&](const unsigned int e)
+      { return material_state.hydro_state[e].energy; });
   }
 
   double
   SolidModel::viscous_work() const
   {
-    return integrate_over_reference(communicator,
-                                    reference_volume,
-                                    hydro_state.size(),
-                                    [&](const unsigned int e)
-                                    { return hydro_state[e].viscous_work; });
+    return integrate_over_reference(
+      communicator,
+      reference_volume,
+      material_state.hydro_state.size(),
+      [&](const unsigned int e)
+      { return material_state.hydro_state[e].viscous_work; });
   }
 
   types::global_dof_index
   SolidModel::n_failed_elements() const
   {
     types::global_dof_index n = 0;
-    for (const std::uint8_t f : failed)
+    for (const std::uint8_t f : material_state.failed)
       n += f;
     return Utilities::MPI::sum(n, communicator);
   }
@@ -590,10 +626,6 @@ namespace hyfrac
     a("solid/volume", self.volume);
     a("solid/stress_work", self.stress_work);
     a("solid/element_force", self.element_force);
-    a("solid/plastic_state", self.plastic_state);
-    a("solid/hydro_state", self.hydro_state);
-    a("solid/damage", self.damage);
-    a("solid/failed", self.failed);
     a("solid/nodal_volume_ratio", self.nodal_volume_ratio);
     a("solid/reference_nodal_volume", self.reference_nodal_volume);
     a("solid/failed_in_reference", self.failed_in_reference);
@@ -609,6 +641,7 @@ namespace hyfrac
     out.put("solid/velocity", owned_values(velocity));
     out.put("solid/force", owned_values(force));
     out.put("solid/mass", owned_values(mass));
+    material_state.save(out);
     transfer(out, *this);
   }
 
@@ -629,7 +662,12 @@ namespace hyfrac
     restore(in, "solid/velocity", velocity, true);
     restore(in, "solid/force", force, false);
     restore(in, "solid/mass", mass, true);
+    material_state.load(in);
     transfer(in, *this);
+    if (nodal_volume_ratio.size()
+        != (with_nodal_volume_ratio ? local_nodes : 0))
+      in.fail("block 'solid/nodal_volume_ratio' does not fit the scene's "
+              "element formulation (Tetrahedron) or mesh");
     update_inverse_mass();
   }
 

@@ -43,10 +43,10 @@ namespace hyfrac
     }
 
     double
-    update_elements(SolidModel        &solid,
-                    const unsigned int begin,
-                    const unsigned int end,
-                    const double       dt) const override;
+    update_elements(const ElementArrays &arrays,
+                    const unsigned int   begin,
+                    const unsigned int   end,
+                    const double         dt) const override;
 
     double
     elastic_energy_density(const Sym3 &stress) const override;

@@ -10,7 +10,7 @@
 
 namespace hyfrac
 {
-  class SolidModel;
+  struct ElementArrays;
 
   /**
    * The interface every constitutive model of hyfrac implements.
@@ -18,7 +18,7 @@ namespace hyfrac
    * A model advances the stresses of a contiguous block of elements through
    * one time step and writes their nodal internal forces; it is called once
    * per block, so the per-element work inside is a plain loop the compiler
-   * inlines (see solid/element_kernel.h). Models are assembled from what a
+   * inlines (see material/element_kernel.h). Models are assembled from what a
    * scene uses: a purely elastic body never touches plasticity, damage or
    * equation-of-state code.
    */
@@ -41,18 +41,18 @@ namespace hyfrac
     reference_step_speed() const = 0;
 
     /**
-     * Advances the stress of the elements [@p begin, @p end) of @p solid from
+     * Advances the stress of the elements [@p begin, @p end) of @p arrays from
      * the previous step to the current configuration, over the step @p dt
      * that brought the nodes there, and fills the elements' nodal forces.
      * Returns the smallest stable time step of the block (without CFL
      * factor), or a negative number if an element is inverted or not finite
-     * (the element is recorded in the solid's failure report).
+     * (the element is recorded in *arrays.failure).
      */
     virtual double
-    update_elements(SolidModel        &solid,
-                    const unsigned int begin,
-                    const unsigned int end,
-                    const double       dt) const = 0;
+    update_elements(const ElementArrays &arrays,
+                    const unsigned int   begin,
+                    const unsigned int   end,
+                    const double         dt) const = 0;
 
     /// Whether the model keeps a PlasticState per element.
     virtual bool
@@ -78,7 +78,7 @@ namespace hyfrac
     }
 
     /// Whether the model takes its pressure from the averaged nodal volume
-    /// ratio (SolidModel::nodal_volume_ratio) instead of the element's own.
+    /// ratio (ElementArrays::nodal_volume_ratio) instead of the element's own.
     virtual bool
     uses_nodal_pressure() const
     {

@@ -6,8 +6,8 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/lac/la_parallel_vector.h>
 #include <hyfrac/base/small_matrix.h>
-#include <hyfrac/material/equation_of_state.h>
-#include <hyfrac/material/johnson_cook.h>
+#include <hyfrac/material/element_arrays.h>
+#include <hyfrac/material/material_state.h>
 #include <memory>
 #include <string>
 #include <vector>
@@ -61,13 +61,6 @@ namespace hyfrac
       unsigned int body;
     };
 
-    /// The first element a kernel found inverted or not finite.
-    struct ElementFailure
-    {
-      unsigned int element = dealii::numbers::invalid_unsigned_int;
-      double       volume  = 0;
-    };
-
     SolidModel(const MPI_Comm communicator);
     ~SolidModel();
 
@@ -102,9 +95,9 @@ namespace hyfrac
     cauchy_stress(const unsigned int e) const
     {
       Sym3 s = stress[e];
-      if (!hydro_state.empty())
+      if (material_state.has_equation_of_state())
         for (unsigned int k = 0; k < 3; ++k)
-          s[k] -= hydro_state[e].total_pressure;
+          s[k] -= material_state.hydro_state[e].total_pressure;
       return s;
     }
 
@@ -137,25 +130,29 @@ namespace hyfrac
     bool
     has_plastic_state() const
     {
-      return !plastic_state.empty();
+      return material_state.has_plastic_state();
     }
     bool
     has_equation_of_state() const
     {
-      return !hydro_state.empty();
+      return material_state.has_equation_of_state();
     }
     bool
     can_fail() const
     {
-      return !failed.empty();
+      return material_state.can_fail();
     }
     /// Whether some material uses the averaged nodal volume ratio
     /// (Tetrahedron = averaged nodal pressure).
     bool
     has_nodal_volume_ratio() const
     {
-      return !nodal_volume_ratio.empty();
+      return with_nodal_volume_ratio;
     }
+
+    /// The arrays the materials' element updates work on.
+    ElementArrays
+    element_arrays();
 
     /// The columns of the solid's material state in a statistics row: the
     /// plastic work with plasticity, the internal energy and the viscous
@@ -231,8 +228,8 @@ namespace hyfrac
     /// Contact's lists skip their motion test while it has not grown by
     /// half the skin since they were built.
     double motion_bound = 0;
-    /// J_a per local node (ghosts included); empty unless a material uses
-    /// the averaged nodal pressure.
+    /// J_a per local node (ghosts included); empty unless
+    /// has_nodal_volume_ratio().
     std::vector<double> nodal_volume_ratio;
 
     // Elements: the locally owned tetrahedra.
@@ -247,16 +244,9 @@ namespace hyfrac
     std::vector<double> stress_work;
     /// 12 per element, N; a failed element's are stale and not read.
     std::vector<double> element_force;
-    /// Plastic strain, temperature, plastic work per element; empty unless
-    /// some body's material is plastic.
-    std::vector<PlasticState> plastic_state;
-    /// Internal energy, pressure, bulk viscosity per element; empty unless
-    /// some body's material has an equation of state.
-    std::vector<HydroState> hydro_state;
-    /// Damage phi and failure flag per element; empty unless some body's
-    /// material has damage.
-    std::vector<double>       damage;
-    std::vector<std::uint8_t> failed;
+    /// What the materials keep per element beyond the stress (plastic,
+    /// equation-of-state, damage and failure state).
+    MaterialState             material_state;
     std::vector<unsigned int> element_body;
     std::vector<unsigned int> element_index_in_body;
     /// The element's index in the triangulation shared by all ranks.
@@ -292,6 +282,26 @@ namespace hyfrac
     load(CheckpointReader &in);
 
   private:
+    struct MergedBodies;
+
+    /// The steps of build(): the triangulation and the nodal vectors'
+    /// partition; the local elements and their nodes; the nodes' reference
+    /// data; volumes and lumped masses; every cell's nodes and neighbours;
+    /// the gather table.
+    std::shared_ptr<const dealii::Utilities::MPI::Partitioner>
+    partition(const MergedBodies &merged);
+    void
+    number_elements(MergedBodies                              &merged,
+                    const dealii::Utilities::MPI::Partitioner &partitioner);
+    void
+    set_node_data(const MergedBodies &merged);
+    void
+    set_element_geometry_and_mass();
+    void
+    set_global_cells(const MergedBodies &merged);
+    void
+    set_gather_table();
+
     /// The std::vector blocks of save() and load(), named once.
     template <typename Archive, typename Self>
     static void
@@ -313,6 +323,7 @@ namespace hyfrac
     /// The number of failed elements reference_nodal_volume leaves out.
     dealii::types::global_dof_index failed_in_reference = 0;
     Vector                          nodal_scratch; ///< component 0 used
+    bool                            with_nodal_volume_ratio = false;
 
     unsigned int                    owned_nodes     = 0;
     unsigned int                    local_nodes     = 0;

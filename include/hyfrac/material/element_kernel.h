@@ -1,11 +1,11 @@
-#ifndef hyfrac_solid_element_kernel_h
-#define hyfrac_solid_element_kernel_h
+#ifndef hyfrac_material_element_kernel_h
+#define hyfrac_material_element_kernel_h
 
 #include <algorithm>
 #include <deal.II/base/parallel.h>
 #include <hyfrac/base/lanes.h>
 #include <hyfrac/base/small_matrix.h>
-#include <hyfrac/solid/solid_model.h>
+#include <hyfrac/material/element_arrays.h>
 #include <limits>
 #include <vector>
 
@@ -186,7 +186,7 @@ namespace hyfrac
   } // namespace internal
 
   /**
-   * Advances the elements [@p begin, @p end) of @p solid over @p dt with
+   * Advances the elements [@p begin, @p end) of @p arrays over @p dt with
    * @p Law, which provides
    *  - increment<T>(D, dt): the material stress increment at the rate of
    *    deformation D,
@@ -198,16 +198,16 @@ namespace hyfrac
    *  - intact<T>(first element): the mask of elements still in the mesh
    *    (false for failed ones, which carry no stress, do no work, do not
    *    limit the step and are not checked for inversion).
-   * Returns the smallest stable step of the block, or -1 with solid.failure
+   * Returns the smallest stable step of the block, or -1 with *arrays.failure
    * set if an element is inverted or not finite.
    */
   template <class Law>
   double
-  update_element_block(const Law         &law,
-                       SolidModel        &solid,
-                       const unsigned int begin,
-                       const unsigned int end,
-                       const double       dt)
+  update_element_block(const Law           &law,
+                       const ElementArrays &arrays,
+                       const unsigned int   begin,
+                       const unsigned int   end,
+                       const double         dt)
   {
     using internal::Lanes;
     using internal::n_lanes;
@@ -217,17 +217,15 @@ namespace hyfrac
     std::vector<unsigned int> chunk_failure(
       n_chunks, dealii::numbers::invalid_unsigned_int);
 
-    const double *const x = solid.position.begin();
-    const double *const v = solid.velocity.begin();
-    // Raw pointers: the element loop must not re-read the vectors' members.
-    const std::array<unsigned int, 4> *const connectivity
-      = solid.connectivity.data();
-    Sym3 *const         stresses    = solid.stress.data();
-    double *const       volumes     = solid.volume.data();
-    double *const       stress_work = solid.stress_work.data();
-    double *const       forces      = solid.element_force.data();
-    const double *const inverse_reference_volume
-      = solid.inverse_reference_volume.data();
+    const double *const                      x            = arrays.position;
+    const double *const                      v            = arrays.velocity;
+    const std::array<unsigned int, 4> *const connectivity = arrays.connectivity;
+    Sym3 *const                              stresses     = arrays.stress;
+    double *const                            volumes      = arrays.volume;
+    double *const                            stress_work  = arrays.stress_work;
+    double *const                            forces = arrays.element_force;
+    const double *const                      inverse_reference_volume
+      = arrays.inverse_reference_volume;
 
     // Element e's edge matrix (columns x_b - x_0) and velocity differences,
     // each entry handed to store(destination, value).
@@ -375,8 +373,8 @@ namespace hyfrac
     if (failed != chunk_failure.end()
         && *failed != dealii::numbers::invalid_unsigned_int)
     {
-      solid.failure.element = *failed;
-      solid.failure.volume  = solid.volume[*failed];
+      arrays.failure->element = *failed;
+      arrays.failure->volume  = volumes[*failed];
       return -1;
     }
     return n_chunks == 0 ? std::numeric_limits<double>::max()
