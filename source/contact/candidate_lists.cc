@@ -205,6 +205,73 @@ namespace hyfrac
     return answer(beyond);
   }
 
+  namespace
+  {
+    /**
+     * Whether a node slave of normal @p m may touch segment @p s of frame
+     * @p g: facing each other, within about 80 degrees of head-on (not
+     * merely by round-off, as a face's own neighbours at right angles
+     * would be); bodies the pairing lets meet; not one of its own segments.
+     */
+    HYFRAC_INLINE bool
+    node_may_face(const double                                *m,
+                  const ContactSlaves::NodeSlave              &node,
+                  const SegmentFrame                          &g,
+                  const std::vector<BoundarySurface::Segment> &segments,
+                  const unsigned int                           s,
+                  const CandidateLists::Pairing               &pairing)
+    {
+      const double *n = g.normal;
+      if (m[0] * n[0] + m[1] * n[1] + m[2] * n[2] > -0.2)
+        return false;
+      const unsigned int body = g.body;
+      if ((!pairing.self && body == node.body)
+          || !pairing.slave_side[node.body * pairing.n_bodies + body])
+        return false;
+      // Its own segments, of its own body: read only then (the segments'
+      // records are scattered and cold).
+      const auto &own = segments[s].global_nodes;
+      return body != node.body
+             || std::find(own.begin(), own.end(), node.global) == own.end();
+    }
+
+    /**
+     * Whether a slave at @p p is within reach of the narrow phase of a
+     * segment of frame @p g (first vertex at @p a, centre @p centre, reach
+     * R), with the @p margin: inside the sphere around it; at most R deep
+     * (or in front) on this step's plane of the segment; not beside it by
+     * more than a quarter of the depth it may reach once it has moved the
+     * margin against it.
+     */
+    HYFRAC_INLINE bool
+    within_reach(const double       *p,
+                 const double       *centre,
+                 const double        reach,
+                 const double *const a,
+                 const SegmentFrame &g,
+                 const double        margin)
+    {
+      const double radius = std::sqrt(2.0) * reach + margin;
+      double       d2     = 0;
+      for (unsigned int d = 0; d < 3; ++d)
+        d2 += std::pow(p[d] - centre[d], 2);
+      if (d2 > radius * radius)
+        return false;
+      const double gap = g.normal[0] * (p[0] - a[0])
+                         + g.normal[1] * (p[1] - a[1])
+                         + g.normal[2] * (p[2] - a[2]);
+      if (std::abs(gap) > reach + margin)
+        return false;
+      const double q[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
+      const double wb   = g.b[0] * q[0] + g.b[1] * q[1] + g.b[2] * q[2];
+      const double wc   = g.c[0] * q[0] + g.c[1] * q[1] + g.c[2] * q[2];
+      const double w[3] = {1 - wb - wc, wb, wc};
+      const double allowed
+        = 0.25 * std::min(reach, std::abs(gap) + margin) + margin;
+      return beside_within(g.b, g.c, w, allowed * allowed);
+    }
+  } // namespace
+
   void
   CandidateLists::build(const SolidModel      &solid,
                         const BoundarySurface &surface,
@@ -271,51 +338,12 @@ namespace hyfrac
             return;
           // The cheapest filters first: most segments near a node slave
           // are its own surface's, which faces the same way.
-          if (node)
-          {
-            // Facing each other, within about 80 degrees of head-on
-            // (not merely by round-off, as a face's own neighbours at
-            // right angles would be).
-            const double *m = &node_normal[3 * i];
-            const double *n = g.normal;
-            if (m[0] * n[0] + m[1] * n[1] + m[2] * n[2] > -0.2)
-              return;
-            const unsigned int body = g.body;
-            if ((!self && body == node->body)
-                || !pairing.slave_side[node->body * pairing.n_bodies + body])
-              return;
-            // Its own segments, of its own body: read only then (the
-            // segments' records are scattered and cold).
-            const auto &own = segments[s].global_nodes;
-            if (body == node->body
-                && std::find(own.begin(), own.end(), node->global) != own.end())
-              return;
-          }
-          const double radius = std::sqrt(2.0) * reach[s] + margin;
-          double       d2     = 0;
-          for (unsigned int d = 0; d < 3; ++d)
-            d2 += std::pow(p[d] - centre[3 * s + d], 2);
-          if (d2 > radius * radius)
+          if (node
+              && !node_may_face(
+                &node_normal[3 * i], *node, g, segments, s, pairing))
             return;
-          // Within reach of the narrow phase, with the margin: at
-          // most R deep (or in front), on this step's plane of the
-          // segment.
-          const double *const a   = x + 3 * g.vertex;
-          const double        gap = g.normal[0] * (p[0] - a[0])
-                             + g.normal[1] * (p[1] - a[1])
-                             + g.normal[2] * (p[2] - a[2]);
-          if (std::abs(gap) > reach[s] + margin)
-            return;
-          // Nor beside it by more than a quarter of the depth it
-          // may reach, once the slave has moved the margin
-          // against it.
-          const double q[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
-          const double wb   = g.b[0] * q[0] + g.b[1] * q[1] + g.b[2] * q[2];
-          const double wc   = g.c[0] * q[0] + g.c[1] * q[1] + g.c[2] * q[2];
-          const double w[3] = {1 - wb - wc, wb, wc};
-          const double allowed
-            = 0.25 * std::min(reach[s], std::abs(gap) + margin) + margin;
-          if (!beside_within(g.b, g.c, w, allowed * allowed))
+          if (!within_reach(
+                p, &centre[3 * s], reach[s], x + 3 * g.vertex, g, margin))
             return;
           f(s);
         },

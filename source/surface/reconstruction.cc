@@ -129,6 +129,130 @@ namespace hyfrac
                                    {damage},
                                    {piece, kind, origin, body});
     }
+
+    /// The snapshot files of @p snapshot_directory by frame; throws
+    /// InputError if there are none.
+    auto
+    snapshot_files(const std::string &snapshot_directory)
+    {
+      if (!std::filesystem::is_directory(snapshot_directory))
+        throw InputError(snapshot_directory
+                         + ": no snapshots (run the scene with Output/Write "
+                           "snapshots = true)");
+      auto files = Snapshot::list(snapshot_directory);
+      if (files.empty())
+        throw InputError(snapshot_directory + ": no snapshot files in it");
+      return files;
+    }
+
+    /**
+     * Calls @p work(i) for i in [0, @p n) on up to @p n_threads threads
+     * (this one included), each i once; the first exception thrown stops
+     * the others from taking new items and is rethrown here.
+     */
+    template <class Work>
+    void
+    in_threads(const std::size_t n, const unsigned int n_threads, Work &&work)
+    {
+      std::atomic<std::size_t> next{0};
+      std::exception_ptr       failure;
+      std::mutex               failure_mutex;
+      const auto               take = [&]()
+      {
+        for (std::size_t i = next++; i < n; i = next++)
+          try
+          {
+            work(i);
+          }
+          catch (...)
+          {
+            const std::lock_guard<std::mutex> lock(failure_mutex);
+            if (!failure)
+              failure = std::current_exception();
+            next = n;
+          }
+      };
+      std::vector<std::thread> threads;
+      for (unsigned int t = 1; t < n_threads; ++t)
+        threads.emplace_back(take);
+      take();
+      for (auto &t : threads)
+        t.join();
+      if (failure)
+        std::rethrow_exception(failure);
+    }
+
+    /// The pieces, particles and checks of one frame's surfaces.
+    void
+    count_pieces(const FragmentSurfaces       &raw,
+                 const ProcessedSurfaces      &processed,
+                 Reconstruction::FrameSummary &summary)
+    {
+      summary.triangles_split      = processed.triangles_before;
+      summary.triangles_simplified = processed.triangles_after;
+      summary.split_cases          = raw.split_cases;
+      for (unsigned int p = 0; p < raw.pieces.size(); ++p)
+      {
+        const bool particle
+          = raw.pieces[p].kind == FragmentSurfaces::Piece::Kind::particle;
+        summary.particles += particle;
+        if (particle)
+          summary.particle_triangles += raw.pieces[p].n_triangles;
+        summary.body_pieces += !particle;
+        summary.not_closed += !processed.checks[p].closed;
+        summary.not_manifold += !processed.checks[p].manifold;
+        summary.volume += processed.checks[p].volume;
+      }
+    }
+
+    /// The ParaView series of every surface file in @p out_directory, this
+    /// run's and earlier ones', at the time of its snapshot.
+    std::string
+    series_contents(const std::string &out_directory,
+                    const std::string &snapshot_directory)
+    {
+      const auto series = numbered_files(out_directory, "surface-", ".vtu");
+      std::ostringstream pvd;
+      pvd << std::setprecision(12)
+          << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" "
+             "version=\"0.1\">\n<Collection>\n";
+      for (const auto &[frame, path] : series)
+      {
+        const std::string name = std::filesystem::path(path).filename();
+        const std::string snapshot
+          = snapshot_directory + "/" + frame_name("snapshot", frame) + ".h5";
+        if (!std::filesystem::exists(snapshot))
+          continue;
+        pvd << "  <DataSet timestep=\"" << Snapshot::read_time(snapshot)
+            << "\" part=\"0\" file=\"surfaces/" << name << "\"/>\n";
+      }
+      pvd << "</Collection>\n</VTKFile>\n";
+      return pvd.str();
+    }
+
+    /// surfaces/log.txt: one line per frame.
+    std::string
+    log_contents(const std::vector<Reconstruction::FrameSummary> &summaries)
+    {
+      std::ostringstream log;
+      log << "# frame time(s) body_pieces particles triangles_split "
+             "triangles_simplified cases(whole,3-1,2-2,2-1-1,1-1-1-1) "
+             "not_closed not_manifold volume(m^3) split(s) process(s) "
+             "total(s) triangles_per_particle\n";
+      for (const auto &s : summaries)
+        log << s.frame << ' ' << std::setprecision(9) << s.time << ' '
+            << s.body_pieces << ' ' << s.particles << ' ' << s.triangles_split
+            << ' ' << s.triangles_simplified << ' ' << s.split_cases[0] << ','
+            << s.split_cases[1] << ',' << s.split_cases[2] << ','
+            << s.split_cases[3] << ',' << s.split_cases[4] << ' '
+            << s.not_closed << ' ' << s.not_manifold << ' ' << s.volume << ' '
+            << std::setprecision(4) << s.seconds_split << ' '
+            << s.seconds_process << ' ' << s.seconds_total << ' '
+            << (s.particles > 0 ? double(s.particle_triangles) / s.particles
+                                : 0)
+            << '\n';
+      return log.str();
+    }
   } // namespace
 
   Reconstruction::Reconstruction(const std::string       &output_directory,
@@ -141,15 +265,9 @@ namespace hyfrac
   std::vector<Reconstruction::FrameSummary>
   Reconstruction::run()
   {
-    const std::string snapshot_directory = directory + "/snapshots";
-    if (!std::filesystem::is_directory(snapshot_directory))
-      throw InputError(snapshot_directory
-                       + ": no snapshots (run the scene with Output/Write "
-                         "snapshots = true)");
-    const auto files = Snapshot::list(snapshot_directory);
-    if (files.empty())
-      throw InputError(snapshot_directory + ": no snapshot files in it");
-    const unsigned int last_available = files.back().first;
+    const std::string  snapshot_directory = directory + "/snapshots";
+    const auto         files              = snapshot_files(snapshot_directory);
+    const unsigned int last_available     = files.back().first;
     const unsigned int last
       = parameters.last_frame < 0 ? last_available : parameters.last_frame;
     if (last > last_available || parameters.first_frame > last)
@@ -195,116 +313,45 @@ namespace hyfrac
     processing.smoothing_iterations  = parameters.smoothing_iterations;
 
     std::vector<FrameSummary> summaries(wanted.size());
-    std::atomic<std::size_t>  next{0};
-    std::exception_ptr        failure;
-    std::mutex                failure_mutex;
-    const auto                work = [&]()
+    const auto                surface_frame = [&](const std::size_t i)
     {
-      for (std::size_t i = next++; i < wanted.size(); i = next++)
-        try
-        {
-          const Clock::time_point start = Clock::now();
-          const Snapshot          s     = Snapshot::read(wanted[i]);
-          check_mesh(s, wanted[i]);
-          const Clock::time_point split_start = Clock::now();
-          const FragmentSurfaces  raw     = split_tetrahedra(s, mesh, split);
-          FrameSummary           &summary = summaries[i];
-          summary.seconds_split           = seconds_since(split_start);
-          const Clock::time_point process_start = Clock::now();
-          const ProcessedSurfaces processed
-            = process_fragments(raw, processing);
-          summary.seconds_process      = seconds_since(process_start);
-          summary.frame                = s.frame;
-          summary.time                 = s.time;
-          summary.triangles_split      = processed.triangles_before;
-          summary.triangles_simplified = processed.triangles_after;
-          summary.split_cases          = raw.split_cases;
-          for (unsigned int p = 0; p < raw.pieces.size(); ++p)
-          {
-            const bool particle
-              = raw.pieces[p].kind == FragmentSurfaces::Piece::Kind::particle;
-            summary.particles += particle;
-            if (particle)
-              summary.particle_triangles += raw.pieces[p].n_triangles;
-            summary.body_pieces += !particle;
-            summary.not_closed += !processed.checks[p].closed;
-            summary.not_manifold += !processed.checks[p].manifold;
-            summary.volume += processed.checks[p].volume;
-          }
-          const std::string stem
-            = out_directory + "/" + frame_name("surface", s.frame);
-          const FragmentSurfaces &f = processed.surfaces;
-          if (parameters.write_vtu)
-            write_file_atomically(stem + ".vtu", vtu_contents_of(f));
-          if (parameters.write_ply)
-            write_file_atomically(stem + ".ply", ply_contents(f));
-          if (parameters.write_obj)
-            write_file_atomically(stem + ".obj", obj_contents(f));
-          summary.seconds_total = seconds_since(start);
-        }
-        catch (...)
-        {
-          const std::lock_guard<std::mutex> lock(failure_mutex);
-          if (!failure)
-            failure = std::current_exception();
-          next = wanted.size();
-        }
+      const Clock::time_point start = Clock::now();
+      const Snapshot          s     = Snapshot::read(wanted[i]);
+      check_mesh(s, wanted[i]);
+      FrameSummary &summary = summaries[i];
+      summary.frame         = s.frame;
+      summary.time          = s.time;
+
+      const Clock::time_point split_start   = Clock::now();
+      const FragmentSurfaces  raw           = split_tetrahedra(s, mesh, split);
+      summary.seconds_split                 = seconds_since(split_start);
+      const Clock::time_point process_start = Clock::now();
+      const ProcessedSurfaces processed = process_fragments(raw, processing);
+      summary.seconds_process           = seconds_since(process_start);
+      count_pieces(raw, processed, summary);
+
+      const std::string stem
+        = out_directory + "/" + frame_name("surface", s.frame);
+      const FragmentSurfaces &f = processed.surfaces;
+      if (parameters.write_vtu)
+        write_file_atomically(stem + ".vtu", vtu_contents_of(f));
+      if (parameters.write_ply)
+        write_file_atomically(stem + ".ply", ply_contents(f));
+      if (parameters.write_obj)
+        write_file_atomically(stem + ".obj", obj_contents(f));
+      summary.seconds_total = seconds_since(start);
     };
-    const unsigned int n_threads
-      = std::max(1u,
-                 std::min<unsigned int>(parameters.threads > 0
-                                          ? parameters.threads
-                                          : std::thread::hardware_concurrency(),
-                                        wanted.size()));
-    std::vector<std::thread> threads;
-    for (unsigned int t = 1; t < n_threads; ++t)
-      threads.emplace_back(work);
-    work();
-    for (auto &t : threads)
-      t.join();
-    if (failure)
-      std::rethrow_exception(failure);
+    const unsigned int threads = parameters.threads > 0
+                                   ? parameters.threads
+                                   : std::thread::hardware_concurrency();
+    in_threads(wanted.size(),
+               std::max(1u, std::min<unsigned int>(threads, wanted.size())),
+               surface_frame);
 
-    // The series lists every surface file there is, this run's and earlier
-    // ones', at the time of its snapshot.
     if (parameters.write_vtu)
-    {
-      const auto series = numbered_files(out_directory, "surface-", ".vtu");
-      std::ostringstream pvd;
-      pvd << std::setprecision(12)
-          << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" "
-             "version=\"0.1\">\n<Collection>\n";
-      for (const auto &[frame, path] : series)
-      {
-        const std::string name = std::filesystem::path(path).filename();
-        const std::string snapshot
-          = snapshot_directory + "/" + frame_name("snapshot", frame) + ".h5";
-        if (!std::filesystem::exists(snapshot))
-          continue;
-        pvd << "  <DataSet timestep=\"" << Snapshot::read_time(snapshot)
-            << "\" part=\"0\" file=\"surfaces/" << name << "\"/>\n";
-      }
-      pvd << "</Collection>\n</VTKFile>\n";
-      write_file_atomically(directory + "/surfaces.pvd", pvd.str());
-    }
-
-    std::ostringstream log;
-    log << "# frame time(s) body_pieces particles triangles_split "
-           "triangles_simplified cases(whole,3-1,2-2,2-1-1,1-1-1-1) "
-           "not_closed not_manifold volume(m^3) split(s) process(s) "
-           "total(s) triangles_per_particle\n";
-    for (const FrameSummary &s : summaries)
-      log << s.frame << ' ' << std::setprecision(9) << s.time << ' '
-          << s.body_pieces << ' ' << s.particles << ' ' << s.triangles_split
-          << ' ' << s.triangles_simplified << ' ' << s.split_cases[0] << ','
-          << s.split_cases[1] << ',' << s.split_cases[2] << ','
-          << s.split_cases[3] << ',' << s.split_cases[4] << ' ' << s.not_closed
-          << ' ' << s.not_manifold << ' ' << s.volume << ' '
-          << std::setprecision(4) << s.seconds_split << ' ' << s.seconds_process
-          << ' ' << s.seconds_total << ' '
-          << (s.particles > 0 ? double(s.particle_triangles) / s.particles : 0)
-          << '\n';
-    write_file_atomically(out_directory + "/log.txt", log.str());
+      write_file_atomically(directory + "/surfaces.pvd",
+                            series_contents(out_directory, snapshot_directory));
+    write_file_atomically(out_directory + "/log.txt", log_contents(summaries));
     return summaries;
   }
 } // namespace hyfrac
