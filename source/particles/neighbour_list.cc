@@ -24,45 +24,63 @@ namespace hyfrac
     entries.clear();
     if (n == 0)
       return;
+    const Cells cells = make_cells(n, x, radius, reach, skin);
+    sort_into_cells(cells, n, x, radius);
+    list_neighbours(cells, n, reach, skin, own_radius, padding, n_listed);
+  }
 
-    double lower[3], upper[3], largest = 0;
+  NeighbourList::Cells
+  NeighbourList::make_cells(const std::size_t n,
+                            const double     *x,
+                            const double     *radius,
+                            const double      reach,
+                            const double      skin)
+  {
+    Cells  cells;
+    double upper[3], largest = 0;
     for (unsigned int d = 0; d < 3; ++d)
-      lower[d] = upper[d] = x[d];
+      cells.lower[d] = upper[d] = x[d];
     for (std::size_t i = 0; i < n; ++i)
     {
       for (unsigned int d = 0; d < 3; ++d)
       {
-        lower[d] = std::min(lower[d], x[3 * i + d]);
-        upper[d] = std::max(upper[d], x[3 * i + d]);
+        cells.lower[d] = std::min(cells.lower[d], x[3 * i + d]);
+        upper[d]       = std::max(upper[d], x[3 * i + d]);
       }
       largest = std::max(largest, radius[i]);
     }
     // Cells at least as wide as the longest reach, and not many more cells
     // than particles (a sparse cloud in a big box).
     double width = reach * largest + skin;
-    double cells = 1;
+    double count = 1;
     for (unsigned int d = 0; d < 3; ++d)
-      cells *= (upper[d] - lower[d]) / width + 1;
-    if (cells > 2.0 * n + 64)
-      width *= std::cbrt(cells / (2.0 * n + 64));
-    unsigned int dims[3];
+      count *= (upper[d] - cells.lower[d]) / width + 1;
+    if (count > 2.0 * n + 64)
+      width *= std::cbrt(count / (2.0 * n + 64));
+    cells.width = width;
     for (unsigned int d = 0; d < 3; ++d)
-      dims[d] = static_cast<unsigned int>((upper[d] - lower[d]) / width) + 1;
-    const std::size_t n_cells = std::size_t(dims[0]) * dims[1] * dims[2];
+      cells.dims[d]
+        = static_cast<unsigned int>((upper[d] - cells.lower[d]) / width) + 1;
+    return cells;
+  }
 
-    const auto cell_coordinate = [&](const std::size_t i, const unsigned int d)
-    {
-      return std::min(static_cast<unsigned int>((x[3 * i + d] - lower[d])
-                                                / width),
-                      dims[d] - 1);
-    };
+  void
+  NeighbourList::sort_into_cells(const Cells      &cells,
+                                 const std::size_t n,
+                                 const double     *x,
+                                 const double     *radius)
+  {
+    const unsigned int *const dims = cells.dims;
+    const std::size_t n_cells      = std::size_t(dims[0]) * dims[1] * dims[2];
     cell_of.resize(n);
     cell_start.assign(n_cells + 1, 0);
     for (std::size_t i = 0; i < n; ++i)
     {
+      const double *xi = x + 3 * i;
       cell_of[i]
-        = cell_coordinate(i, 0)
-          + dims[0] * (cell_coordinate(i, 1) + dims[1] * cell_coordinate(i, 2));
+        = cells.coordinate(xi, 0)
+          + dims[0]
+              * (cells.coordinate(xi, 1) + dims[1] * cells.coordinate(xi, 2));
       ++cell_start[cell_of[i] + 1];
     }
     for (std::size_t c = 0; c < n_cells; ++c)
@@ -74,7 +92,7 @@ namespace hyfrac
         sorted[fill[cell_of[i]]++] = i;
     }
 
-    // The candidates' positions and radii in cell order: the visits below
+    // The candidates' positions and radii in cell order: the visits
     // stream through a cell's particles instead of gathering them.
     sorted_x.resize(4 * n);
     for (std::size_t q = 0; q < n; ++q)
@@ -84,15 +102,25 @@ namespace hyfrac
         sorted_x[4 * q + d] = x[3 * i + d];
       sorted_x[4 * q + 3] = radius[i];
     }
+  }
 
+  void
+  NeighbourList::list_neighbours(const Cells       &cells,
+                                 const std::size_t  n,
+                                 const double       reach,
+                                 const double       skin,
+                                 const bool         own_radius,
+                                 const unsigned int padding,
+                                 const std::size_t  n_listed)
+  {
+    const unsigned int *const dims = cells.dims;
     // The particle at position q's neighbours, in a fixed order.
     const auto visit = [&](const unsigned int q, const auto &take)
     {
-      const unsigned int  i    = sorted[q];
       const double *const xq   = &sorted_x[4 * q];
-      const int           c[3] = {int(cell_coordinate(i, 0)),
-                                  int(cell_coordinate(i, 1)),
-                                  int(cell_coordinate(i, 2))};
+      const int           c[3] = {int(cells.coordinate(xq, 0)),
+                                  int(cells.coordinate(xq, 1)),
+                                  int(cells.coordinate(xq, 2))};
       for (int dz = -1; dz <= 1; ++dz)
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx)

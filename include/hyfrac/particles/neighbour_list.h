@@ -1,6 +1,7 @@
 #ifndef hyfrac_particles_neighbour_list_h
 #define hyfrac_particles_neighbour_list_h
 
+#include <algorithm>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -106,6 +107,45 @@ namespace hyfrac
     double                    half_skin2 = 0;
     bool                      valid      = false;
     unsigned int              builds     = 0;
+
+    /// The box of cells the particles are sorted into.
+    struct Cells
+    {
+      double       lower[3];
+      double       width;
+      unsigned int dims[3];
+
+      unsigned int
+      coordinate(const double *x, const unsigned int d) const
+      {
+        return std::min(static_cast<unsigned int>((x[d] - lower[d]) / width),
+                        dims[d] - 1);
+      }
+    };
+
+    /// The steps of build(): the cells, at least as wide as the longest
+    /// reach; the particles sorted into them (cell_of, cell_start, sorted,
+    /// sorted_x); each listed particle's neighbours, into offset and
+    /// entries.
+    static Cells
+    make_cells(const std::size_t n,
+               const double     *x,
+               const double     *radius,
+               const double      reach,
+               const double      skin);
+    void
+    sort_into_cells(const Cells      &cells,
+                    const std::size_t n,
+                    const double     *x,
+                    const double     *radius);
+    void
+    list_neighbours(const Cells       &cells,
+                    const std::size_t  n,
+                    const double       reach,
+                    const double       skin,
+                    const bool         own_radius,
+                    const unsigned int padding,
+                    const std::size_t  n_listed);
 
     // The cell list (scratch kept between builds).
     std::vector<unsigned int> cell_of;
