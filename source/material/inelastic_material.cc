@@ -98,6 +98,187 @@ namespace hyfrac
                                     { return array[e + l]; });
       }
 
+      /// Whether the element(s) from @p e on have failed before this step.
+      template <typename T>
+      HYFRAC_INLINE lanes::Mask<T>
+                    failed_before(const unsigned int e) const
+      {
+        constexpr unsigned int width = lanes::is_scalar<T> ? 1 : lanes::n_lanes;
+        lanes::Mask<T> broken = lanes::splat<T>(0.0) > lanes::splat<T>(1.0);
+        if (failed != nullptr)
+          for (unsigned int l = 0; l < width; ++l)
+            if (failed[e + l] != 0)
+              broken = broken || lanes::lane_mask<T>(l);
+        return broken;
+      }
+
+      /// The brittle limits on the effective (undamaged) stress of the
+      /// step's start, deviator @p old_deviator times @p undamage and
+      /// pressure @p p_old: the lanes that break now join @p broken.
+      template <typename T>
+      HYFRAC_INLINE void
+      check_strength(const Sym3T<T> &old_deviator,
+                     const T         undamage,
+                     const T         p_old,
+                     lanes::Mask<T> &broken) const
+      {
+        constexpr unsigned int width = lanes::is_scalar<T> ? 1 : lanes::n_lanes;
+        for (unsigned int l = 0; l < width; ++l)
+          if (!lanes::get(broken, l))
+          {
+            Sym3 effective;
+            for (unsigned int k = 0; k < 6; ++k)
+              effective[k]
+                = lanes::get(old_deviator[k], l) * lanes::get(undamage, l);
+            if (model.strength.exceeded(effective, lanes::get(p_old, l)))
+              broken = broken || lanes::lane_mask<T>(l);
+          }
+      }
+
+      /// The plastic state of the element(s) from @p e on: each field from
+      /// the records (at its offset in the first), built in registers.
+      template <typename T>
+      HYFRAC_INLINE PlasticStateT<T>
+                    load_plastic_state(const unsigned int e) const
+      {
+        PlasticStateT<T> state;
+        const auto      *first = reinterpret_cast<const char *>(plastic + e);
+        for_each_field(state,
+                       plastic[e],
+                       [&](T &lane, const double &field)
+                       {
+                         const std::ptrdiff_t offset
+                           = reinterpret_cast<const char *>(&field) - first;
+                         lane = lanes::from_lanes<T>(
+                           [&](const unsigned int l)
+                           {
+                             return *reinterpret_cast<const double *>(
+                               reinterpret_cast<const char *>(plastic + e + l)
+                               + offset);
+                           });
+                       });
+        return state;
+      }
+
+      template <typename T>
+      HYFRAC_INLINE void
+      store_plastic_state(const PlasticStateT<T> &state,
+                          const unsigned int      e) const
+      {
+        constexpr unsigned int width = lanes::is_scalar<T> ? 1 : lanes::n_lanes;
+        for (unsigned int l = 0; l < width; ++l)
+          for_each_field(state,
+                         plastic[e + l],
+                         [l](const T &lane, double &value)
+                         { value = lanes::get(lane, l); });
+      }
+
+      /**
+       * The Johnson-Cook damage of equation (6) over a step that added the
+       * plastic strain @p de to @p eps_old: grows @p phi where the material
+       * flowed and breaks the lanes that reach the critical damage. The
+       * triaxiality is from the pressure of the step's start (the staggered
+       * explicit update).
+       */
+      template <typename T>
+      HYFRAC_INLINE void
+      grow_damage(const Sym3T<T>         &s,
+                  const PlasticStateT<T> &state,
+                  const T                 eps_old,
+                  const T                 de,
+                  const T                 log_rate,
+                  const T                 p_old,
+                  T                      &phi,
+                  lanes::Mask<T>         &broken) const
+      {
+        using lanes::select;
+        const JohnsonCookDamage &law     = *model.damage;
+        const JohnsonCookFlow   &flow    = *model.flow;
+        const lanes::Mask<T>     growing = de > 0;
+        if (!lanes::any(growing))
+          return;
+        const T zero = lanes::splat<T>(0.0), one = lanes::splat<T>(1.0);
+        const T d0 = s[0] - s[1], d1 = s[1] - s[2], d2 = s[2] - s[0];
+        const T vm2 = 0.5 * (d0 * d0 + d1 * d1 + d2 * d2)
+                      + 3 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5]);
+        const T vm     = lanes::sqrt(vm2);
+        const T t_star = lanes::min(
+          lanes::max((state.temperature - flow.room_temperature)
+                       * (1
+                          / (flow.melting_temperature - flow.room_temperature)),
+                     zero),
+          one);
+        const T eps_f = law.fracture_strain_at_log_rate<T>(
+          select<T>(vm > 0, -p_old / select<T>(vm > 0, vm, one), zero),
+          log_rate,
+          t_star);
+        phi    = select<T>(growing, law.grow<T>(phi, eps_old, de, eps_f), phi);
+        broken = broken || (growing && phi >= law.critical);
+      }
+
+      /// The return to the yield surface of the effective trial deviator
+      /// @p s at the rate of deformation @p d, and the damage it brings.
+      template <typename T>
+      HYFRAC_INLINE void
+      flow_and_damage(Sym3T<T>          &s,
+                      const Sym3T<T>    &d,
+                      const T            trace_d,
+                      const double       dt,
+                      const T            rho,
+                      const unsigned int e,
+                      const T            p_old,
+                      T                 &phi,
+                      lanes::Mask<T>    &broken) const
+      {
+        using namespace small_matrix;
+        const JohnsonCookFlow &flow    = *model.flow;
+        PlasticStateT<T>       state   = load_plastic_state<T>(e);
+        const T                eps_old = state.plastic_strain;
+        T                      total_rate{}, log_rate{};
+        if (flow.total_strain_rate)
+        {
+          Sym3T<T> dev = d;
+          for (unsigned int k = 0; k < 3; ++k)
+            dev[k] -= trace_d * (1.0 / 3);
+          total_rate = lanes::sqrt(2.0 / 3 * contract(dev, dev));
+        }
+        const T de
+          = radial_return<T>(flow,
+                             model.elastic.mu,
+                             dt,
+                             rho,
+                             model.specific_heat,
+                             model.heat_fraction,
+                             s,
+                             state,
+                             flow.total_strain_rate ? &total_rate : nullptr,
+                             model.damage ? &log_rate : nullptr);
+        store_plastic_state(state, e);
+        if (model.damage)
+          grow_damage(s, state, eps_old, de, log_rate, p_old, phi, broken);
+      }
+
+      /// The volume ratio the equation of state sees: the element's own, or
+      /// the mean of its nodes' averaged ratios.
+      template <typename T>
+      HYFRAC_INLINE T
+      eos_volume_ratio(const T J, const unsigned int e) const
+      {
+        constexpr unsigned int width = lanes::is_scalar<T> ? 1 : lanes::n_lanes;
+        T                      J_eos = J;
+        if (nodal_ratio != nullptr)
+          for (unsigned int l = 0; l < width; ++l)
+          {
+            const auto &nodes = connectivity[e + l];
+            lanes::set(J_eos,
+                       l,
+                       0.25
+                         * (nodal_ratio[nodes[0]] + nodal_ratio[nodes[1]]
+                            + nodal_ratio[nodes[2]] + nodal_ratio[nodes[3]]));
+          }
+        return J_eos;
+      }
+
       /**
        * Equation (5) at the element(s) from @p e on: the new stored deviator
        * from the transported one and the increment, the pressure and
@@ -120,16 +301,11 @@ namespace hyfrac
         using namespace small_matrix;
         constexpr unsigned int width = lanes::is_scalar<T> ? 1 : lanes::n_lanes;
         const T zero = lanes::splat<T>(0.0), one = lanes::splat<T>(1.0);
-        const Hypoelastic &elastic = model.elastic;
-        const T            rho     = elastic.density / J;
-        const T            trace_d = d[0] + d[1] + d[2];
+        const T rho     = model.elastic.density / J;
+        const T trace_d = d[0] + d[1] + d[2];
 
-        T phi    = damage != nullptr ? gather<T>(damage, e) : zero;
-        M broken = zero > one; // all false
-        if (failed != nullptr)
-          for (unsigned int l = 0; l < width; ++l)
-            if (failed[e + l] != 0)
-              broken = broken || lanes::lane_mask<T>(l);
+        T       phi        = damage != nullptr ? gather<T>(damage, e) : zero;
+        M       broken     = failed_before<T>(e);
         const M had_failed = broken;
         const T p_old      = gather<T>(hydro, e, &HydroState::pressure);
 
@@ -140,19 +316,8 @@ namespace hyfrac
             old_deviator[k] -= mean;
         }
         const T undamage = 1 / select<T>(broken, one, 1 - phi);
-
-        // Brittle limits on the stress of the step's start.
         if (model.strength.active())
-          for (unsigned int l = 0; l < width; ++l)
-            if (!lanes::get(broken, l))
-            {
-              Sym3 effective;
-              for (unsigned int k = 0; k < 6; ++k)
-                effective[k]
-                  = lanes::get(old_deviator[k], l) * lanes::get(undamage, l);
-              if (model.strength.exceeded(effective, lanes::get(p_old, l)))
-                broken = broken || lanes::lane_mask<T>(l);
-            }
+          check_strength(old_deviator, undamage, p_old, broken);
 
         // The effective deviator: the transported Cauchy deviator undamaged,
         // plus the elastic increment, returned to the yield surface.
@@ -167,80 +332,7 @@ namespace hyfrac
         for (unsigned int k = 0; k < 6; ++k)
           s[k] = select<T>(broken, zero, s[k]);
         if (model.flow)
-        {
-          const JohnsonCookFlow &flow = *model.flow;
-          // Each field from the points' records (at its offset in the
-          // first), built in registers.
-          PlasticStateT<T> state;
-          const auto      *first = reinterpret_cast<const char *>(plastic + e);
-          for_each_field(state,
-                         plastic[e],
-                         [&](T &lane, const double &field)
-                         {
-                           const std::ptrdiff_t offset
-                             = reinterpret_cast<const char *>(&field) - first;
-                           lane = lanes::from_lanes<T>(
-                             [&](const unsigned int l)
-                             {
-                               return *reinterpret_cast<const double *>(
-                                 reinterpret_cast<const char *>(plastic + e + l)
-                                 + offset);
-                             });
-                         });
-          const T eps_old = state.plastic_strain;
-          T       total_rate{}, log_rate{};
-          if (flow.total_strain_rate)
-          {
-            Sym3T<T> dev = d;
-            for (unsigned int k = 0; k < 3; ++k)
-              dev[k] -= trace_d * (1.0 / 3);
-            total_rate = lanes::sqrt(2.0 / 3 * contract(dev, dev));
-          }
-          const T de
-            = radial_return<T>(flow,
-                               elastic.mu,
-                               dt,
-                               rho,
-                               model.specific_heat,
-                               model.heat_fraction,
-                               s,
-                               state,
-                               flow.total_strain_rate ? &total_rate : nullptr,
-                               model.damage ? &log_rate : nullptr);
-          for (unsigned int l = 0; l < width; ++l)
-            for_each_field(state,
-                           plastic[e + l],
-                           [l](const T &lane, double &value)
-                           { value = lanes::get(lane, l); });
-
-          if (model.damage)
-          {
-            // Triaxiality from the pressure of the step's start (the
-            // staggered explicit update).
-            const JohnsonCookDamage &law     = *model.damage;
-            const M                  growing = de > 0;
-            if (lanes::any(growing))
-            {
-              const T d0 = s[0] - s[1], d1 = s[1] - s[2], d2 = s[2] - s[0];
-              const T vm2 = 0.5 * (d0 * d0 + d1 * d1 + d2 * d2)
-                            + 3 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5]);
-              const T vm     = lanes::sqrt(vm2);
-              const T t_star = lanes::min(
-                lanes::max(
-                  (state.temperature - flow.room_temperature)
-                    * (1 / (flow.melting_temperature - flow.room_temperature)),
-                  zero),
-                one);
-              const T eps_f = law.fracture_strain_at_log_rate<T>(
-                select<T>(vm > 0, -p_old / select<T>(vm > 0, vm, one), zero),
-                log_rate,
-                t_star);
-              phi
-                = select<T>(growing, law.grow<T>(phi, eps_old, de, eps_f), phi);
-              broken = broken || (growing && phi >= law.critical);
-            }
-          }
-        }
+          flow_and_damage(s, d, trace_d, dt, rho, e, p_old, phi, broken);
         const T  keep = 1 - phi; // the undamaged fraction
         Sym3T<T> new_deviator;
         for (unsigned int k = 0; k < 6; ++k)
@@ -250,18 +342,8 @@ namespace hyfrac
         // trapezoidal rule, which the Mie-Grueneisen form makes implicit;
         // one Heun correction settles it to second order):
         //   E_n+1 = E_n + J s : D dt - (q + (p_n + p_n+1) / 2) (J_n+1 - J_n).
-        T J_eos = J;
-        if (nodal_ratio != nullptr)
-          for (unsigned int l = 0; l < width; ++l)
-          {
-            const auto &nodes = connectivity[e + l];
-            lanes::set(J_eos,
-                       l,
-                       0.25
-                         * (nodal_ratio[nodes[0]] + nodal_ratio[nodes[1]]
-                            + nodal_ratio[nodes[2]] + nodal_ratio[nodes[3]]));
-          }
-        const EquationOfState &eos = model.eos;
+        const T                J_eos = eos_volume_ratio(J, e);
+        const EquationOfState &eos   = model.eos;
         T                      slope;
         const T                cold = eos.cold_pressure<T>(J_eos, slope);
         const T bulk2  = eos.sound_speed_squared<T>(J_eos, slope, p_old);
