@@ -183,6 +183,31 @@ namespace hyfrac
       for (unsigned int i = 0; i < 3; ++i)
         force[i] = f0[i];
     }
+
+    /// Element @p e's edge matrix (columns x_b - x_0) and velocity
+    /// differences, from the positions @p x and velocities @p v.
+    HYFRAC_INLINE void
+    gather_element(const double *const                      x,
+                   const double *const                      v,
+                   const std::array<unsigned int, 4> *const connectivity,
+                   const unsigned int                       e,
+                   Mat3                                    &edges,
+                   Mat3                                    &dv)
+    {
+      const auto   &node = connectivity[e];
+      const double *x0   = x + 3 * node[0];
+      const double *v0   = v + 3 * node[0];
+      for (unsigned int b = 0; b < 3; ++b)
+      {
+        const double *xb = x + 3 * node[b + 1];
+        const double *vb = v + 3 * node[b + 1];
+        for (unsigned int i = 0; i < 3; ++i)
+        {
+          edges[3 * i + b] = xb[i] - x0[i];
+          dv[3 * i + b]    = vb[i] - v0[i];
+        }
+      }
+    }
   } // namespace internal
 
   /**
@@ -227,25 +252,8 @@ namespace hyfrac
     const double *const                      inverse_reference_volume
       = arrays.inverse_reference_volume;
 
-    // Element e's edge matrix (columns x_b - x_0) and velocity differences,
-    // each entry handed to store(destination, value).
-    const auto gather
-      = [&](const unsigned int e, auto &edges, auto &dv, const auto store)
-    {
-      const auto   &node = connectivity[e];
-      const double *x0   = x + 3 * node[0];
-      const double *v0   = v + 3 * node[0];
-      for (unsigned int b = 0; b < 3; ++b)
-      {
-        const double *xb = x + 3 * node[b + 1];
-        const double *vb = v + 3 * node[b + 1];
-        for (unsigned int i = 0; i < 3; ++i)
-        {
-          store(edges[3 * i + b], xb[i] - x0[i]);
-          store(dv[3 * i + b], vb[i] - v0[i]);
-        }
-      }
-    };
+    const auto gather = [&](const unsigned int e, Mat3 &edges, Mat3 &dv)
+    { internal::gather_element(x, v, connectivity, e, edges, dv); };
 
     const auto work = [&](const unsigned int c_begin, const unsigned int c_end)
     {
@@ -291,10 +299,7 @@ namespace hyfrac
           // them in registers (lanes::from_lanes).
           Mat3 element_edges[n_lanes], element_dv[n_lanes];
           for (unsigned int l = 0; l < n_lanes; ++l)
-            gather(e + l,
-                   element_edges[l],
-                   element_dv[l],
-                   [](double &to, const double value) { to = value; });
+            gather(e + l, element_edges[l], element_dv[l]);
           Mat3T<Lanes> edges, dv;
           Sym3T<Lanes> stress;
           for (unsigned int k = 0; k < 9; ++k)
@@ -343,10 +348,7 @@ namespace hyfrac
             continue;
           Mat3   edges, dv;
           double force[12], volume, rate2;
-          gather(e,
-                 edges,
-                 dv,
-                 [](double &to, const double value) { to = value; });
+          gather(e, edges, dv);
           internal::element_update<double>(law,
                                            dt,
                                            edges,
