@@ -73,3 +73,8 @@ deal_ii_setup_target(md-benchmark)
 add_executable(md-particle-handler EXCLUDE_FROM_ALL
   ${CMAKE_SOURCE_DIR}/contrib/benchmark/md_particle_handler.cc)
 deal_ii_setup_target(md-particle-handler)
+# The base-triangle frames against CGAL's kernel (doc/surface.md).
+add_executable(surface-frames EXCLUDE_FROM_ALL
+  ${CMAKE_SOURCE_DIR}/contrib/benchmark/surface_frames.cc)
+target_link_libraries(surface-frames hyfrac-surface)
+deal_ii_setup_target(surface-frames)

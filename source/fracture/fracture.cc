@@ -2,7 +2,7 @@
 #include <deal.II/base/mpi.h>
 #include <hyfrac/base/all_gather.h>
 #include <hyfrac/base/checkpoint_archive.h>
-#include <hyfrac/base/rotation.h>
+#include <hyfrac/base/small_matrix.h>
 #include <hyfrac/base/statistics.h>
 #include <hyfrac/fracture/fracture.h>
 #include <hyfrac/fracture/fragments.h>
@@ -29,12 +29,12 @@ namespace hyfrac
      * material was when it broke, and rigid afterwards (a particle has no
      * spin). A mean that is inverted gives the identity.
      */
-    std::array<double, 9>
-    birth_frame(const std::array<double, 9> &mean_deformation)
+    Mat3
+    birth_frame(const Mat3 &mean_deformation)
     {
-      std::array<double, 9> frame = polar_rotation(mean_deformation);
-      const double          j     = determinant(mean_deformation);
-      const double          k     = j > 0 ? std::cbrt(j) : 1;
+      Mat3         frame = small_matrix::polar_rotation(mean_deformation);
+      const double j     = small_matrix::determinant(mean_deformation);
+      const double k     = j > 0 ? std::cbrt(j) : 1;
       for (double &m : frame)
         m *= k;
       return frame;
@@ -135,14 +135,15 @@ namespace hyfrac
         r.inradius = area > 0 ? 3 * std::abs(r.volume) / area : 0;
 
         const double *x0 = solid.reference_position.data();
-        Matrix3       current, reference;
+        Mat3          current, reference;
         for (unsigned int i = 0; i < 3; ++i)
           for (unsigned int k = 0; k < 3; ++k)
           {
             current[3 * i + k]   = x[3 * c[k + 1] + i] - x[3 * c[0] + i];
             reference[3 * i + k] = x0[3 * c[k + 1] + i] - x0[3 * c[0] + i];
           }
-        r.deformation = multiply(current, inverse(reference));
+        r.deformation
+          = small_matrix::multiply(current, small_matrix::inverse(reference));
         mine.push_back(r);
       }
     records.clear();

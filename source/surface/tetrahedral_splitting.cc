@@ -1,9 +1,10 @@
 #include <algorithm>
 #include <cmath>
 #include <hyfrac/base/input_error.h>
-#include <hyfrac/base/rotation.h>
+#include <hyfrac/base/small_matrix.h>
 #include <hyfrac/output/snapshot.h>
 #include <hyfrac/surface/tetrahedral_splitting.h>
+#include <hyfrac/surface/triangle_frame.h>
 #include <numeric>
 #include <unordered_map>
 
@@ -11,30 +12,11 @@ namespace hyfrac
 {
   namespace
   {
-    using Vec3 = std::array<double, 3>;
+    using small_matrix::cross;
+    using small_matrix::dot;
+    using small_matrix::minus;
+    using small_matrix::norm;
 
-    Vec3
-    minus(const Vec3 &a, const Vec3 &b)
-    {
-      return {{a[0] - b[0], a[1] - b[1], a[2] - b[2]}};
-    }
-    Vec3
-    cross(const Vec3 &a, const Vec3 &b)
-    {
-      return {{a[1] * b[2] - a[2] * b[1],
-               a[2] * b[0] - a[0] * b[2],
-               a[0] * b[1] - a[1] * b[0]}};
-    }
-    double
-    dot(const Vec3 &a, const Vec3 &b)
-    {
-      return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    }
-    double
-    norm(const Vec3 &a)
-    {
-      return std::sqrt(dot(a, a));
-    }
     Vec3
     at(const std::vector<double> &v, const std::size_t i)
     {
@@ -46,39 +28,6 @@ namespace hyfrac
     {
       return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
     }
-
-    /// The frame of a triangle (equations 12-14): centroid, axes N_x along
-    /// the first edge, N_z normal, N_y = N_z x N_x (rows of @p axes), and
-    /// perimeter.
-    struct TriangleFrame
-    {
-      Vec3    centre;
-      Matrix3 axes;
-      double  perimeter;
-
-      TriangleFrame(const Vec3 &a, const Vec3 &b, const Vec3 &c)
-      {
-        for (unsigned int d = 0; d < 3; ++d)
-          centre[d] = (a[d] + b[d] + c[d]) / 3;
-        const Vec3 u = minus(b, a), w = minus(c, a);
-        perimeter       = norm(u) + norm(w) + norm(minus(c, b));
-        Vec3         z  = cross(u, w);
-        Vec3         x  = u;
-        const double lx = norm(x), lz = norm(z);
-        for (unsigned int d = 0; d < 3; ++d)
-        {
-          x[d] /= lx;
-          z[d] /= lz;
-        }
-        const Vec3 y = cross(z, x);
-        for (unsigned int d = 0; d < 3; ++d)
-        {
-          axes[d]     = x[d];
-          axes[3 + d] = y[d];
-          axes[6 + d] = z[d];
-        }
-      }
-    };
 
     /// Union-find with path halving.
     struct DisjointSets

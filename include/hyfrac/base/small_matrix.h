@@ -3,13 +3,18 @@
 
 /**
  * @file
- * Plain 3x3 matrix arithmetic on row-major arrays for the element kernels.
+ * The small dense algebra of hyfrac: 3-vectors and 3x3 matrices on plain
+ * arrays, row-major, for the kernels (templates on the entry type: double
+ * or a lane vector of doubles, base/lanes.h) and for the geometry around
+ * them (fracture frames, fragment surfaces).
  *
  * The hot loops of the explicit solver run over flat arrays; deal.II's
  * Tensor would do the same arithmetic, but these few inline functions keep
  * the kernels free of any abstraction the compiler might fail to see
- * through, and make the floating-point operation order explicit (so every
- * thread and every rank computes bit-identical element results).
+ * through, work on lanes as on doubles, and make the floating-point
+ * operation order explicit (so every thread and every rank computes
+ * bit-identical element results). Code that is not hot and has no lanes
+ * (parameters, set-up, tests) uses deal.II's Tensor.
  */
 
 #include <array>
@@ -32,6 +37,7 @@ namespace hyfrac
 
   using Mat3 = Mat3T<double>;
   using Sym3 = Sym3T<double>;
+  using Vec3 = std::array<double, 3>;
 
   namespace small_matrix
   {
@@ -124,6 +130,109 @@ namespace hyfrac
       const double d0 = s[0] - s[1], d1 = s[1] - s[2], d2 = s[2] - s[0];
       return std::sqrt(0.5 * (d0 * d0 + d1 * d1 + d2 * d2)
                        + 3.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5]));
+    }
+
+    /// e x f over three coordinates, on doubles or on lanes.
+    template <typename T>
+    void
+    cross(const T *e, const T *f, T *out)
+    {
+      out[0] = e[1] * f[2] - e[2] * f[1];
+      out[1] = e[2] * f[0] - e[0] * f[2];
+      out[2] = e[0] * f[1] - e[1] * f[0];
+    }
+
+    /// a . b over three coordinates, in this one order of operations
+    /// wherever it is used (contact relies on it: a point at a plane's own
+    /// vertex is exactly on the plane).
+    template <typename T, typename U>
+    HYFRAC_INLINE T
+    dot3(const T *a, const U *b)
+    {
+      return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    }
+
+    inline Vec3
+    minus(const Vec3 &a, const Vec3 &b)
+    {
+      return {{a[0] - b[0], a[1] - b[1], a[2] - b[2]}};
+    }
+
+    inline Vec3
+    cross(const Vec3 &a, const Vec3 &b)
+    {
+      Vec3 c;
+      cross(a.data(), b.data(), c.data());
+      return c;
+    }
+
+    inline double
+    dot(const Vec3 &a, const Vec3 &b)
+    {
+      return dot3(a.data(), b.data());
+    }
+
+    inline double
+    norm(const Vec3 &a)
+    {
+      return std::sqrt(dot(a, a));
+    }
+
+    /// det(m), by the first row's cofactors.
+    inline double
+    determinant(const Mat3 &m)
+    {
+      return m[0] * (m[4] * m[8] - m[5] * m[7])
+             - m[1] * (m[3] * m[8] - m[5] * m[6])
+             + m[2] * (m[3] * m[7] - m[4] * m[6]);
+    }
+
+    /// The inverse of @p m; @p m must be regular.
+    inline Mat3
+    inverse(const Mat3 &m)
+    {
+      const double inv_det = 1 / determinant(m);
+      return {{(m[4] * m[8] - m[5] * m[7]) * inv_det,
+               (m[2] * m[7] - m[1] * m[8]) * inv_det,
+               (m[1] * m[5] - m[2] * m[4]) * inv_det,
+               (m[5] * m[6] - m[3] * m[8]) * inv_det,
+               (m[0] * m[8] - m[2] * m[6]) * inv_det,
+               (m[2] * m[3] - m[0] * m[5]) * inv_det,
+               (m[3] * m[7] - m[4] * m[6]) * inv_det,
+               (m[1] * m[6] - m[0] * m[7]) * inv_det,
+               (m[0] * m[4] - m[1] * m[3]) * inv_det}};
+    }
+
+    /**
+     * The rotation R of the polar decomposition F = R U of a matrix with
+     * positive determinant, by Higham's scaled Newton iteration
+     * R <- (g R + R^-T / g) / 2, which converges quadratically from any
+     * such F. A matrix that is singular or inverted (det <= 0) has no
+     * meaningful rotation: the identity is returned.
+     */
+    inline Mat3
+    polar_rotation(const Mat3 &f)
+    {
+      Mat3 r = f;
+      if (!(determinant(r) > 0))
+        return {{1, 0, 0, 0, 1, 0, 0, 0, 1}};
+      for (unsigned int iteration = 0; iteration < 30; ++iteration)
+      {
+        const Mat3 inv = inverse(r);
+        // Scaling by the determinant's cube root speeds up the first steps.
+        const double g      = 1 / std::cbrt(std::abs(determinant(r)));
+        double       change = 0;
+        for (unsigned int i = 0; i < 3; ++i)
+          for (unsigned int j = 0; j < 3; ++j)
+          {
+            const double next = 0.5 * (g * r[3 * i + j] + inv[3 * j + i] / g);
+            change += std::abs(next - r[3 * i + j]);
+            r[3 * i + j] = next;
+          }
+        if (change < 1e-15)
+          break;
+      }
+      return r;
     }
   } // namespace small_matrix
 } // namespace hyfrac

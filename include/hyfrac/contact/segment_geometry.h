@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <hyfrac/base/lanes.h>
+#include <hyfrac/base/small_matrix.h>
 #include <limits>
 
 namespace hyfrac
@@ -30,25 +31,8 @@ namespace hyfrac
       double weights[3];
     };
 
-    /// On doubles or on lanes of four.
-    template <typename T>
-    void
-    cross(const T *e, const T *f, T *out)
-    {
-      out[0] = e[1] * f[2] - e[2] * f[1];
-      out[1] = e[2] * f[0] - e[0] * f[2];
-      out[2] = e[0] * f[1] - e[1] * f[0];
-    }
-
-    /// a . b over three coordinates, in one order of operations wherever a
-    /// level (n . a) and the test of a point against it (n . p) are made,
-    /// so that a point at the vertex itself is exactly on the plane.
-    template <typename T, typename U>
-    HYFRAC_INLINE T
-    dot3(const T *a, const U *b)
-    {
-      return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    }
+    using small_matrix::cross;
+    using small_matrix::dot3;
 
     /// 1 / x, or 0 where x is not positive.
     template <typename T>
