@@ -11,7 +11,10 @@
 #     step with a checkpoint and exit status 143 (138); resumed, the same
 #     result again;
 #  4. the latest checkpoint cut short (as if the run died while writing
-#     it): it is detected and the one before is used; the same result.
+#     it): it is detected and the one before is used; the same result;
+#  5. the material changed before resuming (granite -> OFHC copper, which
+#     keeps a plastic state the checkpoint does not hold): refused with
+#     the block named, exit status 1.
 # usage: restart.sh HYFRAC SCENE [MPIRUN_PREFIX...]
 set -u
 hyfrac="$1"
@@ -103,4 +106,14 @@ grep -q "skipped checkpoints: .*$(basename "$latest").*cut short" cut2.log \
   || fail "the broken checkpoint was not reported"
 grep -q "resumed from" cut2.log || fail "did not resume from the one before"
 same_as_full cut
+
+# 5. Resumed into other materials: refused, naming what does not fit.
+sed -i 's/set Library material = granite/set Library material = OFHC copper/' \
+  cut.prm
+"${launcher[@]}" "$hyfrac" cut.prm > other.log 2>&1
+status=$?
+[ "$status" -eq 1 ] || fail "resumed into another material: status $status"
+grep -q "block 'solid/plastic_state' holds 0 entries where the scene's materials need" \
+  other.log || fail "the material change was not named: $(tail -2 other.log)"
+echo "other material: $(grep -m1 "solid/plastic_state" other.log)"
 echo OK

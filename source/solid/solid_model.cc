@@ -341,7 +341,8 @@ namespace hyfrac
   void
   SolidModel::update_nodal_volume_ratios()
   {
-    const double *const x = position.begin();
+    const double *const x        = position.begin();
+    const bool          can_fail = material_state.can_fail();
     parallel::apply_to_subranges(
       0U,
       static_cast<unsigned int>(connectivity.size()),
@@ -351,7 +352,7 @@ namespace hyfrac
         {
           // Out of the mesh since an earlier step: its volume is not read
           // (its stress, hence its stored energy, is zero).
-          if (!gather_dropped.empty() && gather_dropped[e] != 0)
+          if (can_fail && gather_dropped[e] != 0)
             continue;
           const auto   &c  = connectivity[e];
           const double *x0 = x + 3 * c[0];
