@@ -19,6 +19,12 @@ foreach(_file ${_bad_inputs})
   set_tests_properties(hyfrac/bad_input/${_name} PROPERTIES LABELS hyfrac)
 endforeach()
 
+# Paths with quotes, spaces and non-ASCII reach gmsh without a shell.
+add_test(NAME hyfrac/paths
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paths.sh $<TARGET_FILE:hyfrac>
+          ${CMAKE_SOURCE_DIR})
+set_tests_properties(hyfrac/paths PROPERTIES LABELS hyfrac)
+
 # doc/architecture.md names only what exists; the folders stay layers.
 add_test(NAME hyfrac/architecture_doc
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/architecture_doc.sh ${CMAKE_SOURCE_DIR})

@@ -1,4 +1,3 @@
-#include <cstdlib>
 #include <deal.II/base/exceptions.h>
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_in.h>
@@ -6,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <hyfrac/base/input_error.h>
+#include <hyfrac/base/run_program.h>
 #include <hyfrac/mesh/body.h>
 #include <hyfrac/mesh/body_mesh.h>
 #include <hyfrac/mesh/msh_orientation.h>
@@ -28,18 +28,26 @@ namespace hyfrac
   {
     // Meshes a .geo file with gmsh into the scratch directory; gmsh's own
     // messages go to a log file next to the mesh so a failure can be read.
+    // Paths as absolute ones: a name that starts with '-' is not an option.
     std::string
     mesh_geo_file(const BodyParameters &body, const std::string &scratch)
     {
       std::filesystem::create_directories(scratch);
-      const std::string msh     = scratch + "/" + body.name + ".msh";
-      const std::string log     = scratch + "/" + body.name + ".gmsh.log";
-      const std::string command = "gmsh -3 -format msh41 -o '" + msh + "' '"
-                                  + body.mesh + "' > '" + log + "' 2>&1";
-      if (std::system(command.c_str()) != 0
-          || !std::filesystem::is_regular_file(msh))
-        throw InputError(body.mesh + ": gmsh could not mesh this file (see "
-                         + log + ")");
+      const std::string msh
+        = std::filesystem::absolute(scratch + "/" + body.name + ".msh");
+      const std::string log = scratch + "/" + body.name + ".gmsh.log";
+      std::filesystem::remove(msh);
+      const int status = run_program({"gmsh",
+                                      "-3",
+                                      "-format",
+                                      "msh41",
+                                      "-o",
+                                      msh,
+                                      std::filesystem::absolute(body.mesh)},
+                                     log);
+      if (status != 0 || !std::filesystem::is_regular_file(msh))
+        throw InputError(body.mesh + ": gmsh could not mesh this file (exit "
+                         + std::to_string(status) + ", see " + log + ")");
       return msh;
     }
 
