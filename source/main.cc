@@ -13,9 +13,61 @@
 #include <hyfrac/simulator/simulator.h>
 #include <iostream>
 #include <sstream>
+#include <unistd.h>
 
 namespace
 {
+  /// How long the ranks wait for each other after an error before the job
+  /// is aborted, s: an error every rank meets (a check of the same input,
+  /// a reduction) reaches them all within far less.
+  constexpr double agreement_time = 5;
+
+  /**
+   * Ends the run after an error on this rank, with exit status @p status.
+   * If every rank ends with an error within agreement_time (the error was
+   * collective), the run ends normally: rank 0 prints @p message, or with
+   * @p every_rank_speaks each rank that has one. Otherwise this rank alone
+   * failed while others wait in a collective: it prints @p message naming
+   * itself and aborts the job, so that no rank is left waiting.
+   * @p agreement is a communicator used for nothing else, so that the
+   * barrier cannot meet another rank's collective.
+   */
+  int
+  end_with_error(const std::string &message,
+                 const int          status,
+                 const MPI_Comm     agreement,
+                 const bool         every_rank_speaks = false)
+  {
+    int rank = 0, n_ranks = 1;
+    MPI_Comm_rank(agreement, &rank);
+    MPI_Comm_size(agreement, &n_ranks);
+    bool all_failed = n_ranks == 1;
+    if (!all_failed)
+    {
+      MPI_Request request;
+      MPI_Ibarrier(agreement, &request);
+      const double start = MPI_Wtime();
+      int          done  = 0;
+      while (!done && MPI_Wtime() - start < agreement_time)
+      {
+        MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+        if (!done)
+          usleep(10000);
+      }
+      all_failed = done != 0;
+    }
+    if (all_failed)
+    {
+      if ((rank == 0 || every_rank_speaks) && !message.empty())
+        std::cerr << message << std::endl;
+      return status;
+    }
+    std::cerr << message << " (on rank " << rank << " of " << n_ranks
+              << "; the other ranks are stopped)" << std::endl;
+    MPI_Abort(MPI_COMM_WORLD, status);
+    return status;
+  }
+
   void
   print_usage(std::ostream &out)
   {
@@ -56,37 +108,44 @@ main(int argc, char **argv)
     return 0;
   }
 
+  MPI_Comm agreement;
+  MPI_Comm_dup(MPI_COMM_WORLD, &agreement);
+  int status = 0;
   try
   {
     hyfrac::Simulator simulator(args[0]);
     simulator.run();
     if (simulator.stopped_by_signal() != 0)
-      return 128 + simulator.stopped_by_signal();
+      status = 128 + simulator.stopped_by_signal();
   }
   catch (const hyfrac::InputError &e)
   {
-    if (root)
-      std::cerr << "hyfrac: error: " << e.what() << std::endl;
-    return 1;
+    status
+      = end_with_error("hyfrac: error: " + std::string(e.what()), 1, agreement);
   }
   catch (const hyfrac::RunError &e)
   {
     // Every rank stops; the one that saw the failure says what it was.
-    if (std::string(e.what()).size() > 0)
-      std::cerr << "hyfrac: run failed: " << e.what() << std::endl;
-    return 2;
+    const std::string what = e.what();
+    status = end_with_error(what.empty() ? what : "hyfrac: run failed: " + what,
+                            2,
+                            agreement,
+                            true);
   }
   catch (const dealii::ExceptionBase &e)
   {
     std::ostringstream info;
     e.print_info(info);
-    std::cerr << "hyfrac: error: " << hyfrac::one_line(info.str()) << std::endl;
-    return 3;
+    status = end_with_error("hyfrac: error: " + hyfrac::one_line(info.str()),
+                            3,
+                            agreement);
   }
   catch (const std::exception &e)
   {
-    std::cerr << "hyfrac: error: " << e.what() << std::endl;
-    return 3;
+    status = end_with_error("hyfrac: error: " + hyfrac::one_line(e.what()),
+                            3,
+                            agreement);
   }
-  return 0;
+  MPI_Comm_free(&agreement);
+  return status;
 }

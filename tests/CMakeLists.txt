@@ -66,6 +66,26 @@ add_test(NAME hyfrac/restart.mpirun=2
           ${CMAKE_SOURCE_DIR}/prm/granite_drop.prm ${MPIEXEC_PROGRAM} -np 2)
 set_tests_properties(hyfrac/restart hyfrac/restart.mpirun=2
   PROPERTIES LABELS hyfrac RUN_SERIAL TRUE)
+# An error on one rank ends the job (a rank's output blocked).
+add_test(NAME hyfrac/mpi_failure
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_failure.sh $<TARGET_FILE:hyfrac>
+          ${CMAKE_SOURCE_DIR} ${MPIEXEC_PROGRAM})
+set_tests_properties(hyfrac/mpi_failure PROPERTIES LABELS hyfrac)
+# Resume only into the same scene, a run from the start moves the earlier
+# run aside, another number of ranks is refused.
+add_test(NAME hyfrac/resume_checks
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume_checks.sh $<TARGET_FILE:hyfrac>
+          ${CMAKE_SOURCE_DIR}/prm/granite_drop.prm ${MPIEXEC_PROGRAM})
+set_tests_properties(hyfrac/resume_checks PROPERTIES LABELS hyfrac)
+# One run per output directory: a second run into it is refused.
+add_test(NAME hyfrac/run_lock
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_lock.sh $<TARGET_FILE:hyfrac>
+          ${CMAKE_SOURCE_DIR}/prm/granite_drop.prm)
+add_test(NAME hyfrac/run_lock.mpirun=2
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_lock.sh $<TARGET_FILE:hyfrac>
+          ${CMAKE_SOURCE_DIR}/prm/granite_drop.prm ${MPIEXEC_PROGRAM} -np 2)
+set_tests_properties(hyfrac/run_lock hyfrac/run_lock.mpirun=2
+  PROPERTIES LABELS hyfrac RUN_SERIAL TRUE)
 
 # The stability matrix, small (contrib/stability/matrix.py --quick): every
 # run finishes with finite statistics or stops with a one-line reason.

@@ -7,14 +7,15 @@
 #     the statistics (every energy, mass and count of every frame) agree with
 #     the uninterrupted run's to 1e-9 relative and the frame series lists
 #     the same frames, none twice;
-#  3. SIGTERM (SIGUSR1 through mpirun): the run stops at the end of the
-#     step with a checkpoint and exit status 143 (138); resumed, the same
-#     result again;
+#  3. SIGTERM (SIGUSR1 through mpirun), sent twice as timeout(1) does (to
+#     the process, then to its group): the run stops at the end of the step
+#     with a checkpoint and exit status 143 (138); resumed, the same result
+#     again;
 #  4. the latest checkpoint cut short (as if the run died while writing
 #     it): it is detected and the one before is used; the same result;
-#  5. the material changed before resuming (granite -> OFHC copper, which
-#     keeps a plastic state the checkpoint does not hold): refused with
-#     the block named, exit status 1.
+#  5. the material changed before resuming (granite -> OFHC copper, whose
+#     library values differ first in the density): refused with the entry
+#     named, exit status 1, nothing written.
 # usage: restart.sh HYFRAC SCENE [MPIRUN_PREFIX...]
 set -u
 hyfrac="$1"
@@ -77,8 +78,10 @@ make_scene stopped
 DEAL_II_NUM_THREADS=1 "${launcher[@]}" "$hyfrac" stopped.prm > stopped1.log 2>&1 &
 pid=$!
 wait_then stopped
-# To the process started (mpirun passes it on to the ranks).
+# To the process started (mpirun passes it on to the ranks), twice: the
+# second must not cut the stop short.
 kill -$signal $pid
+kill -$signal $pid 2> /dev/null
 wait $pid
 status=$?
 if grep -q "stopped by signal" stopped1.log; then
@@ -112,8 +115,11 @@ sed -i 's/set Library material = granite/set Library material = OFHC copper/' \
   cut.prm
 "${launcher[@]}" "$hyfrac" cut.prm > other.log 2>&1
 status=$?
-[ "$status" -eq 1 ] || fail "resumed into another material: status $status"
-grep -q "block 'solid/plastic_state' holds 0 entries where the scene's materials need" \
-  other.log || fail "the material change was not named: $(tail -2 other.log)"
-echo "other material: $(grep -m1 "solid/plastic_state" other.log)"
+[ "$status" -ne 0 ] || fail "resumed into another material: status $status"
+grep -q "written for another scene: Bodies/block/Material/Density = 2650 there, Bodies/block/Material/Density = 8960 here" \
+  other.log || fail "the material change was not named: $(cat other.log)"
+[ "$(grep -c 'hyfrac: error' other.log)" -eq 1 ] || fail "$(cat other.log)"
+grep -q "Library material *= granite" cut/parameters.prm \
+  || fail "the refused run wrote its parameters over the earlier run's"
+echo "other material: $(grep -m1 "another scene" other.log)"
 echo OK

@@ -133,6 +133,18 @@ namespace hyfrac
     throw InputError(file_name + ": " + what);
   }
 
+  std::string
+  CheckpointReader::next_block() const
+  {
+    std::uint32_t length = 0;
+    if (position + sizeof(length) > data.size())
+      return "";
+    std::memcpy(&length, data.data() + position, sizeof(length));
+    if (position + sizeof(length) + length > data.size())
+      return "";
+    return data.substr(position + sizeof(length), length);
+  }
+
   std::pair<std::size_t, const char *>
   CheckpointReader::block(const std::string &name,
                           const std::size_t  element_size)

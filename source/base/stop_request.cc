@@ -7,17 +7,15 @@ namespace hyfrac
   {
     volatile std::sig_atomic_t requested = 0;
 
+    // The first signal is the one reported. A repeated one changes nothing:
+    // timeout(1) sends its signal to the process and then to its group, and
+    // a stop cut short would lose the checkpoint it is writing (SIGKILL ends
+    // a run at once).
     extern "C" void
     handle_stop(const int signal)
     {
-      if (requested != 0)
-      {
-        // Asked twice: the default action, now.
-        std::signal(signal, SIG_DFL);
-        std::raise(signal);
-        return;
-      }
-      requested = signal;
+      if (requested == 0)
+        requested = signal;
     }
   } // namespace
 

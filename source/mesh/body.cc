@@ -176,7 +176,7 @@ namespace hyfrac
     name = path.back();
 
     mesh = Utilities::trim(prm.get("Mesh"));
-    if (mesh != "box" && mesh != "cylinder" && mesh != "sphere")
+    if (is_mesh_file())
     {
       const std::string ext = std::filesystem::path(mesh).extension();
       if (ext != ".msh" && ext != ".geo")

@@ -83,13 +83,6 @@ namespace hyfrac
                            + ": the mesh has cells that are not tetrahedra");
     }
 
-    bool
-    is_mesh_file(const BodyParameters &body)
-    {
-      return body.mesh != "box" && body.mesh != "cylinder"
-             && body.mesh != "sphere";
-    }
-
     void
     make_tria(const BodyParameters &body,
               const std::string    &scratch,
@@ -290,7 +283,7 @@ namespace hyfrac
     }
     // Generated meshes come in a structured order already; a mesh file's
     // is the mesher's (errors above name the element as in the file).
-    if (is_mesh_file(body) && body.order_for_locality)
+    if (body.is_mesh_file() && body.order_for_locality)
       order_for_locality(mesh);
     return mesh;
   }

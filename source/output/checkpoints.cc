@@ -74,11 +74,19 @@ namespace hyfrac
   }
 
   std::string
-  Checkpoints::latest_valid(std::string &skipped) const
+  Checkpoints::part(const std::string &checkpoint, const unsigned int rank)
+  {
+    return rank_file(checkpoint, rank);
+  }
+
+  std::string
+  Checkpoints::latest_valid(std::string  &skipped,
+                            unsigned int &other_ranks) const
   {
     const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(communicator);
     std::string        chosen;
     skipped.clear();
+    other_ranks = 0;
     if (Utilities::MPI::this_mpi_process(communicator) == 0)
       for (const auto &[step, path] : listed(directory))
       {
@@ -90,8 +98,11 @@ namespace hyfrac
         if (!complete || word != "ranks")
           why = "incomplete";
         else if (ranks != n_ranks)
+        {
           why = "written by " + std::to_string(ranks) + " ranks, this run has "
                 + std::to_string(n_ranks);
+          ++other_ranks;
+        }
         else
           for (unsigned int r = 0; r < n_ranks && why.empty(); ++r)
             if (!CheckpointReader::is_valid(rank_file(path, r)))
@@ -103,8 +114,9 @@ namespace hyfrac
         }
         skipped += (skipped.empty() ? "" : "; ") + path + ": " + why;
       }
-    chosen  = Utilities::MPI::broadcast(communicator, chosen, 0);
-    skipped = Utilities::MPI::broadcast(communicator, skipped, 0);
+    chosen      = Utilities::MPI::broadcast(communicator, chosen, 0);
+    skipped     = Utilities::MPI::broadcast(communicator, skipped, 0);
+    other_ranks = Utilities::MPI::broadcast(communicator, other_ranks, 0);
     return chosen;
   }
 

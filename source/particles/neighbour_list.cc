@@ -65,7 +65,7 @@ namespace hyfrac
   }
 
   void
-  NeighbourList::sort_into_cells(const Cells      &cells,
+  NeighbourList::sort_into_cells(const Cells       cells,
                                  const std::size_t n,
                                  const double     *x,
                                  const double     *radius)
@@ -105,7 +105,7 @@ namespace hyfrac
   }
 
   void
-  NeighbourList::list_neighbours(const Cells       &cells,
+  NeighbourList::list_neighbours(const Cells        cells,
                                  const std::size_t  n,
                                  const double       reach,
                                  const double       skin,

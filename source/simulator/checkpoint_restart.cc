@@ -2,7 +2,10 @@
 // modules' blocks in a fixed order, when a checkpoint is due, and which one
 // a run resumes from.
 
+#include <filesystem>
 #include <hyfrac/base/checkpoint_archive.h>
+#include <hyfrac/base/input_error.h>
+#include <hyfrac/base/numbered_files.h>
 #include <hyfrac/base/stop_request.h>
 #include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/fracture/fracture.h>
@@ -101,10 +104,13 @@ namespace hyfrac
            && next_checkpoint * checkpoint_interval
                 <= current_time * (1 + 1e-12))
       ++next_checkpoint;
-    last_checkpoint_wall = wall;
-    const std::string where
-      = checkpoints->write(step_number,
-                           [this](CheckpointWriter &out) { save_state(out); });
+    last_checkpoint_wall    = wall;
+    const std::string where = checkpoints->write(step_number,
+                                                 [this](CheckpointWriter &out)
+                                                 {
+                                                   fingerprint.save(out);
+                                                   save_state(out);
+                                                 });
     if (stop == 0)
       return true;
     stopped_by = stop;
@@ -115,32 +121,130 @@ namespace hyfrac
     return false;
   }
 
-  std::string
-  Simulator::find_resume_checkpoint()
+  std::vector<std::string>
+  Simulator::mesh_files() const
   {
-    frames      = std::make_unique<FrameOutput>(output_directory, communicator);
+    std::vector<std::string> files;
+    for (const auto &body : body_parameters)
+      if (body.is_mesh_file())
+        files.push_back(body.mesh);
+    return files;
+  }
+
+  std::string
+  Simulator::choose_start()
+  {
     checkpoints = std::make_unique<Checkpoints>(output_directory, communicator);
-    std::string resume_from;
-    if (resume_mode != "false")
+    if (resume_mode == "false")
     {
-      std::string skipped;
-      resume_from = checkpoints->latest_valid(skipped);
-      if (!skipped.empty())
-        pcout << "hyfrac: skipped checkpoints: " << skipped << std::endl;
-      if (resume_from.empty() && resume_mode == "true")
+      move_earlier_run_aside();
+      return "";
+    }
+    std::string       skipped;
+    unsigned int      other_ranks = 0;
+    const std::string latest = checkpoints->latest_valid(skipped, other_ranks);
+    if (!skipped.empty())
+      pcout << "hyfrac: skipped checkpoints: " << skipped << std::endl;
+    if (latest.empty())
+    {
+      if (resume_mode == "true")
         file.error({"Checkpoints"},
                    "Resume computation",
                    "no valid checkpoint in " + output_directory
                      + "/checkpoints to resume from");
+      if (other_ranks > 0)
+        file.error({"Checkpoints"},
+                   "Resume computation",
+                   "the checkpoints in " + output_directory
+                     + "/checkpoints were written by another number of MPI "
+                       "ranks (see above): run on as many, or set Resume "
+                       "computation = false to start afresh (the earlier "
+                       "run's files are then moved aside)");
+      move_earlier_run_aside();
+      return "";
     }
-    return resume_from;
+    // Of the same scene: rank 0's part tells (read again, whole, on resume).
+    std::string why;
+    if (Utilities::MPI::this_mpi_process(communicator) == 0)
+      try
+      {
+        CheckpointReader in(Checkpoints::part(latest, 0));
+        fingerprint.check(in, latest);
+      }
+      catch (const InputError &e)
+      {
+        why = e.what();
+      }
+    why = Utilities::MPI::broadcast(communicator, why, 0);
+    if (!why.empty())
+      throw InputError(why);
+    return latest;
+  }
+
+  void
+  Simulator::move_earlier_run_aside()
+  {
+    namespace fs = std::filesystem;
+    std::string said;
+    if (Utilities::MPI::this_mpi_process(communicator) == 0)
+    {
+      // What hyfrac writes into an output directory, of the kind it writes
+      // (a file, or a directory), and nothing else.
+      static const std::pair<const char *, bool> written[]
+        = {{"statistics.txt", false},
+           {"timing.txt", false},
+           {"parameters.prm", false},
+           {"parameters.json", false},
+           {"solution.pvd", false},
+           {"surfaces.pvd", false},
+           {"frames", true},
+           {"snapshots", true},
+           {"checkpoints", true},
+           {"surfaces", true}};
+      const auto kind_is = [](const fs::path &p, const bool directory)
+      {
+        const fs::file_status status = fs::symlink_status(p);
+        return directory ? fs::is_directory(status)
+                         : fs::is_regular_file(status);
+      };
+      std::vector<fs::path> found;
+      for (const auto &[name, directory] : written)
+        if (kind_is(output_directory + "/" + name, directory))
+          found.emplace_back(output_directory + "/" + name);
+      for (const auto &entry : fs::directory_iterator(output_directory))
+      {
+        const std::string name = entry.path().filename();
+        if ((name == "meshes" || name.rfind("meshes.", 0) == 0)
+            && kind_is(entry.path(), true))
+          found.push_back(entry.path());
+      }
+      if (!found.empty())
+      {
+        const std::string earlier  = output_directory + "/earlier-runs";
+        const auto        numbered = numbered_files(earlier, "", "");
+        const std::string target
+          = earlier + "/"
+            + std::to_string(numbered.empty() ? 1 : numbered.back().first + 1);
+        fs::create_directories(target);
+        for (const fs::path &p : found)
+          fs::rename(p, target / p.filename());
+        said = "hyfrac: " + output_directory
+               + " held an earlier run's files: moved to " + target + "/";
+      }
+    }
+    said = Utilities::MPI::broadcast(communicator, said, 0);
+    pcout << (said.empty() ? "" : said + "\n") << std::flush;
   }
 
   void
   Simulator::resume(const std::string &resume_from)
   {
     checkpoints->read(resume_from,
-                      [this](CheckpointReader &in) { load_state(in); });
+                      [&](CheckpointReader &in)
+                      {
+                        fingerprint.check(in, resume_from);
+                        load_state(in);
+                      });
     pcout << "hyfrac: resumed from " << resume_from
           << " at t = " << current_time << " s, step " << step_number
           << std::endl;

@@ -173,9 +173,13 @@ namespace hyfrac
           Patterns::Selection("false|true|auto"),
           "true: continue from the latest valid checkpoint in the output "
           "directory (an error if there is none); auto: the same, or from the "
-          "start if there is none; false: from the start. A resumed run "
-          "appends to the frames and statistics of the run it continues, and "
-          "needs the same number of MPI ranks.");
+          "start if there is none (an error if there are checkpoints of "
+          "another number of MPI ranks); false: from the start. A resumed run "
+          "appends to the frames and statistics of the run it continues; it "
+          "needs the same number of MPI ranks and the same scene (only the "
+          "parameters doc/restart.md lists may change). A run from the start "
+          "moves an earlier run's files in the output directory to "
+          "earlier-runs/N/.");
       }
       prm.leave_subsection();
     }

@@ -9,6 +9,7 @@
 #include <hyfrac/fracture/fracture.h>
 #include <hyfrac/output/checkpoints.h>
 #include <hyfrac/output/frame_output.h>
+#include <hyfrac/output/run_lock.h>
 #include <hyfrac/output/snapshot_writer.h>
 #include <hyfrac/particles/debris.h>
 #include <hyfrac/simulator/simulator.h>
@@ -29,11 +30,14 @@ namespace hyfrac
     ParameterHandler prm;
     read_parameters(file, prm);
     parse_parameters(prm);
+    run_lock    = std::make_unique<RunLock>(output_directory, communicator);
+    fingerprint = SceneFingerprint(prm, mesh_files());
+    const std::string resume_from = choose_start();
     write_parameter_files(prm);
     build_solid();
     set_up_fracture_and_contact(prm);
     open_output();
-    const std::string resume_from = find_resume_checkpoint();
+    frames = std::make_unique<FrameOutput>(output_directory, communicator);
     open_snapshots(resume_from.empty());
     record_initial_state();
     if (!resume_from.empty())

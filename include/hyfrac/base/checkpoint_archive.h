@@ -137,6 +137,10 @@ namespace hyfrac
     static bool
     is_valid(const std::string &file_name);
 
+    /// The name of the block get() reads next, "" at the end.
+    std::string
+    next_block() const;
+
     [[noreturn]] void
     fail(const std::string &what) const;
 

@@ -7,8 +7,9 @@ namespace hyfrac
    * SIGTERM and SIGINT (a batch system's time limit, Ctrl-C) ask a run to
    * stop at the end of the current step, after writing a checkpoint,
    * instead of killing it mid-write; so does SIGUSR1, which OpenMPI's
-   * mpirun forwards to the ranks (it answers SIGTERM by killing them). A
-   * second signal kills at once.
+   * mpirun forwards to the ranks (it answers SIGTERM by killing them).
+   * Repeated signals do not cut the stop short (SIGKILL ends a run at
+   * once).
    */
   void
   install_stop_handlers();

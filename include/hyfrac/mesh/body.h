@@ -36,6 +36,12 @@ namespace hyfrac
 
     /// "box", "cylinder", "sphere", or a .msh / .geo file name (resolved).
     std::string mesh;
+    /// Whether the mesh comes from a file (.msh or .geo).
+    bool
+    is_mesh_file() const
+    {
+      return mesh != "box" && mesh != "cylinder" && mesh != "sphere";
+    }
     /// Reorder a mesh file's cells and nodes along a space-filling curve.
     bool                        order_for_locality = true;
     dealii::Point<3>            box_lower;

@@ -33,9 +33,14 @@ namespace hyfrac
 
     /// Collective: the directory of the latest valid checkpoint for this
     /// number of ranks, or empty (with the reason for each one skipped in
-    /// @p skipped).
+    /// @p skipped, and how many of them were written by another number of
+    /// ranks in @p other_ranks).
     std::string
-    latest_valid(std::string &skipped) const;
+    latest_valid(std::string &skipped, unsigned int &other_ranks) const;
+
+    /// The file of rank @p rank's part of the checkpoint @p checkpoint.
+    static std::string
+    part(const std::string &checkpoint, const unsigned int rank);
 
     /// Collective: reads this rank's part of the checkpoint in
     /// @p directory with @p load.

@@ -126,7 +126,7 @@ namespace hyfrac
     /// The steps of build(): the cells, at least as wide as the longest
     /// reach; the particles sorted into them (cell_of, cell_start, sorted,
     /// sorted_x); each listed particle's neighbours, into offset and
-    /// entries.
+    /// entries. The cells by value: a copy the loops' stores cannot alias.
     static Cells
     make_cells(const std::size_t n,
                const double     *x,
@@ -134,12 +134,12 @@ namespace hyfrac
                const double      reach,
                const double      skin);
     void
-    sort_into_cells(const Cells      &cells,
+    sort_into_cells(const Cells       cells,
                     const std::size_t n,
                     const double     *x,
                     const double     *radius);
     void
-    list_neighbours(const Cells       &cells,
+    list_neighbours(const Cells        cells,
                     const std::size_t  n,
                     const double       reach,
                     const double       skin,

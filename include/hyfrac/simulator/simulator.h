@@ -10,6 +10,7 @@
 #include <hyfrac/boundary/ground.h>
 #include <hyfrac/contact/surface_contact.h>
 #include <hyfrac/mesh/body.h>
+#include <hyfrac/output/scene_fingerprint.h>
 #include <hyfrac/output/summary_ranges.h>
 #include <hyfrac/solid/solid_model.h>
 #include <hyfrac/solid/velocity_constraints.h>
@@ -23,6 +24,7 @@ namespace hyfrac
 {
   class BoundarySurface;
   class FrameOutput;
+  class RunLock;
   class Checkpoints;
   class CheckpointWriter;
   class CheckpointReader;
@@ -194,9 +196,23 @@ namespace hyfrac
     void
     open_output();
     /// The checkpoint to resume from (Checkpoints/Resume computation), or
-    /// an empty string for a run from the start.
+    /// an empty string for a run from the start; before anything is written
+    /// into the output directory. Refuses a checkpoint of another scene
+    /// (SceneFingerprint) and, with auto, checkpoints of another number of
+    /// ranks. A run from the start first moves an earlier run's files aside
+    /// (move_earlier_run_aside()).
     std::string
-    find_resume_checkpoint();
+    choose_start();
+    /// The files the bodies are meshed from (their contents are part of
+    /// the fingerprint).
+    std::vector<std::string>
+    mesh_files() const;
+    /// Moves the files an earlier run left in the output directory (the
+    /// ones hyfrac writes, nothing else) into
+    /// "<output directory>/earlier-runs/N/", N one more than the highest
+    /// there, and says so.
+    void
+    move_earlier_run_aside();
     /// The snapshot writer, where snapshots are asked for; @p fresh_run: a
     /// run from the start (earlier snapshots are removed).
     void
@@ -304,16 +320,20 @@ namespace hyfrac
     bool                 test_summary;
     SummaryRanges        summary_ranges;
 
-    std::vector<BodyParameters>      body_parameters;
-    std::unique_ptr<SolidModel>      solid_model;
-    Ground                           ground;
-    VelocityConstraints              constraints;
-    std::unique_ptr<FrameOutput>     frames;
-    std::unique_ptr<SnapshotWriter>  snapshots;
-    std::unique_ptr<Checkpoints>     checkpoints;
-    double                           checkpoint_interval      = 0;
-    double                           checkpoint_wall_interval = 0;
-    std::string                      resume_mode;
+    std::vector<BodyParameters> body_parameters;
+    /// Held from before anything is written into the output directory.
+    std::unique_ptr<RunLock>        run_lock;
+    std::unique_ptr<SolidModel>     solid_model;
+    Ground                          ground;
+    VelocityConstraints             constraints;
+    std::unique_ptr<FrameOutput>    frames;
+    std::unique_ptr<SnapshotWriter> snapshots;
+    std::unique_ptr<Checkpoints>    checkpoints;
+    double                          checkpoint_interval      = 0;
+    double                          checkpoint_wall_interval = 0;
+    std::string                     resume_mode;
+    /// What shapes the state: held by every checkpoint, checked on resume.
+    SceneFingerprint                 fingerprint;
     unsigned int                     next_checkpoint      = 1;
     double                           last_checkpoint_wall = 0;
     int                              stopped_by           = 0;
