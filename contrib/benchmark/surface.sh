@@ -15,7 +15,7 @@ directory="$PWD/output/benchmark_vase"
 sed -e "s|set End time = 26e-3|set End time = $end_time|" \
     -e "s|set Directory = output/vase|set Directory = $directory|" \
     prm/vase.prm > "$work/vase.prm"
-cp prm/vase.geo "$work/"
+cp prm/vase.geo prm/vase.msh "$work/"
 if [ "${KEEP:-0}" != 1 ] || [ ! -d "$directory/snapshots" ]; then
   "$build/hyfrac" "$work/vase.prm" | tail -1
 fi
