@@ -19,12 +19,6 @@ foreach(_file ${_bad_inputs})
   set_tests_properties(hyfrac/bad_input/${_name} PROPERTIES LABELS hyfrac)
 endforeach()
 
-# Paths with quotes, spaces and non-ASCII reach gmsh without a shell.
-add_test(NAME hyfrac/paths
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paths.sh $<TARGET_FILE:hyfrac>
-          ${CMAKE_SOURCE_DIR})
-set_tests_properties(hyfrac/paths PROPERTIES LABELS hyfrac)
-
 # doc/architecture.md names only what exists; the folders stay layers.
 add_test(NAME hyfrac/architecture_doc
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/architecture_doc.sh ${CMAKE_SOURCE_DIR})
@@ -55,37 +49,41 @@ add_test(NAME hyfrac/bad_input/surface_without_snapshots
 set_tests_properties(hyfrac/bad_input/surface_missing_parameter_file
   hyfrac/bad_input/surface_without_snapshots PROPERTIES LABELS hyfrac)
 
-# Checkpoint and restart: killed (SIGKILL at a random moment), stopped by a
-# signal, and past a checkpoint cut short; on one rank and on two.
+# The script tests: tests/NAME.sh HYFRAC ARGS...; with RANKS2, also as
+# NAME.mpirun=2 with "mpirun -np 2" appended (the script's launcher); with
+# SERIAL, alone (they time a run against another).
 find_program(MPIEXEC_PROGRAM NAMES mpirun mpiexec)
-add_test(NAME hyfrac/restart
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/restart.sh $<TARGET_FILE:hyfrac>
-          ${CMAKE_SOURCE_DIR}/prm/granite_drop.prm)
-add_test(NAME hyfrac/restart.mpirun=2
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/restart.sh $<TARGET_FILE:hyfrac>
-          ${CMAKE_SOURCE_DIR}/prm/granite_drop.prm ${MPIEXEC_PROGRAM} -np 2)
-set_tests_properties(hyfrac/restart hyfrac/restart.mpirun=2
-  PROPERTIES LABELS hyfrac RUN_SERIAL TRUE)
-# An error on one rank ends the job (a rank's output blocked).
-add_test(NAME hyfrac/mpi_failure
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_failure.sh $<TARGET_FILE:hyfrac>
-          ${CMAKE_SOURCE_DIR} ${MPIEXEC_PROGRAM})
-set_tests_properties(hyfrac/mpi_failure PROPERTIES LABELS hyfrac)
+function(hyfrac_script_test name)
+  cmake_parse_arguments(T "RANKS2;SERIAL" "" "ARGS" ${ARGN})
+  set(_command bash ${CMAKE_CURRENT_SOURCE_DIR}/${name}.sh
+               $<TARGET_FILE:hyfrac> ${T_ARGS})
+  add_test(NAME hyfrac/${name} COMMAND ${_command})
+  set(_tests hyfrac/${name})
+  if(T_RANKS2)
+    add_test(NAME hyfrac/${name}.mpirun=2
+      COMMAND ${_command} ${MPIEXEC_PROGRAM} -np 2)
+    list(APPEND _tests hyfrac/${name}.mpirun=2)
+  endif()
+  set_tests_properties(${_tests} PROPERTIES LABELS hyfrac)
+  if(T_SERIAL)
+    set_tests_properties(${_tests} PROPERTIES RUN_SERIAL TRUE)
+  endif()
+endfunction()
+# Checkpoint and restart: killed (SIGKILL at a random moment), stopped by a
+# signal, past a checkpoint cut short, into other materials.
+hyfrac_script_test(restart RANKS2 SERIAL
+  ARGS ${CMAKE_SOURCE_DIR}/prm/granite_drop.prm)
+# One run per output directory: a second run into it is refused.
+hyfrac_script_test(run_lock RANKS2 SERIAL
+  ARGS ${CMAKE_SOURCE_DIR}/prm/granite_drop.prm)
 # Resume only into the same scene, a run from the start moves the earlier
 # run aside, another number of ranks is refused.
-add_test(NAME hyfrac/resume_checks
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume_checks.sh $<TARGET_FILE:hyfrac>
-          ${CMAKE_SOURCE_DIR}/prm/granite_drop.prm ${MPIEXEC_PROGRAM})
-set_tests_properties(hyfrac/resume_checks PROPERTIES LABELS hyfrac)
-# One run per output directory: a second run into it is refused.
-add_test(NAME hyfrac/run_lock
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_lock.sh $<TARGET_FILE:hyfrac>
-          ${CMAKE_SOURCE_DIR}/prm/granite_drop.prm)
-add_test(NAME hyfrac/run_lock.mpirun=2
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_lock.sh $<TARGET_FILE:hyfrac>
-          ${CMAKE_SOURCE_DIR}/prm/granite_drop.prm ${MPIEXEC_PROGRAM} -np 2)
-set_tests_properties(hyfrac/run_lock hyfrac/run_lock.mpirun=2
-  PROPERTIES LABELS hyfrac RUN_SERIAL TRUE)
+hyfrac_script_test(resume_checks
+  ARGS ${CMAKE_SOURCE_DIR}/prm/granite_drop.prm ${MPIEXEC_PROGRAM})
+# An error on one rank ends the job (a rank's output blocked).
+hyfrac_script_test(mpi_failure ARGS ${CMAKE_SOURCE_DIR} ${MPIEXEC_PROGRAM})
+# Paths with quotes, spaces and non-ASCII reach gmsh without a shell.
+hyfrac_script_test(paths ARGS ${CMAKE_SOURCE_DIR})
 
 # The stability matrix, small (contrib/stability/matrix.py --quick): every
 # run finishes with finite statistics or stops with a one-line reason.

@@ -13,10 +13,7 @@ set -u
 hyfrac="$1"
 source_dir="$2"
 mpirun="$3"
-work="$(mktemp -d)"
-trap 'pkill -9 -f "$work/" 2>/dev/null; rm -rf "$work"' EXIT
-cd "$work"
-fail() { echo "FAILED: $*"; exit 1; }
+source "$(dirname "$0")/script_common.sh"
 cp "$source_dir/tests/cube.geo" .
 
 run_case() {

@@ -9,10 +9,7 @@
 set -u
 hyfrac="$1"
 source_dir="$2"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
-cd "$work"
-fail() { echo "FAILED: $*"; exit 1; }
+source "$(dirname "$0")/script_common.sh"
 
 mkdir "Bob's runs"
 cp "$source_dir/tests/cube.geo" "Bob's runs/cube é.geo"

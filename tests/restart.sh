@@ -22,11 +22,8 @@ hyfrac="$1"
 scene="$2"
 shift 2
 launcher=("$@")
-work="$(mktemp -d)"
-trap 'pkill -9 -f "$work/" 2>/dev/null; rm -rf "$work"' EXIT
-cd "$work"
+source "$(dirname "$0")/script_common.sh"
 cp "$(dirname "$scene")"/*.geo . 2>/dev/null
-fail() { echo "FAILED: $*"; exit 1; }
 
 make_scene() {
   sed "s#set Directory = .*#set Directory = $work/$1#" "$scene" > "$1.prm"

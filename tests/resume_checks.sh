@@ -13,10 +13,7 @@ set -u
 hyfrac="$1"
 scene="$2"
 mpirun="$3"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
-cd "$work"
-fail() { echo "FAILED: $*"; exit 1; }
+source "$(dirname "$0")/script_common.sh"
 one_error() {
   [ "$(grep -c 'hyfrac: error' "$1")" -eq 1 ] || fail "$1: $(cat "$1")"
 }

@@ -11,10 +11,7 @@ hyfrac="$1"
 scene="$2"
 shift 2
 launcher=("$@")
-work="$(mktemp -d)"
-trap 'pkill -9 -f "$work/" 2>/dev/null; rm -rf "$work"' EXIT
-cd "$work"
-fail() { echo "FAILED: $*"; exit 1; }
+source "$(dirname "$0")/script_common.sh"
 
 sed -e "s#set Directory = .*#set Directory = $work/out#" \
     -e "s#set End time = .*#set End time = 2e-3#" "$scene" > first.prm

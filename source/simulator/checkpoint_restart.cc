@@ -38,44 +38,37 @@ namespace hyfrac
     a("simulator/first_step", self.first_step);
   }
 
+  template <typename Archive, typename Self>
+  void
+  Simulator::transfer_modules(Archive &a, Self &self)
+  {
+    transfer(a, self);
+    a.state_of(*self.solid_model);
+    a.state_of(self.ground);
+    a.state_of(self.constraints);
+    if (self.boundary_surface)
+    {
+      a.state_of(*self.boundary_surface);
+      a.state_of(self.surface_contact);
+    }
+    if (self.fracture_model)
+      a.state_of(*self.fracture_model);
+    if (self.debris_cloud)
+      a.state_of(*self.debris_cloud);
+    a.state_of(*self.frames);
+    a.state_of(self.stats);
+  }
+
   void
   Simulator::save_state(CheckpointWriter &out) const
   {
-    transfer(out, *this);
-    solid_model->save(out);
-    ground.save(out);
-    constraints.save(out);
-    if (boundary_surface)
-    {
-      boundary_surface->save(out);
-      surface_contact.save(out);
-    }
-    if (fracture_model)
-      fracture_model->save(out);
-    if (debris_cloud)
-      debris_cloud->save(out);
-    frames->save(out);
-    stats.save(out);
+    transfer_modules(out, *this);
   }
 
   void
   Simulator::load_state(CheckpointReader &in)
   {
-    transfer(in, *this);
-    solid_model->load(in);
-    ground.load(in);
-    constraints.load(in);
-    if (boundary_surface)
-    {
-      boundary_surface->load(in);
-      surface_contact.load(in);
-    }
-    if (fracture_model)
-      fracture_model->load(in);
-    if (debris_cloud)
-      debris_cloud->load(in);
-    frames->load(in);
-    stats.load(in);
+    transfer_modules(in, *this);
   }
 
   bool

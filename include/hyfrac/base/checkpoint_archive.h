@@ -62,6 +62,14 @@ namespace hyfrac
       put(name, bytes);
     }
 
+    /// The blocks of a module that saves its own state.
+    template <class Module>
+    void
+    state_of(const Module &module)
+    {
+      module.save(*this);
+    }
+
     /// The bytes of the file, footer included.
     std::string
     contents() const;
@@ -131,6 +139,15 @@ namespace hyfrac
     operator()(const std::string &name, T &value)
     {
       get(name, value);
+    }
+
+    /// The blocks of a module that loads its own state (see
+    /// CheckpointWriter::state_of()).
+    template <class Module>
+    void
+    state_of(Module &module)
+    {
+      module.load(*this);
     }
 
     /// Verifies that a file is a complete, uncorrupted checkpoint part.

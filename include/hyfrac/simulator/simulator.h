@@ -266,6 +266,10 @@ namespace hyfrac
     template <typename Archive, typename Self>
     static void
     transfer(Archive &a, Self &self);
+    /// Those and every module's, in one fixed order.
+    template <typename Archive, typename Self>
+    static void
+    transfer_modules(Archive &a, Self &self);
     void
     load_state(CheckpointReader &in);
     void

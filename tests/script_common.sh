@@ -1,0 +1,7 @@
+# What the script tests share (sourced): a scratch directory that is the
+# working directory and is removed at the end, with every process started
+# from it killed; fail MESSAGE prints "FAILED: MESSAGE" and exits 1.
+work="$(mktemp -d)"
+trap 'pkill -9 -f "$work/" 2>/dev/null; rm -rf "$work"' EXIT
+cd "$work"
+fail() { echo "FAILED: $*"; exit 1; }
