@@ -84,6 +84,8 @@ hyfrac_script_test(resume_checks
 hyfrac_script_test(mpi_failure ARGS ${CMAKE_SOURCE_DIR} ${MPIEXEC_PROGRAM})
 # Paths with quotes, spaces and non-ASCII reach gmsh without a shell.
 hyfrac_script_test(paths ARGS ${CMAKE_SOURCE_DIR})
+# The library never overrides the file; structural mistakes named by line.
+hyfrac_script_test(parameters_honest)
 
 # The stability matrix, small (contrib/stability/matrix.py --quick): every
 # run finishes with finite statistics or stops with a one-line reason.

@@ -1,5 +1,7 @@
+#include <algorithm>
 #include <deal.II/base/exceptions.h>
 #include <deal.II/base/utilities.h>
+#include <filesystem>
 #include <fstream>
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/base/parameter_file.h>
@@ -49,6 +51,7 @@ namespace hyfrac
       if (!probe)
         throw InputError(file_name + ": cannot open the parameter file");
     }
+    scan();
     // deal.II says "Line <7> of file <a.prm>: ..." (sometimes without the
     // closing '>'); hyfrac says "a.prm:7: ..." like a compiler.
     const auto rephrase = [&](const std::string &text)
@@ -77,31 +80,165 @@ namespace hyfrac
     }
   }
 
-  unsigned int
-  ParameterFile::line_of(const std::vector<std::string> &path,
-                         const std::string              &entry) const
+  namespace
   {
-    std::ifstream in(file_name);
-    if (!in)
-      return 0;
-    std::vector<std::string> current;
-    std::string              line;
-    for (unsigned int number = 1; std::getline(in, line); ++number)
+    /// The keyword a line starts with, as deal.II reads it: all lower or
+    /// all upper case, followed by white space (or nothing, for "end").
+    bool
+    starts_with_keyword(const std::string &line, const std::string &keyword)
     {
-      line = Utilities::trim(line.substr(0, line.find('#')));
-      if (line.compare(0, 11, "subsection ") == 0)
-        current.push_back(Utilities::trim(line.substr(11)));
-      else if (line == "end" && !current.empty())
-        current.pop_back();
-      else if (line.compare(0, 4, "set ") == 0 && current == path)
-      {
-        const std::string name
-          = Utilities::trim(line.substr(4, line.find('=') - 4));
-        if (name == entry)
-          return number;
-      }
+      std::string upper = keyword;
+      for (char &c : upper)
+        c = std::toupper(static_cast<unsigned char>(c));
+      for (const std::string &k : {keyword, upper})
+        if (line.compare(0, k.size(), k) == 0
+            && (line.size() == k.size()
+                || std::isspace(static_cast<unsigned char>(line[k.size()]))))
+          return true;
+      return false;
     }
-    return 0;
+
+    std::string
+    joined(const std::vector<std::string> &path, const std::string &entry)
+    {
+      std::string name;
+      for (const auto &s : path)
+        name += s + "/";
+      return name + entry;
+    }
+  } // namespace
+
+  void
+  ParameterFile::scan() const
+  {
+    if (scanned || file_name.empty())
+      return;
+    scanned = true;
+    if (std::filesystem::is_directory(file_name))
+      throw InputError(file_name + ": is a directory, not a parameter file");
+    const std::string extension = std::filesystem::path(file_name).extension();
+    if (extension == ".json" || extension == ".xml")
+    {
+      sets_all = true;
+      return;
+    }
+    std::vector<std::string> path, including;
+    scan_file(file_name, path, including, file_name);
+    if (settings.empty() && subsections.empty()
+        && std::filesystem::exists(file_name))
+      throw InputError(file_name
+                       + ": holds no parameters (an empty scene would run "
+                         "the defaults)");
+  }
+
+  void
+  ParameterFile::scan_file(const std::string        &name,
+                           std::vector<std::string> &path,
+                           std::vector<std::string> &including,
+                           const std::string        &included_at) const
+  {
+    std::ifstream in(name);
+    if (!in)
+      return; // deal.II names a missing file, or the include line
+    std::error_code   error;
+    const std::string canonical = std::filesystem::canonical(name, error);
+    if (std::find(including.begin(), including.end(), canonical)
+        != including.end())
+      throw InputError(included_at + ": the include of '" + name
+                       + "' is a cycle (that file is already being read)");
+    including.push_back(canonical);
+    const std::size_t                                 depth = path.size();
+    std::vector<std::pair<std::string, unsigned int>> opened;
+    std::string                                       line;
+    unsigned int                                      number = 0;
+    while (std::getline(in, line))
+    {
+      const unsigned int first = ++number;
+      // A trailing backslash joins the next line (its indentation dropped).
+      while (!line.empty() && line.back() == '\\')
+      {
+        std::string next;
+        if (!std::getline(in, next))
+          break;
+        ++number;
+        line.pop_back();
+        line += Utilities::trim(next);
+      }
+      line                    = Utilities::trim(line.substr(0, line.find('#')));
+      const std::string where = name + ":" + std::to_string(first);
+      if (starts_with_keyword(line, "subsection"))
+      {
+        path.push_back(Utilities::trim(line.substr(10)));
+        opened.emplace_back(path.back(), first);
+        if (std::find(subsections.begin(), subsections.end(), path)
+            == subsections.end())
+          subsections.push_back(path);
+      }
+      else if (starts_with_keyword(line, "end"))
+      {
+        if (path.size() == depth)
+          throw InputError(where + ": 'end' without a subsection to close");
+        path.pop_back();
+        opened.pop_back();
+      }
+      else if (starts_with_keyword(line, "set"))
+      {
+        const std::string entry
+          = Utilities::trim(line.substr(3, line.find('=') - 3));
+        // deal.II takes the last value: said, since a value appended to
+        // override an earlier one is a common way to vary a scene.
+        const auto earlier
+          = std::find_if(settings.begin(),
+                         settings.end(),
+                         [&](const Setting &s)
+                         { return s.path == path && s.entry == entry; });
+        if (earlier != settings.end())
+        {
+          notes.push_back(where + ": parameter '" + joined(path, entry)
+                          + "' is set a second time (first at " + earlier->file
+                          + ":" + std::to_string(earlier->line)
+                          + "); the later value counts");
+          *earlier = {path, entry, name, first};
+        }
+        else
+          settings.push_back({path, entry, name, first});
+      }
+      else if (starts_with_keyword(line, "include"))
+        scan_file(Utilities::trim(line.substr(7)), path, including, where);
+    }
+    if (path.size() != depth)
+      throw InputError(name + ":" + std::to_string(opened.back().second)
+                       + ": subsection '" + opened.back().first
+                       + "' is never closed (no 'end' for it)");
+    including.pop_back();
+  }
+
+  bool
+  ParameterFile::sets(const std::vector<std::string> &path,
+                      const std::string              &entry) const
+  {
+    scan();
+    return sets_all || !location_of(path, entry).empty();
+  }
+
+  bool
+  ParameterFile::opens(const std::vector<std::string> &path) const
+  {
+    scan();
+    return sets_all || file_name.empty()
+           || std::find(subsections.begin(), subsections.end(), path)
+                != subsections.end();
+  }
+
+  std::string
+  ParameterFile::location_of(const std::vector<std::string> &path,
+                             const std::string              &entry) const
+  {
+    scan();
+    for (const Setting &s : settings)
+      if (s.path == path && s.entry == entry)
+        return s.file + ":" + std::to_string(s.line);
+    return "";
   }
 
   void
@@ -109,13 +246,11 @@ namespace hyfrac
                        const std::string              &entry,
                        const std::string              &what) const
   {
-    std::string where = file_name.empty() ? "(defaults)" : file_name;
-    if (const unsigned int line = line_of(path, entry); line > 0)
-      where += ":" + std::to_string(line);
-    std::string full_name;
-    for (const auto &s : path)
-      full_name += s + "/";
-    throw InputError(where + ": parameter '" + full_name + entry
+    const std::string location = location_of(path, entry);
+    const std::string where    = !location.empty()   ? location
+                                 : file_name.empty() ? "(defaults)"
+                                                     : file_name;
+    throw InputError(where + ": parameter '" + joined(path, entry)
                      + "': " + what);
   }
 

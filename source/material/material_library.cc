@@ -125,8 +125,8 @@ namespace hyfrac
       auto entry_path = path;
       if (!subsection.empty())
         entry_path.push_back(subsection);
-      if (file.line_of(entry_path, entry) != 0)
-        continue; // the file's own value wins
+      if (file.sets(entry_path, entry))
+        continue; // the file's own value wins, however it was set
       if (!subsection.empty())
         prm.enter_subsection(subsection);
       prm.set(entry, value);

@@ -277,6 +277,30 @@ namespace hyfrac
     resume_mode              = prm.get("Resume computation");
     prm.leave_subsection();
 
+    // A body is what the file says: a name without its subsection, or a
+    // body without its material, would be a default steel box.
+    if (!file.sets({"Bodies"}, "Names"))
+      file.error({"Bodies"},
+                 "Names",
+                 "the file describes no body: name the bodies here and "
+                 "describe each in its subsection (the default would be a "
+                 "1 m steel box)");
+    for (const auto &name : bodies)
+    {
+      if (!file.opens({"Bodies", name}))
+        file.error({"Bodies"},
+                   "Names",
+                   "lists '" + name
+                     + "', but the file has no subsection "
+                       "Bodies/"
+                     + name + " to describe it");
+      if (!file.opens({"Bodies", name, "Material"}))
+        file.error({"Bodies"},
+                   "Names",
+                   "body '" + name + "' has no subsection Bodies/" + name
+                     + "/Material (set its Library material or its "
+                       "properties there)");
+    }
     prm.enter_subsection("Bodies");
     for (const auto &name : bodies)
     {

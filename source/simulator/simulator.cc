@@ -29,6 +29,8 @@ namespace hyfrac
   {
     ParameterHandler prm;
     read_parameters(file, prm);
+    for (const std::string &warning : file.warnings())
+      pcout << "hyfrac: warning: " << warning << std::endl;
     parse_parameters(prm);
     run_lock    = std::make_unique<RunLock>(output_directory, communicator);
     fingerprint = SceneFingerprint(prm, mesh_files());
