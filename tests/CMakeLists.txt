@@ -86,6 +86,8 @@ hyfrac_script_test(mpi_failure ARGS ${CMAKE_SOURCE_DIR} ${MPIEXEC_PROGRAM})
 hyfrac_script_test(paths ARGS ${CMAKE_SOURCE_DIR})
 # The library never overrides the file; structural mistakes named by line.
 hyfrac_script_test(parameters_honest)
+# Each body's mesh summarised, with warnings for extents and slivers.
+hyfrac_script_test(mesh_warnings ARGS ${CMAKE_SOURCE_DIR})
 
 # The stability matrix, small (contrib/stability/matrix.py --quick): every
 # run finishes with finite statistics or stops with a one-line reason.

@@ -8,6 +8,7 @@
 #include <hyfrac/base/run_program.h>
 #include <hyfrac/mesh/body.h>
 #include <hyfrac/mesh/body_mesh.h>
+#include <hyfrac/mesh/mesh_checks.h>
 #include <hyfrac/mesh/msh_orientation.h>
 #include <sstream>
 
@@ -281,10 +282,12 @@ namespace hyfrac
         }
       ++element;
     }
+    const MeshSummary summary = check_body_mesh(body, mesh);
     // Generated meshes come in a structured order already; a mesh file's
     // is the mesher's (errors above name the element as in the file).
     if (body.is_mesh_file() && body.order_for_locality)
       order_for_locality(mesh);
+    mesh.summary = summary;
     return mesh;
   }
 } // namespace hyfrac

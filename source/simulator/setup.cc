@@ -8,12 +8,30 @@
 #include <hyfrac/fracture/fracture.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/mesh/body_mesh.h>
+#include <hyfrac/mesh/mesh_checks.h>
 #include <hyfrac/particles/debris.h>
 #include <hyfrac/simulator/simulator.h>
 
 namespace hyfrac
 {
   using namespace dealii;
+
+  void
+  Simulator::print_meshes(const std::vector<BodyMesh> &meshes) const
+  {
+    for (unsigned int b = 0; b < meshes.size(); ++b)
+    {
+      const MeshSummary &m = meshes[b].summary;
+      pcout << "hyfrac: body '" << body_parameters[b].name
+            << "': " << meshes[b].cells.size() << " tetrahedra, "
+            << meshes[b].vertices.size() << " nodes, " << m.extent
+            << " m across; element altitudes " << m.typical_altitude
+            << " m typical, " << m.smallest_altitude << " m the smallest"
+            << std::endl;
+      for (const std::string &w : mesh_warnings(body_parameters[b], m))
+        pcout << "hyfrac: warning: " << w << std::endl;
+    }
+  }
 
   void
   Simulator::build_solid()
@@ -25,6 +43,7 @@ namespace hyfrac
         body,
         output_directory + "/meshes"
           + (rank == 0 ? std::string() : "." + std::to_string(rank))));
+    print_meshes(meshes);
 
     solid_model = std::make_unique<SolidModel>(communicator);
     std::vector<std::shared_ptr<MaterialModel>> materials;

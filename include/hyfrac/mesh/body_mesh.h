@@ -11,6 +11,19 @@ namespace hyfrac
 {
   struct BodyParameters;
 
+  /// What a body's mesh is like, for the set-up lines a run prints.
+  struct MeshSummary
+  {
+    double extent = 0; ///< the diagonal of its bounding box, m
+    /// Smallest altitudes of the tetrahedra, m: the smallest (it sets the
+    /// stable step), and the geometric mean over all.
+    double       smallest_altitude = 0;
+    double       typical_altitude  = 0;
+    unsigned int worst_element     = 0; ///< as numbered in the mesh's source
+    /// Vertices at the place of another that make no face with it.
+    unsigned int lone_duplicates = 0;
+  };
+
   /**
    * The tetrahedral mesh of one body in its placed initial configuration:
    * vertices, cells (four vertex indices in deal.II's order, positive
@@ -23,13 +36,16 @@ namespace hyfrac
     std::vector<std::uint64_t>               vertex_boundary_ids;
     /// Vertices on any boundary face, whatever its id.
     std::vector<bool> vertex_on_boundary;
+    /// Its extent and element sizes (check_body_mesh()).
+    MeshSummary summary;
   };
 
   /**
    * Builds the mesh of @p body: generated (box, cylinder, sphere) or read
    * from a gmsh .msh file, or meshed from a .geo file by gmsh into
    * @p scratch_directory. Applies scale, rotation and translation, and
-   * rejects inverted or degenerate tetrahedra naming body and element.
+   * rejects inverted or degenerate tetrahedra naming body and element, and
+   * the meshes check_body_mesh() refuses.
    */
   BodyMesh
   make_body_mesh(const BodyParameters &body,

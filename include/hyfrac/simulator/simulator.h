@@ -203,6 +203,10 @@ namespace hyfrac
     /// (move_earlier_run_aside()).
     std::string
     choose_start();
+    /// One line per body: its size, extent and element altitudes, and the
+    /// warnings they call for.
+    void
+    print_meshes(const std::vector<BodyMesh> &meshes) const;
     /// The files the bodies are meshed from (their contents are part of
     /// the fingerprint).
     std::vector<std::string>
