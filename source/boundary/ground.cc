@@ -5,6 +5,7 @@
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/boundary/ground.h>
 #include <hyfrac/solid/solid_model.h>
+#include <sstream>
 
 namespace hyfrac
 {
@@ -38,6 +39,13 @@ namespace hyfrac
       "square of the contact spring's frequency times the first time step. "
       "Larger is stiffer (less penetration); 1 is the most the step allows "
       "together with the elements.");
+    prm.declare_entry(
+      "Allow initial penetration",
+      "false",
+      Patterns::Bool(),
+      "Whether a body may start inside a plane by more than a thousandth of "
+      "its smallest element altitude (then the springs push it out in the "
+      "first steps; otherwise the run refuses to start).");
     for (const auto &name : names)
     {
       prm.enter_subsection(name);
@@ -84,6 +92,7 @@ namespace hyfrac
     penalty_factor = prm.get_double("Penalty factor");
     if (!(penalty_factor > 0))
       file.error({"Ground"}, "Penalty factor", "must be positive");
+    allow_initial_penetration = prm.get_bool("Allow initial penetration");
     planes.clear();
     for (const auto &name : names)
     {
@@ -259,6 +268,45 @@ namespace hyfrac
       }
     }
     return r;
+  }
+
+  void
+  Ground::check_start(const SolidModel  &solid,
+                      const double       tolerance,
+                      const std::string &file_name) const
+  {
+    double       deepest          = 0;
+    unsigned int plane_of_deepest = 0;
+    for (const unsigned int n : solid.surface_nodes)
+      for (unsigned int p = 0; p < planes.size(); ++p)
+      {
+        double gap = 0;
+        for (unsigned int d = 0; d < 3; ++d)
+          gap
+            += planes[p].normal[d]
+               * (solid.position.local_element(3 * n + d) - planes[p].point[d]);
+        if (-gap > deepest)
+        {
+          deepest          = -gap;
+          plane_of_deepest = p;
+        }
+      }
+    // The deepest over the ranks, with its plane.
+    const double overall = Utilities::MPI::max(deepest, solid.communicator);
+    const unsigned int plane
+      = Utilities::MPI::min(deepest == overall ? plane_of_deepest
+                                               : numbers::invalid_unsigned_int,
+                            solid.communicator);
+    if (overall <= tolerance || allow_initial_penetration)
+      return;
+    std::ostringstream message;
+    message << file_name << ": a body starts " << overall
+            << " m inside the ground plane '" << planes[plane].name
+            << "' (more than " << tolerance
+            << " m, a thousandth of its smallest element altitude): place it "
+               "on or above the plane, or set Ground/Allow initial "
+               "penetration = true";
+    throw InputError(message.str());
   }
 
   Ground::Report

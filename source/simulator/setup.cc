@@ -44,6 +44,10 @@ namespace hyfrac
         output_directory + "/meshes"
           + (rank == 0 ? std::string() : "." + std::to_string(rank))));
     print_meshes(meshes);
+    smallest_altitude = std::numeric_limits<double>::max();
+    for (const BodyMesh &m : meshes)
+      smallest_altitude
+        = std::min(smallest_altitude, m.summary.smallest_altitude);
 
     solid_model = std::make_unique<SolidModel>(communicator);
     std::vector<std::shared_ptr<MaterialModel>> materials;

@@ -41,6 +41,8 @@ namespace hyfrac
     open_output();
     frames = std::make_unique<FrameOutput>(output_directory, communicator);
     open_snapshots(resume_from.empty());
+    if (resume_from.empty())
+      ground.check_start(*solid_model, 1e-3 * smallest_altitude, file.name());
     record_initial_state();
     if (!resume_from.empty())
       resume(resume_from);

@@ -132,6 +132,14 @@ namespace hyfrac
     Points
     node_points(const SolidModel &solid) const;
 
+    /// At the start of a run: throws InputError (naming @p file_name and
+    /// the plane) if a surface node of @p solid lies deeper than
+    /// @p tolerance behind a plane, unless the scene allows it; collective.
+    void
+    check_start(const SolidModel  &solid,
+                const double       tolerance,
+                const std::string &file_name) const;
+
     /// The state a restart needs: written into a checkpoint, read back.
     void
     save(CheckpointWriter &out) const;
@@ -149,8 +157,9 @@ namespace hyfrac
       double               damping = 0; ///< c / m, 1/s
     };
     std::vector<Plane> planes;
-    double             penalty_factor = 0.1;
-    double             first_step     = 0;
+    double             penalty_factor            = 0.1;
+    double             first_step                = 0;
+    bool               allow_initial_penetration = false;
 
     /// Per owned node, J (nodes move on and off the surface as elements
     /// fail).

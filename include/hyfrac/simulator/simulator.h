@@ -319,14 +319,16 @@ namespace hyfrac
     double               first_step             = 0;
     double               total_mass             = 0;
     double               fastest_initial_speed  = 0;
-    std::string          output_directory;
-    double               frame_interval;
-    bool                 write_frames;
-    std::string          snapshot_mode;
-    unsigned int         n_snapshots = 0;
-    double               progress_interval;
-    bool                 test_summary;
-    SummaryRanges        summary_ranges;
+    /// Of all bodies' elements at the start, m.
+    double        smallest_altitude = 0;
+    std::string   output_directory;
+    double        frame_interval;
+    bool          write_frames;
+    std::string   snapshot_mode;
+    unsigned int  n_snapshots = 0;
+    double        progress_interval;
+    bool          test_summary;
+    SummaryRanges summary_ranges;
 
     std::vector<BodyParameters> body_parameters;
     /// Held from before anything is written into the output directory.
