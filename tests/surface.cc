@@ -33,6 +33,7 @@
 #include <hyfrac/output/snapshot.h>
 #include <hyfrac/surface/fragment_mesh.h>
 #include <hyfrac/surface/reconstruction.h>
+#include <limits>
 #include <random>
 
 using namespace hyfrac;
@@ -476,6 +477,17 @@ namespace
       std::cout << m << std::endl;
       check_true("inconsistent snapshot: names the file and the dataset",
                  m.find("short.h5: dataset /cells/nodes should have") == 0);
+    }
+    {
+      Snapshot broken         = s;
+      broken.node_position[7] = std::numeric_limits<double>::quiet_NaN();
+      broken.write("nan.h5");
+      const std::string m = message("nan.h5");
+      std::cout << m << std::endl;
+      check_true("a value not finite: names the file, dataset and row",
+                 m
+                   == "nan.h5: dataset /nodes/position holds a value that is "
+                      "not finite (row 2)");
     }
     {
       std::ofstream("not_hdf5.h5") << "hello";

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <hdf5.h>
@@ -6,6 +7,7 @@
 #include <hyfrac/base/numbered_files.h>
 #include <hyfrac/output/snapshot.h>
 #include <mutex>
+#include <type_traits>
 
 namespace hyfrac
 {
@@ -213,6 +215,13 @@ namespace hyfrac
                        data.data())
                  < 0)
           fail("cannot read dataset " + path);
+        // A snapshot of a run holds finite values only (a run stops at the
+        // first one that is not): anything else is a damaged file.
+        if constexpr (std::is_floating_point_v<T>)
+          for (std::size_t i = 0; i < data.size(); ++i)
+            if (!std::isfinite(data[i]))
+              fail("dataset " + path + " holds a value that is not finite (row "
+                   + std::to_string(i / columns) + ")");
         return data;
       }
 
