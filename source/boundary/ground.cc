@@ -173,9 +173,7 @@ namespace hyfrac
           for (const Plane &plane : planes)
           {
             const Tensor<1, 3> &normal = plane.normal;
-            double              gap    = 0;
-            for (unsigned int d = 0; d < 3; ++d)
-              gap += normal[d] * (x[d] - plane.point[d]);
+            const double        gap    = plane.gap(x);
             if (gap >= 0)
               continue;
 
@@ -234,9 +232,7 @@ namespace hyfrac
     double       released = 0;
     for (const Plane &plane : planes)
     {
-      double gap = 0;
-      for (unsigned int d = 0; d < 3; ++d)
-        gap += plane.normal[d] * (x[d] - plane.point[d]);
+      const double gap = plane.gap(x);
       if (gap >= 0)
         continue;
       released += 0.5 * scale * mass * gap * gap;
@@ -258,9 +254,7 @@ namespace hyfrac
       const unsigned int n = points.index ? points.index[i] : i;
       for (const Plane &plane : planes)
       {
-        double gap = 0;
-        for (unsigned int d = 0; d < 3; ++d)
-          gap += plane.normal[d] * (points.x[3 * n + d] - plane.point[d]);
+        const double gap = plane.gap(points.x + 3 * n);
         if (gap < 0)
           r.spring_energy
             += 0.5 * scale * points.mass[points.mass_stride * n] * gap * gap;
@@ -275,16 +269,15 @@ namespace hyfrac
                       const double       tolerance,
                       const std::string &file_name) const
   {
-    double       deepest          = 0;
-    unsigned int plane_of_deepest = 0;
+    if (planes.empty() || allow_initial_penetration)
+      return; // the same on every rank
+    double              deepest          = 0;
+    unsigned int        plane_of_deepest = 0;
+    const double *const x                = solid.position.begin();
     for (const unsigned int n : solid.surface_nodes)
       for (unsigned int p = 0; p < planes.size(); ++p)
       {
-        double gap = 0;
-        for (unsigned int d = 0; d < 3; ++d)
-          gap
-            += planes[p].normal[d]
-               * (solid.position.local_element(3 * n + d) - planes[p].point[d]);
+        const double gap = planes[p].gap(x + 3 * n);
         if (-gap > deepest)
         {
           deepest          = -gap;
@@ -297,7 +290,7 @@ namespace hyfrac
       = Utilities::MPI::min(deepest == overall ? plane_of_deepest
                                                : numbers::invalid_unsigned_int,
                             solid.communicator);
-    if (overall <= tolerance || allow_initial_penetration)
+    if (overall <= tolerance)
       return;
     std::ostringstream message;
     message << file_name << ": a body starts " << overall

@@ -155,6 +155,17 @@ namespace hyfrac
       double               friction;
       double               restitution;
       double               damping = 0; ///< c / m, 1/s
+
+      /// The signed distance of the point @p x from the plane, m (< 0:
+      /// behind it), in one order of operations wherever it is used.
+      double
+      gap(const double *x) const
+      {
+        double g = 0;
+        for (unsigned int d = 0; d < 3; ++d)
+          g += normal[d] * (x[d] - point[d]);
+        return g;
+      }
     };
     std::vector<Plane> planes;
     double             penalty_factor            = 0.1;
