@@ -88,6 +88,14 @@ namespace hyfrac
       "Margin of the contact candidate lists, as a fraction of the mean "
       "segment size (dimensionless): the lists are rebuilt when a surface "
       "point has moved half of it. 0: rebuilt every step.");
+    prm.declare_entry(
+      "Allow initial penetration",
+      "false",
+      Patterns::Bool(),
+      "Whether a body may start with a boundary node inside another body "
+      "deeper than a thousandth of the smallest element altitude (the "
+      "contact then ignores that depth, and the bodies stay overlapped; "
+      "otherwise the run refuses to start, naming the bodies).");
     prm.leave_subsection();
 
     prm.enter_subsection("Debris");
@@ -117,12 +125,13 @@ namespace hyfrac
     penalty_factor = prm.get_double("Penalty factor");
     if (!(penalty_factor > 0))
       file.error({"Contact"}, "Penalty factor", "must be positive");
-    const std::string self = prm.get("Self contact");
-    self_contact           = self == "auto"     ? SelfContact::automatic
-                             : self == "always" ? SelfContact::always
-                                                : SelfContact::never;
-    skin_factor            = prm.get_double("Search skin");
-    one_pass               = prm.get("Passes") == "one";
+    const std::string self    = prm.get("Self contact");
+    self_contact              = self == "auto"     ? SelfContact::automatic
+                                : self == "always" ? SelfContact::always
+                                                   : SelfContact::never;
+    skin_factor               = prm.get_double("Search skin");
+    one_pass                  = prm.get("Passes") == "one";
+    allow_initial_penetration = prm.get_bool("Allow initial penetration");
     prm.leave_subsection();
 
     prm.enter_subsection("Debris");

@@ -4,13 +4,16 @@
 
 #include <deal.II/base/function_parser.h>
 #include <deal.II/lac/vector.h>
+#include <hyfrac/base/input_error.h>
 #include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/fracture/fracture.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/mesh/body_mesh.h>
+#include <hyfrac/mesh/body_overlap.h>
 #include <hyfrac/mesh/mesh_checks.h>
 #include <hyfrac/particles/debris.h>
 #include <hyfrac/simulator/simulator.h>
+#include <sstream>
 
 namespace hyfrac
 {
@@ -34,7 +37,31 @@ namespace hyfrac
   }
 
   void
-  Simulator::build_solid()
+  Simulator::check_bodies_apart(const std::vector<BodyMesh> &meshes) const
+  {
+    if (meshes.size() < 2)
+      return;
+    const double      tolerance = 1e-3 * smallest_altitude;
+    const BodyOverlap overlap   = deepest_body_overlap(meshes, tolerance);
+    if (overlap.depth <= tolerance)
+      return;
+    std::ostringstream what;
+    what << "body '" << body_parameters[overlap.inner].name << "' starts "
+         << overlap.depth << " m inside body '"
+         << body_parameters[overlap.outer].name << "' (its node at "
+         << overlap.node << "; more than " << tolerance
+         << " m, a thousandth of the smallest element altitude)";
+    if (surface_contact.allows_initial_penetration())
+      pcout << "hyfrac: warning: " << what.str()
+            << ": allowed (Contact/Allow initial penetration)" << std::endl;
+    else
+      throw InputError(file.name() + ": " + what.str()
+                       + ": move them apart, or set Contact/Allow initial "
+                         "penetration = true");
+  }
+
+  void
+  Simulator::build_solid(const bool fresh_start)
   {
     const unsigned int    rank = Utilities::MPI::this_mpi_process(communicator);
     std::vector<BodyMesh> meshes;
@@ -48,6 +75,8 @@ namespace hyfrac
     for (const BodyMesh &m : meshes)
       smallest_altitude
         = std::min(smallest_altitude, m.summary.smallest_altitude);
+    if (fresh_start)
+      check_bodies_apart(meshes);
 
     solid_model = std::make_unique<SolidModel>(communicator);
     std::vector<std::shared_ptr<MaterialModel>> materials;

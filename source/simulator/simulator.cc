@@ -36,7 +36,7 @@ namespace hyfrac
     fingerprint = SceneFingerprint(prm, mesh_files());
     const std::string resume_from = choose_start();
     write_parameter_files(prm);
-    build_solid();
+    build_solid(resume_from.empty());
     set_up_fracture_and_contact(prm);
     open_output();
     frames = std::make_unique<FrameOutput>(output_directory, communicator);

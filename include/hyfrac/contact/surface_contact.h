@@ -74,6 +74,14 @@ namespace hyfrac
     bool
     bodies_can_touch(const unsigned int n_bodies) const;
 
+    /// Whether bodies may start inside each other (Contact/Allow initial
+    /// penetration).
+    bool
+    allows_initial_penetration() const
+    {
+      return allow_initial_penetration;
+    }
+
     /// Sets the elements' stable steps; @p n_bodies as in the scene.
     void
     initialize(const SolidModel &solid, const unsigned int n_bodies);
@@ -166,10 +174,11 @@ namespace hyfrac
     self_contact_on(const BoundarySurface &surface) const;
 
     ContactLaw   body_law, debris_law;
-    double       penalty_factor = 0.1;
-    double       skin_factor    = 0.25;
-    SelfContact  self_contact   = SelfContact::automatic;
-    unsigned int n_bodies       = 1;
+    double       penalty_factor            = 0.1;
+    double       skin_factor               = 0.25;
+    SelfContact  self_contact              = SelfContact::automatic;
+    bool         allow_initial_penetration = false;
+    unsigned int n_bodies                  = 1;
     /// One pass (Contact/Passes): between two bodies only the first one's
     /// nodes are slaves; slave_side[P * n_bodies + Q] says whether body P's
     /// nodes are slaves of body Q's segments (both ways with two passes).

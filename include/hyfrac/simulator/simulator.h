@@ -184,9 +184,10 @@ namespace hyfrac
     void
     write_parameter_files(const dealii::ParameterHandler &prm) const;
     /// The bodies' meshes into the solid, with their initial conditions and
-    /// velocity constraints.
+    /// velocity constraints; on a @p fresh_start (not a resume) first
+    /// refuses bodies that start inside each other (check_bodies_apart()).
     void
-    build_solid();
+    build_solid(const bool fresh_start);
     /// Fracture, debris, the boundary surface and its contact, each only
     /// in a scene where it can act; their parameters are read in every
     /// scene.
@@ -207,6 +208,11 @@ namespace hyfrac
     /// warnings they call for.
     void
     print_meshes(const std::vector<BodyMesh> &meshes) const;
+    /// Throws InputError if a boundary node of a body starts inside another
+    /// body by more than a thousandth of the smallest element altitude;
+    /// with Contact/Allow initial penetration, warns.
+    void
+    check_bodies_apart(const std::vector<BodyMesh> &meshes) const;
     /// The files the bodies are meshed from (their contents are part of
     /// the fingerprint).
     std::vector<std::string>
