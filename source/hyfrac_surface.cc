@@ -14,6 +14,7 @@
 #include <iomanip>
 #include <iostream>
 #include <malloc.h>
+#include <new>
 
 int
 main(int argc, char **argv)
@@ -49,8 +50,10 @@ main(int argc, char **argv)
 
     hyfrac::Reconstruction reconstruction(directory, parameters);
     const auto             summaries = reconstruction.run();
-    double                 split = 0, total = 0;
-    std::size_t            triangles = 0;
+    for (const std::string &warning : reconstruction.warnings())
+      std::cout << "hyfrac-surface: warning: " << warning << std::endl;
+    double      split = 0, total = 0;
+    std::size_t triangles = 0;
     for (const auto &s : summaries)
     {
       split += s.seconds_split + s.seconds_process;
@@ -78,6 +81,14 @@ main(int argc, char **argv)
   {
     std::cerr << "hyfrac-surface: error: " << e.what() << std::endl;
     return 1;
+  }
+  catch (const std::bad_alloc &)
+  {
+    std::cerr << "hyfrac-surface: failed: " << args[0]
+              << ": ran out of memory (std::bad_alloc); fewer frames at a "
+                 "time (Surface reconstruction/Number of threads) need less"
+              << std::endl;
+    return 3;
   }
   catch (const std::exception &e)
   {

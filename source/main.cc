@@ -12,6 +12,7 @@
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/simulator/simulator.h>
 #include <iostream>
+#include <new>
 #include <sstream>
 #include <unistd.h>
 
@@ -131,6 +132,14 @@ main(int argc, char **argv)
                             2,
                             agreement,
                             true);
+  }
+  catch (const std::bad_alloc &)
+  {
+    status = end_with_error("hyfrac: error: " + std::string(args[0])
+                              + ": ran out of memory (std::bad_alloc): the "
+                                "scene needs more than this machine has",
+                            3,
+                            agreement);
   }
   catch (const dealii::ExceptionBase &e)
   {

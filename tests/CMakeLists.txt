@@ -88,6 +88,9 @@ hyfrac_script_test(paths ARGS ${CMAKE_SOURCE_DIR})
 hyfrac_script_test(parameters_honest)
 # Each body's mesh summarised, with warnings for extents and slivers.
 hyfrac_script_test(mesh_warnings ARGS ${CMAKE_SOURCE_DIR})
+# hyfrac-surface with snapshots missing: the range named, gaps warned.
+hyfrac_script_test(surface_frames
+  ARGS $<TARGET_FILE:hyfrac-surface-bin> ${CMAKE_SOURCE_DIR})
 # Bodies that start inside each other: refused, or warned when allowed.
 hyfrac_script_test(initial_overlap ARGS ${MPIEXEC_PROGRAM})
 

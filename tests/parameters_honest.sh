@@ -6,6 +6,8 @@
 # an empty file, a directory, an include cycle, an 'end' too many, a
 # subsection never closed, a body name without its subsection, a body
 # without a material; an entry set twice is a warning naming both lines.
+# A byte-order mark is read past (refused in an included file), and broken
+# JSON and XML are named by file and line.
 # usage: parameters_honest.sh HYFRAC
 set -u
 hyfrac="$1"
@@ -75,4 +77,17 @@ scene "set Density = 1234" | sed 's/set Names = cube/set Names = cube, ball/' > 
 refused no_ball.prm "no_ball.prm:8: parameter 'Bodies/Names': lists 'ball', but the file has no subsection Bodies/ball"
 scene "" | sed '/subsection Material/,/^    end/d' > no_material.prm
 refused no_material.prm "no_material.prm:8: parameter 'Bodies/Names': body 'cube' has no subsection Bodies/cube/Material"
+# A UTF-8 byte-order mark (as some editors write) is read past; in an
+# included file, which deal.II reads itself, it is refused by name.
+{ printf '\xef\xbb\xbf'; scene "set Density = 1234"; } > bom.prm
+[ "$(density_used bom.prm)" = 1234 ] || fail "bom.prm: not read"
+echo "bom.prm: read past the byte-order mark"
+printf '\xef\xbb\xbfset Density = 1234\n' > bom_density.prm
+scene "include bom_density.prm" > bom_include.prm
+refused bom_include.prm "hyfrac: error: bom_density.prm:1: starts with a UTF-8 byte-order mark, which an included file cannot have: save it without"
+# JSON and XML: Boost's reader's line, as file:line.
+printf '{"Bodies": {"Names": "b",\n' > broken.json
+refused broken.json "hyfrac: error: broken.json:2: The provided JSON file is not valid."
+printf '<?xml version="1.0"?><ParameterHandler><Bodies>' > broken.xml
+refused broken.xml "hyfrac: error: broken.xml:1: unexpected end of data"
 echo OK

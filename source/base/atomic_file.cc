@@ -31,8 +31,8 @@ namespace hyfrac
     {
       const std::string why = cause();
       std::remove(temporary.c_str());
-      throw RunError("cannot rename '" + temporary + "' to '" + file_name
-                     + "'" + why);
+      throw RunError("cannot rename '" + temporary + "' to '" + file_name + "'"
+                     + why);
     }
   }
 } // namespace hyfrac

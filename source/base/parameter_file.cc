@@ -12,6 +12,12 @@ namespace hyfrac
 {
   using namespace dealii;
 
+  namespace
+  {
+    /// What some editors put at the start of a UTF-8 file.
+    const std::string byte_order_mark = "\xEF\xBB\xBF";
+  } // namespace
+
   std::string
   one_line(const std::string &text)
   {
@@ -62,11 +68,33 @@ namespace hyfrac
       std::smatch match;
       if (std::regex_match(message, match, located))
         return file_name + ":" + match[1].str() + ": " + match[2].str();
+      // Boost's JSON and XML readers say "<unspecified file>(7): ...".
+      static const std::regex unnamed(
+        R"(^(.*)<unspecified file>\(([0-9]+)\): (.*)$)");
+      if (std::regex_match(message, match, unnamed))
+        return file_name + ":" + match[2].str() + ": " + match[1].str()
+               + match[3].str();
       return file_name + ": " + message;
     };
     try
     {
-      prm.parse_input(file_name, "", skip_undefined);
+      const std::string extension
+        = std::filesystem::path(file_name).extension();
+      if (extension == ".json" || extension == ".xml")
+        prm.parse_input(file_name, "", skip_undefined);
+      else
+      {
+        // Read here to drop a UTF-8 byte-order mark, which deal.II would
+        // take as part of the first keyword.
+        std::ifstream     in(file_name);
+        std::stringstream text;
+        text << in.rdbuf();
+        std::string content = text.str();
+        if (content.compare(0, byte_order_mark.size(), byte_order_mark) == 0)
+          content.erase(0, byte_order_mark.size());
+        std::istringstream input(content);
+        prm.parse_input(input, file_name, "", skip_undefined);
+      }
     }
     catch (const ExceptionBase &e)
     {
@@ -82,6 +110,26 @@ namespace hyfrac
 
   namespace
   {
+    /// Throws if @p line holds a byte that is no text (a control character
+    /// other than a tab or a carriage return): the file is not a parameter
+    /// file, and its bytes are not echoed.
+    void
+    check_text(const std::string &line, const std::string &where)
+    {
+      for (std::size_t i = 0; i < line.size(); ++i)
+      {
+        const auto c = static_cast<unsigned char>(line[i]);
+        if ((c < 0x20 && c != '\t' && c != '\r') || c == 0x7f)
+        {
+          std::ostringstream message;
+          message << where << ": holds a byte that is not text (0x" << std::hex
+                  << static_cast<unsigned int>(c) << std::dec << " in column "
+                  << i + 1 << "): is this a parameter file?";
+          throw InputError(message.str());
+        }
+      }
+    }
+
     /// The keyword a line starts with, as deal.II reads it: all lower or
     /// all upper case, followed by white space (or nothing, for "end").
     bool
@@ -154,6 +202,16 @@ namespace hyfrac
     while (std::getline(in, line))
     {
       const unsigned int first = ++number;
+      if (first == 1
+          && line.compare(0, byte_order_mark.size(), byte_order_mark) == 0)
+      {
+        // deal.II reads an included file itself, mark and all.
+        if (name != file_name)
+          throw InputError(name
+                           + ":1: starts with a UTF-8 byte-order mark, which "
+                             "an included file cannot have: save it without");
+        line.erase(0, byte_order_mark.size());
+      }
       // A trailing backslash joins the next line (its indentation dropped).
       while (!line.empty() && line.back() == '\\')
       {
@@ -164,6 +222,7 @@ namespace hyfrac
         line.pop_back();
         line += Utilities::trim(next);
       }
+      check_text(line, name + ":" + std::to_string(first));
       line                    = Utilities::trim(line.substr(0, line.find('#')));
       const std::string where = name + ":" + std::to_string(first);
       if (starts_with_keyword(line, "subsection"))

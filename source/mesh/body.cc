@@ -1,9 +1,11 @@
 #include <cmath>
 #include <deal.II/base/utilities.h>
 #include <filesystem>
+#include <hyfrac/base/function_expression.h>
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/mesh/body.h>
+#include <hyfrac/mesh/mesh_checks.h>
 
 namespace hyfrac
 {
@@ -169,6 +171,30 @@ namespace hyfrac
   } // namespace
 
   void
+  BodyParameters::check_generated_size(
+    const ParameterFile            &file,
+    const std::vector<std::string> &path) const
+  {
+    // Tetrahedra per hexahedron, and the hexahedra deal.II starts from.
+    double      tetrahedra = 0;
+    std::string entry;
+    if (mesh == "box")
+    {
+      tetrahedra
+        = 5. * box_subdivisions[0] * box_subdivisions[1] * box_subdivisions[2];
+      entry = "Box subdivisions";
+    }
+    else if (mesh == "cylinder" || mesh == "sphere")
+    {
+      tetrahedra
+        = 24. * (mesh == "cylinder" ? 10 : 7) * std::pow(8., refinements);
+      entry = "Refinements";
+    }
+    if (const std::string why = memory_shortfall(tetrahedra); !why.empty())
+      file.error(path, entry, why);
+  }
+
+  void
   BodyParameters::parse_parameters(ParameterHandler               &prm,
                                    const ParameterFile            &file,
                                    const std::vector<std::string> &path)
@@ -209,6 +235,7 @@ namespace hyfrac
         file.error(path, "Radius", "radius and length must be positive");
     if (!(mesh_scale > 0))
       file.error(path, "Mesh scale", "must be positive");
+    check_generated_size(file, path);
 
     translation   = ParameterFile::get_vector(prm, "Translation");
     rotation_axis = ParameterFile::get_vector(prm, "Rotation axis");
@@ -290,6 +317,12 @@ namespace hyfrac
         file.error(bc_path,
                    "Prescribed velocity",
                    "needs three expressions separated by ';'");
+      if (const std::string error = function_expression_error(
+            "x,y,z,t", prescribed_velocity_function, true);
+          !error.empty())
+        file.error(bc_path,
+                   "Prescribed velocity",
+                   "cannot be evaluated (of x, y, z, t): " + error);
     }
     prm.leave_subsection();
     if (!initial_velocity_function.empty()
@@ -298,6 +331,13 @@ namespace hyfrac
       file.error(path,
                  "Initial velocity function",
                  "needs three expressions separated by ';'");
+    if (!initial_velocity_function.empty())
+      if (const std::string error = function_expression_error(
+            "x,y,z", initial_velocity_function, false);
+          !error.empty())
+        file.error(path,
+                   "Initial velocity function",
+                   "cannot be evaluated (of x, y, z): " + error);
 
     prm.enter_subsection("Material");
     {

@@ -9,7 +9,7 @@
 #include <hyfrac/mesh/body.h>
 #include <hyfrac/mesh/body_mesh.h>
 #include <hyfrac/mesh/mesh_checks.h>
-#include <hyfrac/mesh/msh_orientation.h>
+#include <hyfrac/mesh/msh_file.h>
 #include <sstream>
 
 namespace hyfrac
@@ -130,7 +130,7 @@ namespace hyfrac
           = std::filesystem::path(body.mesh).extension() == ".geo"
               ? mesh_geo_file(body, scratch)
               : body.mesh;
-        check_msh_orientation(msh, body.name);
+        check_msh_file(msh, body.name);
         read_gmsh_file(msh, tria);
       }
     }

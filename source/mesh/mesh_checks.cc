@@ -5,6 +5,7 @@
 #include <hyfrac/mesh/mesh_checks.h>
 #include <numeric>
 #include <sstream>
+#include <unistd.h>
 
 namespace hyfrac
 {
@@ -208,5 +209,19 @@ namespace hyfrac
       warnings.push_back(line.str());
     }
     return warnings;
+  }
+
+  std::string
+  memory_shortfall(const double n_tetrahedra)
+  {
+    const double memory
+      = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+    const double needed = n_tetrahedra * bytes_per_tetrahedron;
+    if (!(memory > 0) || needed <= memory)
+      return "";
+    std::ostringstream message;
+    message << n_tetrahedra << " tetrahedra need about " << needed / 1e9
+            << " GB, more than this machine's " << memory / 1e9 << " GB";
+    return message.str();
   }
 } // namespace hyfrac

@@ -37,7 +37,12 @@ namespace hyfrac
         file.error(path, entry, "the scene needs at least one body");
       std::set<std::string> seen;
       for (const auto &n : names)
-        if (!seen.insert(n).second)
+        if (n.empty())
+          file.error(path,
+                     entry,
+                     "has an empty name (two commas in a row, or a comma at "
+                     "an end)");
+        else if (!seen.insert(n).second)
           file.error(path, entry, "the name '" + n + "' appears twice");
     }
     void

@@ -262,6 +262,35 @@ namespace hyfrac
   {
   }
 
+  void
+  Reconstruction::note_gaps(
+    const std::vector<std::pair<unsigned long, std::string>> &files,
+    const unsigned int                                        from,
+    const unsigned int                                        to)
+  {
+    // files is in increasing frame order.
+    unsigned long expected = from;
+    for (const auto &file : files)
+    {
+      const auto frame = file.first;
+      if (frame < from)
+        continue;
+      const auto end = std::min<unsigned long>(frame, to + 1ul);
+      if (end > expected)
+        notes.push_back(
+          "snapshot" + std::string(end - expected > 1 ? "s " : " ")
+          + std::to_string(expected)
+          + (end - expected > 1 ? " to " + std::to_string(end - 1) : "")
+          + " missing from " + directory + "/snapshots: skipped"
+          + (parameters.split_mode == SplitPoints::Mode::damage
+               ? " (the split points come from the frames there are)"
+               : ""));
+      if (frame > to)
+        return;
+      expected = frame + 1;
+    }
+  }
+
   std::vector<Reconstruction::FrameSummary>
   Reconstruction::run()
   {
@@ -288,6 +317,11 @@ namespace hyfrac
         throw InputError(f + ": its mesh is not the one of " + files[0].second
                          + " (snapshots of different runs?)");
     };
+    note_gaps(files,
+              parameters.split_mode == SplitPoints::Mode::damage
+                ? files[0].first
+                : parameters.first_frame,
+              last);
     std::vector<std::string> wanted;
     for (const auto &[frame, f] : files)
     {
@@ -304,6 +338,13 @@ namespace hyfrac
       if (frame >= parameters.first_frame)
         wanted.push_back(f);
     }
+
+    if (wanted.empty())
+      throw InputError("Surface reconstruction: frames "
+                       + std::to_string(parameters.first_frame) + " to "
+                       + std::to_string(last) + " asked for, but "
+                       + snapshot_directory
+                       + " holds no snapshot in that range");
 
     const std::string out_directory = directory + "/surfaces";
     std::filesystem::create_directories(out_directory);

@@ -71,6 +71,13 @@ namespace hyfrac
     std::array<std::uint64_t, 3> fixed_boundary_ids = {{0, 0, 0}};
 
     std::shared_ptr<MaterialModel> material;
+
+  private:
+    /// Refuses a generated mesh (box, cylinder, sphere) too large for this
+    /// machine's memory, naming the entry that sets its size.
+    void
+    check_generated_size(const ParameterFile            &file,
+                         const std::vector<std::string> &path) const;
   };
 } // namespace hyfrac
 

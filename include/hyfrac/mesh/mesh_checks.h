@@ -24,6 +24,17 @@ namespace hyfrac
   /// sets the step for all).
   std::vector<std::string>
   mesh_warnings(const BodyParameters &body, const MeshSummary &summary);
+
+  /// Memory a run takes per tetrahedron, bytes: measured on an elastic box
+  /// of 320,000 tetrahedra at set-up (2.3 kB), rounded down, so that only a
+  /// mesh that cannot fit is refused.
+  constexpr double bytes_per_tetrahedron = 2000;
+
+  /// Why @p n_tetrahedra cannot fit into this machine's memory
+  /// (bytes_per_tetrahedron each): "N tetrahedra need about X GB, more
+  /// than this machine's Y GB"; empty if they can.
+  std::string
+  memory_shortfall(const double n_tetrahedra);
 } // namespace hyfrac
 
 #endif

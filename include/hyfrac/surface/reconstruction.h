@@ -48,14 +48,31 @@ namespace hyfrac
                    const SurfaceParameters &parameters);
 
     /// Reconstructs the frames asked for; returns their summaries in frame
-    /// order. Throws InputError for a missing or broken snapshot (naming
-    /// the file) or a frame range that does not exist.
+    /// order. Throws InputError for a broken snapshot (naming the file), a
+    /// frame range that does not exist or holds no snapshot. Snapshots
+    /// missing within the range (or before it, where the split points
+    /// need every frame) are skipped, each gap named in warnings().
     std::vector<FrameSummary>
     run();
 
+    /// What run() found worth saying but not an error, one line each.
+    const std::vector<std::string> &
+    warnings() const
+    {
+      return notes;
+    }
+
   private:
-    std::string       directory;
-    SurfaceParameters parameters;
+    /// The gaps in the snapshots' numbers from @p from to @p to, as
+    /// warnings.
+    void
+    note_gaps(const std::vector<std::pair<unsigned long, std::string>> &files,
+              const unsigned int                                        from,
+              const unsigned int                                        to);
+
+    std::string              directory;
+    SurfaceParameters        parameters;
+    std::vector<std::string> notes;
   };
 } // namespace hyfrac
 

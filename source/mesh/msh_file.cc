@@ -1,7 +1,9 @@
 #include <array>
+#include <filesystem>
 #include <fstream>
 #include <hyfrac/base/input_error.h>
-#include <hyfrac/mesh/msh_orientation.h>
+#include <hyfrac/mesh/mesh_checks.h>
+#include <hyfrac/mesh/msh_file.h>
 #include <sstream>
 #include <unordered_map>
 #include <vector>
@@ -18,6 +20,51 @@ namespace hyfrac
       std::array<long, 4> nodes;
     };
 
+    /// What the checks name: "body 'b' (file.msh)".
+    std::string
+    name_of(const std::string &body_name, const std::string &file_name)
+    {
+      return "body '" + body_name + "' (" + file_name + ")";
+    }
+
+    /// Throws if a section announces more @p what than a file of
+    /// @p file_size bytes can hold (each takes more than a byte).
+    void
+    check_count(const long         count,
+                const char        *what,
+                const std::size_t  file_size,
+                const std::string &name)
+    {
+      if (count < 0 || static_cast<std::size_t>(count) > file_size)
+        throw InputError(name + ": announces " + std::to_string(count) + " "
+                         + what + ", more than a file of "
+                         + std::to_string(file_size)
+                         + " bytes can hold (is it corrupt?)");
+    }
+
+    /// Throws, naming the first offending byte's offset but not the byte,
+    /// if the file holds a control character other than a tab or a line
+    /// end.
+    void
+    check_text(const std::string &file_name, const std::string &name)
+    {
+      std::ifstream in(file_name, std::ios::binary);
+      char          buffer[1 << 16];
+      std::size_t   offset = 0;
+      while (in.read(buffer, sizeof buffer) || in.gcount() > 0)
+      {
+        for (std::streamsize i = 0; i < in.gcount(); ++i)
+        {
+          const auto c = static_cast<unsigned char>(buffer[i]);
+          if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f)
+            throw InputError(
+              name + ": holds a byte that is not text (at offset "
+              + std::to_string(offset + i) + "): not an ASCII .msh file");
+        }
+        offset += in.gcount();
+      }
+    }
+
     // Advances @p in past the line "$Section"; false at the end of the file.
     bool
     seek(std::istream &in, const std::string &section)
@@ -31,13 +78,16 @@ namespace hyfrac
 
     bool
     read_v2(std::istream                    &in,
+            const std::size_t                size,
+            const std::string               &name,
             std::unordered_map<long, Point> &nodes,
             std::vector<Tetrahedron>        &tets)
     {
       if (!seek(in, "$Nodes"))
         return false;
-      long n;
+      long n = 0;
       in >> n;
+      check_count(n, "nodes", size, name);
       for (long i = 0; i < n && in; ++i)
       {
         long  tag;
@@ -48,6 +98,7 @@ namespace hyfrac
       if (!seek(in, "$Elements"))
         return false;
       in >> n;
+      check_count(n, "elements", size, name);
       std::string line;
       std::getline(in, line);
       for (long i = 0; i < n && std::getline(in, line); ++i)
@@ -70,17 +121,22 @@ namespace hyfrac
 
     bool
     read_v4(std::istream                    &in,
+            const std::size_t                size,
+            const std::string               &name,
             std::unordered_map<long, Point> &nodes,
             std::vector<Tetrahedron>        &tets)
     {
       if (!seek(in, "$Nodes"))
         return false;
-      long blocks, n, min_tag, max_tag;
+      long blocks = 0, n = 0, min_tag, max_tag;
       in >> blocks >> n >> min_tag >> max_tag;
+      check_count(blocks, "node blocks", size, name);
+      check_count(n, "nodes", size, name);
       for (long b = 0; b < blocks && in; ++b)
       {
-        long dim, entity, parametric, count;
+        long dim, entity, parametric, count = 0;
         in >> dim >> entity >> parametric >> count;
+        check_count(count, "nodes in a block", size, name);
         std::vector<long> tags(count);
         for (long &t : tags)
           in >> t;
@@ -97,11 +153,14 @@ namespace hyfrac
       if (!seek(in, "$Elements"))
         return false;
       in >> blocks >> n >> min_tag >> max_tag;
+      check_count(blocks, "element blocks", size, name);
+      check_count(n, "elements", size, name);
       std::string line;
       for (long b = 0; b < blocks && in; ++b)
       {
-        long dim, entity, type, count;
+        long dim, entity, type, count = 0;
         in >> dim >> entity >> type >> count;
+        check_count(count, "elements in a block", size, name);
         std::getline(in, line);
         for (long i = 0; i < count && std::getline(in, line); ++i)
           if (type == 4)
@@ -119,26 +178,39 @@ namespace hyfrac
   } // namespace
 
   void
-  check_msh_orientation(const std::string &file_name,
-                        const std::string &body_name)
+  check_msh_file(const std::string &file_name, const std::string &body_name)
   {
-    std::ifstream in(file_name);
-    if (!in || !seek(in, "$MeshFormat"))
-      return;
-    double      version = 0;
-    int         binary  = 0;
-    std::string line;
+    const std::string name = name_of(body_name, file_name);
+    std::ifstream     in(file_name);
+    std::string       line;
+    if (!in)
+      return; // GridIn says it cannot open it
+    if (!std::getline(in, line) || line.compare(0, 11, "$MeshFormat") != 0)
+      throw InputError(name
+                       + ": is not a gmsh .msh file (its first line is not "
+                         "$MeshFormat)");
+    double version = 0;
+    int    binary  = 0;
     in >> version >> binary;
     std::getline(in, line);
     if (binary != 0)
-      return;
+      throw InputError(name
+                       + ": is a binary .msh file; hyfrac reads ASCII ones "
+                         "(gmsh -format msh41, without -bin)");
+    if (!(version >= 2 && version < 3) && !(version >= 4.1 && version < 4.2))
+      throw InputError(name + ": is of .msh format " + std::to_string(version)
+                       + "; hyfrac reads 2.x and 4.1");
+    check_text(file_name, name);
 
+    const std::size_t size = std::filesystem::file_size(file_name);
     std::unordered_map<long, Point> nodes;
     std::vector<Tetrahedron>        tets;
-    const bool                      ok
-      = version < 3 ? read_v2(in, nodes, tets) : read_v4(in, nodes, tets);
+    const bool ok = version < 3 ? read_v2(in, size, name, nodes, tets)
+                                : read_v4(in, size, name, nodes, tets);
     if (!ok)
       return;
+    if (const std::string why = memory_shortfall(tets.size()); !why.empty())
+      throw InputError(name + ": " + why);
     for (unsigned int t = 0; t < tets.size(); ++t)
     {
       Point x[4];
@@ -161,8 +233,7 @@ namespace hyfrac
       if (volume < 0)
       {
         std::ostringstream message;
-        message << "body '" << body_name << "' (" << file_name << "): element "
-                << t << " (gmsh tag " << tets[t].tag
+        message << name << ": element " << t << " (gmsh tag " << tets[t].tag
                 << ") is inverted (signed volume " << volume << ")";
         throw InputError(message.str());
       }
