@@ -102,6 +102,21 @@ add_test(NAME hyfrac/stability_matrix
           --quick --check --hyfrac $<TARGET_FILE:hyfrac>)
 set_tests_properties(hyfrac/stability_matrix PROPERTIES LABELS hyfrac)
 
+# The fuzzer (contrib/fuzz/fuzz.py): mutated scenes, meshes and checkpoints
+# end cleanly, and the broken ones never with exit 0. 60 mutants in the
+# default suite; the 1,000 the issue asks for in the label fuzz (and study,
+# out of the default suite: about 8 minutes on 2 cores).
+add_test(NAME hyfrac/fuzz_quick
+  COMMAND ${PYTHON3_PROGRAM} ${CMAKE_SOURCE_DIR}/contrib/fuzz/fuzz.py
+          --hyfrac $<TARGET_FILE:hyfrac> --source ${CMAKE_SOURCE_DIR}
+          --mutants 60 --seed 7)
+set_tests_properties(hyfrac/fuzz_quick PROPERTIES LABELS hyfrac RUN_SERIAL TRUE)
+add_test(NAME hyfrac/fuzz
+  COMMAND ${PYTHON3_PROGRAM} ${CMAKE_SOURCE_DIR}/contrib/fuzz/fuzz.py
+          --hyfrac $<TARGET_FILE:hyfrac> --source ${CMAKE_SOURCE_DIR}
+          --mutants 1000 --seed 1)
+set_tests_properties(hyfrac/fuzz PROPERTIES LABELS "fuzz;study" RUN_SERIAL TRUE)
+
 # The step-collapse guard: exit status 2, one line naming where.
 add_test(NAME hyfrac/guards/step_collapse
   COMMAND bash -c "$<TARGET_FILE:hyfrac> ${CMAKE_CURRENT_SOURCE_DIR}/guards/step_collapse.prm > /dev/null 2> stderr_step_collapse; [ $? -eq 2 ] && [ $(wc -l < stderr_step_collapse) -eq 1 ] && grep -q \"hyfrac: run failed: at t = .* s, step .*: the time step fell to .* s, below 0.999 of the first step .*: body 'cube', element [0-9]*, field 'volume': smallest altitude\" stderr_step_collapse"

@@ -1,9 +1,14 @@
 #include <array>
+#include <charconv>
+#include <cmath>
+#include <deal.II/base/utilities.h>
 #include <filesystem>
 #include <fstream>
 #include <hyfrac/base/input_error.h>
 #include <hyfrac/mesh/mesh_checks.h>
 #include <hyfrac/mesh/msh_file.h>
+#include <limits>
+#include <set>
 #include <sstream>
 #include <unordered_map>
 #include <vector>
@@ -25,21 +30,6 @@ namespace hyfrac
     name_of(const std::string &body_name, const std::string &file_name)
     {
       return "body '" + body_name + "' (" + file_name + ")";
-    }
-
-    /// Throws if a section announces more @p what than a file of
-    /// @p file_size bytes can hold (each takes more than a byte).
-    void
-    check_count(const long         count,
-                const char        *what,
-                const std::size_t  file_size,
-                const std::string &name)
-    {
-      if (count < 0 || static_cast<std::size_t>(count) > file_size)
-        throw InputError(name + ": announces " + std::to_string(count) + " "
-                         + what + ", more than a file of "
-                         + std::to_string(file_size)
-                         + " bytes can hold (is it corrupt?)");
     }
 
     /// Throws, naming the first offending byte's offset but not the byte,
@@ -65,115 +55,419 @@ namespace hyfrac
       }
     }
 
-    // Advances @p in past the line "$Section"; false at the end of the file.
-    bool
-    seek(std::istream &in, const std::string &section)
+    /// The nodes of the gmsh element types hyfrac reads: points, lines,
+    /// triangles (boundary faces) and linear tetrahedra; 0 for any other.
+    unsigned int
+    nodes_of_type(const long type)
     {
-      std::string line;
-      while (std::getline(in, line))
-        if (line.compare(0, section.size(), section) == 0)
-          return true;
-      return false;
+      switch (type)
+      {
+        case 15:
+          return 1;
+        case 1:
+          return 2;
+        case 2:
+          return 3;
+        case 4:
+          return 4;
+        default:
+          return 0;
+      }
     }
 
-    bool
-    read_v2(std::istream                    &in,
-            const std::size_t                size,
-            const std::string               &name,
-            std::unordered_map<long, Point> &nodes,
-            std::vector<Tetrahedron>        &tets)
+    /**
+     * Reads a .msh file line by line and number by number, refusing with
+     * file and line whatever is not as gmsh writes it: deal.II's reader
+     * trusts the counts and writes past its arrays where they do not hold.
+     */
+    class MshReader
     {
-      if (!seek(in, "$Nodes"))
-        return false;
-      long n = 0;
-      in >> n;
-      check_count(n, "nodes", size, name);
-      for (long i = 0; i < n && in; ++i)
+    public:
+      /// @p in has been read up to line @p lines_read.
+      MshReader(std::istream      &in,
+                const std::string &name,
+                const unsigned int lines_read)
+          : in(in)
+          , name(name)
+          , number(lines_read)
       {
-        long  tag;
-        Point p;
-        in >> tag >> p[0] >> p[1] >> p[2];
-        nodes[tag] = p;
       }
-      if (!seek(in, "$Elements"))
-        return false;
-      in >> n;
-      check_count(n, "elements", size, name);
-      std::string line;
-      std::getline(in, line);
-      for (long i = 0; i < n && std::getline(in, line); ++i)
+
+      /// The next line's fields (none for an empty line); fails at the end.
+      const std::vector<std::string> &
+      fields()
       {
-        std::istringstream fields(line);
-        long               tag, type, n_tags, skip;
-        fields >> tag >> type >> n_tags;
-        for (long t = 0; t < n_tags; ++t)
-          fields >> skip;
-        if (type == 4)
+        std::string line;
+        if (!std::getline(in, line))
+          fail("the file ends here (cut short?)");
+        ++number;
+        if (!line.empty() && line.back() == '\r')
+          line.pop_back();
+        std::istringstream split(line);
+        current.clear();
+        for (std::string f; split >> f;)
+          current.push_back(f);
+        return current;
+      }
+
+      /// The next line, which must be @p word alone.
+      void
+      expect(const std::string &word)
+      {
+        const auto &f = fields();
+        if (f.size() != 1 || f[0] != word)
+          fail("expected " + word);
+      }
+
+      /// The next line's fields, which must be @p n.
+      const std::vector<std::string> &
+      fields(const std::size_t n, const std::string &what)
+      {
+        const auto &f = fields();
+        if (f.size() != n)
+          fail("expected " + std::to_string(n) + " numbers (" + what
+               + "), found " + std::to_string(f.size()));
+        return f;
+      }
+
+      long
+      integer(const std::string &field, const long lowest = 0)
+      {
+        long        value = 0;
+        const auto *end   = field.data() + field.size();
+        const auto  r     = std::from_chars(field.data(), end, value);
+        if (r.ec != std::errc() || r.ptr != end || value < lowest)
+          fail("'" + field + "' is not an integer of at least "
+               + std::to_string(lowest));
+        return value;
+      }
+
+      double
+      real(const std::string &field)
+      {
+        char        *end   = nullptr;
+        const double value = std::strtod(field.c_str(), &end);
+        if (end != field.c_str() + field.size() || !std::isfinite(value))
+          fail("'" + field + "' is not a finite number");
+        return value;
+      }
+
+      /// Skips a section the checks do not read, up to its end line.
+      void
+      skip_to(const std::string &end_word)
+      {
+        while (true)
         {
-          Tetrahedron tet{tag, {}};
-          for (long &node : tet.nodes)
-            fields >> node;
-          tets.push_back(tet);
+          const auto &f = fields();
+          if (f.size() == 1 && f[0] == end_word)
+            return;
         }
       }
-      return bool(in);
+
+      [[noreturn]] void
+      fail(const std::string &what) const
+      {
+        throw InputError(name + ", line " + std::to_string(number) + ": "
+                         + what);
+      }
+
+    private:
+      std::istream            &in;
+      const std::string       &name;
+      unsigned int             number;
+      std::vector<std::string> current;
+    };
+
+    /// A count announced by the file: at most what @p size bytes can hold.
+    long
+    count(MshReader         &reader,
+          const std::string &field,
+          const char        *what,
+          const std::size_t  size)
+    {
+      const long n = reader.integer(field);
+      if (static_cast<std::size_t>(n) > size)
+        reader.fail("announces " + std::to_string(n) + " " + what
+                    + ", more than a file of " + std::to_string(size)
+                    + " bytes can hold (is it corrupt?)");
+      return n;
     }
 
-    bool
-    read_v4(std::istream                    &in,
-            const std::size_t                size,
-            const std::string               &name,
-            std::unordered_map<long, Point> &nodes,
-            std::vector<Tetrahedron>        &tets)
+    /// The $Entities section of format 4.1 (after its first line): each
+    /// entity's line must have the fields its counts announce.
+    void
+    read_entities(MshReader                     &reader,
+                  const std::size_t              size,
+                  std::array<std::set<long>, 4> &entities)
     {
-      if (!seek(in, "$Nodes"))
-        return false;
-      long blocks = 0, n = 0, min_tag, max_tag;
-      in >> blocks >> n >> min_tag >> max_tag;
-      check_count(blocks, "node blocks", size, name);
-      check_count(n, "nodes", size, name);
-      for (long b = 0; b < blocks && in; ++b)
-      {
-        long dim, entity, parametric, count = 0;
-        in >> dim >> entity >> parametric >> count;
-        check_count(count, "nodes in a block", size, name);
-        std::vector<long> tags(count);
-        for (long &t : tags)
-          in >> t;
-        for (long i = 0; i < count; ++i)
+      const auto &first = reader.fields(4, "the entities per dimension");
+      std::array<long, 4> n;
+      for (unsigned int d = 0; d < 4; ++d)
+        n[d] = count(reader, first[d], "entities", size);
+      for (unsigned int d = 0; d < 4; ++d)
+        for (long i = 0; i < n[d]; ++i)
         {
-          Point p;
-          in >> p[0] >> p[1] >> p[2];
-          double u;
-          for (long k = 0; k < parametric * dim; ++k)
-            in >> u;
-          nodes[tags[i]] = p;
-        }
-      }
-      if (!seek(in, "$Elements"))
-        return false;
-      in >> blocks >> n >> min_tag >> max_tag;
-      check_count(blocks, "element blocks", size, name);
-      check_count(n, "elements", size, name);
-      std::string line;
-      for (long b = 0; b < blocks && in; ++b)
-      {
-        long dim, entity, type, count = 0;
-        in >> dim >> entity >> type >> count;
-        check_count(count, "elements in a block", size, name);
-        std::getline(in, line);
-        for (long i = 0; i < count && std::getline(in, line); ++i)
-          if (type == 4)
+          const auto &f = reader.fields();
+          // tag, a point (3) or a box (6), physical tags, bounding entities
+          const std::size_t coordinates = d == 0 ? 3 : 6;
+          if (f.size() < 2 + coordinates)
+            reader.fail("an entity's line is too short");
+          entities[d].insert(reader.integer(f[0], 1));
+          for (std::size_t k = 1; k <= coordinates; ++k)
+            reader.real(f[k]);
+          const std::size_t physical   = 1 + coordinates;
+          const long        n_physical = reader.integer(f[physical]);
+          std::size_t       expected   = physical + 1 + n_physical;
+          if (d > 0)
           {
-            std::istringstream fields(line);
-            Tetrahedron        tet;
-            fields >> tet.tag;
-            for (long &node : tet.nodes)
-              fields >> node;
-            tets.push_back(tet);
+            if (f.size() <= expected)
+              reader.fail("an entity's line is too short");
+            expected += 1 + reader.integer(f[expected]);
           }
+          if (f.size() != expected)
+            reader.fail("an entity's line has " + std::to_string(f.size())
+                        + " fields, its counts say "
+                        + std::to_string(expected));
+          for (std::size_t k = physical + 1; k < f.size(); ++k)
+            reader.integer(f[k], -std::numeric_limits<long>::max());
+        }
+      reader.expect("$EndEntities");
+    }
+
+    /// The sections before $Nodes: the format line is read; reads up to and
+    /// including the line $Nodes, with $PhysicalNames checked, $Entities
+    /// (4.1: required) read into @p entities, others refused.
+    void
+    read_preamble(MshReader                     &reader,
+                  const bool                     v4,
+                  const std::size_t              size,
+                  std::array<std::set<long>, 4> &entities)
+    {
+      reader.expect("$EndMeshFormat");
+      bool has_entities = false;
+      while (true)
+      {
+        const auto       &f       = reader.fields();
+        const std::string section = f.size() == 1 ? f[0] : "";
+        if (section == "$Nodes")
+          break;
+        if (section == "$PhysicalNames")
+        {
+          const long n
+            = count(reader, reader.fields(1, "the count")[0], "names", size);
+          for (long i = 0; i < n; ++i)
+          {
+            const auto &g = reader.fields();
+            if (g.size() < 3)
+              reader.fail("expected a dimension, a tag and a name");
+            if (reader.integer(g[0]) > 3)
+              reader.fail("a physical name of dimension " + g[0]);
+            reader.integer(g[1], 1);
+          }
+          reader.expect("$EndPhysicalNames");
+        }
+        else if (section == "$Entities" && v4)
+        {
+          read_entities(reader, size, entities);
+          has_entities = true;
+        }
+        else
+          reader.fail("expected $Nodes"
+                      + std::string(v4 && !has_entities ? " or $Entities" : "")
+                      + (section.empty() ? "" : ", found " + section));
       }
-      return bool(in);
+      if (v4 && !has_entities)
+        reader.fail("a format 4.1 file needs its $Entities before $Nodes");
+    }
+
+    /// The nodes of format 2.x, after the line $Nodes.
+    void
+    read_nodes_v2(MshReader                       &reader,
+                  const std::size_t                size,
+                  std::unordered_map<long, Point> &nodes)
+    {
+      const long n
+        = count(reader, reader.fields(1, "the count")[0], "nodes", size);
+      for (long i = 0; i < n; ++i)
+      {
+        const auto &f   = reader.fields(4, "a tag and three coordinates");
+        const long  tag = reader.integer(f[0], 1);
+        if (!nodes
+               .emplace(tag,
+                        Point{{reader.real(f[1]),
+                               reader.real(f[2]),
+                               reader.real(f[3])}})
+               .second)
+          reader.fail("node " + f[0] + " appears twice");
+      }
+      reader.expect("$EndNodes");
+    }
+
+    /// The nodes of format 4.1, after the line $Nodes, in blocks of an
+    /// entity each (all tags, then all coordinates).
+    void
+    read_nodes_v4(MshReader                           &reader,
+                  const std::size_t                    size,
+                  const std::array<std::set<long>, 4> &entities,
+                  std::unordered_map<long, Point>     &nodes)
+    {
+      const auto &header = reader.fields(4,
+                                         "blocks, nodes, smallest and "
+                                         "largest tag");
+      const long  blocks = count(reader, header[0], "node blocks", size);
+      const long  total  = count(reader, header[1], "nodes", size);
+      long        found  = 0;
+      for (long b = 0; b < blocks; ++b)
+      {
+        const auto &h   = reader.fields(4,
+                                      "a node block's dimension, entity, "
+                                        "parametric flag and count");
+        const long  dim = reader.integer(h[0]);
+        if (dim > 3 || entities[dim].count(reader.integer(h[1], 1)) == 0)
+          reader.fail("a node block of an entity the file does not have");
+        const long parametric = reader.integer(h[2]);
+        if (parametric > 1)
+          reader.fail("the parametric flag must be 0 or 1");
+        const long n = count(reader, h[3], "nodes", size);
+        found += n;
+        if (found > total)
+          reader.fail("the node blocks hold more nodes than the "
+                      + std::to_string(total) + " announced");
+        std::vector<long> tags(n);
+        for (long &t : tags)
+          t = reader.integer(reader.fields(1, "a node tag")[0], 1);
+        const std::size_t fields = 3 + (parametric ? dim : 0);
+        for (long i = 0; i < n; ++i)
+        {
+          const auto &f = reader.fields(fields, "a node's coordinates");
+          if (!nodes
+                 .emplace(tags[i],
+                          Point{{reader.real(f[0]),
+                                 reader.real(f[1]),
+                                 reader.real(f[2])}})
+                 .second)
+            reader.fail("node " + std::to_string(tags[i]) + " appears twice");
+        }
+      }
+      if (found != total)
+        reader.fail("the node blocks hold " + std::to_string(found)
+                    + " nodes, not the " + std::to_string(total)
+                    + " announced");
+      reader.expect("$EndNodes");
+    }
+
+    /// One element's fields from @p first on: its nodes, which must exist;
+    /// a tetrahedron into @p tets.
+    void
+    read_element_nodes(MshReader                             &reader,
+                       const std::vector<std::string>        &f,
+                       const std::size_t                      first,
+                       const long                             tag,
+                       const long                             type,
+                       const std::unordered_map<long, Point> &nodes,
+                       std::vector<Tetrahedron>              &tets)
+    {
+      Tetrahedron tet{tag, {}};
+      for (std::size_t k = first; k < f.size(); ++k)
+      {
+        const long node = reader.integer(f[k], 1);
+        if (nodes.count(node) == 0)
+          reader.fail("element " + std::to_string(tag) + " names node " + f[k]
+                      + ", which the file does not have");
+        if (type == 4)
+          tet.nodes[k - first] = node;
+      }
+      if (type == 4)
+        tets.push_back(tet);
+    }
+
+    /// The type's nodes, or a failure naming it.
+    unsigned int
+    element_nodes(MshReader &reader, const long type, const long tag)
+    {
+      const unsigned int n = nodes_of_type(type);
+      if (n == 0)
+        reader.fail("element " + std::to_string(tag) + " is of gmsh type "
+                    + std::to_string(type)
+                    + ": hyfrac reads linear tetrahedra (4), with "
+                      "triangles (2), lines (1) and points (15)");
+      return n;
+    }
+
+    /// The elements of format 2.x, after the line $Elements.
+    void
+    read_elements_v2(MshReader                             &reader,
+                     const std::size_t                      size,
+                     const std::unordered_map<long, Point> &nodes,
+                     std::vector<Tetrahedron>              &tets)
+    {
+      const long n
+        = count(reader, reader.fields(1, "the count")[0], "elements", size);
+      for (long i = 0; i < n; ++i)
+      {
+        const auto &f = reader.fields();
+        if (f.size() < 3)
+          reader.fail("expected an element's tag, type and tag count");
+        const long        tag    = reader.integer(f[0], 1);
+        const long        type   = reader.integer(f[1]);
+        const long        n_tags = reader.integer(f[2]);
+        const std::size_t first  = 3 + n_tags;
+        if (f.size() != first + element_nodes(reader, type, tag))
+          reader.fail("element " + f[0] + " has " + std::to_string(f.size())
+                      + " fields, its type and tag count say "
+                      + std::to_string(first + nodes_of_type(type)));
+        for (std::size_t k = 3; k < first; ++k)
+          reader.integer(f[k], -std::numeric_limits<long>::max());
+        read_element_nodes(reader, f, first, tag, type, nodes, tets);
+      }
+      reader.expect("$EndElements");
+    }
+
+    /// The elements of format 4.1, after the line $Elements, in blocks of
+    /// an entity and a type each.
+    void
+    read_elements_v4(MshReader                             &reader,
+                     const std::size_t                      size,
+                     const std::array<std::set<long>, 4>   &entities,
+                     const std::unordered_map<long, Point> &nodes,
+                     std::vector<Tetrahedron>              &tets)
+    {
+      const auto &header = reader.fields(4,
+                                         "blocks, elements, smallest and "
+                                         "largest tag");
+      const long  blocks = count(reader, header[0], "element blocks", size);
+      const long  total  = count(reader, header[1], "elements", size);
+      long        found  = 0;
+      for (long b = 0; b < blocks; ++b)
+      {
+        const auto &h   = reader.fields(4,
+                                      "an element block's dimension, "
+                                        "entity, type and count");
+        const long  dim = reader.integer(h[0]);
+        if (dim > 3 || entities[dim].count(reader.integer(h[1], 1)) == 0)
+          reader.fail("an element block of an entity the file does not have");
+        const long type = reader.integer(h[2]);
+        const long n    = count(reader, h[3], "elements", size);
+        found += n;
+        if (found > total)
+          reader.fail("the element blocks hold more elements than the "
+                      + std::to_string(total) + " announced");
+        for (long i = 0; i < n; ++i)
+        {
+          const auto &f   = reader.fields();
+          const long  tag = f.empty() ? 0 : reader.integer(f[0], 1);
+          if (f.size() != 1 + element_nodes(reader, type, tag))
+            reader.fail("element " + std::to_string(tag) + " has "
+                        + std::to_string(f.size()) + " fields, its type says "
+                        + std::to_string(1 + nodes_of_type(type)));
+          read_element_nodes(reader, f, 1, tag, type, nodes, tets);
+        }
+      }
+      if (found != total)
+        reader.fail("the element blocks hold " + std::to_string(found)
+                    + " elements, not the " + std::to_string(total)
+                    + " announced");
+      reader.expect("$EndElements");
     }
   } // namespace
 
@@ -185,30 +479,40 @@ namespace hyfrac
     std::string       line;
     if (!in)
       return; // GridIn says it cannot open it
-    if (!std::getline(in, line) || line.compare(0, 11, "$MeshFormat") != 0)
+    if (!std::getline(in, line) || line.compare(0, 11, "$MeshFormat") != 0
+        || dealii::Utilities::trim(line) != "$MeshFormat")
       throw InputError(name
                        + ": is not a gmsh .msh file (its first line is not "
                          "$MeshFormat)");
-    double version = 0;
-    int    binary  = 0;
-    in >> version >> binary;
-    std::getline(in, line);
-    if (binary != 0)
+    MshReader    reader(in, name, 1);
+    const auto  &format  = reader.fields(3, "version, file type, data size");
+    const double version = reader.real(format[0]);
+    if (reader.integer(format[1]) != 0)
       throw InputError(name
                        + ": is a binary .msh file; hyfrac reads ASCII ones "
                          "(gmsh -format msh41, without -bin)");
     if (!(version >= 2 && version < 3) && !(version >= 4.1 && version < 4.2))
-      throw InputError(name + ": is of .msh format " + std::to_string(version)
+      throw InputError(name + ": is of .msh format " + format[0]
                        + "; hyfrac reads 2.x and 4.1");
     check_text(file_name, name);
 
-    const std::size_t size = std::filesystem::file_size(file_name);
+    const bool                    v4   = version >= 4;
+    const std::size_t             size = std::filesystem::file_size(file_name);
+    std::array<std::set<long>, 4> entities;
     std::unordered_map<long, Point> nodes;
     std::vector<Tetrahedron>        tets;
-    const bool ok = version < 3 ? read_v2(in, size, name, nodes, tets)
-                                : read_v4(in, size, name, nodes, tets);
-    if (!ok)
-      return;
+    read_preamble(reader, v4, size, entities);
+    if (v4)
+      read_nodes_v4(reader, size, entities, nodes);
+    else
+      read_nodes_v2(reader, size, nodes);
+    reader.expect("$Elements");
+    if (v4)
+      read_elements_v4(reader, size, entities, nodes, tets);
+    else
+      read_elements_v2(reader, size, nodes, tets);
+    if (tets.empty())
+      throw InputError(name + ": has no tetrahedra");
     if (const std::string why = memory_shortfall(tets.size()); !why.empty())
       throw InputError(name + ": " + why);
     for (unsigned int t = 0; t < tets.size(); ++t)
@@ -216,10 +520,7 @@ namespace hyfrac
       Point x[4];
       for (unsigned int v = 0; v < 4; ++v)
       {
-        const auto it = nodes.find(tets[t].nodes[v]);
-        if (it == nodes.end())
-          return; // GridIn will complain about the missing node
-        x[v] = it->second;
+        x[v] = nodes.at(tets[t].nodes[v]); // read_element_nodes() checked
       }
       double e[3][3];
       for (unsigned int b = 0; b < 3; ++b)
