@@ -7,7 +7,11 @@
 #     files to earlier-runs/1/ and says so; resuming then continues the
 #     newer run (the earlier one's higher-numbered checkpoints are not in
 #     the way);
-#  3. auto on another number of ranks: refused, naming the numbers.
+#  3. auto on another number of ranks: refused, naming the numbers;
+#  4. the run's identity: a fresh run draws a new one (the earlier
+#     run-identity moved aside with its files) and a resume keeps it; a
+#     checkpoint of another run of the same scene copied in, or the
+#     directory's run-identity removed: refused, naming both runs.
 # usage: resume_checks.sh HYFRAC SCENE MPIRUN
 set -u
 hyfrac="$1"
@@ -66,4 +70,31 @@ grep -q "written by 1 ranks, this run has 2" ranks.log \
 grep -q "were written by another number of MPI ranks" ranks.log \
   || fail "2 ranks: $(cat ranks.log)"
 echo "2 ranks: $(grep 'hyfrac: error' ranks.log)"
+
+# 4. The run's identity.
+[ -s out/run-identity ] && [ -s out/earlier-runs/1/run-identity ] \
+  || fail "identity: $(ls out out/earlier-runs/1)"
+! cmp -s out/run-identity out/earlier-runs/1/run-identity \
+  || fail "identity: the fresh run kept the earlier run's identity"
+ours=$(cat out/run-identity)
+sed -e "s#set Directory = .*#set Directory = $work/other#" fresh.prm > other.prm
+hyfrac_run other.prm > other.log 2>&1 || fail "other: $(tail -2 other.log)"
+theirs=$(cat other/run-identity)
+rm -r out/checkpoints && cp -r other/checkpoints out/
+sed -e "s/set End time = .*/set End time = 5e-4/" scene.prm > copied.prm
+hyfrac_run copied.prm > copied.log 2>&1
+[ $? -eq 1 ] || fail "copied checkpoint: not refused"
+one_error copied.log
+grep -q "of run $theirs, but $work/out/run-identity says its files are of run $ours (a checkpoint of another run?)" \
+  copied.log || fail "copied checkpoint: $(cat copied.log)"
+echo "copied checkpoint: $(grep 'hyfrac: error' copied.log)"
+cp other/run-identity out/run-identity
+hyfrac_run copied.prm > adopted.log 2>&1 || fail "adopted: $(tail -2 adopted.log)"
+[ "$(cat out/run-identity)" = "$theirs" ] || fail "adopted: identity changed"
+rm out/run-identity
+hyfrac_run copied.prm > missing.log 2>&1
+[ $? -eq 1 ] || fail "identity missing: not refused"
+grep -q "out/run-identity is missing" missing.log \
+  || fail "identity missing: $(cat missing.log)"
+echo "identity missing: $(grep 'hyfrac: error' missing.log)"
 echo OK

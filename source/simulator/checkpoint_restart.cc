@@ -102,6 +102,7 @@ namespace hyfrac
                                                  [this](CheckpointWriter &out)
                                                  {
                                                    fingerprint.save(out);
+                                                   run_identity.save(out);
                                                    save_state(out);
                                                  });
     if (stop == 0)
@@ -131,6 +132,7 @@ namespace hyfrac
     if (resume_mode == "false")
     {
       move_earlier_run_aside();
+      run_identity = RunIdentity::start(output_directory, communicator);
       return "";
     }
     std::string       skipped;
@@ -154,8 +156,10 @@ namespace hyfrac
                        "computation = false to start afresh (the earlier "
                        "run's files are then moved aside)");
       move_earlier_run_aside();
+      run_identity = RunIdentity::start(output_directory, communicator);
       return "";
     }
+    run_identity = RunIdentity::of_directory(output_directory);
     // Of the same scene: rank 0's part tells (read again, whole, on resume).
     std::string why;
     if (Utilities::MPI::this_mpi_process(communicator) == 0)
@@ -163,6 +167,7 @@ namespace hyfrac
       {
         CheckpointReader in(Checkpoints::part(latest, 0));
         fingerprint.check(in, latest);
+        run_identity.check(in, latest, output_directory);
       }
       catch (const InputError &e)
       {
@@ -190,6 +195,7 @@ namespace hyfrac
            {"parameters.json", false},
            {"solution.pvd", false},
            {"surfaces.pvd", false},
+           {RunIdentity::file_name, false},
            {"frames", true},
            {"snapshots", true},
            {"checkpoints", true},
@@ -236,6 +242,7 @@ namespace hyfrac
                       [&](CheckpointReader &in)
                       {
                         fingerprint.check(in, resume_from);
+                        run_identity.check(in, resume_from, output_directory);
                         load_state(in);
                       });
     pcout << "hyfrac: resumed from " << resume_from

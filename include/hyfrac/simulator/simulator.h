@@ -10,6 +10,7 @@
 #include <hyfrac/boundary/ground.h>
 #include <hyfrac/contact/surface_contact.h>
 #include <hyfrac/mesh/body.h>
+#include <hyfrac/output/run_identity.h>
 #include <hyfrac/output/scene_fingerprint.h>
 #include <hyfrac/output/summary_ranges.h>
 #include <hyfrac/solid/solid_model.h>
@@ -349,7 +350,9 @@ namespace hyfrac
     double                          checkpoint_wall_interval = 0;
     std::string                     resume_mode;
     /// What shapes the state: held by every checkpoint, checked on resume.
-    SceneFingerprint                 fingerprint;
+    SceneFingerprint fingerprint;
+    /// Which run the output directory's files and checkpoints are of.
+    RunIdentity                      run_identity;
     unsigned int                     next_checkpoint      = 1;
     double                           last_checkpoint_wall = 0;
     int                              stopped_by           = 0;
