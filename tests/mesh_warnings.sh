@@ -4,12 +4,24 @@
 # 100 km (coordinates in the wrong unit), and tests/sliver.msh, whose
 # second tetrahedron is 3e-5 m high beside a first of 0.58 m (its altitude,
 # 7e-3 of the geometric mean, sets the step of the whole run).
+# The summary line itself, on the default box (2 x 2 x 2 hexahedra of 5
+# tetrahedra in a 1 m cube) of granite: the four corner tetrahedra of a
+# hexahedron are trirectangular, quality 6 sqrt(2) (a^3 / 6) / (sqrt(2) a)^3
+# = 1/2, the middle one regular, 1, so the worst is 0.5 and the geometric
+# mean 0.5^0.8 = 0.574349; the smallest altitude is that of a corner
+# tetrahedron onto its long face, a / (2 sqrt(3)) = 0.288675 m, and the
+# stable step it sets is that over c = max(c_d, 2 sqrt(K / rho)) = 2
+# sqrt(K / rho) for granite (E 55 GPa, nu 0.25, rho 2650 kg/m^3).
 # usage: mesh_warnings.sh HYFRAC SOURCE_DIR
 set -u
 hyfrac="$1"
 source_dir="$2"
 source "$(dirname "$0")/script_common.sh"
 cp "$source_dir/tests/sliver.msh" .
+near() { # $1, $2: numbers equal to a relative 1e-5 (printed to 6 digits)
+  awk -v a="$1" -v b="$2" 'BEGIN { d = a - b; if (d < 0) d = -d;
+    exit !(d <= 1e-5 * (b < 0 ? -b : b)) }'
+}
 scene() { # $1: the body's mesh lines
   printf 'subsection Simulation\n  set End time = 0\nend\n'
   printf 'subsection Output\n  set Directory = out\nend\n'
@@ -17,6 +29,21 @@ scene() { # $1: the body's mesh lines
   printf '    subsection Material\n      set Library material = granite\n'
   printf '    end\n  end\nend\n'
 }
+scene "" > plain.prm
+"$hyfrac" plain.prm > plain.log 2>&1 || fail "plain: $(tail -2 plain.log)"
+line="$(grep "hyfrac: body 'b'" plain.log)"
+expected_step=$(awk 'BEGIN { E = 55e9; nu = 0.25; rho = 2650;
+  K = E / (3 * (1 - 2 * nu)); print (0.5 / sqrt(3)) / (2 * sqrt(K / rho)) }')
+altitude=$(echo "$line" | sed -n 's/.* m typical, \([^ ]*\) m the smallest.*/\1/p')
+step=$(echo "$line" | sed -n 's/.*a stable step of \([^ ]*\) s).*/\1/p')
+worst=$(echo "$line" | sed -n 's/.* typical, \([^ ]*\) the worst.*/\1/p')
+typical=$(echo "$line" | sed -n 's/.*qualities \([^ ]*\) typical.*/\1/p')
+near "$altitude" 0.2886751 || fail "plain: smallest altitude $altitude: $line"
+near "$step" "$expected_step" || fail "plain: step $step, not $expected_step: $line"
+near "$worst" 0.5 || fail "plain: worst quality $worst: $line"
+near "$typical" 0.5743492 || fail "plain: typical quality $typical: $line"
+grep -q warning plain.log && fail "plain: $(grep warning plain.log)"
+echo "plain: $line"
 scene "    set Mesh scale = 1e5" > huge.prm
 "$hyfrac" huge.prm > huge.log 2>&1 || fail "huge: $(tail -2 huge.log)"
 grep -q "hyfrac: body 'b': 40 tetrahedra, 27 nodes, 173205 m across" huge.log \
@@ -28,5 +55,7 @@ scene "    set Mesh = sliver.msh" > sliver.prm
 "$hyfrac" sliver.prm > sliver.log 2>&1 || fail "sliver: $(tail -2 sliver.log)"
 grep -q "hyfrac: warning: body 'b' (.*sliver.msh): element 1 has an altitude of .* m, .* times below the typical .* m: it sets the time step of the whole run" \
   sliver.log || fail "sliver: no warning: $(cat sliver.log)"
+grep -q "hyfrac: warning: body 'b' (.*sliver.msh): element 1 has a quality of .* (1: regular), .* times below the typical .*: a sliver, stiff and quick to invert" \
+  sliver.log || fail "sliver: no quality warning: $(cat sliver.log)"
 echo "sliver: $(grep warning sliver.log)"
 echo OK

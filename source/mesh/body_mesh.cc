@@ -25,6 +25,21 @@ namespace hyfrac
     return scalar_product(b - a, cross_product_3d(c - a, d - a)) / 6.0;
   }
 
+  double
+  tetrahedron_quality(const Point<3> &a,
+                      const Point<3> &b,
+                      const Point<3> &c,
+                      const Point<3> &d)
+  {
+    const std::array<const Point<3> *, 4> x{{&a, &b, &c, &d}};
+    double                                longest = 0;
+    for (unsigned int i = 0; i < 4; ++i)
+      for (unsigned int j = i + 1; j < 4; ++j)
+        longest = std::max(longest, x[i]->distance(*x[j]));
+    return 6 * std::sqrt(2.0) * signed_volume(a, b, c, d)
+           / std::pow(longest, 3);
+  }
+
   namespace
   {
     // Meshes a .geo file with gmsh into the scratch directory; gmsh's own
@@ -243,17 +258,15 @@ namespace hyfrac
       std::array<unsigned int, 4> vertices;
       for (unsigned int v = 0; v < 4; ++v)
         vertices[v] = new_index[cell->vertex_index(v)];
-      const auto  &x       = mesh.vertices;
-      const double volume  = signed_volume(x[vertices[0]],
+      const auto        &x       = mesh.vertices;
+      const double       volume  = signed_volume(x[vertices[0]],
                                           x[vertices[1]],
                                           x[vertices[2]],
                                           x[vertices[3]]);
-      double       longest = 0;
-      for (unsigned int a = 0; a < 4; ++a)
-        for (unsigned int b = a + 1; b < 4; ++b)
-          longest = std::max(longest, x[vertices[a]].distance(x[vertices[b]]));
-      // 6 sqrt(2) V / l^3 is 1 for the regular tetrahedron.
-      const double quality = 6 * std::sqrt(2.0) * volume / std::pow(longest, 3);
+      const double       quality = tetrahedron_quality(x[vertices[0]],
+                                                 x[vertices[1]],
+                                                 x[vertices[2]],
+                                                 x[vertices[3]]);
       std::ostringstream where;
       where << "body '" << body.name << "' (" << body.mesh << "): element "
             << element;

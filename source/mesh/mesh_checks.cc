@@ -147,9 +147,10 @@ namespace hyfrac
         lower[d] = std::min(lower[d], p[d]);
         upper[d] = std::max(upper[d], p[d]);
       }
-    summary.extent            = lower.distance(upper);
-    double sum_log            = 0;
+    summary.extent = lower.distance(upper);
+    double sum_log = 0, sum_log_quality = 0;
     summary.smallest_altitude = std::numeric_limits<double>::max();
+    summary.worst_quality     = std::numeric_limits<double>::max();
     for (unsigned int e = 0; e < mesh.cells.size(); ++e)
     {
       const auto &c            = mesh.cells[e];
@@ -173,8 +174,17 @@ namespace hyfrac
         summary.smallest_altitude = altitude;
         summary.worst_element     = e;
       }
+      const double quality
+        = tetrahedron_quality(x[c[0]], x[c[1]], x[c[2]], x[c[3]]);
+      sum_log_quality += std::log(quality);
+      if (quality < summary.worst_quality)
+      {
+        summary.worst_quality         = quality;
+        summary.worst_quality_element = e;
+      }
     }
     summary.typical_altitude = std::exp(sum_log / mesh.cells.size());
+    summary.typical_quality  = std::exp(sum_log_quality / mesh.cells.size());
     return summary;
   }
 
@@ -206,6 +216,16 @@ namespace hyfrac
            << summary.typical_altitude / summary.smallest_altitude
            << " times below the typical " << summary.typical_altitude
            << " m: it sets the time step of the whole run";
+      warnings.push_back(line.str());
+      line.str("");
+    }
+    if (summary.worst_quality < 0.1 * summary.typical_quality)
+    {
+      line << name_of(body) << ": element " << summary.worst_quality_element
+           << " has a quality of " << summary.worst_quality << " (1: regular), "
+           << summary.typical_quality / summary.worst_quality
+           << " times below the typical " << summary.typical_quality
+           << ": a sliver, stiff and quick to invert";
       warnings.push_back(line.str());
     }
     return warnings;

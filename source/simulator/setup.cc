@@ -13,6 +13,7 @@
 #include <hyfrac/mesh/mesh_checks.h>
 #include <hyfrac/particles/debris.h>
 #include <hyfrac/simulator/simulator.h>
+#include <limits>
 #include <sstream>
 
 namespace hyfrac
@@ -22,18 +23,37 @@ namespace hyfrac
   void
   Simulator::print_meshes(const std::vector<BodyMesh> &meshes) const
   {
+    // The stable step at rest, (smallest altitude) / c, and what sets it.
+    double       step = std::numeric_limits<double>::max();
+    unsigned int body = 0;
     for (unsigned int b = 0; b < meshes.size(); ++b)
     {
       const MeshSummary &m = meshes[b].summary;
+      const double       body_step
+        = m.smallest_altitude
+          / body_parameters[b].material->reference_step_speed();
       pcout << "hyfrac: body '" << body_parameters[b].name
             << "': " << meshes[b].cells.size() << " tetrahedra, "
             << meshes[b].vertices.size() << " nodes, " << m.extent
             << " m across; element altitudes " << m.typical_altitude
-            << " m typical, " << m.smallest_altitude << " m the smallest"
+            << " m typical, " << m.smallest_altitude
+            << " m the smallest (element " << m.worst_element
+            << ", a stable step of " << body_step << " s); qualities "
+            << m.typical_quality << " typical, " << m.worst_quality
+            << " the worst (element " << m.worst_quality_element << ")"
             << std::endl;
       for (const std::string &w : mesh_warnings(body_parameters[b], m))
         pcout << "hyfrac: warning: " << w << std::endl;
+      if (body_step < step)
+      {
+        step = body_step;
+        body = b;
+      }
     }
+    if (meshes.size() > 1)
+      pcout << "hyfrac: the stable step at rest, " << step
+            << " s, is set by body '" << body_parameters[body].name
+            << "', element " << meshes[body].summary.worst_element << std::endl;
   }
 
   void

@@ -20,6 +20,11 @@ namespace hyfrac
     double       smallest_altitude = 0;
     double       typical_altitude  = 0;
     unsigned int worst_element     = 0; ///< as numbered in the mesh's source
+    /// The smallest tetrahedron_quality() and its element; the geometric
+    /// mean over all.
+    double       worst_quality         = 0;
+    unsigned int worst_quality_element = 0;
+    double       typical_quality       = 0;
     /// Vertices at the place of another that make no face with it.
     unsigned int lone_duplicates = 0;
   };
@@ -57,6 +62,14 @@ namespace hyfrac
                 const dealii::Point<3> &b,
                 const dealii::Point<3> &c,
                 const dealii::Point<3> &d);
+
+  /// 6 sqrt(2) V / l^3 (V the signed volume, l the longest edge): 1 for
+  /// the regular tetrahedron, 0 for a flat one, negative if inverted.
+  double
+  tetrahedron_quality(const dealii::Point<3> &a,
+                      const dealii::Point<3> &b,
+                      const dealii::Point<3> &c,
+                      const dealii::Point<3> &d);
 } // namespace hyfrac
 
 #endif
