@@ -115,7 +115,12 @@ add_test(NAME hyfrac/fuzz
   COMMAND ${PYTHON3_PROGRAM} ${CMAKE_SOURCE_DIR}/contrib/fuzz/fuzz.py
           --hyfrac $<TARGET_FILE:hyfrac> --source ${CMAKE_SOURCE_DIR}
           --mutants 1000 --seed 1)
-set_tests_properties(hyfrac/fuzz PROPERTIES LABELS "fuzz;study" RUN_SERIAL TRUE)
+add_test(NAME hyfrac/fuzz.mpirun=2
+  COMMAND ${PYTHON3_PROGRAM} ${CMAKE_SOURCE_DIR}/contrib/fuzz/fuzz.py
+          --hyfrac $<TARGET_FILE:hyfrac> --source ${CMAKE_SOURCE_DIR}
+          --mutants 300 --seed 2 --mpirun ${MPIEXEC_PROGRAM} --ranks 2)
+set_tests_properties(hyfrac/fuzz hyfrac/fuzz.mpirun=2
+  PROPERTIES LABELS "fuzz;study" RUN_SERIAL TRUE)
 
 # The step-collapse guard: exit status 2, one line naming where.
 add_test(NAME hyfrac/guards/step_collapse

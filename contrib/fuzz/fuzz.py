@@ -28,6 +28,11 @@ mutants.
 
 usage: fuzz.py --hyfrac build/hyfrac [--source .] [--mutants 1000]
                [--seed 1] [--jobs 2] [--timeout 60] [--keep DIR]
+               [--mpirun mpirun --ranks 2]
+With --ranks N every run (the base runs included) is "mpirun -np N":
+then an error on one rank must end them all within the time limit, and
+mpirun's own report of the exit status (its lines between rows of dashes)
+is not counted.
 Prints one line per failing mutant and a summary by kind; exit status 1 if
 any failed. --keep DIR keeps each failing mutant's directory there.
 """
@@ -341,8 +346,11 @@ def mutate_checkpoint(rng, base, foreign):
 
 
 # ------------------------------------------------------------ running
+LAUNCH = []  # the MPI launcher and its arguments, or nothing
+
+
 def run(hyfrac, directory, scene, timeout):
-    process = subprocess.Popen([hyfrac, scene], cwd=directory,
+    process = subprocess.Popen(LAUNCH + [hyfrac, scene], cwd=directory,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                start_new_session=True)
     try:
@@ -357,6 +365,20 @@ def run(hyfrac, directory, scene, timeout):
 TEXT = re.compile(rb"^[\t\n\r\x20-\x7e\x80-\xff]*$")
 
 
+def without_launcher(err):
+    """stderr without mpirun's reports, which it frames by rows of
+    dashes."""
+    if not LAUNCH:
+        return err
+    kept, inside = [], False
+    for line in err.split(b"\n"):
+        if re.match(rb"^-{20,}$", line):
+            inside = not inside
+        elif not inside:
+            kept.append(line)
+    return b"\n".join(kept)
+
+
 def judge(m, status, out, err):
     """What is wrong with how hyfrac ended, or None."""
     if status is None:
@@ -365,6 +387,7 @@ def judge(m, status, out, err):
         return f"crash (signal {-status})"
     if not TEXT.match(out) or not TEXT.match(err):
         return "bytes that are not text on the terminal"
+    err = without_launcher(err)
     lines = err.decode(errors="replace").strip("\n").split("\n") \
         if err.strip() else []
     if status == 0:
@@ -444,7 +467,11 @@ def main():
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--timeout", type=float, default=60)
     parser.add_argument("--keep")
+    parser.add_argument("--mpirun", default="mpirun")
+    parser.add_argument("--ranks", type=int, default=1)
     args = parser.parse_args()
+    if args.ranks > 1:
+        LAUNCH.extend([args.mpirun, "-np", str(args.ranks)])
     hyfrac = os.path.abspath(args.hyfrac)
     source = os.path.abspath(args.source)
     CHECKPOINT_SCENE_PATH = os.path.join(source, CHECKPOINT_SCENE)
