@@ -1,21 +1,34 @@
 // Equation of state, internal energy and bulk viscosity.
 //
-// 1. Mie-Grueneisen (equation 8) at one point against its closed form in
-//    compression and in tension, and the isentropic sound speed against a
-//    finite difference of p along dE = -p dJ.
-// 2. Symmetric plate impact, OFHC copper at 1000 m/s (doc/references.md:
-//    Us = c0 + s up = 4684.5 m/s, P = rho0 Us up = 20.92 GPa with
-//    rho0 = 8930 kg/m^3, c0 = 3940 m/s, s = 1.489, up = 500 m/s): a column
-//    of tetrahedra, 20 mm long, lateral rollers (uniaxial strain), the two
-//    halves approaching at +-500 m/s. By symmetry the mid-plane is a rigid
-//    wall.
+// 1. Mie-Grueneisen (equation 8) against the Rankine-Hugoniot jump, for
+//    OFHC copper and 4340 steel at up = 250, 500 and 1000 m/s
+//    (doc/references.md): a shock into material at rest gives
+//    Us = c0 + s up, rho / rho0 = Us / (Us - up), P = rho0 Us up and an
+//    energy jump of up^2 / 2 per unit mass, so the equation of state must
+//    give p(J_H, E_H) = rho0 Us up with J_H = (Us - up) / Us and
+//    E_H = rho0 up^2 / 2 (to round-off); off the Hugoniot dp/dE = gamma0
+//    (gamma rho = gamma0 rho0); in tension p = rho0 c0^2 mu + gamma0 E;
+//    the isentropic sound speed against a finite difference of p along
+//    dE = -p dJ.
+// 2. Symmetric plate impact of hydrodynamic copper and steel (Johnson-Cook
+//    A = 1 Pa, B = 0: no strength, so that the axial stress is the
+//    pressure of the equation of state) at V = 500, 1000 and 2000 m/s
+//    (up = V / 2): a column of tetrahedra, 20 mm long, lateral rollers
+//    (uniaxial strain), the two halves approaching at +-up. By symmetry the
+//    mid-plane is a rigid wall.
 //    - Shock speed from the kinetic energy: each half loses
 //      rho0 A Us up^2 / 2 per second while the shock runs through it (the
 //      shocked material is at rest), so Us = -dKE/dt / (rho0 A up^2) from
-//      a least-squares fit; within 3 %.
-//    - Pressure behind the shock: mean equation-of-state pressure of the
-//      elements between 1 mm from the mid-plane and 1 mm behind the front;
-//      within 3 % (strength adds 2/3 Y to the axial stress, not to p).
+//      a least-squares fit; within 0.5 % of Us = c0 + s up. The fit's error
+//      falls as the element size: 0.22-0.39 % with 201 cells along the
+//      column, 0.07-0.19 % with the 401 used here, 0.02-0.06 % with 801
+//      (2026-12-24, all six cases), so 0.5 % holds at 401 with a margin.
+//    - Pressure behind the shock: volume-weighted mean equation-of-state
+//      pressure of the elements between 1 mm from the mid-plane and 1 mm
+//      behind the front; within 0.5 % of rho0 Us up (measured within
+//      0.04 % at 401 cells). The form p = (1 - gamma0 mu / 2) p_H +
+//      gamma0 E, used before, is low by gamma0 mu^2 / (2 (1 + mu)) of p_H:
+//      1.3 % at up = 500 m/s and 4 % at 1000 m/s in copper.
 //    - Ringing: the largest deviation of 0.5 mm slab means of the pressure
 //      from the plateau, at most 3 % with the default bulk viscosity; the
 //      same run without viscosity rings more.
@@ -33,42 +46,77 @@ using namespace hyfrac_test;
 
 namespace
 {
-  void
-  mie_grueneisen_point()
+  struct Metal
+  {
+    std::string name;
+    double      rho0, c0, s, gamma0;
+  };
+  // doc/references.md: Steinberg (1996); 4340 steel at the library's
+  // density.
+  const Metal copper{"OFHC copper", 8930, 3940, 1.489, 2.02};
+  const Metal steel{"4340 steel", 7830, 4578, 1.33, 1.67};
+
+  EquationOfState
+  mie_grueneisen(const Metal &metal)
   {
     EquationOfState eos;
     eos.type                = EquationOfState::Type::mie_grueneisen;
-    eos.reference_density   = 8930;
-    eos.bulk_modulus        = 8930 * 3940.0 * 3940.0;
-    eos.hugoniot_slope      = 1.489;
-    eos.grueneisen          = 2.02;
-    eos.largest_compression = 0.9 / 0.489;
-    const double K = eos.bulk_modulus, s = 1.489, g = 2.02, E = 3e8;
+    eos.reference_density   = metal.rho0;
+    eos.bulk_modulus        = metal.rho0 * metal.c0 * metal.c0;
+    eos.hugoniot_slope      = metal.s;
+    eos.grueneisen          = metal.gamma0;
+    eos.largest_compression = 0.9 / (metal.s - 1);
+    return eos;
+  }
+
+  double
+  pressure(const EquationOfState &eos, const double J, const double E)
+  {
+    double slope;
+    return eos.cold_pressure(J, slope) + eos.grueneisen * E;
+  }
+
+  void
+  mie_grueneisen_point(const Metal &metal)
+  {
+    const EquationOfState eos = mie_grueneisen(metal);
+    for (const double up : {250.0, 500.0, 1000.0})
+    {
+      const double Us   = metal.c0 + metal.s * up;
+      const double J    = (Us - up) / Us;
+      const double E    = 0.5 * metal.rho0 * up * up;
+      const std::string at = metal.name + " at up = " + std::to_string(up);
+      check("Mie-Grueneisen p on the Hugoniot, " + at,
+            pressure(eos, J, E),
+            metal.rho0 * Us * up,
+            1e-12);
+      // Off the Hugoniot: p - p_H = gamma rho (e - e_H) = gamma0 (E - E_H).
+      const double dE = 0.1 * E;
+      check("Mie-Grueneisen dp/dE off the Hugoniot, " + at,
+            (pressure(eos, J, E + dE) - pressure(eos, J, E)) / dE,
+            metal.gamma0,
+            1e-6);
+    }
+    const double mu = -0.1, J = 1 / (1 + mu), E = 3e8;
+    check("Mie-Grueneisen p in tension, " + metal.name,
+          pressure(eos, J, E),
+          eos.bulk_modulus * mu + metal.gamma0 * E,
+          1e-12);
+
     for (const double mu : {0.2, -0.1})
     {
-      const double J = 1 / (1 + mu);
-      const double hugoniot
-        = mu > 0 ? K * mu * (1 + mu) / std::pow(1 - (s - 1) * mu, 2) : K * mu;
-      const double expected = (1 - g * mu / 2) * hugoniot + g * E;
+      const double J = 1 / (1 + mu), E = 3e8;
       double       slope;
-      const double p = eos.cold_pressure(J, slope) + g * E;
-      check("Mie-Grueneisen pressure at mu = " + std::to_string(mu),
-            p,
-            expected,
-            1e-14);
-
+      const double p = eos.cold_pressure(J, slope) + metal.gamma0 * E;
       // Along an isentrope dE = -p dJ: p(J + dJ, E - p dJ).
       const double dJ = 1e-7 * J;
-      double       unused;
-      const double p_plus
-        = eos.cold_pressure(J + dJ, unused) + g * (E - p * dJ);
-      const double p_minus
-        = eos.cold_pressure(J - dJ, unused) + g * (E + p * dJ);
+      const double p_plus  = pressure(eos, J + dJ, E - p * dJ);
+      const double p_minus = pressure(eos, J - dJ, E + p * dJ);
       // rho = rho0 / J: drho = -rho0 dJ / J^2.
       const double c2_fd
         = (p_plus - p_minus) / (2 * dJ) * (-J * J / eos.reference_density);
-      check("Mie-Grueneisen isentropic sound speed^2 at mu = "
-              + std::to_string(mu),
+      check("Mie-Grueneisen isentropic sound speed^2, " + metal.name
+              + " at mu = " + std::to_string(mu),
             eos.sound_speed_squared(J, slope, p),
             c2_fd,
             1e-6);
@@ -85,9 +133,14 @@ namespace
   };
 
   PlateResult
-  plate_impact(const std::string &name, const std::string &viscosity)
+  plate_impact(const std::string &name,
+               const Metal       &metal,
+               const double       up,
+               const std::string &viscosity)
   {
-    const double      end_time = 1.6e-6, rho0 = 8930, up = 500, side = 2e-4;
+    const double      end_time = 1.6e-6, rho0 = metal.rho0, side = 2e-4;
+    std::ostringstream speed;
+    speed << std::setprecision(17) << up;
     const std::string prm = R"(
 subsection Simulation
   set End time = 1.6e-6
@@ -99,15 +152,20 @@ subsection Bodies
   subsection column
     set Box lower corner = -0.01, 0, 0
     set Box upper corner = 0.01, 0.0002, 0.0002
-    set Box subdivisions = 201, 2, 2
-    set Initial velocity function = if(x < 0, 500, -500); 0; 0
+    set Box subdivisions = 401, 2, 2
+    set Initial velocity function = if(x < 0, )" + speed.str() + ", -"
+                            + speed.str() + R"(); 0; 0
     subsection Boundary conditions
       set Fixed velocity components = 2: y, 3: y, 4: z, 5: z
     end
     subsection Material
-      set Library material = OFHC copper
-      set Density = 8930
+      set Library material = )" + metal.name + R"(
+      set Density = )" + std::to_string(metal.rho0) + R"(
       set Equation of state = Mie-Grueneisen
+      subsection Johnson-Cook
+        set A = 1
+        set B = 0
+      end
       subsection Artificial viscosity
 )" + viscosity + R"(
       end
@@ -147,10 +205,14 @@ end)";
     r.shock_speed      = -slope / (rho0 * side * side * up * up);
 
     // Pressure behind the shock, the front being (Us - up) t from the middle.
+    // Volume-weighted: the five tetrahedra of a hexahedron hold different
+    // energies, so pressures, at the same strain (each was heated by the
+    // shock's viscosity differently); the mean over a section, which the
+    // momentum jump sets, weighs them by volume.
     const SolidModel   &solid = simulator.solid();
     const double        front = (r.shock_speed - up) * end_time;
-    std::vector<double> slab_sum(40, 0.0), slab_count(40, 0.0);
-    double              sum = 0, count = 0;
+    std::vector<double> slab_sum(40, 0.0), slab_volume(40, 0.0);
+    double              sum = 0, volume = 0;
     for (unsigned int e = 0; e < solid.n_elements(); ++e)
     {
       double x = 0;
@@ -160,18 +222,18 @@ end)";
       if (distance < 1e-3 || distance > front - 1e-3)
         continue;
       const double p = solid.material_state.hydro_state[e].pressure;
-      sum += p;
-      count += 1;
+      sum += p * solid.volume[e];
+      volume += solid.volume[e];
       const unsigned int slab = static_cast<unsigned int>(distance / 5e-4);
-      slab_sum[slab] += p;
-      slab_count[slab] += 1;
+      slab_sum[slab] += p * solid.volume[e];
+      slab_volume[slab] += solid.volume[e];
     }
-    r.pressure = sum / count;
+    r.pressure = sum / volume;
     r.ringing  = 0;
     for (unsigned int k = 0; k < slab_sum.size(); ++k)
-      if (slab_count[k] > 0)
+      if (slab_volume[k] > 0)
         r.ringing = std::max(r.ringing,
-                             std::abs(slab_sum[k] / slab_count[k] - r.pressure)
+                             std::abs(slab_sum[k] / slab_volume[k] - r.pressure)
                                / r.pressure);
     std::cout << name << ": Us = " << r.shock_speed
               << " m/s, p = " << r.pressure << " Pa, ringing " << r.ringing
@@ -186,31 +248,45 @@ int
 main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv);
-  mie_grueneisen_point();
+  mie_grueneisen_point(copper);
+  mie_grueneisen_point(steel);
 
-  const PlateResult damped = plate_impact("plate", "");
-  check("plate impact: shock speed (m/s)", damped.shock_speed, 4684.5, 0.03);
-  check("plate impact: pressure behind the shock (Pa)",
-        damped.pressure,
-        20.92e9,
-        0.03);
-  check("plate impact: ringing of the pressure behind the shock (relative)",
-        damped.ringing,
-        0,
-        0.03);
-  check("plate impact: kinetic + internal energy = initial (relative)",
-        damped.energy_error,
-        0,
-        0.005);
-  check("plate impact: internal energy = stress work (relative)",
-        damped.work_mismatch,
-        0,
-        0.005);
-
-  const PlateResult undamped
-    = plate_impact("plate_undamped",
-                   "        set Quadratic coefficient = 0\n        set Linear "
-                   "coefficient = 0");
-  check_true("plate impact: without bulk viscosity the pressure rings more",
-             undamped.ringing > damped.ringing);
+  for (const Metal &metal : {copper, steel})
+    for (const double up : {250.0, 500.0, 1000.0})
+    {
+      const std::string at = metal.name + " at up = " + std::to_string(up);
+      std::string       name = "plate_" + metal.name.substr(0, 4) + "_"
+                         + std::to_string(static_cast<int>(up));
+      const PlateResult r  = plate_impact(name, metal, up, "");
+      const double      Us = metal.c0 + metal.s * up;
+      check("plate impact: shock speed (m/s), " + at, r.shock_speed, Us, 0.005);
+      check("plate impact: pressure behind the shock (Pa), " + at,
+            r.pressure,
+            metal.rho0 * Us * up,
+            0.005);
+      check("plate impact: ringing of the pressure (relative), " + at,
+            r.ringing,
+            0,
+            0.03);
+      check("plate impact: kinetic + internal energy = initial, " + at,
+            r.energy_error,
+            0,
+            0.005);
+      check("plate impact: internal energy = stress work, " + at,
+            r.work_mismatch,
+            0,
+            0.005);
+      if (metal.name == copper.name && up == 500)
+      {
+        const PlateResult undamped = plate_impact(
+          "plate_undamped",
+          metal,
+          up,
+          "        set Quadratic coefficient = 0\n        set Linear "
+          "coefficient = 0");
+        check_true("plate impact: without bulk viscosity the pressure rings "
+                   "more",
+                   undamped.ringing > r.ringing);
+      }
+    }
 }

@@ -18,11 +18,14 @@ namespace hyfrac
    *
    * - linear: p = K mu, mu = rho / rho0 - 1 = 1 / J - 1, with the bulk
    *   modulus K of the elastic constants; no energy dependence.
-   * - Mie-Grueneisen (equation 8, in the form with gamma rho = gamma0 rho0,
-   *   the usual assumption, as in LS-DYNA's *EOS_GRUNEISEN with a = 0):
-   *   p = (1 - gamma0 mu / 2) p_H(mu) + gamma0 E, with the Hugoniot of the
-   *   linear Us-up fit, p_H = rho0 c0^2 mu (1 + mu) / (1 - (s - 1) mu)^2 in
-   *   compression and rho0 c0^2 mu in tension.
+   * - Mie-Grueneisen (equation 8) with gamma rho = gamma0 rho0, LS-DYNA's
+   *   *EOS_GRUNEISEN with a = 0 and S2 = S3 = 0 (doc/references.md):
+   *   p = p_H(mu) + gamma0 (E - E_H(mu)), where the Hugoniot of the linear
+   *   Us-up fit is p_H = rho0 c0^2 mu (1 + mu) / (1 - (s - 1) mu)^2 and
+   *   E_H = p_H mu / (2 (1 + mu)) the energy the Rankine-Hugoniot jump
+   *   puts into the shocked material; so p = (1 - gamma0 mu / (2 (1 +
+   *   mu))) p_H + gamma0 E in compression, and rho0 c0^2 mu + gamma0 E in
+   *   tension.
    */
   struct EquationOfState
   {
@@ -63,13 +66,11 @@ namespace hyfrac
     cold_pressure(const T volume_ratio, T &slope) const
     {
       const T mu = 1 / volume_ratio - 1;
-      // Tension (and the linear form): (1 - gamma0 mu / 2) K mu.
-      const T tension_slope = bulk_modulus * (1 - grueneisen * mu);
-      const T tension       = bulk_modulus * mu * (1 - 0.5 * grueneisen * mu);
+      // Tension (and the linear form): K mu.
       if (type == Type::linear)
       {
-        slope = tension_slope;
-        return tension;
+        slope = lanes::splat<T>(bulk_modulus);
+        return bulk_modulus * mu;
       }
       const T m     = lanes::min(lanes::max(mu, lanes::splat<T>(0.0)),
                              lanes::splat<T>(largest_compression));
@@ -80,14 +81,15 @@ namespace hyfrac
       const T dph
         = bulk_modulus * denom * denom
           * ((1 + 2 * m) + 2 * (hugoniot_slope - 1) * m * (1 + m) * denom);
+      // p_H - gamma0 E_H = f p_H, f = 1 - gamma0 mu / (2 (1 + mu)).
+      const T inverse = 1 / (1 + m);
+      const T f       = 1 - 0.5 * grueneisen * m * inverse;
+      const T df      = -0.5 * grueneisen * inverse * inverse;
       const auto compressed = mu > 0;
       slope                 = lanes::select<T>(compressed,
-                               (1 - 0.5 * grueneisen * m) * dph
-                                 - 0.5 * grueneisen * ph,
-                               tension_slope);
-      return lanes::select<T>(compressed,
-                              (1 - 0.5 * grueneisen * m) * ph,
-                              tension);
+                               f * dph + df * ph,
+                               lanes::splat<T>(bulk_modulus));
+      return lanes::select<T>(compressed, f * ph, bulk_modulus * mu);
     }
 
     /**
