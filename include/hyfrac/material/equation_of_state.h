@@ -81,10 +81,14 @@ namespace hyfrac
       const T dph
         = bulk_modulus * denom * denom
           * ((1 + 2 * m) + 2 * (hugoniot_slope - 1) * m * (1 + m) * denom);
-      // p_H - gamma0 E_H = f p_H, f = 1 - gamma0 mu / (2 (1 + mu)).
-      const T inverse = 1 / (1 + m);
-      const T f       = 1 - 0.5 * grueneisen * m * inverse;
-      const T df      = -0.5 * grueneisen * inverse * inverse;
+      // p_H - gamma0 E_H = f p_H, f = 1 - gamma0 mu / (2 (1 + mu)); with
+      // 1 / (1 + m) = J clamped as m is (no division in the kernel).
+      const T inverse
+        = lanes::min(lanes::max(volume_ratio,
+                                lanes::splat<T>(1 / (1 + largest_compression))),
+                     lanes::splat<T>(1.0));
+      const T    f          = 1 - 0.5 * grueneisen * m * inverse;
+      const T    df         = -0.5 * grueneisen * inverse * inverse;
       const auto compressed = mu > 0;
       slope                 = lanes::select<T>(compressed,
                                f * dph + df * ph,
