@@ -10,6 +10,17 @@
 // 3. Patch test: an irregular mesh under a homogeneous deformation rate,
 //    boundary nodes prescribed, interior nodes free: every element carries the
 //    same stress and the interior nodes follow the linear field (round-off).
+// 4. Large volumetric deformations, every node prescribed, where the
+//    objective rates part (the tr(D) sigma term, which simple shear and
+//    rotations do not see): uniaxial strain F = diag(l, 1, 1) to l = 0.7,
+//    where sigma' = l' / l ((lambda + 2 G) + sigma) integrates to
+//    sigma_11 = (lambda + 2 G)(l - 1) and sigma_22 = sigma_33 = lambda
+//    (1 - 1 / l) (Oldroyd: (lambda + 2 G)(l^2 - 1) / 2 and lambda ln l;
+//    Jaumann and Green-Naghdi, W = 0 here: (lambda + 2 G) ln l and lambda
+//    ln l); and hydrostatic compression F = l I to l = 0.8, sigma = 3 K
+//    (1 - 1 / l) I (Oldroyd 3 K (l^2 - 1) / 2, Jaumann 3 K ln l). The
+//    update is second order in the step, whose error here is about
+//    (rate dt)^2 = 1e-7 relative: within 1e-5 of the largest stress.
 
 #include "tests.h"
 
@@ -62,6 +73,83 @@ end)";
           max_error / (G * g * g),
           0,
           1e-6);
+  }
+
+  /// Every node of a 2 x 2 x 2 box of steel prescribed v = -rate (X, s Y,
+  /// s Z) (X the reference position: x = (1 - rate t) X) until stretch
+  /// @p l; the largest deviation of any element's stress from @p expected,
+  /// relative to its largest component.
+  double
+  homogeneous_compression(const std::string &name,
+                          const double       l,
+                          const bool         hydrostatic,
+                          const Sym3        &expected)
+  {
+    const double      end_time = 0.05, rate = (1 - l) / end_time;
+    const std::string v = std::to_string(-rate);
+    const std::string velocity
+      = v + " * x; " + (hydrostatic ? v + " * y; " + v + " * z" : "0; 0");
+    const std::string prm = R"(
+subsection Simulation
+  set End time = )" + std::to_string(end_time)
+                            + R"(
+  set Gravity = 0, 0, 0
+end
+)" + output_section(name) + R"(
+subsection Bodies
+  set Names = block
+  subsection block
+    set Box subdivisions = 2, 2, 2
+    subsection Boundary conditions
+      set Prescribed velocity boundaries = all
+      set Prescribed velocity = )"
+                            + velocity + R"(
+    end)" + material + R"(
+  end
+end)";
+    Simulator simulator(write_prm(name, prm));
+    simulator.run();
+    double largest = 0, error = 0;
+    for (unsigned int k = 0; k < 6; ++k)
+      largest = std::max(largest, std::abs(expected[k]));
+    for (const auto &s : simulator.solid().stress)
+      for (unsigned int k = 0; k < 6; ++k)
+        error = std::max(error, std::abs(s[k] - expected[k]));
+    std::cout << name << ": " << simulator.n_steps() << " steps, sigma_11 = "
+              << simulator.solid().stress[0][0] << " (expected " << expected[0]
+              << "), sigma_22 = " << simulator.solid().stress[0][1]
+              << " (expected " << expected[1] << ")" << std::endl;
+    return error / largest;
+  }
+
+  void
+  volumetric_rates()
+  {
+    const double E = 200e9, nu = 0.3, G = E / (2 * (1 + nu)),
+                 lambda = E * nu / ((1 + nu) * (1 - 2 * nu)),
+                 K      = lambda + 2 * G / 3;
+    {
+      const double l = 0.7;
+      const Sym3   expected{{(lambda + 2 * G) * (l - 1),
+                             lambda * (1 - 1 / l),
+                             lambda * (1 - 1 / l),
+                             0,
+                             0,
+                             0}};
+      check("uniaxial strain to l = 0.7 (Truesdell), max stress error "
+            "/ |sigma|",
+            homogeneous_compression("uniaxial", l, false, expected),
+            0,
+            1e-5);
+    }
+    {
+      const double l = 0.8, p = 3 * K * (1 - 1 / l);
+      check("hydrostatic compression to l = 0.8 (Truesdell), max stress "
+            "error / |sigma|",
+            homogeneous_compression("hydrostatic", l, true, {{p, p, p, 0, 0, 0}}),
+            0,
+            1e-5);
+    }
   }
 
   // Principal invariants of a symmetric stress.
@@ -220,4 +308,5 @@ main(int argc, char **argv)
   simple_shear();
   rigid_rotation();
   patch_test();
+  volumetric_rates();
 }
