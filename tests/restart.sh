@@ -71,24 +71,33 @@ same_as_full killed
 # with a checkpoint, exit status 128 + the signal.
 signal=TERM; expected=143
 [ ${#launcher[@]} -gt 0 ] && { signal=USR1; expected=138; }
-make_scene stopped
-DEAL_II_NUM_THREADS=1 "${launcher[@]}" "$hyfrac" stopped.prm > stopped1.log 2>&1 &
-pid=$!
-wait_then stopped
-# To the process started (mpirun passes it on to the ranks), twice: the
-# second must not cut the stop short.
-kill -$signal $pid
-kill -$signal $pid 2> /dev/null
-wait $pid
-status=$?
-if grep -q "stopped by signal" stopped1.log; then
-  # mpirun reports a rank's non-zero status as its own, or as 1.
-  [ "$status" -eq $expected ] || [ ${#launcher[@]} -gt 0 -a "$status" -ne 0 ] \
-    || fail "SIG$signal: exit status $status, expected $expected"
-  echo "SIG$signal: $(grep 'stopped by signal' stopped1.log | head -1)"
-else
-  echo "SIG$signal came after the end of the run (status $status)"
-fi
+# The signal must reach the run: if it came after the end (the random wait
+# too long on a fast machine), once more at the first checkpoint; twice
+# after the end fails the test.
+for attempt in 1 2; do
+  rm -rf stopped
+  make_scene stopped
+  DEAL_II_NUM_THREADS=1 "${launcher[@]}" "$hyfrac" stopped.prm > stopped1.log 2>&1 &
+  pid=$!
+  if [ $attempt -eq 1 ]; then
+    wait_then stopped
+  else
+    until ls stopped/checkpoints/step-* > /dev/null 2>&1; do sleep 0.005; done
+  fi
+  # To the process started (mpirun passes it on to the ranks), twice: the
+  # second must not cut the stop short.
+  kill -$signal $pid
+  kill -$signal $pid 2> /dev/null
+  wait $pid
+  status=$?
+  grep -q "stopped by signal" stopped1.log && break
+  echo "SIG$signal came after the end of the run (status $status), attempt $attempt"
+  [ $attempt -eq 2 ] && fail "SIG$signal: the run ended before the signal twice"
+done
+# mpirun reports a rank's non-zero status as its own, or as 1.
+[ "$status" -eq $expected ] || [ ${#launcher[@]} -gt 0 -a "$status" -ne 0 ] \
+  || fail "SIG$signal: exit status $status, expected $expected"
+echo "SIG$signal: $(grep 'stopped by signal' stopped1.log | head -1)"
 "${launcher[@]}" "$hyfrac" stopped.prm > stopped2.log 2>&1 \
   || fail "resumed after SIGTERM: $(tail -1 stopped2.log)"
 same_as_full stopped

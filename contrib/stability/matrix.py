@@ -12,7 +12,10 @@ combination of
 For every run: finished or not, why not (hyfrac's one-line message), the
 energy balance error, the deepest penetration, the mass error and the time.
 A run that ends with exit status 0 but a non-finite number in its statistics
-is a silent failure: --check makes the script fail on any.
+is a silent failure: --check makes the script fail on any, and on a run that
+stops where it is expected to finish (every run but the elastic cube at
+2000 m/s on the finest mesh, whose elements invert at 93 GPa: an elastic
+material cannot fail, see doc/stability.md).
 
 usage: matrix.py [--quick] [--check] [--hyfrac build/hyfrac]
                  [--markdown doc/stability.md]
@@ -111,6 +114,14 @@ def run(hyfrac, work, speed, cells, cfl, physics):
     return result
 
 
+def expected_to_stop(r):
+    """The elastic cube at 2000 m/s on 16^3 hexahedra: its elements invert
+    (93 GPa of impact stress in a material that cannot fail), and the run
+    says so and stops (doc/stability.md)."""
+    return r["physics"] == "elastic" and r["speed"] == 2000 \
+        and r["cells"] == 16 and r["cfl"] < 0.9
+
+
 def markdown(results, command):
     lines = [
         "| speed (m/s) | tets | CFL | physics | finished | energy error |"
@@ -151,6 +162,9 @@ def main():
                         bad = r["status"] == 0 and not r["finite"]
                         # A failed run must say why, in one line.
                         bad = bad or (r["status"] != 0 and not r["why"])
+                        # A stop where the matrix finishes is a failure.
+                        bad = bad or (r["status"] != 0
+                                      and not expected_to_stop(r))
                         silent += bad
                         print(f"{physics:8s} n={cells:2d} v={speed:5d} "
                               f"cfl={cfl:.1f}: "
@@ -158,13 +172,14 @@ def main():
                               f" energy {r['energy']:.2e} penetration "
                               f"{r['penetration']:.2e} mass {r['mass']:.1e}"
                               f" {r['seconds']:.1f} s "
-                              f"{'SILENT FAILURE ' if bad else ''}{r['why']}",
+                              f"{'FAILURE ' if bad else ''}{r['why']}",
                               flush=True)
     if a.markdown:
         with open(a.markdown, "w") as f:
             f.write(markdown(results, " ".join(sys.argv)))
     if a.check and silent:
-        sys.exit(f"matrix.py: {silent} runs failed silently")
+        sys.exit(f"matrix.py: {silent} runs failed silently or stopped "
+                 "where they should finish")
 
 
 if __name__ == "__main__":
