@@ -2,6 +2,7 @@
 // frame and snapshot of each frame time, the progress lines, the timing
 // summary and the test harness's summary file.
 
+#include <cmath>
 #include <deal.II/base/mpi.h>
 #include <filesystem>
 #include <hyfrac/base/atomic_file.h>
@@ -176,9 +177,26 @@ namespace hyfrac
     std::ostringstream out;
     out << std::setprecision(5);
     out << "frames = " << frames->n_frames() << '\n';
+    // Conserved to round-off: written as a check, since the comparison of
+    // the summary (numdiff, absolute 1e-6) would let any small value pass.
+    const auto conserved = [&](const std::string &column, const double value)
+    {
+      if (column == "mass error (relative)")
+        return "mass error (relative): within 1e-12 = "
+               + std::string(std::abs(value) <= 1e-12 ? "yes" : "no");
+      if (column == "lost mass (kg)")
+        return "lost mass: within 1e-12 of the initial mass = "
+               + std::string(std::abs(value) <= 1e-12 * initial_mass ? "yes"
+                                                                     : "no");
+      return std::string();
+    };
     if (summary_ranges.empty())
       for (const auto &c : stats.columns())
-        out << c << " = " << stats.last(c) << '\n';
+        if (const std::string check = conserved(c, stats.last(c));
+            !check.empty())
+          out << check << '\n';
+        else
+          out << c << " = " << stats.last(c) << '\n';
     else
       out << summary_ranges.report(stats);
     write_file_atomically("output", out.str());
