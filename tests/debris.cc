@@ -20,7 +20,16 @@
 // 5. a particle dropped on the ground (restitution 0): it comes to rest on
 //    it; one shot at 2 m/s onto an intact block (restitution 0): it stops
 //    and is thrown back at a few per cent of that by the ringing block;
-//    neither tunnels (at most microns of penalty penetration at any step).
+//    neither tunnels (at most microns of penalty penetration at any step);
+// 6. the pair force's values against the potentials of equations (9) and
+//    (10) (U = alpha (d / r)^gamma, U = P / r, shifted to a zero force
+//    where each starts to act), differentiated numerically here: unequal
+//    particles in contact and in the pressure's reach only, in the
+//    symmetric and the paper's form; within 1e-7 (the central difference's
+//    error is about 1e-10);
+// 7. the pressure after birth: p_birth exp(-(t - t_birth) / tau), tau = b r
+//    / sqrt(K / rho0), at one and at three tau (1e-12), and zero after 64
+//    tau.
 
 #include "tests.h"
 
@@ -30,6 +39,8 @@
 #include <hyfrac/fracture/fracture.h>
 #include <hyfrac/material/material_model.h>
 #include <hyfrac/particles/debris.h>
+#include <hyfrac/particles/molecular_dynamics.h>
+#include <hyfrac/particles/particle_cloud.h>
 #include <random>
 
 using namespace hyfrac;
@@ -517,6 +528,155 @@ namespace
   }
 } // namespace
 
+namespace
+{
+  /// Two particles, i at the origin and j at (r, 0, 0): radii 1 and 1.5 mm,
+  /// pressures 1e8 and 2e8 Pa, copper-like K and rho; the interaction
+  /// forces after one compute_forces() with the given form.
+  struct Pair
+  {
+    double ri = 1e-3, rj = 1.5e-3, pi = 1e8, pj = 2e8, K = 140e9, rho = 8960;
+    double
+    volume(const double r) const
+    {
+      return 4.0 / 3 * M_PI * r * r * r;
+    }
+  };
+
+  MolecularDynamics
+  md_of(const std::string &form, const std::string &evolution)
+  {
+    dealii::ParameterHandler prm;
+    MolecularDynamics::declare_parameters(prm);
+    prm.enter_subsection("Debris");
+    prm.set("Pair force", form);
+    prm.set("Pressure evolution", evolution);
+    prm.leave_subsection();
+    MolecularDynamics md;
+    md.parse_parameters(prm, ParameterFile());
+    return md;
+  }
+
+  ParticleCloud
+  cloud_of(const Pair &pair, const double r, MolecularDynamics &md)
+  {
+    ParticleCloud                     cloud;
+    std::vector<ParticleCloud::Birth> births(2);
+    for (unsigned int k = 0; k < 2; ++k)
+    {
+      auto &b    = births[k];
+      b          = ParticleCloud::Birth{};
+      b.id       = k;
+      b.position = {{k == 0 ? 0.0 : r, 0, 0}};
+      b.radius   = k == 0 ? pair.ri : pair.rj;
+      b.volume   = pair.volume(b.radius);
+      b.mass     = pair.rho * b.volume;
+      b.pressure = k == 0 ? pair.pi : pair.pj;
+      b.frame    = {{1, 0, 0, 0, 1, 0, 0, 0, 1}};
+    }
+    cloud.add(births);
+    md.initialize_particles(cloud, 0, {pair.K}, {pair.rho});
+    md.update_pressures(cloud, 0);
+    md.compute_forces(cloud);
+    return cloud;
+  }
+
+  /// -dU/dr + dU/dr at @p reach (the shifted force), 0 beyond it, by central
+  /// differences of @p U.
+  template <class Potential>
+  double
+  shifted_force(const Potential &U, const double r, const double reach)
+  {
+    if (r >= reach)
+      return 0;
+    const auto slope = [&](const double x)
+    {
+      const double h = 1e-5 * x;
+      return (U(x + h) - U(x - h)) / (2 * h);
+    };
+    return -slope(r) + slope(reach);
+  }
+
+  /// The force on a particle of radius @p r_self from one of @p r_other at
+  /// distance @p r, for the pair's sigma, K and P, as equations (9) and
+  /// (10) define it (default exponent 12, strength factor a = 1, cutoff
+  /// factor lambda = 1.5).
+  double
+  expected_force(const double sigma,
+                 const double K,
+                 const double P,
+                 const double r)
+  {
+    const double gamma = 12, a = 1, lambda = 1.5, d = 2 * sigma;
+    const double alpha
+      = 4 * a * K * sigma * sigma * sigma / (gamma * (gamma + 1));
+    const auto soft
+      = [&](const double x) { return alpha * std::pow(d / x, gamma); };
+    const auto pressure = [&](const double x) { return P / x; };
+    return shifted_force(soft, r, d) + shifted_force(pressure, r, lambda * d);
+  }
+
+  void
+  md_pair_forces()
+  {
+    const Pair p;
+    for (const std::string form : {"symmetric", "paper"})
+      for (const double factor : {0.9, 1.1})
+      {
+        const double        sigma_sym = 0.5 * (p.ri + p.rj);
+        const double        r         = factor * 2 * sigma_sym;
+        MolecularDynamics   md        = md_of(form, "constant");
+        const ParticleCloud c         = cloud_of(p, r, md);
+        double              on_i, on_j;
+        if (form == "symmetric")
+        {
+          const double P
+            = 0.5 * (p.pi + p.pj)
+              * std::min(p.volume(p.ri) * p.rj, p.volume(p.rj) * p.ri);
+          on_i = on_j = expected_force(sigma_sym, p.K, P, r);
+        }
+        else
+        {
+          // sigma = r_i, K = K_i, P = p_j r_j V_i: from i's side and j's.
+          on_i = expected_force(p.ri, p.K, p.pj * p.rj * p.volume(p.ri), r);
+          on_j = expected_force(p.rj, p.K, p.pi * p.ri * p.volume(p.rj), r);
+        }
+        const std::string at
+          = form + " form at r = " + std::to_string(factor) + " (r_i + r_j)";
+        // Repulsive: i is pushed to -x, j to +x.
+        check("MD force on the smaller particle, " + at,
+              -c.interaction_force[0],
+              on_i,
+              1e-7);
+        check("MD force on the larger particle, " + at,
+              c.interaction_force[3],
+              on_j,
+              1e-7);
+      }
+  }
+
+  void
+  md_pressure_release()
+  {
+    const Pair        p;
+    MolecularDynamics md    = md_of("symmetric", "release");
+    ParticleCloud     cloud = cloud_of(p, 1, md); // far apart
+    // tau = b r / c with the default release time factor b = 1.
+    const double tau = p.ri / std::sqrt(p.K / p.rho);
+    for (const double n : {1.0, 3.0})
+    {
+      md.update_pressures(cloud, n * tau);
+      check("MD pressure after " + std::to_string(n) + " release times",
+            cloud.pressure[0],
+            p.pi * std::exp(-n),
+            1e-12);
+    }
+    md.update_pressures(cloud, 65 * tau * p.rj / p.ri);
+    check_true("MD pressure released after 64 release times",
+               cloud.pressure[0] == 0 && cloud.pressure[1] == 0);
+  }
+} // namespace
+
 int
 main(int argc, char **argv)
 {
@@ -529,6 +689,8 @@ main(int argc, char **argv)
     random_cloud(false);
     random_cloud(true);
     particles_at_rest();
+    md_pair_forces();
+    md_pressure_release();
   }
   catch (const std::exception &e)
   {
