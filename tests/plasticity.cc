@@ -27,7 +27,17 @@
 //    particles); with an erosion step, a
 //    patch squeezed towards J = 0 erodes before any element inverts;
 // 6. the library material "4340 steel" gives Johnson and Cook's (1983)
-//    constants, and an entry the file sets itself wins over the library.
+//    constants, and an entry the file sets itself wins over the library;
+// 7. adiabatic heating with hardening and thermal softening in the solver
+//    (homogeneous simple shear of the patch to gamma = 0.6 at 4 /s, C = 0,
+//    melting temperature lowered to 500 K so that softening is strong):
+//    every element's temperature against an independent energy account,
+//    the ODE dT / d eps_p = eta (A + B eps_p^n)(1 - T*^m) / (rho c)
+//    integrated here (RK4) to the element's plastic strain; within 1e-4 of
+//    the rise. The solver heats with each step's dissipation sigma_y(eps_
+//    {n+1}) d eps_p (the implicit return's), first order: an error of
+//    about d eps_p / 2 (sigma_y(end) - sigma_y(0)) / w_p, 0.9 % at
+//    1000 /s (about 30 plastic steps), 4e-5 at the 4 /s used here.
 
 #include "tests.h"
 
@@ -369,6 +379,72 @@ namespace
   }
 } // namespace
 
+namespace
+{
+  void
+  adiabatic_shear()
+  {
+    const double A = 90e6, B = 292e6, n = 0.31, m = 1.09, Tr = 298, Tm = 500,
+                 rho = 8960, c = 383, eta = 0.9;
+    const double      rate[3][3] = {{0, 4, 0}, {0, 0, 0}, {0, 0, 0}};
+    const std::string material   = "    subsection Material\n"
+                                   "      set Library material = OFHC copper\n"
+                                   "      subsection Johnson-Cook\n"
+                                   "        set C = 0\n"
+                                   "        set Melting temperature = 500\n"
+                                   "      end\n"
+                                   "    end\n";
+    Simulator         simulator(
+      write_prm("adiabatic_shear",
+                patch_scene("adiabatic_shear", rate, 0.15, material)));
+    simulator.run();
+    // The temperature the energy account gives at plastic strain eps.
+    const auto temperature = [&](const double eps)
+    {
+      const auto slope = [&](const double e, const double T)
+      {
+        const double t_star = std::max(0.0, (T - Tr) / (Tm - Tr));
+        return eta * (A + B * std::pow(std::max(e, 0.0), n))
+               * (1 - std::pow(t_star, m)) / (rho * c);
+      };
+      const unsigned int steps = 20000;
+      const double       h     = eps / steps;
+      double             T     = Tr;
+      for (unsigned int k = 0; k < steps; ++k)
+      {
+        const double e  = k * h;
+        const double k1 = slope(e, T), k2 = slope(e + h / 2, T + h / 2 * k1),
+                     k3 = slope(e + h / 2, T + h / 2 * k2),
+                     k4 = slope(e + h, T + h * k3);
+        T += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+      }
+      return T;
+    };
+    const SolidModel &solid = simulator.solid();
+    double            error = 0, eps_min = 1, rise_min = 1e9;
+    for (unsigned int e = 0; e < solid.n_elements(); ++e)
+    {
+      const auto  &state    = solid.material_state.plastic_state[e];
+      const double expected = temperature(state.plastic_strain);
+      eps_min               = std::min(eps_min, state.plastic_strain);
+      rise_min              = std::min(rise_min, expected - Tr);
+      error
+        = std::max(error,
+                   std::abs(state.temperature - expected) / (expected - Tr));
+    }
+    std::cout << "adiabatic shear: eps_p >= " << eps_min
+              << ", rise >= " << rise_min << " K" << std::endl;
+    check_true("adiabatic shear: every element flowed and heated by more "
+               "than 10 K",
+               eps_min > 0.2 && rise_min > 10);
+    check("adiabatic shear: temperature against the energy account "
+          "(relative to the rise)",
+          error,
+          0,
+          1e-4);
+  }
+} // namespace
+
 int
 main(int argc, char **argv)
 {
@@ -378,6 +454,7 @@ main(int argc, char **argv)
   shear_to_failure();
   brittle_tension();
   erosion();
+  adiabatic_shear();
   const std::string prm = R"(
 subsection Simulation
   set End time = 8e-5
