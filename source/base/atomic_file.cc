@@ -1,9 +1,12 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <fcntl.h>
 #include <fstream>
 #include <hyfrac/base/atomic_file.h>
 #include <hyfrac/base/input_error.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 namespace hyfrac
 {
@@ -34,5 +37,37 @@ namespace hyfrac
       throw RunError("cannot rename '" + temporary + "' to '" + file_name + "'"
                      + why);
     }
+  }
+
+  void
+  append_to_file(const std::string &file_name, const std::string &contents)
+  {
+    const int fd = ::open(file_name.c_str(), O_WRONLY | O_APPEND);
+    if (fd < 0)
+      throw RunError("cannot append to '" + file_name
+                     + "': " + std::strerror(errno));
+    struct stat before;
+    const bool  have_size = ::fstat(fd, &before) == 0;
+    std::size_t written   = 0;
+    int         error     = 0;
+    while (written < contents.size())
+    {
+      const ssize_t n
+        = ::write(fd, contents.data() + written, contents.size() - written);
+      if (n < 0 && errno == EINTR)
+        continue;
+      if (n <= 0)
+      {
+        error = n < 0 ? errno : ENOSPC;
+        break;
+      }
+      written += n;
+    }
+    if (error != 0 && have_size)
+      (void)!::ftruncate(fd, before.st_size);
+    ::close(fd);
+    if (error != 0)
+      throw RunError("cannot append to '" + file_name
+                     + "': " + std::strerror(error));
   }
 } // namespace hyfrac

@@ -35,17 +35,29 @@ namespace hyfrac
     rows.push_back(current);
     if (!write_file || file_name.empty())
       return;
+    // The first row of this process writes the whole file (after a restart:
+    // the rows up to the checkpoint, replacing any written after it); each
+    // later one is appended, so a row costs the same however long the run.
     std::ostringstream out;
-    for (unsigned int c = 0; c < names.size(); ++c)
-      out << "# " << c + 1 << ": " << names[c] << '\n';
     out << std::setprecision(10);
-    for (const auto &row : rows)
+    const auto put = [&out](const std::vector<double> &row)
     {
       for (unsigned int c = 0; c < row.size(); ++c)
         out << (c == 0 ? "" : " ") << row[c];
       out << '\n';
+    };
+    if (file_written)
+    {
+      put(rows.back());
+      append_to_file(file_name, out.str());
+      return;
     }
+    for (unsigned int c = 0; c < names.size(); ++c)
+      out << "# " << c + 1 << ": " << names[c] << '\n';
+    for (const auto &row : rows)
+      put(row);
     write_file_atomically(file_name, out.str());
+    file_written = true;
   }
 
   std::vector<double>
@@ -93,5 +105,6 @@ namespace hyfrac
            i += names.size())
         rows.emplace_back(flat.begin() + i, flat.begin() + i + names.size());
     current.assign(names.size(), 0);
+    file_written = false;
   }
 } // namespace hyfrac

@@ -14,6 +14,16 @@ namespace hyfrac
   void
   write_file_atomically(const std::string &file_name,
                         const std::string &contents);
+
+  /**
+   * Appends @p contents to the existing file @p file_name in one write: a
+   * failed or short write is cut back to the old end, so the file never
+   * ends in half a record. For files that grow by a record at a time (the
+   * statistics rows) where rewriting the whole file would cost in
+   * proportion to its length.
+   */
+  void
+  append_to_file(const std::string &file_name, const std::string &contents);
 } // namespace hyfrac
 
 #endif

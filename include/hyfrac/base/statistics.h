@@ -13,7 +13,8 @@ namespace hyfrac
    * The statistics file of a run, "<output directory>/statistics.txt": one
    * row per frame, named columns announced in a header of '#' lines (the
    * layout gnuplot, numpy.loadtxt and ParaView's CSV reader with '#'
-   * comments all read). The file is rewritten atomically at every row.
+   * comments all read). The first row a process writes rewrites the file
+   * atomically; later rows are appended whole.
    */
   class Statistics
   {
@@ -54,6 +55,8 @@ namespace hyfrac
     std::vector<std::string>         names;
     std::vector<double>              current;
     std::vector<std::vector<double>> rows;
+    /// Whether this process has written the file: later rows append.
+    bool file_written = false;
   };
 } // namespace hyfrac
 
