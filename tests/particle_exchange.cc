@@ -263,9 +263,10 @@ main(int argc, char **argv)
     std::size_t cut = 0;
     for (std::size_t i = 0; i < a.size(); ++i)
       cut += a.id[i] >= 100000 && a.radius[i] < sigma;
-    const double loss_one = one.report(gravity, Ground(), 0).birth_contact_loss;
+    const double loss_one
+      = one.report(gravity, Ground(), Leapfrog{0, 0}).birth_contact_loss;
     const double loss_split
-      = split.report(gravity, Ground(), 0).birth_contact_loss;
+      = split.report(gravity, Ground(), Leapfrog{0, 0}).birth_contact_loss;
     const bool every_rank
       = dealii::Utilities::MPI::min(added_here ? 1 : 0, world) == 1;
     if (root)

@@ -265,6 +265,57 @@ namespace
   }
 
   /**
+   * The energy books through a burst: a free ball of library granite
+   * (Rankine, 10 MPa; radius 1 m, 1,344 tetrahedra) set expanding at
+   * v = 1.5 r /s. It brakes, and at about 70 us most of its elements fail
+   * within two steps and the nodes become particles. Kinetic energy,
+   * stress work (the failed elements' included, the eroded energy) and the
+   * conversions' losses must still add up to the initial kinetic energy:
+   * at a constant step the leapfrog closes them to 1e-6 through the
+   * failures, and the bound is the 0.1 % it keeps where nothing breaks.
+   * Two wrong books fail it: a breaking element that does no work in its
+   * last step (the nodes felt half of its stress over that step: 1 % of
+   * the energy), and a step let jump by 1.8 times as the smallest
+   * elements leave (0.8 %; Simulation/Largest step growth).
+   */
+  void
+  brittle_burst()
+  {
+    const std::string prm = R"(
+subsection Simulation
+  set End time = 1.5e-4
+  set Gravity = 0, 0, 0
+end)" + output_section("brittle_burst", 1e-6)
+                            + R"(
+subsection Bodies
+  set Names = ball
+  subsection ball
+    set Mesh = sphere
+    set Radius = 1
+    set Refinements = 1
+    set Initial velocity function = 1.5*x; 1.5*y; 1.5*z
+    subsection Material
+      set Library material = granite
+    end
+  end
+end
+)";
+    Simulator simulator(write_prm("brittle_burst", prm));
+    simulator.run();
+    const SolidModel &solid = simulator.solid();
+    double            worst = 0;
+    for (const double e :
+         simulator.statistics().column("energy balance error (relative)"))
+      worst = std::max(worst, std::abs(e));
+    check_true("brittle burst: most elements failed",
+               2 * solid.n_failed_elements() > solid.n_global_elements());
+    check("brittle burst: largest energy balance error through the failures",
+          worst,
+          0,
+          1e-3);
+  }
+
+  /**
    * Erosion: the patch of copper (no damage) compressed in uniaxial strain
    * towards J = 0, where its elements' stable step shrinks with J. Without
    * erosion the run stops with an error (an inverted element or a
@@ -645,6 +696,7 @@ main(int argc, char **argv)
   shear_to_failure();
   damage_paths();
   brittle_tension();
+  brittle_burst();
   erosion();
   adiabatic_shear();
   const std::string prm = R"(

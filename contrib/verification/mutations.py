@@ -152,6 +152,18 @@ MUTATIONS = [
      "+= solid.mass.local_element(i) * gravity[i % 3];",
      "-= solid.mass.local_element(i) * gravity[i % 3];",
      "gravity upwards on the nodes"),
+    ("breaking-element-work", "include/hyfrac/material/element_kernel.h",
+     "work += lanes::select<T>(was_intact,",
+     "work += lanes::select<T>(law.template intact<T>(first_element),",
+     "an element that fails does no work in its last step"),
+    ("step-growth-unlimited", "source/simulator/step.cc",
+     "dt = std::min(dt, largest_step_growth * previous_step);",
+     "dt = dt;",
+     "the step may jump when the smallest elements fail"),
+    ("midpoint-kinetic-energy", "include/hyfrac/base/leapfrog.h",
+     "+ 0.5 * dt_before * v_old * f",
+     "+ 0.25 * (dt_before + dt_after) * v_old * f",
+     "the ledger's kinetic energy of the midpoint velocities"),
 ]
 
 

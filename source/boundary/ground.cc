@@ -266,7 +266,7 @@ namespace hyfrac
   }
 
   Ground::Report
-  Ground::report(const Points &points) const
+  Ground::report(const Points &points, const double dt) const
   {
     Report r;
     if (first_step == 0) // before the first step there are no springs yet
@@ -279,8 +279,18 @@ namespace hyfrac
       {
         const double gap = plane.gap(points.x + 3 * n);
         if (gap < 0)
-          r.spring_energy
-            += 0.5 * scale * points.mass[points.mass_stride * n] * gap * gap;
+        {
+          const double k = scale * points.mass[points.mass_stride * n];
+          r.spring_energy += 0.5 * k * gap * gap;
+          if (dt > 0)
+          {
+            const double *const v  = points.v + 3 * n;
+            double              vn = 0;
+            for (unsigned int d = 0; d < 3; ++d)
+              vn += plane.normal[d] * v[d];
+            r.spring_energy_ahead += 0.5 * k * gap * (gap - dt * vn);
+          }
+        }
         r.max_penetration = std::max(r.max_penetration, -gap);
       }
     }
@@ -326,12 +336,14 @@ namespace hyfrac
   }
 
   Ground::Report
-  Ground::report(const SolidModel &solid) const
+  Ground::report(const SolidModel &solid, const double dt) const
   {
-    Report r = report(node_points(solid));
+    Report r = report(node_points(solid), dt);
     for (const double w : node_friction_work)
       r.friction_work += w;
     r.spring_energy = Utilities::MPI::sum(r.spring_energy, solid.communicator);
+    r.spring_energy_ahead
+      = Utilities::MPI::sum(r.spring_energy_ahead, solid.communicator);
     r.friction_work = Utilities::MPI::sum(r.friction_work, solid.communicator);
     r.max_penetration
       = Utilities::MPI::max(r.max_penetration, solid.communicator);

@@ -122,11 +122,18 @@ namespace hyfrac
   ContactForces::save(CheckpointWriter &out) const
   {
     out.put("contact/report", mine);
+    // The springs in hit order, as one part after a restart.
+    std::vector<Spring> springs;
+    for (const Part &part : applied_parts)
+      springs.insert(springs.end(), part.springs.begin(), part.springs.end());
+    out.put("contact/springs", springs);
   }
 
   void
   ContactForces::load(CheckpointReader &in)
   {
     in.get("contact/report", mine);
+    applied_parts.assign(1, Part());
+    in.get("contact/springs", applied_parts[0].springs);
   }
 } // namespace hyfrac

@@ -425,13 +425,14 @@ namespace hyfrac
     /// update is known (ContactForces::charge_work()): on the slave's side
     /// by its owner, on the segment's by the segment's rank.
     HYFRAC_INLINE void
-    record_lane(const LawInputs        &in,
-                const unsigned int      l,
-                const Hit              &h,
-                const Side             &side,
-                const LawBlock         &block,
-                ContactForces::Applied &applied,
-                PartSums               &sums)
+    record_lane(const LawInputs                    &in,
+                const unsigned int                  l,
+                const Hit                          &h,
+                const Side                         &side,
+                const LawBlock                     &block,
+                ContactForces::Applied             &applied,
+                std::vector<ContactForces::Spring> &springs,
+                PartSums                           &sums)
     {
       const std::size_t   j   = side.j;
       const OwnParticles &own = in.own;
@@ -478,6 +479,10 @@ namespace hyfrac
       const double gap    = block.gap[l];
       const double spring = 0.5 * block.k[l] * gap;
       sums.spring_energy += spring * gap;
+      springs.push_back(
+        {h.key,
+         side.is_node ? in.slaves.records[h.slave].global : ~std::uint64_t(0),
+         spring * gap});
       sums.max_penetration = std::max(sums.max_penetration, -gap);
       sums.normal_force += side.is_node ? block.fn[l] : 0.0; // nodes only
     }
@@ -495,6 +500,7 @@ namespace hyfrac
     {
       const LawInputs in = inputs;
       out.applied.resize(n_hits);
+      out.springs.clear();
       ContactForces::Applied *const records   = out.applied.data();
       std::size_t                   n_applied = 0;
       PartSums                      sums;
@@ -529,6 +535,7 @@ namespace hyfrac
                       lane_side[l],
                       block,
                       records[n_applied++],
+                      out.springs,
                       sums);
       }
       out.applied.resize(n_applied);
@@ -694,6 +701,29 @@ namespace hyfrac
       for (unsigned int i = 0; i < 3 * solid.n_owned_nodes(); ++i)
         solid.force.local_element(i) += reactions.local_element(i);
     }
+  }
+
+  double
+  SurfaceContact::released_springs(
+    const SolidModel                        &solid,
+    const std::vector<std::uint64_t>        &failed_cells,
+    const std::vector<ParticleCloud::Birth> &births) const
+  {
+    // Both lists are the same on every rank (the failures and births are
+    // gathered), and each spring is on its segment's rank only: booked once.
+    std::vector<std::uint64_t> left;
+    for (const ParticleCloud::Birth &b : births)
+      left.push_back(b.id);
+    std::sort(left.begin(), left.end());
+    const double mine = forces.spring_energy_where(
+      [&](const std::uint64_t key, const std::uint64_t slave)
+      {
+        return std::binary_search(failed_cells.begin(),
+                                  failed_cells.end(),
+                                  key / 4)
+               || std::binary_search(left.begin(), left.end(), slave);
+      });
+    return Utilities::MPI::sum(mine, solid.communicator);
   }
 
   void

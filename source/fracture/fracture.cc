@@ -158,6 +158,15 @@ namespace hyfrac
     return !records.empty();
   }
 
+  std::vector<std::uint64_t>
+  Fracture::failed_cells() const
+  {
+    std::vector<std::uint64_t> cells;
+    for (const Record &r : records)
+      cells.push_back(r.cell);
+    return cells;
+  }
+
   std::vector<ParticleCloud::Birth>
   Fracture::convert(SolidModel &solid, const double time)
   {

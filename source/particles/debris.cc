@@ -589,7 +589,7 @@ namespace hyfrac
   Debris::Report
   Debris::report(const Tensor<1, 3> &gravity,
                  const Ground       &ground,
-                 const double        step) const
+                 const Leapfrog     &leapfrog) const
   {
     const ParticleCloud &c = particles;
     Report               r;
@@ -600,11 +600,13 @@ namespace hyfrac
       r.friction_work += c.friction_work[i];
       for (unsigned int d = 0; d < 3; ++d)
       {
-        const std::size_t k     = 3 * i + d;
-        const double      v_old = c.velocity[k];
-        const double      v_new = v_old + step * c.force[k] / c.mass[i];
-        r.kinetic_energy += 0.5 * c.mass[i] * v_old * v_new;
-        r.momentum[d] += 0.5 * c.mass[i] * (v_old + v_new);
+        const std::size_t k = 3 * i + d;
+        r.kinetic_energy += leapfrog.kinetic_energy(c.mass[i],
+                                                    1 / c.mass[i],
+                                                    c.velocity[k],
+                                                    c.force[k]);
+        r.momentum[d]
+          += leapfrog.momentum(c.mass[i], c.velocity[k], c.force[k]);
         r.gravity_work
           += c.mass[i] * gravity[d] * (c.position[k] - c.reference_position[k]);
       }

@@ -3,6 +3,7 @@
 // relative balance error (doc/verification.md).
 
 #include <deal.II/base/mpi.h>
+#include <hyfrac/base/leapfrog.h>
 #include <hyfrac/contact/boundary_surface.h>
 #include <hyfrac/fracture/fracture.h>
 #include <hyfrac/particles/debris.h>
@@ -17,21 +18,17 @@ namespace hyfrac
   {
     const SolidModel &solid = *solid_model;
     Balance           b;
-    // The leapfrog conserves (for a linear system and a constant step)
-    // v_{n-1/2} M v_{n+1/2} / 2 + x_n K x_n / 2, not the kinetic energy of
-    // an interpolated v_n: the high-frequency modes near the stability limit
-    // would otherwise show as a spurious energy error. The update to
-    // v_{n+1/2} is predicted without the velocity constraints.
-    const double step    = average_step();
-    double       kinetic = 0, gravity_work = 0;
+    // The leapfrog's own energy (base/leapfrog.h), which the high modes
+    // near the stability limit and the changes of the step leave as it is.
+    const Leapfrog leapfrog{previous_step, next_step};
+    double         kinetic = 0, gravity_work = 0;
     for (unsigned int i = 0; i < 3 * solid.n_owned_nodes(); ++i)
     {
-      const double m     = solid.mass.local_element(i);
-      const double v_old = solid.velocity.local_element(i);
-      const double v_new
-        = v_old + step * solid.force.local_element(i) * solid.inverse_mass[i];
-      kinetic += 0.5 * m * v_old * v_new;
-      b.momentum[i % 3] += 0.5 * m * (v_old + v_new);
+      const double m = solid.mass.local_element(i);
+      const double v = solid.velocity.local_element(i);
+      const double f = solid.force.local_element(i);
+      kinetic += leapfrog.kinetic_energy(m, solid.inverse_mass[i], v, f);
+      b.momentum[i % 3] += leapfrog.momentum(m, v, f);
       gravity_work
         += m * gravity[i % 3]
            * (solid.position.local_element(i) - solid.reference_position[i]);
@@ -54,7 +51,7 @@ namespace hyfrac
 
     if (debris_cloud)
     {
-      const Debris::Report d = debris_cloud->report(gravity, ground, step);
+      const Debris::Report d = debris_cloud->report(gravity, ground, leapfrog);
       b.kinetic_energy += d.kinetic_energy;
       b.external_work += d.gravity_work;
       b.contact_energy += d.spring_energy;

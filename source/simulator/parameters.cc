@@ -67,6 +67,17 @@ namespace hyfrac
                           vector_pattern(),
                           "Acceleration of gravity (m/s^2).");
         prm.declare_entry(
+          "Largest step growth",
+          "1.01",
+          Patterns::Double(1),
+          "The time step grows by at most this factor from one step to the "
+          "next (it falls at once when stability needs it). When failures "
+          "take the smallest elements out the stable step can jump, and a "
+          "sudden change of the step changes the leapfrog's energy "
+          "(doc/stability.md): a block whose elements all fail at once "
+          "loses 0.8 % of its energy at a jump of 1.8 times, 0.03 % with "
+          "1 % a step (dimensionless, at least 1).");
+        prm.declare_entry(
           "Smallest time step fraction",
           "1e-3",
           Patterns::Double(0, 1),
@@ -260,6 +271,7 @@ namespace hyfrac
     gravity                = ParameterFile::get_vector(prm, "Gravity");
     max_steps              = prm.get_integer("Maximum number of steps");
     smallest_step_fraction = prm.get_double("Smallest time step fraction");
+    largest_step_growth    = prm.get_double("Largest step growth");
     energy_growth_limit    = prm.get_double("Energy growth limit");
     if (const unsigned int threads = prm.get_integer("Number of threads");
         threads > 0)

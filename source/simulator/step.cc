@@ -221,14 +221,25 @@ namespace hyfrac
       return;
     const Tensor<1, 3> before = momentum();
     // Nodes that leave the mesh, or lose mass (element rule), take the
-    // energy of their ground springs with them: booked as conversion loss
-    // (a particle born inside the ground starts on it, without a spring).
-    const double springs_before = ground.report(solid).spring_energy;
-    debris_cloud->add(fracture_model->convert(solid, current_time),
-                      ground,
-                      gravity);
+    // energy of their ground springs with them, with the half step of
+    // their power the kinetic energy would have held (Ground::Report):
+    // booked as conversion loss (a particle born inside the ground starts
+    // on it, without a spring).
+    const double springs_before
+      = ground.report(solid, previous_step).spring_energy_ahead;
+    const std::vector<ParticleCloud::Birth> births
+      = fracture_model->convert(solid, current_time);
+    // So do the surface contact's springs on the faces that failed and of
+    // the slave nodes that left.
+    if (boundary_surface)
+      conversion_contact_loss
+        += surface_contact.released_springs(solid,
+                                            fracture_model->failed_cells(),
+                                            births);
+    debris_cloud->add(births, ground, gravity);
     conversion_contact_loss
-      += springs_before - ground.report(solid).spring_energy;
+      += springs_before
+         - ground.report(solid, previous_step).spring_energy_ahead;
     conversion_momentum_error
       = std::max(conversion_momentum_error, (momentum() - before).norm());
   }
@@ -237,6 +248,8 @@ namespace hyfrac
   Simulator::next_time_step(const double stable_step) const
   {
     double dt = cfl_factor * std::min(stable_step, ground.stable_time_step());
+    if (step_number > 0)
+      dt = std::min(dt, largest_step_growth * previous_step);
     if (!(dt > 1e-300))
       throw RunError("at t = " + std::to_string(current_time) + " s, step "
                      + std::to_string(step_number)

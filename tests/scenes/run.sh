@@ -3,7 +3,9 @@
 # frames off and a summary of ranges instead of exact numbers (rounding
 # decides which element of a fracture run breaks first, so only ranges are
 # stable): tests/scenes/NAME.ranges holds 'column: low..high' lines,
-# tests/scenes/NAME.output the expected summary.
+# tests/scenes/NAME.output the expected summary. tests/scenes/NAME.every,
+# if there, holds 'column: low..high' lines that every row of the
+# statistics (one per frame) must meet, not only the last.
 # usage: run.sh HYFRAC SCENE.prm EXPECTED_DIR [MPIRUN_PREFIX...]
 set -euo pipefail
 hyfrac="$1"
@@ -28,3 +30,18 @@ if ! diff output "$expected/$name.output"; then
   echo "FAILED: $name: the summary (above, <) is not the expected one (>)"
   exit 1
 fi
+[ -f "$expected/$name.every" ] || exit 0
+status=0
+while IFS= read -r line; do
+  case "$line" in ''|'#'*) continue ;; esac
+  column="${line%:*}"
+  range="${line##*: }"
+  awk -v column="$column" -v low="${range%..*}" -v high="${range#*..}" '
+    /^#/ { name = $0; sub(/^# [0-9]+: /, "", name); if (name == column) c = substr($2, 1, length($2) - 1); next }
+    !c { print "FAILED: no statistics column \"" column "\""; bad = 1; exit 1 }
+    { rows++ }
+    $c < low + 0 || $c > high + 0 { print "FAILED: " column " = " $c " at t = " $1 " s, outside [" low ", " high "]"; bad = 1; exit 1 }
+    END { if (!bad) print column ": every one of " rows " rows in [" low ", " high "]" }
+  ' run/statistics.txt || status=1
+done < "$expected/$name.every"
+exit $status

@@ -109,18 +109,25 @@ namespace hyfrac
     /// Sums: the elastic energy now in the contact springs (minus the work
     /// the normal forces did), the work of the friction forces (J), and the
     /// deepest penetration of any point now (m).
+    /// With a step @p dt given, also the springs' energy ahead: each
+    /// spring's k g^2 / 2 plus half a step of its power, k g (g - dt n.v) / 2
+    /// (v the velocity now, v_{n-1/2}). It is what the ledger loses with a
+    /// spring whose node leaves the mesh before the step's forces: the
+    /// leapfrog's kinetic energy holds half a step of each force's impulse
+    /// (base/leapfrog.h).
     struct Report
     {
-      double spring_energy   = 0;
-      double friction_work   = 0;
-      double max_penetration = 0;
+      double spring_energy       = 0;
+      double spring_energy_ahead = 0;
+      double friction_work       = 0;
+      double max_penetration     = 0;
     };
     /// Of these points, on this rank only.
     Report
-    report(const Points &points) const;
+    report(const Points &points, const double dt = 0) const;
     /// Of the nodes of @p solid, summed over all ranks.
     Report
-    report(const SolidModel &solid) const;
+    report(const SolidModel &solid, const double dt = 0) const;
 
     /// The springs' normal forces on the owned surface nodes of @p solid
     /// added to @p normal_force (N, at stride 3), their depths taken into

@@ -1,6 +1,7 @@
 #ifndef hyfrac_contact_contact_forces_h
 #define hyfrac_contact_contact_forces_h
 
+#include <cstdint>
 #include <mpi.h>
 #include <vector>
 
@@ -55,6 +56,17 @@ namespace hyfrac
       double normal_force;
       double gap;
     };
+    /// A pressed contact's spring as the step left it, kept until the next
+    /// step's conversions (with a checkpoint): its segment's key, the
+    /// slave's global node index (none for a particle) and its energy
+    /// k gap^2 / 2 (J). A spring whose segment or slave node leaves the
+    /// mesh takes its energy with it (SurfaceContact::released_springs()).
+    struct Spring
+    {
+      std::uint64_t key;
+      std::uint64_t slave;
+      double        energy;
+    };
     /// A part of the hits: its contacts and its terms of the sums, in hit
     /// order: the power of the forces beyond the springs' with the
     /// velocities before the update (pending), the springs' energy, the
@@ -65,11 +77,13 @@ namespace hyfrac
     struct Part
     {
       std::vector<Applied> applied;
-      double               pending         = 0;
-      double               spring_energy   = 0;
-      double               max_penetration = 0;
-      double               normal_force    = 0;
-      double               after           = 0;
+      /// The pressed contacts whose segment is this rank's, in hit order.
+      std::vector<Spring> springs;
+      double              pending         = 0;
+      double              spring_energy   = 0;
+      double              max_penetration = 0;
+      double              normal_force    = 0;
+      double              after           = 0;
     };
 
     /// Summed over ranks: the energy now in the springs, the work of
@@ -115,6 +129,19 @@ namespace hyfrac
                 const double         dt);
     Report
     report(const MPI_Comm communicator) const;
+    /// The energy of the last step's springs on this rank for which
+    /// @p released(key, slave) holds, in hit order.
+    template <typename Predicate>
+    double
+    spring_energy_where(const Predicate &released) const
+    {
+      double energy = 0;
+      for (const Part &part : applied_parts)
+        for (const Spring &s : part.springs)
+          if (released(s.key, s.slave))
+            energy += s.energy;
+      return energy;
+    }
 
     void
     save(CheckpointWriter &out) const;

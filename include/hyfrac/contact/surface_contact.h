@@ -8,6 +8,7 @@
 #include <hyfrac/contact/contact_law.h>
 #include <hyfrac/contact/contact_slaves.h>
 #include <hyfrac/contact/narrow_phase.h>
+#include <hyfrac/particles/particle_cloud.h>
 #include <mpi.h>
 #include <vector>
 
@@ -112,6 +113,16 @@ namespace hyfrac
     {
       forces.charge_work(solid, cloud, dt);
     }
+
+    /// The energy, summed over the ranks, of the last step's springs that
+    /// the step's conversion takes out: those on a face of an element in
+    /// @p failed_cells (global indices, sorted) and those of a slave node
+    /// that became a particle of @p births. The failed material takes it
+    /// with it, as a node's ground springs (booked as conversion loss).
+    double
+    released_springs(const SolidModel                        &solid,
+                     const std::vector<std::uint64_t>        &failed_cells,
+                     const std::vector<ParticleCloud::Birth> &births) const;
 
     /// Summed over ranks: the energy now in the springs, the work of
     /// friction and damping so far (J), the deepest penetration now (m),

@@ -81,6 +81,11 @@ namespace hyfrac
       return conversion_rule;
     }
 
+    /// The global indices of the elements of the last collect_failures(),
+    /// sorted (the same on every rank).
+    std::vector<std::uint64_t>
+    failed_cells() const;
+
     /// The columns of the breakage in a statistics row: the failed elements
     /// and the census of the fragments (pieces of intact mesh, how many hold
     /// 1 % of @p initial_mass, the largest's fraction of it) and, with

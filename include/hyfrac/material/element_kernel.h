@@ -142,6 +142,7 @@ namespace hyfrac
       // transported stored stress and the increment into the new stored
       // stress; forces and work use the Cauchy stress it stands for.
       const Sym3T<T> old_cauchy = law.template cauchy<T>(stress, first_element);
+      const auto     was_intact = law.template intact<T>(first_element);
       stress                    = push_forward(adj_a, stress, inv_det_a);
       const Sym3T<T> inc
         = push_forward(adj_b, law.template increment<T>(d, dt), inv_det_b);
@@ -156,8 +157,12 @@ namespace hyfrac
       Sym3T<T>       mid_stress;
       for (unsigned int k = 0; k < 6; ++k)
         mid_stress[k] = 0.5 * (old_cauchy[k] + new_cauchy[k]);
-      // A removed (failed) element does no work, whatever its shape.
-      work += lanes::select<T>(law.template intact<T>(first_element),
+      // An element that fails in this step ends it without stress: its
+      // stress falls from the old value to zero, and the trapezoid books
+      // the half of the step's work the nodes felt (leaving it out is the
+      // energy a breaking element would take from the books). One removed
+      // before does no work, whatever its shape.
+      work += lanes::select<T>(was_intact,
                                dt * volume * det_b * contract(mid_stress, d),
                                T{});
 

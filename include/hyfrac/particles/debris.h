@@ -3,6 +3,7 @@
 
 #include <deal.II/base/point.h>
 #include <deal.II/base/tensor.h>
+#include <hyfrac/base/leapfrog.h>
 #include <hyfrac/base/parameter_file.h>
 #include <hyfrac/particles/molecular_dynamics.h>
 #include <hyfrac/particles/particle_cloud.h>
@@ -135,12 +136,12 @@ namespace hyfrac
       double               max_penetration    = 0;
       dealii::Tensor<1, 3> momentum;
     };
-    /// @p step the velocity update's step (the leapfrog energy, as for the
-    /// nodes).
+    /// @p leapfrog the steps on either side of now (the leapfrog's energy,
+    /// as for the nodes).
     Report
     report(const dealii::Tensor<1, 3> &gravity,
            const Ground               &ground,
-           const double                step) const;
+           const Leapfrog             &leapfrog) const;
 
     /// sum m v of the particles (v the leapfrog's v_{n-1/2}), over the
     /// ranks.

@@ -334,6 +334,7 @@ namespace hyfrac
     dealii::Tensor<1, 3> gravity;
     unsigned int         max_steps;
     double               smallest_step_fraction = 1e-3;
+    double               largest_step_growth    = 1.01;
     double               energy_growth_limit    = 10;
     double               first_step             = 0;
     double               total_mass             = 0;
