@@ -17,6 +17,10 @@ namespace hyfrac
     mine.spring_energy   = 0;
     mine.max_penetration = 0;
     mine.normal_force    = 0;
+    // The last step's springs have been read by this step's conversions;
+    // a step whose search is skipped leaves none.
+    for (Part &part : applied_parts)
+      part.springs.clear();
   }
 
   void
