@@ -706,7 +706,7 @@ namespace hyfrac
   double
   SurfaceContact::released_springs(
     const SolidModel                        &solid,
-    const std::vector<std::uint64_t>        &failed_cells,
+    const std::vector<unsigned int>         &failed_cells,
     const std::vector<ParticleCloud::Birth> &births) const
   {
     // Both lists are the same on every rank (the failures and births are

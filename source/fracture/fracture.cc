@@ -158,10 +158,10 @@ namespace hyfrac
     return !records.empty();
   }
 
-  std::vector<std::uint64_t>
+  std::vector<unsigned int>
   Fracture::failed_cells() const
   {
-    std::vector<std::uint64_t> cells;
+    std::vector<unsigned int> cells;
     for (const Record &r : records)
       cells.push_back(r.cell);
     return cells;
@@ -173,10 +173,7 @@ namespace hyfrac
     if (records.empty())
       return {};
 
-    std::vector<unsigned int> cells;
-    for (const Record &r : records)
-      cells.push_back(r.cell);
-    boundary->remove_cells(solid, cells);
+    boundary->remove_cells(solid, failed_cells());
 
     const unsigned int                owned = solid.n_owned_nodes();
     const auto                       &table = solid.global_cells.local_nodes;

@@ -121,7 +121,7 @@ namespace hyfrac
     /// with it, as a node's ground springs (booked as conversion loss).
     double
     released_springs(const SolidModel                        &solid,
-                     const std::vector<std::uint64_t>        &failed_cells,
+                     const std::vector<unsigned int>         &failed_cells,
                      const std::vector<ParticleCloud::Birth> &births) const;
 
     /// Summed over ranks: the energy now in the springs, the work of

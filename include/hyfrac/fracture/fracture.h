@@ -83,7 +83,7 @@ namespace hyfrac
 
     /// The global indices of the elements of the last collect_failures(),
     /// sorted (the same on every rank).
-    std::vector<std::uint64_t>
+    std::vector<unsigned int>
     failed_cells() const;
 
     /// The columns of the breakage in a statistics row: the failed elements
