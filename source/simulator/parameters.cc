@@ -74,9 +74,9 @@ namespace hyfrac
           "next (it falls at once when stability needs it). When failures "
           "take the smallest elements out the stable step can jump, and a "
           "sudden change of the step changes the leapfrog's energy "
-          "(doc/stability.md): a block whose elements all fail at once "
-          "loses 0.8 % of its energy at a jump of 1.8 times, 0.03 % with "
-          "1 % a step (dimensionless, at least 1).");
+          "(doc/stability.md): a ball whose elements nearly all fail at "
+          "once loses 0.8 % of its energy at a jump of 1.8 times, 0.045 % "
+          "with 1 % a step (dimensionless, at least 1).");
         prm.declare_entry(
           "Smallest time step fraction",
           "1e-3",
