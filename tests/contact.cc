@@ -19,7 +19,11 @@
 //    the halves thrown at each other: they collide, never interpenetrate
 //    (1 % of the element size), and separate with their momenta reversed
 //    (an elastic collision of equal bodies) within 5 %;
-// 5. a single intact body has no boundary surface and never searches.
+// 5. a cube's vertex glancing over a block's face and off its edge, without
+//    friction, dashpots or external forces: the angular momentum stays at
+//    round-off (each spring's force and its reaction on one line, also for
+//    the vertex pressed beside its triangles beyond the edge);
+// 6. a single intact body has no boundary surface and never searches.
 // Checks 1 and 3 run with both treatments of two bodies' contact
 // (Contact/Passes = two, and one: only the first-named body's nodes are
 // slaves, the ball's in 3), to the same tolerances.
@@ -356,6 +360,95 @@ namespace
           0.01);
   }
 
+  /// sum m x x v over this rank's nodes, and sum m |x| |v| for its scale.
+  std::pair<dealii::Tensor<1, 3>, double>
+  angular_momentum(const SolidModel &solid)
+  {
+    dealii::Tensor<1, 3> l;
+    double               scale = 0;
+    for (unsigned int n = 0; n < solid.n_owned_nodes(); ++n)
+    {
+      dealii::Tensor<1, 3> x, v;
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        x[d] = solid.position.local_element(3 * n + d);
+        v[d] = solid.velocity.local_element(3 * n + d);
+      }
+      const double m = solid.mass.local_element(3 * n);
+      l += m * cross_product_3d(x, v);
+      scale += m * x.norm() * v.norm();
+    }
+    return {l, scale};
+  }
+
+  /**
+   * A cube glances on its vertex over a block's face and off its edge,
+   * without friction, dashpots, gravity or supports: every force is a
+   * pair on one line (the elements' forces of a symmetric stress, each
+   * contact spring and its reaction), so the leapfrog keeps sum m x_{n+1}
+   * x v_{n+1/2} = sum m x_n x v_{n-1/2} + dt sum x_n x F_n exactly and the
+   * angular momentum stays at round-off. The vertex, pressed into the
+   * face, slides beyond its edge and stays in contact beside its
+   * triangles (doc/contact.md). A reaction there at the nearest point of
+   * the triangle instead of the slave's projection is a couple, the
+   * spring's force times the distance beside: it changed the angular
+   * momentum by 5.8e-7 of sum m |x| |v|.
+   */
+  void
+  vertex_off_an_edge()
+  {
+    // The cube's diagonal (1, 1, 1) turned onto +z: about (1, -1, 0) by
+    // acos(1 / sqrt 3); its lowest vertex then 0.005 sqrt 3 below its
+    // centre, 20 um above the block and 0.5 mm before its edge, moving at
+    // 20 m/s towards it.
+    const std::string soft = material_section(1100, 5e8, 0.35);
+    Simulator         simulator(write_prm(
+      "off_an_edge",
+      "subsection Simulation\n  set End time = 1e-4\n  set Gravity = 0, 0, "
+              "0\nend\n"
+        + output_section("off_an_edge")
+        + "subsection Contact\n  set Friction coefficient = 0\nend\n"
+                  "subsection Bodies\n  set Names = cube, block\n"
+        + box("cube",
+              "-0.005, -0.005, -0.005",
+              "0.005, 0.005, 0.005",
+              "1, 1, 1",
+              "    set Rotation axis = 1, -1, 0\n"
+                      "    set Rotation angle = "
+                + std::to_string(std::acos(1 / std::sqrt(3.0)) * 180 / M_PI)
+                + "\n    set Translation = 0.0195, 0.005, "
+                + std::to_string(0.005 * std::sqrt(3.0) + 2e-5)
+                + "\n    set Velocity = 20, 0, -2\n",
+              soft)
+        + box(
+          "block", "-0.02, -0.02, -0.01", "0.02, 0.02, 0", "4, 4, 1", "", soft)
+        + "end\n"));
+    simulator.advance();
+    const auto [start, scale] = angular_momentum(simulator.solid());
+    double worst = 0, largest_force = 0;
+    while (simulator.advance())
+    {
+      worst
+        = std::max(worst,
+                   (angular_momentum(simulator.solid()).first - start).norm()
+                     / scale);
+      largest_force
+        = std::max(largest_force,
+                   simulator.contact().report(MPI_COMM_WORLD).normal_force);
+    }
+    std::cout << "vertex off an edge: largest normal force " << largest_force
+              << " N, largest angular momentum change " << worst
+              << " of sum m |x| |v|" << std::endl;
+    check_true("vertex off an edge: it pressed the face (normal force above "
+               "1 N)",
+               largest_force > 1);
+    check("vertex off an edge: largest |change of sum m x x v| / "
+          "sum m |x| |v|",
+          worst,
+          0,
+          1e-11);
+  }
+
   void
   single_body()
   {
@@ -390,5 +483,6 @@ main(int argc, char **argv)
   }
   incline();
   self_contact();
+  vertex_off_an_edge();
   single_body();
 }

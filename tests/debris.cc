@@ -13,7 +13,10 @@
 // 3. two equal particles in a head-on collision (soft sphere and a constant
 //    pressure, symmetric form): momentum stays exactly zero, the kinetic
 //    energy after equals that before within 0.1 % (the shifted-force
-//    potentials are conservative);
+//    potentials are conservative), and through the collision kinetic plus
+//    potential energy stays the initial within 0.1 %, the potential holding
+//    the kinetic energy at the closest approach (the potential the ledger
+//    books is the one the forces derive from);
 // 4. a random cloud of unequal particles: with the symmetric form the total
 //    momentum is kept to round-off over 10^4 steps; the paper's form
 //    (F_ij != -F_ji) drifts;
@@ -385,13 +388,28 @@ namespace
     const double dt
       = 0.05 * std::sqrt(2650 * 4.0 / 3 * M_PI * r * r * r / (2 * 36.7e9 * r));
     const auto &c = cloud.debris.cloud();
+    // Through the collision: the leapfrog's energy, sum m v_{n-1/2} .
+    // v_{n+1/2} / 2 + U(x_n) (for a linear spring exactly its invariant),
+    // against the energy before.
+    const double start = before + cloud.debris.potential_energy();
+    double       worst = 0, largest_potential = 0;
     for (unsigned int step = 0; step < 20000; ++step)
     {
+      const double              potential = cloud.debris.potential_energy();
+      const std::vector<double> v_before  = c.velocity;
       cloud.step(dt);
-      closest          = std::min(closest, c.position[3] - c.position[0]);
-      const double p   = cloud.momentum(scale).norm();
-      largest_momentum = std::max(largest_momentum, p / scale);
+      double kinetic = 0;
+      for (std::size_t k = 0; k < v_before.size(); ++k)
+        kinetic += 0.5 * c.mass[k / 3] * v_before[k] * c.velocity[k];
+      worst = std::max(worst, std::abs(kinetic + potential - start) / before);
+      largest_potential = std::max(largest_potential, potential);
+      closest           = std::min(closest, c.position[3] - c.position[0]);
+      const double p    = cloud.momentum(scale).norm();
+      largest_momentum  = std::max(largest_momentum, p / scale);
     }
+    std::cout << "head-on: largest potential " << largest_potential / before
+              << " of the kinetic energy, largest energy error " << worst
+              << std::endl;
     std::cout << "head-on: closest approach " << closest / (2 * r)
               << " contact distances, final separation "
               << (c.position[3] - c.position[0]) / (2 * r) << std::endl;
@@ -402,6 +420,19 @@ namespace
           largest_momentum,
           0,
           1e-15);
+    // The leapfrog's modified energy deviates by about (omega dt)^2 / 8
+    // of the exchanged energy, 3e-4 at the first contact's omega dt =
+    // 0.05 and more as the repulsion stiffens: a potential of the wrong
+    // size or sign (or forces not its gradient) misses by the whole
+    // kinetic energy the potential holds at the closest approach.
+    check("head-on: largest |kinetic + potential - initial| / kinetic "
+          "through the collision",
+          worst,
+          0,
+          1e-3);
+    check_true("head-on: at the closest approach the potential holds the "
+               "kinetic energy (more than 90 %)",
+               largest_potential > 0.9 * before);
     check("head-on: kinetic energy after / before",
           cloud.kinetic() / before,
           1,

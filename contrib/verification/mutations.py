@@ -164,6 +164,15 @@ MUTATIONS = [
      "+ 0.5 * dt_before * v_old * f",
      "+ 0.25 * (dt_before + dt_after) * v_old * f",
      "the ledger's kinetic energy of the midpoint velocities"),
+    ("contact-reaction-nearest-point", "source/contact/narrow_phase.cc",
+     "        project_beside(hit, slaves.position(i));",
+     "        (void)i;",
+     "a slave beside its triangle takes its reaction at the triangle's "
+     "nearest point"),
+    ("md-potential-halved", "source/particles/molecular_dynamics.cc",
+     "    return 0.5 * sum;",
+     "    return 0.25 * sum;",
+     "the MD pair potential the ledger books at half its value"),
 ]
 
 

@@ -485,7 +485,7 @@ namespace hyfrac
                              const double *const        m,
                              const double *const        rates,
                              const double               previous_step,
-                             const bool                 with_centroids)
+                             const bool                 with_centroids) const
   {
     // The contact points' masses and velocities, the segments' element
     // rates and centroids (for the merge of the ranks' hits only), and where
@@ -495,9 +495,11 @@ namespace hyfrac
     // a slave's long search each would stall it.
     for (Hit &hit : out)
     {
-      const std::size_t i            = hit.slave;
-      double            inverse_mass = 0, velocity[3] = {0, 0, 0};
-      double            centroid[3] = {0, 0, 0};
+      const std::size_t i = hit.slave;
+      if (hit.beside)
+        project_beside(hit, slaves.position(i));
+      double inverse_mass = 0, velocity[3] = {0, 0, 0};
+      double centroid[3] = {0, 0, 0};
       for (unsigned int a = 0; a < 3; ++a)
       {
         const unsigned int n = hit.nodes[a];
@@ -533,6 +535,25 @@ namespace hyfrac
       else
         continue_touches(&out[h], last, slaves, previous_step);
     }
+  }
+
+  HYFRAC_INLINE void
+  NarrowPhase::project_beside(Hit &hit, const double *const p) const
+  {
+    // The barycentric weights of the slave's projection onto the plane,
+    // negative beyond an edge. The spring pushes along the plane's normal
+    // by the depth below the plane: at the nearest point of the triangle
+    // instead, its force on the slave and its reaction would not be on one
+    // line but a couple, which turns the bodies and does work whenever the
+    // segment turns, work the spring's energy k gap^2 / 2 never had. The
+    // contact point's mass 1 / sum_a (w_a^2 / m_a) and so the spring's
+    // stiffness follow the weights, however far beside.
+    const ListedDual &dual = listed_duals[hit.listed];
+    const double      wb   = dot3(dual.b, p) - dual.b_level;
+    const double      wc   = dot3(dual.c, p) - dual.c_level;
+    hit.weights[0]         = 1 - wb - wc;
+    hit.weights[1]         = wb;
+    hit.weights[2]         = wc;
   }
 
   void

@@ -810,6 +810,9 @@ namespace hyfrac
   SurfaceContact::add_statistics(Statistics    &stats,
                                  const MPI_Comm communicator) const
   {
-    stats.add("surface contact force (N)", report(communicator).normal_force);
+    const Report r = report(communicator);
+    stats.add("surface contact force (N)", r.normal_force);
+    // Part of the ledger's friction work: the rest is the ground's.
+    stats.add("surface contact friction work (J)", r.dissipated);
   }
 } // namespace hyfrac

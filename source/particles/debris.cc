@@ -225,6 +225,8 @@ namespace hyfrac
   {
     if (births.empty())
       return;
+    take_out_escaped();
+    potential_before_change();
     // Every rank has every birth: the decisions below (lift, merge, radius)
     // are taken identically everywhere; each birth is then added by the
     // rank of its slab, and each energy booked by one rank.
@@ -434,38 +436,73 @@ namespace hyfrac
   double
   Debris::compute_interaction_forces(const double time)
   {
+    take_out_escaped();
+    // The release work of this step's pressure update is the release's,
+    // not the change's.
+    const double release_before = md.release_work();
+    double       stable         = std::numeric_limits<double>::max();
     if (!exchange)
     {
-      if (particles.size() == 0)
-        return std::numeric_limits<double>::max();
-      md.update_pressures(particles, time);
-      return md.compute_forces(particles);
+      if (particles.size() > 0)
+      {
+        md.update_pressures(particles, time);
+        stable = md.compute_forces(particles);
+      }
     }
-    // Ghosts carry the pressures: those first. The lists of every rank
-    // expire together (one skin from the largest radius anywhere), and a
-    // new partition moves particles between ranks.
-    md.update_pressures(particles, time);
+    else
+    {
+      // Ghosts carry the pressures: those first.
+      md.update_pressures(particles, time);
+      refresh_ghosts();
+      stable
+        = Utilities::MPI::min(md.compute_forces(particles, &ghost_particles),
+                              exchange_communicator);
+    }
+    if (change_pending)
+    {
+      potential_added += potential_energy()
+                         - summed(md.release_work() - release_before)
+                         - potential_before;
+      change_pending = false;
+    }
+    return stable;
+  }
+
+  void
+  Debris::refresh_ghosts()
+  {
+    // The lists of every rank expire together (one skin from the largest
+    // radius anywhere), and a new partition moves particles between ranks.
     const bool expired = Utilities::MPI::logical_or(
       exchange_stale || (particles.size() > 0 && md.lists_expired(particles)),
       exchange_communicator);
-    if (expired)
+    if (!expired)
     {
-      exchange->partition(particles);
-      double largest = 0;
-      for (const double r : particles.radius)
-        largest = std::max(largest, r);
-      largest = Utilities::MPI::max(largest, exchange_communicator);
-      exchange->find_ghosts(particles,
-                            md.list_reach(largest),
-                            largest,
-                            ghost_particles);
-      md.invalidate();
-      exchange_stale = false;
-    }
-    else
       exchange->update_ghosts(particles, ghost_particles);
-    return Utilities::MPI::min(md.compute_forces(particles, &ghost_particles),
-                               exchange_communicator);
+      return;
+    }
+    exchange->partition(particles);
+    double largest = 0;
+    for (const double r : particles.radius)
+      largest = std::max(largest, r);
+    largest = Utilities::MPI::max(largest, exchange_communicator);
+    exchange->find_ghosts(particles,
+                          md.list_reach(largest),
+                          largest,
+                          ghost_particles);
+    md.invalidate();
+    exchange_stale = false;
+  }
+
+  void
+  Debris::potential_before_change()
+  {
+    if (!has_potential() || change_pending)
+      return;
+    if (exchange)
+      refresh_ghosts();
+    potential_before = potential_energy();
+    change_pending   = true;
   }
 
   void
@@ -540,17 +577,35 @@ namespace hyfrac
         }
       },
       std::size_t(1024));
+  }
 
-    // Out of a bounded region: counted, their energy and work kept in the
-    // books.
-    bool removed = false;
-    for (std::size_t i = 0; bounded && i < c.size();)
+  void
+  Debris::take_out_escaped()
+  {
+    if (!bounded)
+      return;
+    ParticleCloud &c      = particles;
+    const auto     inside = [&](const std::size_t i)
     {
-      bool inside = true;
       for (unsigned int d = 0; d < 3; ++d)
-        inside = inside && c.position[3 * i + d] >= lower[d]
-                 && c.position[3 * i + d] <= upper[d];
-      if (inside)
+        if (!(c.position[3 * i + d] >= lower[d]
+              && c.position[3 * i + d] <= upper[d]))
+          return false;
+      return true;
+    };
+    bool any = false;
+    for (std::size_t i = 0; i < c.size() && !any; ++i)
+      any = !inside(i);
+    if (exchange)
+      any = Utilities::MPI::logical_or(any, exchange_communicator);
+    if (!any)
+      return;
+    // Which particles left may change with the ghosts' refresh (a new
+    // partition moves particles between ranks): the potential first.
+    potential_before_change();
+    for (std::size_t i = 0; i < c.size();)
+    {
+      if (inside(i))
       {
         ++i;
         continue;
@@ -562,21 +617,16 @@ namespace hyfrac
         lost_energy
           += 0.5 * c.mass[i] * c.velocity[3 * i + d] * c.velocity[3 * i + d];
         lost_momentum[d] += c.mass[i] * c.velocity[3 * i + d];
-      }
-      removed_interaction_work += c.interaction_work[i];
-      removed_friction_work += c.friction_work[i];
-      for (unsigned int d = 0; d < 3; ++d)
         removed_gravity_work
           += c.mass[i] * gravity_now[d]
              * (c.position[3 * i + d] - c.reference_position[3 * i + d]);
+      }
+      removed_interaction_work += c.interaction_work[i];
+      removed_friction_work += c.friction_work[i];
       c.remove(i);
-      removed = true;
     }
-    if (removed)
-    {
-      md.invalidate();
-      exchange_stale = true;
-    }
+    md.invalidate();
+    exchange_stale = true;
   }
 
   template <typename T>
@@ -634,6 +684,7 @@ namespace hyfrac
     r.lost_mass          = lost_mass;
     r.birth_contact_loss = birth_contact_loss;
     r.release_work       = md.release_work();
+    r.birth_potential    = potential_added;
     if (exchange)
     {
       // One reduction for the sums.
@@ -669,6 +720,7 @@ namespace hyfrac
       r.max_penetration
         = Utilities::MPI::max(r.max_penetration, exchange_communicator);
     }
+    r.potential_energy = potential_energy();
     return r;
   }
 
@@ -756,6 +808,7 @@ namespace hyfrac
     a("debris/removed_interaction_work", self.removed_interaction_work);
     a("debris/removed_friction_work", self.removed_friction_work);
     a("debris/removed_gravity_work", self.removed_gravity_work);
+    a("debris/potential_added", self.potential_added);
     a("debris/gravity_now", self.gravity_now);
     a("debris/lower", self.lower);
     a("debris/upper", self.upper);

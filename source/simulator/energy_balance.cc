@@ -63,7 +63,10 @@ namespace hyfrac
       b.n_lost_particles        = d.n_lost;
       b.lost_particle_mass      = d.lost_mass;
       b.debris_interaction_work = d.interaction_work;
+      b.debris_potential        = d.potential_energy;
       b.debris_release_work     = d.release_work;
+      b.debris_birth_potential  = d.birth_potential;
+      b.debris_has_potential    = debris_cloud->has_potential();
       b.conversion_loss
         = Utilities::MPI::sum(fracture_model->conversion_loss(), communicator)
           + d.birth_contact_loss + conversion_contact_loss;
@@ -78,12 +81,18 @@ namespace hyfrac
       b.surface_contact_force = c.normal_force;
     }
 
-    // The debris' interaction forces and the conversions are sources and
-    // sinks the ledger lists (doc/debris.md).
-    const double total = b.kinetic_energy + b.strain_energy;
-    const double error = total + b.contact_energy - initial_energy
-                         - b.external_work - b.friction_work
-                         - b.debris_interaction_work + b.conversion_loss;
+    // The debris' pair potential is energy the cloud holds; what the
+    // births and the pressures' release put into it are sources. Without
+    // a potential, the interaction forces' work is the source. The
+    // conversions are sinks (doc/debris.md).
+    const double debris = b.debris_has_potential
+                            ? b.debris_potential - b.debris_birth_potential
+                                - b.debris_release_work
+                            : -b.debris_interaction_work;
+    const double total  = b.kinetic_energy + b.strain_energy;
+    const double error  = total + b.contact_energy - initial_energy
+                         - b.external_work - b.friction_work + debris
+                         + b.conversion_loss;
     const double scale = std::max({std::abs(initial_energy),
                                    std::abs(total),
                                    std::abs(b.external_work),
@@ -131,9 +140,10 @@ namespace hyfrac
     if (debris.distributed())
       particle_kinetic = Utilities::MPI::sum(particle_kinetic, communicator);
     stats.add("particle kinetic energy (J)", particle_kinetic);
-    stats.add("debris potential energy (J)", debris.potential_energy());
+    stats.add("debris potential energy (J)", b.debris_potential);
     stats.add("debris interaction work (J)", b.debris_interaction_work);
     stats.add("debris release work (J)", b.debris_release_work);
+    stats.add("debris birth potential (J)", b.debris_birth_potential);
     stats.add("conversion energy loss (J)", b.conversion_loss);
     stats.add("conversion momentum error (kg m/s)", conversion_momentum_error);
     double eroded = 0;

@@ -231,11 +231,12 @@ namespace hyfrac
                  Nearest                  &best,
                  bool                     &any_behind,
                  bool                     &turned);
-    /// A chunk's hits completed: the contact points' masses and velocities
-    /// (nodal @p v and @p m), the segments' element rates, and the depth
-    /// the penalty ignores, from where the slaves were against the planes
-    /// at the previous step.
-    static void
+    /// A chunk's hits completed: a contact point beside its triangle
+    /// moved to the slave's projection (project_beside()), the contact
+    /// points' masses and velocities (nodal @p v and @p m), the segments'
+    /// element rates, and the depth the penalty ignores, from where the
+    /// slaves were against the planes at the previous step.
+    void
     complete_hits(std::vector<Hit>          &hits,
                   const ContactSlaves::View &slaves,
                   const double *const        x,
@@ -243,7 +244,11 @@ namespace hyfrac
                   const double *const        m,
                   const double *const        rates,
                   const double               previous_step,
-                  const bool                 with_centroids);
+                  const bool                 with_centroids) const;
+    /// The weights of a hit beside its triangle: those of the projection
+    /// of the slave at @p p onto the plane, negative beyond an edge.
+    void
+    project_beside(Hit &hit, const double *const p) const;
     /// The depths the penalty ignores of a slave's @p hits (its n_touches,
     /// nearest first), from its touches of the last step @p last.
     static void

@@ -68,7 +68,8 @@ namespace hyfrac
 
     /// Pressures and interaction forces of step n; returns the particles'
     /// stable step (max() if nothing limits it; the smallest over the
-    /// ranks once distributed).
+    /// ranks once distributed). Books the potential a change of the
+    /// particle set (add(), departures) put in since the last call.
     double
     compute_interaction_forces(const double time);
 
@@ -114,7 +115,8 @@ namespace hyfrac
     add_ground_forces(const Ground &ground, const double dt_average);
 
     /// v_{n+1/2} = v_{n-1/2} + dt_average a_n, x_{n+1} = x_n + dt_next
-    /// v_{n+1/2}; then takes out the particles that left the region.
+    /// v_{n+1/2}. The particles that left a bounded region are taken out
+    /// at the next step's first change or force computation.
     void
     integrate(const double dt_average, const double dt_next);
 
@@ -129,6 +131,8 @@ namespace hyfrac
       double               kinetic_energy     = 0;
       double               interaction_work   = 0;
       double               release_work       = 0; ///< MolecularDynamics'
+      double               potential_energy   = 0; ///< of the pairs now
+      double               birth_potential    = 0; ///< birth_potential()
       double               friction_work      = 0;
       double               gravity_work       = 0;
       double               mass               = 0;
@@ -151,6 +155,27 @@ namespace hyfrac
     /// The pair potential energy of the cloud, over the ranks (J).
     double
     potential_energy() const;
+
+    /// Whether the interaction forces derive from the pair potential (the
+    /// symmetric form): then the ledger books the potential energy, the
+    /// release work and birth_potential(); the paper's form has no
+    /// potential, and its interaction work is booked as a source.
+    bool
+    has_potential() const
+    {
+      return !md.paper_form;
+    }
+
+    /// The pair potential the changes of the particle set put into the
+    /// cloud so far (J, over the ranks): at each birth, merge or departure,
+    /// the potential after the change less the potential before it, at the
+    /// same positions and pressures (the pressures' update of the step is
+    /// the release work's). Zero for the paper's form.
+    double
+    birth_potential() const
+    {
+      return potential_added;
+    }
 
     const ParticleCloud &
     cloud() const
@@ -236,6 +261,21 @@ namespace hyfrac
                  const dealii::Tensor<1, 3>        &gravity,
                  const unsigned int                 rank);
 
+    /// Takes out the particles that left a bounded region (counted, their
+    /// energy and work kept in the books), the same decision on every
+    /// rank; nothing if unbounded.
+    void
+    take_out_escaped();
+    /// Before the particle set changes: the potential as it is, with the
+    /// ghosts of the current positions (once per step).
+    void
+    potential_before_change();
+    /// The ghosts of the current positions: the slabs and ghosts found
+    /// again if the lists expired on some rank or particles were added or
+    /// removed, else the ghosts' positions and pressures refreshed.
+    void
+    refresh_ghosts();
+
     /// The blocks of save() and load(), named once.
     template <typename Archive, typename Self>
     static void
@@ -267,6 +307,12 @@ namespace hyfrac
     double               removed_friction_work    = 0;
     double               removed_gravity_work     = 0;
     dealii::Tensor<1, 3> gravity_now;
+    /// birth_potential(), the same on every rank; the potential before
+    /// this step's change, and whether a change awaits its booking by
+    /// compute_interaction_forces().
+    double potential_added  = 0;
+    double potential_before = 0;
+    bool   change_pending   = false;
     /// all_particles() of a distributed cloud.
     mutable ParticleCloud gathered;
 

@@ -99,11 +99,17 @@ namespace hyfrac
       /// Normal force between the surfaces of bodies now, N.
       double surface_contact_force = 0;
       /// With debris: the work of the particles' interaction forces, the
-      /// part of it the release of their pressures did (its change of the
-      /// pair potentials at fixed positions), and the kinetic energy lost
-      /// in conversions (element rule), J.
+      /// pair potential energy now, the part of its change the release of
+      /// the pressures made (at fixed positions), the part the changes of
+      /// the particle set made (Debris::birth_potential()), and the kinetic
+      /// energy lost in conversions (element rule), J. The balance books
+      /// the potential and its two sources if the forces derive from it
+      /// (Debris::has_potential()), else the interaction work.
       double debris_interaction_work = 0;
+      double debris_potential        = 0;
       double debris_release_work     = 0;
+      double debris_birth_potential  = 0;
+      bool   debris_has_potential    = false;
       double conversion_loss         = 0;
       /// Of the mesh and the particles (including lost ones), kg.
       double mesh_mass     = 0;
