@@ -151,6 +151,12 @@ add_test(NAME hyfrac/guards/step_collapse
   COMMAND bash -c "$<TARGET_FILE:hyfrac> ${CMAKE_CURRENT_SOURCE_DIR}/guards/step_collapse.prm > /dev/null 2> stderr_step_collapse; [ $? -eq 2 ] && [ $(wc -l < stderr_step_collapse) -eq 1 ] && grep -q \"hyfrac: run failed: at t = .* s, step .*: the time step fell to .* s, below 0.999 of the first step .*: body 'cube', element [0-9]*, field 'volume': smallest altitude\" stderr_step_collapse"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(hyfrac/guards/step_collapse PROPERTIES LABELS hyfrac)
+# The energy balance warning at the end of a run: one line naming the
+# largest error and its time above the bound, none at the default bound.
+add_test(NAME hyfrac/guards/balance_warning
+  COMMAND bash -c "$<TARGET_FILE:hyfrac> ${CMAKE_CURRENT_SOURCE_DIR}/guards/balance_warning.prm > stdout_balance_warning && [ $(grep -c 'hyfrac: warning: the energy balance error reached .* % at t = .* s (above Simulation/Energy balance warning = 1e-10 %)' stdout_balance_warning) -eq 1 ] && sed 's/= 1e-12/= 0.01/' ${CMAKE_CURRENT_SOURCE_DIR}/guards/balance_warning.prm > balance_warning_default.prm && $<TARGET_FILE:hyfrac> balance_warning_default.prm > stdout_balance_default && ! grep -q 'energy balance error reached' stdout_balance_default"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(hyfrac/guards/balance_warning PROPERTIES LABELS hyfrac)
 add_test(NAME hyfrac/bad_input/surface_corrupt_snapshot
   COMMAND bash -c "mkdir -p corrupt_run/snapshots && echo garbage > corrupt_run/snapshots/snapshot-00000.h5 && printf 'subsection Output\\n  set Directory = corrupt_run\\nend\\n' > corrupt_run.prm && ! $<TARGET_FILE:hyfrac-surface-bin> corrupt_run.prm 2> stderr_surface_corrupt_snapshot && [ $(wc -l < stderr_surface_corrupt_snapshot) -eq 1 ] && grep -q 'hyfrac-surface: error: corrupt_run/snapshots/snapshot-00000.h5: not an HDF5 file' stderr_surface_corrupt_snapshot"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

@@ -99,6 +99,7 @@ namespace hyfrac
          "Simulation/Maximum number of steps",
          "Simulation/Number of threads",
          "Simulation/Energy growth limit",
+         "Simulation/Energy balance warning",
          "Simulation/Smallest time step fraction",
          "Output/Directory",
          "Output/Frame interval",

@@ -242,6 +242,30 @@ namespace hyfrac
   }
 
   void
+  Simulator::warn_about_balance() const
+  {
+    if (balance_warning <= 0)
+      return;
+    const std::vector<double> error
+      = stats.column("energy balance error (relative)");
+    const std::vector<double> time  = stats.column("time (s)");
+    std::size_t               worst = 0;
+    for (std::size_t i = 0; i < error.size(); ++i)
+      if (std::abs(error[i]) > std::abs(error[worst]))
+        worst = i;
+    if (error.empty() || !(std::abs(error[worst]) > balance_warning))
+      return;
+    pcout << "hyfrac: warning: the energy balance error reached "
+          << std::setprecision(3) << 100 * error[worst]
+          << " % at t = " << time[worst]
+          << " s (above Simulation/Energy balance warning = "
+          << 100 * balance_warning
+          << " %): the books of this run do not close; the statistics show "
+             "which term moved (doc/output.md, doc/verification.md)"
+          << std::endl;
+  }
+
+  void
   Simulator::write_test_summary() const
   {
     std::ostringstream out;

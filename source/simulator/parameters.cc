@@ -86,6 +86,15 @@ namespace hyfrac
           "(doc/stability.md): an element crushed flat would otherwise stall "
           "the run at ever smaller steps. 0: no limit.");
         prm.declare_entry(
+          "Energy balance warning",
+          "0.01",
+          Patterns::Double(0),
+          "At the end of the run a warning names the largest energy balance "
+          "error over the frames if it exceeds this (relative; the books of "
+          "the shipped scenes close to 0.5 %, doc/verification.md): a run "
+          "whose books do not close should not end silently. 0: no "
+          "warning.");
+        prm.declare_entry(
           "Energy growth limit",
           "10",
           Patterns::Double(1),
@@ -273,6 +282,7 @@ namespace hyfrac
     smallest_step_fraction = prm.get_double("Smallest time step fraction");
     largest_step_growth    = prm.get_double("Largest step growth");
     energy_growth_limit    = prm.get_double("Energy growth limit");
+    balance_warning        = prm.get_double("Energy balance warning");
     if (const unsigned int threads = prm.get_integer("Number of threads");
         threads > 0)
       MultithreadInfo::set_thread_limit(threads);

@@ -75,6 +75,7 @@ namespace hyfrac
     }
     print_progress(true);
     print_timing();
+    warn_about_balance();
     if (test_summary && Utilities::MPI::this_mpi_process(communicator) == 0)
       write_test_summary();
   }

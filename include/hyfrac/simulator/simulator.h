@@ -326,6 +326,10 @@ namespace hyfrac
     /// spread over the ranks in timing.txt.
     void
     print_timing();
+    /// The warning of Simulation/Energy balance warning, at the end of a
+    /// run, from the statistics' rows (a resumed run's too).
+    void
+    warn_about_balance() const;
     /// The file 'output' of Output/Test summary (rank 0).
     void
     write_test_summary() const;
@@ -342,6 +346,7 @@ namespace hyfrac
     double               smallest_step_fraction = 1e-3;
     double               largest_step_growth    = 1.01;
     double               energy_growth_limit    = 10;
+    double               balance_warning        = 0.01;
     double               first_step             = 0;
     double               total_mass             = 0;
     double               fastest_initial_speed  = 0;
