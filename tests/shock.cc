@@ -36,7 +36,13 @@
 //      and plastic work) = initial kinetic energy within 0.5 % (there is no
 //      external work); the internal energy agrees with the work of the
 //      stresses on the nodes within 0.5 %.
-// 3. Shock structure: with a quadratic bulk viscosity alone (von Neumann
+// 3. Two bodies (issue 35): the same impacts of copper as two columns that
+//    meet through contact with Contact/Normal law = constraint, against
+//    Rankine-Hugoniot (hydrodynamic) and against the one-body column (with
+//    the library's strength): shock speed and pressure within 1 %, the
+//    books within 0.5 %; the penalty law misses the shock speed at
+//    up = 1000 m/s by more than 5 %.
+// 4. Shock structure: with a quadratic bulk viscosity alone (von Neumann
 //    and Richtmyer) the copper impact at up = 500 m/s has a steady front
 //    whose 10-90 % strain rise width follows from the Rayleigh line and the
 //    energy jump at every point of the profile (steady_rise_width); the
@@ -139,6 +145,7 @@ namespace
     double energy_error;
     double work_mismatch;
     double rise_width; ///< 10-90 % of the strain jump, reference m
+    double balance;    ///< the ledger's largest |error| over the frames
   };
 
   /// The distance (reference m) over which the strain eps = 1 - J rises
@@ -217,48 +224,84 @@ namespace
     return sum * h / 3;
   }
 
+  /// The column's material: hydrodynamic (Johnson-Cook A = 1 Pa, B = 0)
+  /// unless @p strength, then the library's.
+  std::string
+  column_material(const Metal       &metal,
+                  const std::string &viscosity,
+                  const bool         strength)
+  {
+    return R"(    subsection Boundary conditions
+      set Fixed velocity components = 2: y, 3: y, 4: z, 5: z
+    end
+    subsection Material
+      set Library material = )"
+           + metal.name + R"(
+      set Density = )"
+           + std::to_string(metal.rho0) + R"(
+      set Equation of state = Mie-Grueneisen
+)" + (strength ? std::string() : R"(      subsection Johnson-Cook
+        set A = 1
+        set B = 0
+      end
+)") + R"(      subsection Artificial viscosity
+)" + viscosity
+           + R"(
+      end
+    end
+  end
+)";
+  }
+
+  /// A symmetric plate impact at +-@p up: one column whose halves move
+  /// apart in velocity (the mid-plane a rigid wall by symmetry), or, with
+  /// @p two_bodies, two columns of 200 cells 1 um apart that meet through
+  /// contact under Contact/Normal law = @p law.
   PlateResult
   plate_impact(const std::string &name,
                const Metal       &metal,
                const double       up,
-               const std::string &viscosity)
+               const std::string &viscosity,
+               const bool         two_bodies = false,
+               const bool         strength   = false,
+               const std::string &law        = "penalty")
   {
     const double       end_time = 1.6e-6, rho0 = metal.rho0, side = 2e-4;
     std::ostringstream speed;
     speed << std::setprecision(17) << up;
-    const std::string prm = R"(
-subsection Simulation
-  set End time = 1.6e-6
-  set Gravity = 0, 0, 0
-end)" + output_section(name, 1e-7)
-                            + R"(
-subsection Bodies
+    const std::string material = column_material(metal, viscosity, strength);
+    const std::string bodies   = two_bodies ? R"(
+  set Names = a, b
+  subsection a
+    set Box lower corner = -0.01, 0, 0
+    set Box upper corner = 0, 0.0002, 0.0002
+    set Box subdivisions = 200, 2, 2
+    set Velocity = )" + speed.str() + R"(, 0, 0
+)" + material + R"(  subsection b
+    set Box lower corner = 0.000001, 0, 0
+    set Box upper corner = 0.010001, 0.0002, 0.0002
+    set Box subdivisions = 200, 2, 2
+    set Velocity = -)" + speed.str() + R"(, 0, 0
+)" + material
+                                            : R"(
   set Names = column
   subsection column
     set Box lower corner = -0.01, 0, 0
     set Box upper corner = 0.01, 0.0002, 0.0002
     set Box subdivisions = 401, 2, 2
     set Initial velocity function = if(x < 0, )"
-                            + speed.str() + ", -" + speed.str() + R"(); 0; 0
-    subsection Boundary conditions
-      set Fixed velocity components = 2: y, 3: y, 4: z, 5: z
-    end
-    subsection Material
-      set Library material = )"
-                            + metal.name + R"(
-      set Density = )" + std::to_string(metal.rho0)
-                            + R"(
-      set Equation of state = Mie-Grueneisen
-      subsection Johnson-Cook
-        set A = 1
-        set B = 0
-      end
-      subsection Artificial viscosity
-)" + viscosity + R"(
-      end
-    end
-  end
-end)";
+                                              + speed.str() + ", -"
+                                              + speed.str() + R"(); 0; 0
+)" + material;
+    const std::string prm      = R"(
+subsection Simulation
+  set End time = 1.6e-6
+  set Gravity = 0, 0, 0
+end
+subsection Contact
+  set Normal law = )" + law + R"(
+end)" + output_section(name, 1e-7)
+                            + "\nsubsection Bodies" + bodies + "end\n";
     Simulator simulator(write_prm(name, prm));
     simulator.run();
     const auto &stats   = simulator.statistics();
@@ -272,6 +315,9 @@ end)";
     double n = 0, st = 0, sk = 0, stt = 0, stk = 0;
     r.energy_error  = 0;
     r.work_mismatch = 0;
+    r.balance       = 0;
+    for (const double e : stats.column("energy balance error (relative)"))
+      r.balance = std::max(r.balance, std::abs(e));
     for (unsigned int i = 0; i < time.size(); ++i)
     {
       r.energy_error
@@ -364,6 +410,63 @@ end)";
           steady_rise_width(metal, up, 1.0, 0.02 / 401, 1e-4),
           0.03);
   }
+  /// Two copper columns meeting at +-up through contact with the
+  /// constraint law, against Rankine-Hugoniot (hydrodynamic) and against
+  /// the one-body column (with strength, whose elastic-plastic state is
+  /// not the hydrodynamic Hugoniot's): shock speed and pressure behind the
+  /// shock within 1 % (the one-body columns meet RH within 0.2 % at this
+  /// resolution; the contact may add its few micrometres of depth and the
+  /// plastic first touch), the books within 0.5 % (the one-body bound:
+  /// the constraint's work is booked as dissipated). The penalty law,
+  /// cells deep at 49 GPa, misses the shock speed at up = 1000 m/s by more
+  /// than 5 %.
+  void
+  two_body_impacts()
+  {
+    for (const double up : {250.0, 500.0, 1000.0})
+    {
+      const std::string at = "copper at up = " + std::to_string(up);
+      const std::string tag
+        = "two_body_" + std::to_string(static_cast<int>(up));
+      const double      Us = copper.c0 + copper.s * up;
+      const PlateResult r
+        = plate_impact(tag, copper, up, "", true, false, "constraint");
+      check("two bodies, constraint: shock speed (m/s), " + at,
+            r.shock_speed,
+            Us,
+            0.01);
+      check("two bodies, constraint: pressure behind the shock (Pa), " + at,
+            r.pressure,
+            copper.rho0 * Us * up,
+            0.01);
+      check("two bodies, constraint: largest |energy balance error|, " + at,
+            r.balance,
+            0,
+            0.005);
+      const PlateResult one
+        = plate_impact(tag + "_one_strength", copper, up, "", false, true);
+      const PlateResult two = plate_impact(
+        tag + "_strength", copper, up, "", true, true, "constraint");
+      check("two bodies with strength, constraint: shock speed / one body's, "
+              + at,
+            two.shock_speed / one.shock_speed,
+            1,
+            0.01);
+      check("two bodies with strength, constraint: pressure / one body's, "
+              + at,
+            two.pressure / one.pressure,
+            1,
+            0.01);
+    }
+    const PlateResult penalty
+      = plate_impact("two_body_penalty", copper, 1000, "", true);
+    std::cout << "two bodies, penalty, up = 1000 m/s: Us = "
+              << penalty.shock_speed << " m/s" << std::endl;
+    check_true("two bodies, penalty law: at up = 1000 m/s the shock speed "
+               "misses Rankine-Hugoniot by more than 5 %",
+               std::abs(penalty.shock_speed / (copper.c0 + copper.s * 1000) - 1)
+                 > 0.05);
+  }
 } // namespace
 
 int
@@ -412,4 +515,5 @@ main(int argc, char **argv)
         shock_structure(metal, up);
       }
     }
+  two_body_impacts();
 }

@@ -14,7 +14,7 @@ section) against rho0 Us up, its range after 0.3 us, the deepest
 penetration, how far the step fell, and the largest energy balance error.
 
 usage: python3 contrib/benchmark/plate_impact.py [--hyfrac build/hyfrac]
-       [--speeds 250,500,1000] [--out DIR]
+       [--speeds 250,500,1000] [--out DIR] [--law penalty|constraint]
 
 Release build; each run takes a few seconds.
 """
@@ -52,7 +52,7 @@ def body(name, lower, upper, cells, velocity, material):
 """
 
 
-def scene(directory, up, two_bodies, hydro):
+def scene(directory, up, two_bodies, hydro, law="penalty"):
     material = MATERIAL.format(strength=HYDRO if hydro else "")
     if two_bodies:
         bodies = ("  set Names = a, b\n"
@@ -65,7 +65,10 @@ def scene(directory, up, two_bodies, hydro):
                   + body("column", -0.01, 0.01, 401,
                          "    set Initial velocity function = "
                          f"if(x < 0, {up}, {-up}); 0; 0", material))
-    return f"""subsection Simulation
+    return f"""subsection Contact
+  set Normal law = {law}
+end
+subsection Simulation
   set End time = 1.6e-6
   set Gravity = 0, 0, 0
 end
@@ -121,6 +124,8 @@ def main():
     parser.add_argument("--hyfrac", default="build/hyfrac")
     parser.add_argument("--speeds", default="250,500,1000")
     parser.add_argument("--out", default=None)
+    parser.add_argument("--law", default="penalty",
+                        help="Contact/Normal law of the two-body runs")
     args = parser.parse_args()
     out = args.out or tempfile.mkdtemp(prefix="plate_impact.")
     os.makedirs(out, exist_ok=True)
@@ -136,7 +141,7 @@ def main():
                 directory = os.path.join(out, name)
                 prm = directory + ".prm"
                 with open(prm, "w") as f:
-                    f.write(scene(directory, up, two, hydro))
+                    f.write(scene(directory, up, two, hydro, args.law))
                 with open(directory + ".log", "w") as log:
                     code = subprocess.run([args.hyfrac, prm], stdout=log,
                                           stderr=subprocess.STDOUT).returncode

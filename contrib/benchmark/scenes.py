@@ -79,7 +79,7 @@ def main():
         steps, wall = int(tail.group(1)), float(tail.group(2))
         s = statistics(os.path.join(out, "statistics.txt"))
         frames = len(s["time (s)"]) - 1
-        last = {k: v[-1] for k, v in s.items()}
+        last = {n: s[n][-1] for n in s.names}
         element = None
         d = os.path.join(root, "output", scene + "_element")
         if a.skip_element:

@@ -61,6 +61,29 @@ namespace hyfrac
       "contact pulse); 0.5 is the most the explicit step allows with its "
       "CFL factor of at most 1.");
     prm.declare_entry(
+      "Normal law",
+      "penalty",
+      Patterns::Selection("penalty|constraint"),
+      "The normal force between surfaces. 'penalty': the spring k = kappa "
+      "mu / dt_e^2 (Penalty factor) with the dashpot of the Restitution "
+      "coefficient; soft, it needs a depth that grows with the pressure, "
+      "cells deep at the shock pressures of impacts above about 1 km/s. "
+      "'constraint': the force that takes out the Constraint factor of the "
+      "depth the slave would reach by the end of the step (a stiff, damped "
+      "spring c mu / dt^2 on that depth): a few micrometres at 50 GPa; "
+      "perfectly plastic at first touch, no stored energy (its work is "
+      "booked as dissipated), the restitution ignored (doc/contact.md).");
+    prm.declare_entry(
+      "Constraint factor",
+      "0.8",
+      Patterns::Double(0, 1),
+      "With Normal law = constraint: the fraction of the depth at the end "
+      "of the step that the contacts of a slave take out in one step, "
+      "shared by the two passes (each node contact takes half of it; a "
+      "particle's, which has one pass, all of it). 1 would remove the "
+      "depth exactly for one contact alone, and overshoots where "
+      "contacts share nodes (dimensionless, at most 1).");
+    prm.declare_entry(
       "Self contact",
       "auto",
       Patterns::Selection("auto|always|never"),
@@ -122,7 +145,16 @@ namespace hyfrac
     body_law.friction = prm.get_double("Friction coefficient");
     body_law.damping_ratio
       = restitution_damping_ratio(prm.get_double("Restitution coefficient"));
-    penalty_factor = prm.get_double("Penalty factor");
+    penalty_factor                 = prm.get_double("Penalty factor");
+    const bool   constrained       = prm.get("Normal law") == "constraint";
+    const double constraint_factor = prm.get_double("Constraint factor");
+    if (constrained && !(constraint_factor > 0))
+      file.error({"Contact"},
+                 "Constraint factor",
+                 "must be positive with Normal law = constraint");
+    // Node slaves meet in both passes (the pieces of a body always): each
+    // contact takes half.
+    body_law.constraint = constrained ? 0.5 * constraint_factor : 0.0;
     if (!(penalty_factor > 0))
       file.error({"Contact"}, "Penalty factor", "must be positive");
     const std::string self    = prm.get("Self contact");
@@ -138,6 +170,7 @@ namespace hyfrac
     debris_law.friction      = prm.get_double("Surface friction coefficient");
     debris_law.damping_ratio = restitution_damping_ratio(
       prm.get_double("Surface restitution coefficient"));
+    debris_law.constraint = constrained ? constraint_factor : 0.0;
     prm.leave_subsection();
   }
 
@@ -262,7 +295,7 @@ namespace hyfrac
       SlaveView      slaves;
       OwnParticles   own;
       unsigned int   rank;
-      double         kappa, root_kappa, inverse_dt;
+      double         kappa, root_kappa, inverse_dt, inverse_step;
       ContactLaw     node_law, particle_law;
       ContactState  *states;
       std::uint64_t *particle_key;
@@ -377,6 +410,8 @@ namespace hyfrac
                                { return lane_law[l]->damping_ratio; });
       const L friction
         = gather([&](const unsigned int l) { return lane_law[l]->friction; });
+      const L constraint
+        = gather([&](const unsigned int l) { return lane_law[l]->constraint; });
       L v_rel[3], normal[3];
       for (unsigned int d = 0; d < 3; ++d)
       {
@@ -389,13 +424,15 @@ namespace hyfrac
       const ContactLaw::Result<L> law = ContactLaw::apply(in.kappa,
                                                           in.root_kappa,
                                                           in.inverse_dt,
+                                                          in.inverse_step,
                                                           mu,
                                                           rate,
                                                           gap,
                                                           normal,
                                                           v_rel,
                                                           damping,
-                                                          friction);
+                                                          friction,
+                                                          constraint);
       for (unsigned int d = 0; d < 3; ++d)
       {
         put(law.force[d], block.force[d]);
@@ -608,7 +645,8 @@ namespace hyfrac
                              ParticleCloud         *local_cloud,
                              const bool             cloud_is_distributed,
                              const double           previous_step,
-                             const double           dt)
+                             const double           dt,
+                             const double           stable_step)
   {
     forces.start_step();
     // A distributed cloud: every rank sees every particle as a slave,
@@ -662,6 +700,7 @@ namespace hyfrac
       penalty_factor,
       std::sqrt(penalty_factor),
       1 / dt,
+      1 / stable_step,
       body_law,
       debris_law,
       contact_slaves.states(),

@@ -136,7 +136,8 @@ namespace hyfrac
                                               : nullptr,
                                  debris_cloud && debris_cloud->distributed(),
                                  previous_step,
-                                 average_step());
+                                 average_step(),
+                                 cfl_factor * last_stable);
   }
 
   void

@@ -92,7 +92,9 @@ namespace hyfrac
      * of the particles of @p cloud (may be null) and of the segments'
      * nodes. @p cloud_is_distributed: each rank holds its own particles
      * (Debris::distribute), not all of them. @p previous_step brought the
-     * points where they are; @p dt_average is the velocity update's step.
+     * points where they are; @p dt_average is the velocity update's step;
+     * @p stable_step the step the stability allows now (the constraint
+     * law's, which neither the end time nor the step's growth limit cuts).
      */
     void
     add_forces(SolidModel            &solid,
@@ -100,7 +102,8 @@ namespace hyfrac
                ParticleCloud         *cloud,
                const bool             cloud_is_distributed,
                const double           previous_step,
-               const double           dt_average);
+               const double           dt_average,
+               const double           stable_step);
 
     /// Charges the friction and damping forces of the last add_forces()
     /// with their work, after the nodes' velocity update of the step
