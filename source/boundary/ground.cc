@@ -4,6 +4,7 @@
 #include <deal.II/base/utilities.h>
 #include <hyfrac/base/checkpoint_archive.h>
 #include <hyfrac/base/input_error.h>
+#include <hyfrac/base/penalty_onset.h>
 #include <hyfrac/boundary/ground.h>
 #include <hyfrac/solid/solid_model.h>
 #include <sstream>
@@ -266,7 +267,14 @@ namespace hyfrac
             double v_normal = 0;
             for (unsigned int d = 0; d < 3; ++d)
               v_normal += v[d] * normal[d];
-            const double spring = -scale * mass * gap;
+            double pushed_out = 0;
+            for (unsigned int d = 0; d < 3; ++d)
+              pushed_out += f[d] * normal[d] / mass;
+            const double spring
+              = -scale * mass * gap
+                * (points.free ? penalty_onset_share(
+                     gap, v_normal, dt, scale, plane.damping, pushed_out)
+                               : 1.0);
             const double normal_force
               = spring - plane.damping * mass * v_normal;
             double fn[3], ft[3], v_pred[3];

@@ -175,9 +175,10 @@ namespace hyfrac
   }
 
   void
-  NarrowPhase::index(const BoundarySurface     &surface,
-                     const CandidateLists      &lists,
-                     const std::vector<double> &element_rate)
+  NarrowPhase::index(const BoundarySurface           &surface,
+                     const CandidateLists            &lists,
+                     const std::vector<double>       &element_rate,
+                     const std::vector<unsigned int> &element_body)
   {
     constexpr auto            none            = numbers::invalid_unsigned_int;
     constexpr unsigned int    W               = lanes::n_lanes;
@@ -253,6 +254,7 @@ namespace hyfrac
             plane.key      = sg.key;
             live           = sg.key != BoundarySurface::no_key;
             listed_rate[j] = live ? element_rate[sg.element] : 0;
+            plane.body     = live ? element_body[sg.element] : none;
             if (live && s < segment_reach.size())
               plane.reach = segment_reach[s];
           }
@@ -372,7 +374,8 @@ namespace hyfrac
                             const unsigned int *const frames,
                             Nearest                  &best,
                             bool                     &any_behind,
-                            bool                     &turned)
+                            bool                     &turned,
+                            double                   &front)
   {
     // No candidate over its triangle in a lane yet (a segment's key is four
     // times its element's index and its face, far below).
@@ -398,6 +401,7 @@ namespace hyfrac
     using Keys               = lanes::Integers;
     constexpr unsigned int W = lanes::n_lanes;
     L lane_distance2 = lanes::splat<L>(std::numeric_limits<double>::max());
+    L lane_front     = lane_distance2;
     // Each in its register (an array of lanes set to {} is zeroed
     // through the stack, a string store per slave).
     L lane_gap = lanes::splat<L>(0.0), lane_w0 = lane_gap, lane_wb = lane_gap,
@@ -421,6 +425,10 @@ namespace hyfrac
                             planes[s[3]].normal,
                             g);
       const L gap = dot3(g, p) - g[3] - radius;
+      // The centre's height in front of the planes (the sentinel's and an
+      // empty slot's are 0: not in front).
+      const L height = gap + radius;
+      lane_front = height > 0 ? lanes::min<L>(lane_front, height) : lane_front;
       // Most lanes of a slave in front of its surface.
       if (lanes::bits(gap < 0) == 0)
         continue;
@@ -471,6 +479,8 @@ namespace hyfrac
     }
     if (!any_behind) // in front of every plane
       return false;
+    front  = std::min(std::min(lane_front[0], lane_front[1]),
+                     std::min(lane_front[2], lane_front[3]));
     turned = lanes::bits(turning) != 0;
     // The lanes' nearest (the smaller key between equally near ones;
     // no two lanes hold one segment, so it is one lane's), in every
@@ -698,6 +708,32 @@ namespace hyfrac
     const ListedPlane &g   = listed_planes[j];
     const double       gap = dot3(g.normal, p) - g.level - radius;
     return gap < 0 && gap >= -g.reach ? gap : 0.0;
+  }
+
+  bool
+  NarrowPhase::outside_of_body(const double *const p,
+                               const unsigned int  first,
+                               const unsigned int  last,
+                               const unsigned int  j,
+                               const double        depth) const
+  {
+    const unsigned int body = listed_planes[j].body;
+    for (unsigned int k = first; k < last; ++k)
+    {
+      const unsigned int f = candidate_frame[k];
+      const ListedPlane &g = listed_planes[f];
+      if (f == j || g.body != body)
+        continue;
+      const double height = dot3(g.normal, p) - g.level;
+      if (!(height > 0 && height < depth))
+        continue;
+      const ListedDual &dual = listed_duals[f];
+      const double      wb   = dot3(dual.b, p) - dual.b_level;
+      const double      wc   = dot3(dual.c, p) - dual.c_level;
+      if (wb >= over_band && wc >= over_band && 1 - wb - wc >= over_band)
+        return true;
+    }
+    return false;
   }
 
   bool
@@ -1060,11 +1096,12 @@ namespace hyfrac
           // leaves gaps between the triangles' prisms (the dead zones of
           // node-to-segment contact) and at the edge of a face.
           Nearest best;
-          best.distance2  = std::numeric_limits<double>::max();
-          best.key        = no_segment;
-          best.at         = 0;
-          bool any_behind = false, turned = false;
-          bool inside = nearest_over(p,
+          best.distance2    = std::numeric_limits<double>::max();
+          best.key          = no_segment;
+          best.at           = 0;
+          bool   any_behind = false, turned = false;
+          double front  = std::numeric_limits<double>::max();
+          bool   inside = nearest_over(p,
                                      radius,
                                      starts[i],
                                      starts[i + 1],
@@ -1073,7 +1110,8 @@ namespace hyfrac
                                      frames,
                                      best,
                                      any_behind,
-                                     turned);
+                                     turned,
+                                     front);
           if (!any_behind) // in front of every plane
             continue;
           // The segments it was pressed into at the last step hold it
@@ -1144,6 +1182,27 @@ namespace hyfrac
               best   = pressed; // its weights normalised
               inside = false;
             }
+          }
+          // Over the far face of a body while just off a near one, and not
+          // pressed at the last step into a face on the far face's side
+          // (which it may have passed on from: a slave pushed through more
+          // than half a thin plate is held, not let through): outside the
+          // body, no touch.
+          if (inside && front < -(best.gap + radius)
+              && outside_of_body(
+                p, starts[i], starts[i + 1], best.at, -(best.gap + radius)))
+          {
+            const ContactSlaves::Touches before    = slaves.last_state(i);
+            const double *const          n         = planes[best.at].normal;
+            bool                         held_here = false;
+            for (unsigned int c = 0; c < ContactSlaves::max_touches; ++c)
+              held_here |= before.key[c] != no_segment && before.gap[c] < 0
+                           && n[0] * before.normal[c][0]
+                                  + n[1] * before.normal[c][1]
+                                  + n[2] * before.normal[c][2]
+                                >= same_side;
+            if (!held_here)
+              continue;
           }
           // Behind some plane, over no triangle: beside one, or none.
           const Motion motion{v, slaves.velocity(i), previous_step};

@@ -392,6 +392,7 @@ namespace hyfrac
                  const Hit *const (&lane_hit)[W],
                  const double *const (&lane_vs)[W],
                  const ContactLaw *const (&lane_law)[W],
+                 const bool (&lane_particle)[W],
                  LawBlock &block)
     {
       const auto put
@@ -412,7 +413,9 @@ namespace hyfrac
         = gather([&](const unsigned int l) { return lane_law[l]->friction; });
       const L constraint
         = gather([&](const unsigned int l) { return lane_law[l]->constraint; });
-      L v_rel[3], normal[3];
+      const L particle = gather([&](const unsigned int l)
+                                { return lane_particle[l] ? 1.0 : 0.0; });
+      L       v_rel[3], normal[3];
       for (unsigned int d = 0; d < 3; ++d)
       {
         v_rel[d] = gather([&](const unsigned int l) { return lane_vs[l][d]; })
@@ -432,7 +435,8 @@ namespace hyfrac
                                                           v_rel,
                                                           damping,
                                                           friction,
-                                                          constraint);
+                                                          constraint,
+                                                          particle);
       for (unsigned int d = 0; d < 3; ++d)
       {
         put(law.force[d], block.force[d]);
@@ -564,7 +568,10 @@ namespace hyfrac
           lane_vs[l]  = at_rest;
           lane_law[l] = &no_law;
         }
-        law_of_lanes(in, lane_hit, lane_vs, lane_law, block);
+        bool lane_particle[W];
+        for (unsigned int l = 0; l < W; ++l)
+          lane_particle[l] = l < n_lanes && !lane_side[l].is_node;
+        law_of_lanes(in, lane_hit, lane_vs, lane_law, lane_particle, block);
         for (unsigned int l = 0; l < n_lanes; ++l)
           record_lane(in,
                       l,
@@ -806,7 +813,7 @@ namespace hyfrac
                   with_nodes,
                   pairs,
                   state != Search::rebuild);
-      narrow.index(surface, lists, element_rate);
+      narrow.index(surface, lists, element_rate, solid.element_body);
     }
     // After a patch for a changed surface or cloud, the motion on the new
     // indices (the patch listed the particles again, not the nodes).
@@ -816,10 +823,10 @@ namespace hyfrac
     {
       lists.build(
         solid, surface, cloud, contact_slaves, with_nodes, pairs, false);
-      narrow.index(surface, lists, element_rate);
+      narrow.index(surface, lists, element_rate, solid.element_body);
     }
     if (!narrow.indexed_for(lists)) // after a restart
-      narrow.index(surface, lists, element_rate);
+      narrow.index(surface, lists, element_rate, solid.element_body);
   }
 
   void

@@ -545,7 +545,8 @@ namespace hyfrac
                        c.friction_work.data(),
                        c.radius.data(),
                        c.ground_plane.data(),
-                       c.ground_depth.data()},
+                       c.ground_depth.data(),
+                       true},
                       dt_average);
   }
 

@@ -89,6 +89,9 @@ namespace hyfrac
       const double       *radius        = nullptr;
       unsigned int       *ignored_plane = nullptr;
       double             *ignored_depth = nullptr;
+      /// Free slaves (debris particles), whose springs take the crossing's
+      /// share (penalty_onset_share()); a node's element pushes it as hard.
+      bool free = false;
     };
 
     /// Sets the penalty scale from the first step, and the friction work

@@ -2,6 +2,7 @@
 #define hyfrac_contact_contact_law_h
 
 #include <hyfrac/base/lanes.h>
+#include <hyfrac/base/penalty_onset.h>
 
 namespace hyfrac
 {
@@ -37,6 +38,7 @@ namespace hyfrac
    */
   struct ContactLaw
   {
+
     double friction      = 0; ///< Coulomb coefficient
     double damping_ratio = 0; ///< zeta of the dashpot
     /// c of the constraint law for each contact (0: the penalty spring).
@@ -59,8 +61,10 @@ namespace hyfrac
     /// penalty's gap (< 0), the segment's unit normal, the slave's velocity
     /// relative to the contact point, and per contact the law's @p damping
     /// ratio, @p friction coefficient and @p constraint (0 for the
-    /// penalty). sqrt(k mu) = sqrt(kappa) mu / dt_e: no division or root
-    /// but the friction cap's.
+    /// penalty), and whether the slave is a @p particle (1; 0 for a node),
+    /// whose spring takes the crossing's share (penalty_onset_share()).
+    /// sqrt(k mu) = sqrt(kappa) mu / dt_e: no division or root but the
+    /// friction cap's and the crossing's.
     template <typename T>
     static HYFRAC_INLINE Result<T>
                          apply(const double kappa,
@@ -74,7 +78,8 @@ namespace hyfrac
                                const T (&v_rel)[3],
                                const T damping,
                                const T friction,
-                               const T constraint)
+                               const T constraint,
+                               const T particle)
     {
       Result<T> r;
       T         vn = lanes::splat<T>(0.0);
@@ -86,10 +91,19 @@ namespace hyfrac
       const T reached
         = lanes::min<T>(gap + vn * (1 / inverse_step), lanes::splat<T>(0.0));
       const T k = constrained ? lanes::splat<T>(0.0) : kappa * mu * rate * rate;
-      const T fn
-        = constrained
-            ? -constraint * mu * (inverse_step * inverse_step) * reached
-            : -k * gap - 2 * damping * root_kappa * mu * rate * vn;
+      // c / mu of the dashpot.
+      const T damping_rate = 2 * damping * root_kappa * rate;
+      // The crossing's share for a free slave (a particle).
+      const T share  = penalty_onset_share(gap,
+                                          vn,
+                                          1 / inverse_dt,
+                                          kappa * rate * rate,
+                                          damping_rate,
+                                          lanes::splat<T>(0.0));
+      const T spring = -k * gap * (particle > 0 ? share : lanes::splat<T>(1.0));
+      const T fn     = constrained ? -constraint * mu
+                                   * (inverse_step * inverse_step) * reached
+                                   : spring - damping_rate * mu * vn;
       T       ft[3], t2 = lanes::splat<T>(0.0);
       const T stopping = -mu * inverse_dt;
       for (unsigned int d = 0; d < 3; ++d)
@@ -103,7 +117,7 @@ namespace hyfrac
       for (unsigned int d = 0; d < 3; ++d)
       {
         r.force[d]         = fn * normal[d] + (slip ? ft[d] * scale : ft[d]);
-        r.beyond_spring[d] = r.force[d] + k * gap * normal[d];
+        r.beyond_spring[d] = r.force[d] - spring * normal[d];
       }
       r.normal_force = fn;
       r.stiffness    = k;

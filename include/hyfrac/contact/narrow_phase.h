@@ -112,13 +112,14 @@ namespace hyfrac
     void
     update_frames(const SolidModel &solid);
     /// The listed segments (listed_slots, candidate_frame) and their keys,
-    /// nodes, element rates (@p element_rate per local element) and
-    /// reaches, from the candidate lists @p lists: after every build or
-    /// patch of the lists.
+    /// nodes, element rates (@p element_rate per local element), bodies
+    /// (@p element_body) and reaches, from the candidate lists @p lists:
+    /// after every build or patch of the lists.
     void
-    index(const BoundarySurface     &surface,
-          const CandidateLists      &lists,
-          const std::vector<double> &element_rate);
+    index(const BoundarySurface           &surface,
+          const CandidateLists            &lists,
+          const std::vector<double>       &element_rate,
+          const std::vector<unsigned int> &element_body);
     /// Whether the listed segments were indexed for @p lists (after a
     /// restart they are not).
     bool
@@ -181,6 +182,8 @@ namespace hyfrac
       double        reach;
       std::uint64_t key;
       unsigned int  nodes[3];
+      /// The body whose face it is (outside_of_body()).
+      unsigned int body;
     };
     /// The dual vectors of a listed segment this step, which give the
     /// barycentric weights of its vertices b and c, with their levels:
@@ -228,7 +231,9 @@ namespace hyfrac
     /// normalised; whether there is one. @p any_behind: whether it is behind
     /// any of their planes at all; @p turned: whether those planes turn by
     /// more than 9 degrees from each other's (else the slave can touch
-    /// only one surface).
+    /// only one surface); @p front: the least height of the slave's centre
+    /// in front of any of their planes (the largest double if none), which
+    /// outside_of_body() needs to be looked at only if below the depth.
     static bool
     nearest_over(const double *const       p,
                  const double              radius,
@@ -239,7 +244,23 @@ namespace hyfrac
                  const unsigned int *const frames,
                  Nearest                  &best,
                  bool                     &any_behind,
-                 bool                     &turned);
+                 bool                     &turned,
+                 double                   &front);
+    /// Whether a slave whose centre @p p is @p depth behind the plane of
+    /// listed segment @p j (its nearest over-triangle candidate) is
+    /// outside that segment's body: over a triangle of another of its
+    /// candidates of the same body, in front of its plane by less than
+    /// @p depth. Its nearest point of that body's surface is then on a face
+    /// it is in front of: at a thin body (or a coarse one, whose faces are
+    /// as large as it is thick) a slave just off one face is behind the
+    /// far face's plane within that face's reach, and the far face would
+    /// hold it as if inside.
+    bool
+    outside_of_body(const double *const p,
+                    const unsigned int  first,
+                    const unsigned int  last,
+                    const unsigned int  j,
+                    const double        depth) const;
     /// A chunk's hits completed: a contact point beside its triangle
     /// moved to the slave's projection (project_beside()), the contact
     /// points' masses and velocities (nodal @p v and @p m), the segments'
