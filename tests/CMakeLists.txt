@@ -94,6 +94,9 @@ hyfrac_script_test(surface_frames
 # A slave pressed into a wedge or a corner of rigid faces: the books close,
 # it never slips through the seam, it comes to rest in it.
 hyfrac_script_test(contact_wedge RANKS2)
+# A particle bouncing on a face and on the ground: it leaves the face, and
+# the books close through the springs' crossings.
+hyfrac_script_test(contact_bounce RANKS2)
 # Bodies that start inside each other: refused, or warned when allowed.
 hyfrac_script_test(initial_overlap ARGS ${MPIEXEC_PROGRAM})
 # The documentation site builds without a warning (Sphinx and MyST from
