@@ -29,6 +29,9 @@ import tempfile
 # conservation laws, each line OK or FAILED (tests/*.cc).
 PHYSICS = ["kinematics", "materials", "shock", "plasticity", "dynamics",
            "debris", "contact", "surface", "particle_exchange"]
+# And the physics script tests (tests/*.sh) that check the hyfrac
+# executable's runs against conservation laws, on one rank.
+SCRIPTS = ["contact_wedge", "contact_bounce"]
 
 # (name, file, the exact code, the wrong code, what is wrong)
 MUTATIONS = [
@@ -189,6 +192,18 @@ MUTATIONS = [
      "    if (!(std::abs(height) < radius))",
      "    if (true)",
      "a sphere beside a face's triangle never touches its edge"),
+    ("contact-far-face-holds", "source/contact/narrow_phase.cc",
+     "      if (f == j || g.body != body)",
+     "      if (true)",
+     "a slave just off a face is held by the body's far face"),
+    ("crossing-share-off", "include/hyfrac/base/penalty_onset.h",
+     "    return crosses ? share : lanes::splat<T>(1.0);",
+     "    return lanes::splat<T>(1.0);",
+     "a spring that starts within a step pushes with all of k g"),
+    ("ground-crossing-share-off", "source/boundary/ground.cc",
+     "                * (points.free ? penalty_onset_share(",
+     "                * (false ? penalty_onset_share(",
+     "the ground's crossing springs push with all of k g"),
 ]
 
 
@@ -225,8 +240,9 @@ def main():
                     or (directory == source and n == "output")]
         shutil.copytree(source, copy, ignore=ignore)
     os.makedirs(build, exist_ok=True)
-    targets = [f"hyfrac.{t}.release" for t in PHYSICS]
-    regex = "hyfrac/(" + "|".join(PHYSICS) + ")\\.(mpirun=2\\.)?release$"
+    targets = [f"hyfrac.{t}.release" for t in PHYSICS] + ["hyfrac"]
+    regex = ("hyfrac/((" + "|".join(PHYSICS) + ")\\.(mpirun=2\\.)?release|"
+             + "|".join(SCRIPTS) + ")$")
     if run(["cmake", copy, "-DCMAKE_BUILD_TYPE=Release"], build, log) != 0 \
             or run(["make", "-j2"] + targets, build, log) != 0:
         sys.exit(f"mutations.py: the unmutated build failed, see {log}")
@@ -244,8 +260,7 @@ def main():
             else:
                 out = subprocess.run(["ctest", "-R", regex, "-j2"], cwd=build,
                                      capture_output=True, text=True).stdout
-                failed = re.findall(r"hyfrac/(\w+)[.\w=]*?\.release \(Failed\)",
-                                    out)
+                failed = re.findall(r"- hyfrac/(\w+)[.\w=]* \(Failed\)", out)
                 caught = ", ".join(sorted(set(failed)))
         finally:
             open(target, "w").write(original)
