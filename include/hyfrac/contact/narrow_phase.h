@@ -26,19 +26,20 @@ namespace hyfrac
    * size R and its projection falls inside the triangle, or beside it by at
    * most a quarter of the depth (the gaps between the prisms of a bent
    * surface); of several, the one whose closest point is nearest (ties: the
-   * smaller key). A slave pressed into more than one surface at once (a wedge
-   * between two bodies, a corner of three) also touches, in order of distance,
-   * each nearest segment that makes a concave pair with every one it touches
-   * already (touches(): their normals differ by more than 18 degrees and
-   * each one's centroid is in front of the other's plane), up to
-   * ContactSlaves::max_touches: the faces of a convex edge of one body
-   * (each behind the other's plane) and the triangles of one smooth
-   * surface never do. The hit
-   * carries what the contact law needs: the weights of the contact point,
-   * the plane's normal, the reduced mass of the slave and the contact point,
-   * the point's velocity, the segment element's rate and the depth the
-   * penalty ignores (a slave already behind the plane at the last step
-   * without being in contact keeps that depth out of the penalty).
+   * smaller key), unless the slave is outside that segment's body, nearer
+   * a face of it that it is in front of (outside_of_body()). A slave pressed
+   * into more than one surface at once (a wedge between two bodies, a corner of
+   * three) also touches, in order of distance, each nearest segment that makes
+   * a concave pair with every one it touches already (touches(): their normals
+   * differ by more than 18 degrees and each one's centroid is in front of the
+   * other's plane), up to ContactSlaves::max_touches: the faces of a convex
+   * edge of one body (each behind the other's plane) and the triangles of one
+   * smooth surface never do. The hit carries what the contact law needs: the
+   * weights of the contact point, the plane's normal, the reduced mass of the
+   * slave and the contact point, the point's velocity, the segment element's
+   * rate and the depth the penalty ignores (a slave already behind the plane at
+   * the last step without being in contact keeps that depth out of the
+   * penalty).
    *
    * Candidates are tested four at a time in vector lanes (base/lanes.h)
    * against frames stored in the order the slaves first list them, so that
@@ -221,10 +222,6 @@ namespace hyfrac
       const double *vs;
       double        dt;
     };
-    /// For a slave at @p p behind some of its candidates
-    /// candidate_frame[@p first, @p last) but over none of their triangles:
-    /// the nearest of those it is beside by at most a quarter of its depth,
-    /// by the closest point of their edges (positions @p x), into @p best.
     /// For a slave at @p p: the nearest of its candidates
     /// frames[@p first, @p last) that it is behind and over (within 1e-6 of
     /// an altitude; ties: the smaller key) into @p best, its weights not yet
@@ -385,6 +382,10 @@ namespace hyfrac
                  const std::uint64_t *wedge,
                  const double         extra_lateral,
                  Nearest             &best) const;
+    /// For a slave at @p p behind some of its candidates
+    /// candidate_frame[@p first, @p last) but over none of their triangles:
+    /// the nearest of those it is beside by at most a quarter of its depth,
+    /// by the closest point of their edges (positions @p x), into @p best.
     void
     nearest_beside(const double      *x,
                    const double      *p,
