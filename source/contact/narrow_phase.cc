@@ -43,6 +43,10 @@ namespace hyfrac
     /// Beside a triangle by at most 1e-6 of an altitude (in its barycentric
     /// weights) is over it: nearest_over().
     constexpr double over_band = -1e-6;
+    /// A candidate whose plane a slave is less than this in front of (m)
+    /// may be behind it for the scalar rules' own arithmetic, which may
+    /// round otherwise than the lanes'.
+    constexpr double behind_band = 1e-12;
 
     /// A lateral allowance of touch_at() that admits any distance beside.
     constexpr double any_lateral = std::numeric_limits<double>::infinity();
@@ -270,12 +274,13 @@ namespace hyfrac
   }
 
   void
-  NarrowPhase::nearest_beside(const double      *x,
-                              const double      *p,
-                              const double       radius,
-                              const unsigned int first,
-                              const unsigned int last,
-                              Nearest           &best) const
+  NarrowPhase::nearest_beside(const double             *x,
+                              const double             *p,
+                              const double              radius,
+                              const unsigned int *const frames,
+                              const unsigned int        first,
+                              const unsigned int        last,
+                              Nearest                  &best) const
   {
     const auto consider = [&](const unsigned int j, const Projection &h)
     {
@@ -323,7 +328,7 @@ namespace hyfrac
     bool                   too_many = false;
     for (unsigned int k = first; k < last && !too_many; ++k)
     {
-      const unsigned int j   = candidate_frame[k];
+      const unsigned int j   = frames[k];
       const double       gap = behind(j);
       if (gap == 0)
         continue;
@@ -356,8 +361,8 @@ namespace hyfrac
     {
       // (A sphere's centre within its radius of the plane was taken above.)
       for (unsigned int k = first; k < last; ++k)
-        if (!sphere_rules(behind(candidate_frame[k]), radius))
-          try_beside(candidate_frame[k]);
+        if (!sphere_rules(behind(frames[k]), radius))
+          try_beside(frames[k]);
     }
     else
       for (unsigned int k = 0; k < n_beside; ++k)
@@ -375,7 +380,8 @@ namespace hyfrac
                             Nearest                  &best,
                             bool                     &any_behind,
                             bool                     &turned,
-                            double                   &front)
+                            double                   &front,
+                            Behind                   &behind_list)
   {
     // No candidate over its triangle in a lane yet (a segment's key is four
     // times its element's index and its face, far below).
@@ -429,6 +435,16 @@ namespace hyfrac
       // empty slot's are 0: not in front).
       const L height = gap + radius;
       lane_front = height > 0 ? lanes::min<L>(lane_front, height) : lane_front;
+      // The candidates it may be behind, for the scalar rules (a superset:
+      // they test depth_within_reach() again), in candidate order.
+      unsigned int maybe = lanes::bits(gap < behind_band);
+      if (maybe == 0)
+        continue;
+      for (; maybe != 0; maybe &= maybe - 1)
+        if (behind_list.n < Behind::capacity)
+          behind_list.frames[behind_list.n++] = s[__builtin_ctz(maybe)];
+        else
+          behind_list.overflow = true;
       // Most lanes of a slave in front of its surface.
       if (lanes::bits(gap < 0) == 0)
         continue;
@@ -808,15 +824,16 @@ namespace hyfrac
 
   unsigned int
   NarrowPhase::other_touches(
-    const double        *x,
-    const double        *p,
-    const double         radius,
-    const unsigned int   first,
-    const unsigned int   last,
-    const Nearest       &first_touch,
-    const bool           from_surface,
-    const std::uint64_t *wedge,
-    const Motion        &motion,
+    const double             *x,
+    const double             *p,
+    const double              radius,
+    const unsigned int *const frames,
+    const unsigned int        first,
+    const unsigned int        last,
+    const Nearest            &first_touch,
+    const bool                from_surface,
+    const std::uint64_t      *wedge,
+    const Motion             &motion,
     Nearest (&more)[ContactSlaves::max_touches - 1]) const
   {
     constexpr unsigned int K = ContactSlaves::max_touches;
@@ -834,7 +851,7 @@ namespace hyfrac
     unsigned int n_found = 0;
     for (unsigned int k = first; k < last && n_found < max_found; ++k)
     {
-      const unsigned int j   = candidate_frame[k];
+      const unsigned int j   = frames[k];
       const ListedPlane &g   = listed_planes[j];
       const double       gap = depth_within_reach(j, p, radius);
       if (gap != 0 && j != first_touch.at
@@ -1009,17 +1026,18 @@ namespace hyfrac
   }
 
   void
-  NarrowPhase::nearest_crossed(const Motion      &motion,
-                               const double      *p,
-                               const double       radius,
-                               const unsigned int first,
-                               const unsigned int last,
-                               Nearest           &best) const
+  NarrowPhase::nearest_crossed(const Motion             &motion,
+                               const double             *p,
+                               const double              radius,
+                               const unsigned int *const frames,
+                               const unsigned int        first,
+                               const unsigned int        last,
+                               Nearest                  &best) const
   {
     for (unsigned int k = first; k < last; ++k)
     {
       Nearest c;
-      if (crossed(motion, p, radius, candidate_frame[k], c)
+      if (crossed(motion, p, radius, frames[k], c)
           && (c.distance2 < best.distance2
               || (c.distance2 == best.distance2 && c.key < best.key)))
         best = c;
@@ -1027,19 +1045,20 @@ namespace hyfrac
   }
 
   void
-  NarrowPhase::nearest_held(const double        *x,
-                            const double        *p,
-                            const double         radius,
-                            const unsigned int   first,
-                            const unsigned int   last,
-                            const std::uint64_t *wedge,
-                            const double         extra_lateral,
-                            Nearest             &best) const
+  NarrowPhase::nearest_held(const double             *x,
+                            const double             *p,
+                            const double              radius,
+                            const unsigned int *const frames,
+                            const unsigned int        first,
+                            const unsigned int        last,
+                            const std::uint64_t      *wedge,
+                            const double              extra_lateral,
+                            Nearest                  &best) const
   {
     constexpr unsigned int K = ContactSlaves::max_touches;
     for (unsigned int k = first; k < last; ++k)
     {
-      const unsigned int j = candidate_frame[k];
+      const unsigned int j = frames[k];
       if (std::find(wedge, wedge + K, listed_planes[j].key) == wedge + K)
         continue;
       Nearest c;
@@ -1100,7 +1119,8 @@ namespace hyfrac
           best.key          = no_segment;
           best.at           = 0;
           bool   any_behind = false, turned = false;
-          double front  = std::numeric_limits<double>::max();
+          double front = std::numeric_limits<double>::max();
+          Behind behind;
           bool   inside = nearest_over(p,
                                      radius,
                                      starts[i],
@@ -1111,7 +1131,13 @@ namespace hyfrac
                                      best,
                                      any_behind,
                                      turned,
-                                     front);
+                                     front,
+                                     behind);
+          // The scalar rules walk the candidates it may be behind only.
+          const unsigned int *const bf
+            = behind.overflow ? frames : behind.frames;
+          const unsigned int b0 = behind.overflow ? starts[i] : 0;
+          const unsigned int b1 = behind.overflow ? starts[i + 1] : behind.n;
           if (!any_behind) // in front of every plane
             continue;
           // The segments it was pressed into at the last step hold it
@@ -1172,8 +1198,9 @@ namespace hyfrac
             nearest_held(x,
                          p,
                          radius,
-                         starts[i],
-                         starts[i + 1],
+                         bf,
+                         b0,
+                         b1,
                          held,
                          wedge ? any_lateral : step_motion,
                          pressed);
@@ -1208,11 +1235,10 @@ namespace hyfrac
           const Motion motion{v, slaves.velocity(i), previous_step};
           if (!inside && best.key == no_segment)
           {
-            nearest_beside(x, p, radius, starts[i], starts[i + 1], best);
+            nearest_beside(x, p, radius, bf, b0, b1, best);
             // Or one it crossed in the last step (into a seam).
             if (best.key == no_segment)
-              nearest_crossed(
-                motion, p, radius, starts[i], starts[i + 1], best);
+              nearest_crossed(motion, p, radius, bf, b0, b1, best);
             if (best.key == no_segment)
               continue;
           }
@@ -1244,8 +1270,9 @@ namespace hyfrac
           const unsigned int n_more = turned ? other_touches(x,
                                                              p,
                                                              radius,
-                                                             starts[i],
-                                                             starts[i + 1],
+                                                             bf,
+                                                             b0,
+                                                             b1,
                                                              best,
                                                              from_surface,
                                                              wedge,

@@ -214,6 +214,17 @@ namespace hyfrac
       bool   edge = false;
       double normal[3];
     };
+    /// The candidates a slave may be behind, as nearest_over() found them
+    /// (a superset of those within their reach, in candidate order), that
+    /// the scalar rules walk instead of all of its candidates; all of them
+    /// if more than capacity.
+    struct Behind
+    {
+      static constexpr unsigned int capacity = 32;
+      unsigned int                  frames[capacity];
+      unsigned int                  n        = 0;
+      bool                          overflow = false;
+    };
     /// How a slave moved in the last step: its velocity @p vs and the
     /// nodes' @p v over the step @p dt.
     struct Motion
@@ -242,7 +253,8 @@ namespace hyfrac
                  Nearest                  &best,
                  bool                     &any_behind,
                  bool                     &turned,
-                 double                   &front);
+                 double                   &front,
+                 Behind                   &behind_list);
     /// Whether a slave whose centre @p p is @p depth behind the plane of
     /// listed segment @p j (its nearest over-triangle candidate) is
     /// outside that segment's body: over a triangle of another of its
@@ -292,15 +304,16 @@ namespace hyfrac
     /// segments it pressed at the last step if there were two or more
     /// (no_segment for none), else null.
     unsigned int
-    other_touches(const double        *x,
-                  const double        *p,
-                  const double         radius,
-                  const unsigned int   first,
-                  const unsigned int   last,
-                  const Nearest       &first_touch,
-                  const bool           from_surface,
-                  const std::uint64_t *wedge,
-                  const Motion        &motion,
+    other_touches(const double             *x,
+                  const double             *p,
+                  const double              radius,
+                  const unsigned int *const frames,
+                  const unsigned int        first,
+                  const unsigned int        last,
+                  const Nearest            &first_touch,
+                  const bool                from_surface,
+                  const std::uint64_t      *wedge,
+                  const Motion             &motion,
                   Nearest (&more)[ContactSlaves::max_touches - 1]) const;
     /// How far a slave at @p p of @p radius (0 for a node) is behind
     /// listed segment @p j's plane (< 0) if within its reach, else 0.
@@ -364,35 +377,38 @@ namespace hyfrac
     /// The nearest of the candidates frames[@p first, @p last) that a
     /// slave at @p p crossed in the last step (crossed()), into @p best.
     void
-    nearest_crossed(const Motion      &motion,
-                    const double      *p,
-                    const double       radius,
-                    const unsigned int first,
-                    const unsigned int last,
-                    Nearest           &best) const;
+    nearest_crossed(const Motion             &motion,
+                    const double             *p,
+                    const double              radius,
+                    const unsigned int *const frames,
+                    const unsigned int        first,
+                    const unsigned int        last,
+                    Nearest                  &best) const;
     /// The nearest of the candidates frames[@p first, @p last) whose key
     /// is one of @p wedge's (max_touches) that a slave at @p p touches
     /// (touch_at(), @p extra_lateral), into @p best.
     void
-    nearest_held(const double        *x,
-                 const double        *p,
-                 const double         radius,
-                 const unsigned int   first,
-                 const unsigned int   last,
-                 const std::uint64_t *wedge,
-                 const double         extra_lateral,
-                 Nearest             &best) const;
+    nearest_held(const double             *x,
+                 const double             *p,
+                 const double              radius,
+                 const unsigned int *const frames,
+                 const unsigned int        first,
+                 const unsigned int        last,
+                 const std::uint64_t      *wedge,
+                 const double              extra_lateral,
+                 Nearest                  &best) const;
     /// For a slave at @p p behind some of its candidates
     /// candidate_frame[@p first, @p last) but over none of their triangles:
     /// the nearest of those it is beside by at most a quarter of its depth,
     /// by the closest point of their edges (positions @p x), into @p best.
     void
-    nearest_beside(const double      *x,
-                   const double      *p,
-                   const double       radius,
-                   const unsigned int first,
-                   const unsigned int last,
-                   Nearest           &best) const;
+    nearest_beside(const double             *x,
+                   const double             *p,
+                   const double              radius,
+                   const unsigned int *const frames,
+                   const unsigned int        first,
+                   const unsigned int        last,
+                   Nearest                  &best) const;
 
     unsigned int rank    = 0;
     unsigned int n_ranks = 1;
