@@ -72,11 +72,6 @@ scene() {
   printf '    subsection Material\n      set Library material = granite\n'
   printf '      set Erosion time step = 1\n    end\n  end\nend\n'
 }
-# Column $2 of the statistics $1 by its name.
-column() {
-  awk -v name="$2" -F': ' '/^# [0-9]+: / { sub(/^# /, "", $1);
-    if ($2 == name) { print $1; exit } }' "$1/statistics.txt"
-}
 # Runs scene $1 ($2 floor, $3 restitution) and prints: the largest
 # |balance error| in J of the frames between contacts, the largest
 # gravity work and the least gravity work after it.
@@ -85,11 +80,11 @@ run() {
   "${launcher[@]}" "$hyfrac" "$1.prm" < /dev/null > "$1.log" 2>&1 \
     || fail "$1: $(tail -2 "$1.log")"
   local e w k c s
-  e=$(column "$1" "energy balance error (relative)")
-  w=$(column "$1" "external work (J)")
-  k=$(column "$1" "kinetic energy (J)")
-  s=$(column "$1" "strain energy (J)")
-  c=$(column "$1" "contact energy (J)")
+  e=$(statistics_column "$1" "energy balance error (relative)")
+  w=$(statistics_column "$1" "external work (J)")
+  k=$(statistics_column "$1" "kinetic energy (J)")
+  s=$(statistics_column "$1" "strain energy (J)")
+  c=$(statistics_column "$1" "contact energy (J)")
   # The balance's scale: the largest of the energy now and the work done.
   awk -v e="$e" -v w="$w" -v k="$k" -v s="$s" -v c="$c" '!/^#/ {
       scale = $k + $s; if ($w > scale) scale = $w;

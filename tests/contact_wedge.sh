@@ -122,11 +122,6 @@ tetrahedron "-0.0017 -0.002 0.003" "0.0023 -0.002 0.003" "0.0003 0.002 0.003" \
 tetrahedron "0.0009 0.0002 0.0005" "0.0049 0.0002 0.0005" \
   "0.0029 0.0042 0.0005" "0.0029 0.0022 0.0045" > corner.msh
 
-# Column $2 of the statistics $1 by its name.
-column() {
-  awk -v name="$2" -F': ' '/^# [0-9]+: / { sub(/^# /, "", $1);
-    if ($2 == name) { print $1; exit } }' "$1/statistics.txt"
-}
 # Runs scene $1 ($2 geometry, $3 slave, $4 restitution, $5 friction, $6
 # end time) and prints: steps, the largest |balance error| of the frames
 # between contacts (no spring compressed), the largest balance error, the
@@ -137,10 +132,10 @@ run() {
   "${launcher[@]}" "$hyfrac" "$1.prm" < /dev/null > "$1.log" 2>&1 \
     || fail "$1: $(tail -2 "$1.log")"
   local e w k c
-  e=$(column "$1" "energy balance error (relative)")
-  w=$(column "$1" "external work (J)")
-  k=$(column "$1" "kinetic energy (J)")
-  c=$(column "$1" "contact energy (J)")
+  e=$(statistics_column "$1" "energy balance error (relative)")
+  w=$(statistics_column "$1" "external work (J)")
+  k=$(statistics_column "$1" "kinetic energy (J)")
+  c=$(statistics_column "$1" "contact energy (J)")
   awk -v e="$e" -v w="$w" -v k="$k" -v c="$c" '!/^#/ {
       a = $e * $w; if (a < 0) a = -a; if ($c == 0 && a > big) big = a;
       if ($e * $w > high) high = $e * $w;
