@@ -267,14 +267,18 @@ namespace hyfrac
             double v_normal = 0;
             for (unsigned int d = 0; d < 3; ++d)
               v_normal += v[d] * normal[d];
-            double pushed_out = 0;
-            for (unsigned int d = 0; d < 3; ++d)
-              pushed_out += f[d] * normal[d] / mass;
-            const double spring
-              = -scale * mass * gap
-                * (points.free ? penalty_onset_share(
-                     gap, v_normal, dt, scale, plane.damping, pushed_out)
-                               : 1.0);
+            // A free point's share of the spring in the step it crosses
+            // the plane, with its other forces' push along the normal.
+            double share = 1;
+            if (points.free)
+            {
+              double pushed_out = 0;
+              for (unsigned int d = 0; d < 3; ++d)
+                pushed_out += f[d] * normal[d];
+              share = penalty_onset_share(
+                gap, v_normal, dt, scale, plane.damping, pushed_out / mass);
+            }
+            const double spring = -scale * mass * gap * share;
             const double normal_force
               = spring - plane.damping * mass * v_normal;
             double fn[3], ft[3], v_pred[3];
