@@ -28,6 +28,7 @@ namespace hyfrac
     /// evicts them between steps). Eight is the best of 1, 2, 4, 8 and 16
     /// on the contact benchmark (doc/performance.md).
     constexpr unsigned int slaves_ahead = 8;
+    constexpr unsigned int states_ahead = 32;
     constexpr unsigned int blocks_ahead = 8;
 
     /// Two segments whose normals are nearer than this cosine (18
@@ -59,6 +60,37 @@ namespace hyfrac
     sphere_rules(const double gap, const double radius)
     {
       return radius > 0 && gap + 2 * radius > 0;
+    }
+
+    /// The lanes nearest_beside() may take, for a slave of @p radius at
+    /// sphere depth @p gap behind the planes of four segments whose dual
+    /// vectors are @p b and @p c (the weights @p w0, @p wb, @p wc): a
+    /// superset of those sphere_rules() takes or beside_within() lets by at
+    /// a quarter of the depth, with room for the rounding of the lanes'
+    /// arithmetic against the scalar rules' (a part in 1e6 of the limit,
+    /// 1e-12 of a weight).
+    HYFRAC_INLINE lanes::Mask<lanes::Lanes>
+                  may_be_beside(const lanes::Lanes (&b)[4],
+                                const lanes::Lanes (&c)[4],
+                                const lanes::Lanes &w0,
+                                const lanes::Lanes &wb,
+                                const lanes::Lanes &wc,
+                                const lanes::Lanes &gap,
+                                const double        radius)
+    {
+      using L           = lanes::Lanes;
+      const L    limit2 = (0.0625 * (1 + 1e-6)) * gap * gap;
+      const L    s0 = b[0] + c[0], s1 = b[1] + c[1], s2 = b[2] + c[2];
+      const L    length_0 = s0 * s0 + s1 * s1 + s2 * s2;
+      const L    length_b = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
+      const L    length_c = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+      const auto too_far  = ((w0 < -1e-12) & (w0 * w0 > limit2 * length_0))
+                           | ((wb < -1e-12) & (wb * wb > limit2 * length_b))
+                           | ((wc < -1e-12) & (wc * wc > limit2 * length_c));
+      // (For a node, radius 0, the sphere's test adds at most the lanes
+      // within the band in front.)
+      const auto sphere = gap + 2 * radius > -1e-9 * radius;
+      return sphere | ~too_far;
     }
   } // namespace
 
@@ -280,6 +312,8 @@ namespace hyfrac
                               const unsigned int *const frames,
                               const unsigned int        first,
                               const unsigned int        last,
+                              const unsigned int *const near,
+                              const unsigned int        n_near,
                               Nearest                  &best) const
   {
     const auto consider = [&](const unsigned int j, const Projection &h)
@@ -323,12 +357,14 @@ namespace hyfrac
     };
     // Those near enough beside are projected; all it is behind if more
     // than max_beside are.
-    constexpr unsigned int max_beside = 16;
-    unsigned int           beside[max_beside], n_beside = 0;
-    bool                   too_many = false;
-    for (unsigned int k = first; k < last && !too_many; ++k)
+    constexpr unsigned int    max_beside = 16;
+    unsigned int              beside[max_beside], n_beside = 0;
+    bool                      too_many = false;
+    const unsigned int *const looked   = near ? near : frames + first;
+    const unsigned int        n_looked = near ? n_near : last - first;
+    for (unsigned int k = 0; k < n_looked && !too_many; ++k)
     {
-      const unsigned int j   = frames[k];
+      const unsigned int j   = looked[k];
       const double       gap = behind(j);
       if (gap == 0)
         continue;
@@ -377,6 +413,7 @@ namespace hyfrac
                             const ListedPlane *const  planes,
                             const ListedDual *const   duals,
                             const unsigned int *const frames,
+                            const unsigned int        sentinel,
                             Nearest                  &best,
                             bool                     &any_behind,
                             bool                     &turned,
@@ -437,17 +474,26 @@ namespace hyfrac
       lane_front = height > 0 ? lanes::min<L>(lane_front, height) : lane_front;
       // The candidates it may be behind, for the scalar rules (a superset:
       // they test depth_within_reach() again), in candidate order.
-      unsigned int maybe = lanes::bits(gap < behind_band);
+      const auto   may_be = gap < behind_band;
+      unsigned int maybe  = lanes::bits(may_be);
       if (maybe == 0)
         continue;
-      for (; maybe != 0; maybe &= maybe - 1)
-        if (behind_list.n < Behind::capacity)
-          behind_list.frames[behind_list.n++] = s[__builtin_ctz(maybe)];
-        else
-          behind_list.overflow = true;
-      // Most lanes of a slave in front of its surface.
+      // Not the sentinel, which the lists end in (its plane is none: every
+      // rule rejects it).
+      unsigned int real = 0;
+      for (unsigned int l = 0; l < W; ++l)
+        real |= (s[l] != sentinel) << l;
+      maybe &= real;
+      for (unsigned int m = maybe; m != 0; m &= m - 1)
+        behind_list.add(behind_list.frames, behind_list.n, s[__builtin_ctz(m)]);
+      // Most lanes of a slave in front of its surface. (Those within the
+      // band may be behind for the scalar rules: nearest_beside() may take
+      // them.)
       if (lanes::bits(gap < 0) == 0)
+      {
+        behind_list.add_beside(s, maybe);
         continue;
+      }
       // The reaches and keys, from the second halves: (reach, key)
       // of lanes 0 and 2, of 1 and 3, then their evens and odds.
       using Index  = lanes::Integers;
@@ -457,8 +503,13 @@ namespace hyfrac
       const Keys key = reinterpret_cast<Keys>(
         __builtin_shuffle(even, odd, Index{1, 5, 3, 7}));
       const auto behind = (gap < 0) & (gap >= -reach);
+      // Within the band of the reach too, for the scalar rules.
+      const auto within = may_be & (gap >= -reach * (1 + 1e-9) - behind_band);
       if (lanes::bits(behind) == 0)
+      {
+        behind_list.add_beside(s, lanes::bits(within) & real);
         continue;
+      }
       if (!any_behind)
       {
         const unsigned int l = __builtin_ctz(lanes::bits(behind));
@@ -474,9 +525,13 @@ namespace hyfrac
         duals[s[0]].b, duals[s[1]].b, duals[s[2]].b, duals[s[3]].b, d);
       lanes::transpose_load(
         duals[s[0]].c, duals[s[1]].c, duals[s[2]].c, duals[s[3]].c, e);
-      const L    wb       = dot3(d, p) - d[3];
-      const L    wc       = dot3(e, p) - e[3];
-      const L    w0       = 1 - wb - wc;
+      const L wb = dot3(d, p) - d[3];
+      const L wc = dot3(e, p) - e[3];
+      const L w0 = 1 - wb - wc;
+      behind_list.add_beside(
+        s,
+        lanes::bits(within & may_be_beside(d, e, w0, wb, wc, gap, radius))
+          & real);
       const L    distance = gap * gap;
       const auto nearer
         = behind & (w0 >= over) & (wb >= over) & (wc >= over)
@@ -942,7 +997,7 @@ namespace hyfrac
                        Nearest            &c) const
   {
     const double gap = depth_within_reach(j, p, radius);
-    if (gap == 0)
+    if (gap == 0 || -gap > motion.reach)
       return false;
     const ListedPlane &g = listed_planes[j];
     // The motion relative to the triangle's nodes' mean velocity, and the
@@ -1069,6 +1124,20 @@ namespace hyfrac
     }
   }
 
+  double
+  NarrowPhase::fastest_node(const SolidModel &solid)
+  {
+    const double *const v = solid.velocity.begin();
+    const std::size_t   n = solid.velocity.locally_owned_size()
+                          + solid.velocity.get_partitioner()->n_ghost_indices();
+    double largest2 = 0;
+    for (std::size_t i = 0; i + 2 < n; i += 3)
+      largest2
+        = std::max(largest2,
+                   v[i] * v[i] + v[i + 1] * v[i + 1] + v[i + 2] * v[i + 2]);
+    return std::sqrt(largest2);
+  }
+
   void
   NarrowPhase::find_hits(const SolidModel          &solid,
                          const ContactSlaves::View &slaves,
@@ -1083,11 +1152,13 @@ namespace hyfrac
     // Read through these, not the members: a store into a hit might alias
     // a vector's own pointers for all the compiler knows, which reloaded
     // them at every candidate.
-    const ListedPlane *const  planes = listed_planes.data();
-    const ListedDual *const   duals  = listed_duals.data();
-    const double *const       rates  = listed_rate.data();
-    const unsigned int *const frames = candidate_frame.data();
-    const unsigned int *const starts = frame_start.data();
+    const ListedPlane *const  planes   = listed_planes.data();
+    const ListedDual *const   duals    = listed_duals.data();
+    const double *const       rates    = listed_rate.data();
+    const unsigned int *const frames   = candidate_frame.data();
+    const unsigned int *const starts   = frame_start.data();
+    const double              fastest  = fastest_node(solid);
+    const unsigned int        sentinel = listed_slots.size();
     in_parts<Hit>(
       n_slaves,
       [&](const std::size_t begin, const std::size_t end, std::vector<Hit> &out)
@@ -1095,6 +1166,7 @@ namespace hyfrac
         for (std::size_t i = begin; i < end; ++i)
         {
           if (i + slaves_ahead < end)
+          {
             for (unsigned int k = starts[i + slaves_ahead];
                  k < starts[i + slaves_ahead + 1];
                  ++k)
@@ -1102,6 +1174,10 @@ namespace hyfrac
               __builtin_prefetch(planes + frames[k]);
               __builtin_prefetch(duals + frames[k]);
             }
+          }
+          if (i + states_ahead < end
+              && starts[i + states_ahead] != starts[i + states_ahead + 1])
+            slaves.prefetch_last_state(i + states_ahead);
           if (starts[i] == starts[i + 1])
             continue;
           const double *p = slaves.position(i);
@@ -1128,6 +1204,7 @@ namespace hyfrac
                                      planes,
                                      duals,
                                      frames,
+                                     sentinel,
                                      best,
                                      any_behind,
                                      turned,
@@ -1232,10 +1309,26 @@ namespace hyfrac
               continue;
           }
           // Behind some plane, over no triangle: beside one, or none.
-          const Motion motion{v, slaves.velocity(i), previous_step};
+          const double *const vs = slaves.velocity(i);
+          const Motion        motion{v,
+                              vs,
+                              previous_step,
+                              previous_step
+                                * (std::sqrt(vs[0] * vs[0] + vs[1] * vs[1]
+                                             + vs[2] * vs[2])
+                                   + fastest)
+                                * (1 + 1e-9)};
           if (!inside && best.key == no_segment)
           {
-            nearest_beside(x, p, radius, bf, b0, b1, best);
+            nearest_beside(x,
+                           p,
+                           radius,
+                           bf,
+                           b0,
+                           b1,
+                           behind.overflow ? nullptr : behind.beside,
+                           behind.n_beside,
+                           best);
             // Or one it crossed in the last step (into a seam).
             if (best.key == no_segment)
               nearest_crossed(motion, p, radius, bf, b0, b1, best);

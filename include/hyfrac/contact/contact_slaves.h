@@ -174,6 +174,20 @@ namespace hyfrac
           return last_state_of_local(recorded[i]);
         return records[i].last;
       }
+      /// Slave i's last state fetched into the cache ahead of its
+      /// last_state() (an owned node's record: read in node order, behind
+      /// the element kernel's sweep, it would miss).
+      void
+      prefetch_last_state(const std::size_t i) const
+      {
+        if (is_node(i) && in_place)
+        {
+          const char *const s
+            = reinterpret_cast<const char *>(states + recorded[i]);
+          __builtin_prefetch(s);
+          __builtin_prefetch(s + sizeof(ContactState) - 1);
+        }
+      }
       /// Of the owned node @p n: its touches, if the last step wrote them.
       Touches
       last_state_of_local(const unsigned int n) const

@@ -224,14 +224,42 @@ namespace hyfrac
       unsigned int                  frames[capacity];
       unsigned int                  n        = 0;
       bool                          overflow = false;
+      /// Of those, the ones nearest_beside() may take (a superset, in
+      /// candidate order): a sphere's within its diameter of the plane,
+      /// else those not beside the triangle by more than a quarter of the
+      /// depth beyond an edge's line; all the candidates if overflow.
+      unsigned int beside[capacity];
+      unsigned int n_beside = 0;
+
+      void
+      add(unsigned int (&list)[capacity],
+          unsigned int      &count,
+          const unsigned int f)
+      {
+        if (count < capacity)
+          list[count++] = f;
+        else
+          overflow = true;
+      }
+      /// The lanes @p mask of the candidates @p s into beside.
+      void
+      add_beside(const unsigned int *const s, unsigned int mask)
+      {
+        for (; mask != 0; mask &= mask - 1)
+          add(beside, n_beside, s[__builtin_ctz(mask)]);
+      }
     };
     /// How a slave moved in the last step: its velocity @p vs and the
-    /// nodes' @p v over the step @p dt.
+    /// nodes' @p v over the step @p dt; @p reach bounds how far behind a
+    /// plane it was in front of at the last step it can be: dt times its
+    /// speed and the fastest node's, with room for rounding (crossed()
+    /// reads the nodes' velocities only within it).
     struct Motion
     {
       const double *v;
       const double *vs;
       double        dt;
+      double        reach;
     };
     /// For a slave at @p p: the nearest of its candidates
     /// frames[@p first, @p last) that it is behind and over (within 1e-6 of
@@ -241,7 +269,10 @@ namespace hyfrac
     /// more than 9 degrees from each other's (else the slave can touch
     /// only one surface); @p front: the least height of the slave's centre
     /// in front of any of their planes (the largest double if none), which
-    /// outside_of_body() needs to be looked at only if below the depth.
+    /// outside_of_body() needs to be looked at only if below the depth;
+    /// @p behind_list: the candidates it may be behind, and of those the
+    /// ones nearest_beside() may take (neither holds the @p sentinel
+    /// frame).
     static bool
     nearest_over(const double *const       p,
                  const double              radius,
@@ -250,6 +281,7 @@ namespace hyfrac
                  const ListedPlane *const  planes,
                  const ListedDual *const   duals,
                  const unsigned int *const frames,
+                 const unsigned int        sentinel,
                  Nearest                  &best,
                  bool                     &any_behind,
                  bool                     &turned,
@@ -315,6 +347,9 @@ namespace hyfrac
                   const std::uint64_t      *wedge,
                   const Motion             &motion,
                   Nearest (&more)[ContactSlaves::max_touches - 1]) const;
+    /// The largest speed of a node of @p solid, owned or ghost, m/s.
+    static double
+    fastest_node(const SolidModel &solid);
     /// How far a slave at @p p of @p radius (0 for a node) is behind
     /// listed segment @p j's plane (< 0) if within its reach, else 0.
     double
@@ -398,9 +433,11 @@ namespace hyfrac
                  const double              extra_lateral,
                  Nearest                  &best) const;
     /// For a slave at @p p behind some of its candidates
-    /// candidate_frame[@p first, @p last) but over none of their triangles:
+    /// frames[@p first, @p last) but over none of their triangles:
     /// the nearest of those it is beside by at most a quarter of its depth,
     /// by the closest point of their edges (positions @p x), into @p best.
+    /// @p near: a superset of those, in order, the only ones looked at
+    /// unless more than 16 are near enough to be projected (null: all).
     void
     nearest_beside(const double             *x,
                    const double             *p,
@@ -408,6 +445,8 @@ namespace hyfrac
                    const unsigned int *const frames,
                    const unsigned int        first,
                    const unsigned int        last,
+                   const unsigned int *const near,
+                   const unsigned int        n_near,
                    Nearest                  &best) const;
 
     unsigned int rank    = 0;
