@@ -413,7 +413,6 @@ namespace hyfrac
                             const ListedPlane *const  planes,
                             const ListedDual *const   duals,
                             const unsigned int *const frames,
-                            const unsigned int        sentinel,
                             Nearest                  &best,
                             bool                     &any_behind,
                             bool                     &turned,
@@ -473,27 +472,13 @@ namespace hyfrac
       const L height = gap + radius;
       lane_front = height > 0 ? lanes::min<L>(lane_front, height) : lane_front;
       // The candidates it may be behind, for the scalar rules (a superset:
-      // they test depth_within_reach() again), in candidate order.
-      const auto   may_be = gap < behind_band;
-      unsigned int maybe  = lanes::bits(may_be);
-      if (maybe == 0)
+      // they test depth_within_reach() again), in candidate order: within
+      // the band of the plane and of the reach, for the scalar rules' own
+      // rounding, and of a reach that is not 0 (the sentinel's and an
+      // empty slot's: every rule rejects them).
+      const auto may_be = gap < behind_band;
+      if (lanes::bits(may_be) == 0) // most lanes of a slave in front
         continue;
-      // Not the sentinel, which the lists end in (its plane is none: every
-      // rule rejects it).
-      unsigned int real = 0;
-      for (unsigned int l = 0; l < W; ++l)
-        real |= (s[l] != sentinel) << l;
-      maybe &= real;
-      for (unsigned int m = maybe; m != 0; m &= m - 1)
-        behind_list.add(behind_list.frames, behind_list.n, s[__builtin_ctz(m)]);
-      // Most lanes of a slave in front of its surface. (Those within the
-      // band may be behind for the scalar rules: nearest_beside() may take
-      // them.)
-      if (lanes::bits(gap < 0) == 0)
-      {
-        behind_list.add_beside(s, maybe);
-        continue;
-      }
       // The reaches and keys, from the second halves: (reach, key)
       // of lanes 0 and 2, of 1 and 3, then their evens and odds.
       using Index  = lanes::Integers;
@@ -502,12 +487,16 @@ namespace hyfrac
       const L reach  = __builtin_shuffle(even, odd, Index{0, 4, 2, 6});
       const Keys key = reinterpret_cast<Keys>(
         __builtin_shuffle(even, odd, Index{1, 5, 3, 7}));
+      const auto within
+        = may_be & (reach > 0) & (gap >= -reach * (1 + 1e-9) - behind_band);
+      const unsigned int near = lanes::bits(within);
+      if (near == 0)
+        continue;
+      behind_list.add(behind_list.frames, behind_list.n, s, near);
       const auto behind = (gap < 0) & (gap >= -reach);
-      // Within the band of the reach too, for the scalar rules.
-      const auto within = may_be & (gap >= -reach * (1 + 1e-9) - behind_band);
-      if (lanes::bits(behind) == 0)
+      if (lanes::bits(behind) == 0) // within the bands only
       {
-        behind_list.add_beside(s, lanes::bits(within) & real);
+        behind_list.add(behind_list.beside, behind_list.n_beside, s, near);
         continue;
       }
       if (!any_behind)
@@ -528,10 +517,11 @@ namespace hyfrac
       const L wb = dot3(d, p) - d[3];
       const L wc = dot3(e, p) - e[3];
       const L w0 = 1 - wb - wc;
-      behind_list.add_beside(
-        s,
-        lanes::bits(within & may_be_beside(d, e, w0, wb, wc, gap, radius))
-          & real);
+      behind_list.add(behind_list.beside,
+                      behind_list.n_beside,
+                      s,
+                      lanes::bits(
+                        within & may_be_beside(d, e, w0, wb, wc, gap, radius)));
       const L    distance = gap * gap;
       const auto nearer
         = behind & (w0 >= over) & (wb >= over) & (wc >= over)
@@ -1152,13 +1142,12 @@ namespace hyfrac
     // Read through these, not the members: a store into a hit might alias
     // a vector's own pointers for all the compiler knows, which reloaded
     // them at every candidate.
-    const ListedPlane *const  planes   = listed_planes.data();
-    const ListedDual *const   duals    = listed_duals.data();
-    const double *const       rates    = listed_rate.data();
-    const unsigned int *const frames   = candidate_frame.data();
-    const unsigned int *const starts   = frame_start.data();
-    const double              fastest  = fastest_node(solid);
-    const unsigned int        sentinel = listed_slots.size();
+    const ListedPlane *const  planes  = listed_planes.data();
+    const ListedDual *const   duals   = listed_duals.data();
+    const double *const       rates   = listed_rate.data();
+    const unsigned int *const frames  = candidate_frame.data();
+    const unsigned int *const starts  = frame_start.data();
+    const double              fastest = fastest_node(solid);
     in_parts<Hit>(
       n_slaves,
       [&](const std::size_t begin, const std::size_t end, std::vector<Hit> &out)
@@ -1204,7 +1193,6 @@ namespace hyfrac
                                      planes,
                                      duals,
                                      frames,
-                                     sentinel,
                                      best,
                                      any_behind,
                                      turned,

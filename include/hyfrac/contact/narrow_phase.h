@@ -231,22 +231,30 @@ namespace hyfrac
       unsigned int beside[capacity];
       unsigned int n_beside = 0;
 
+      /// The lanes @p mask of the four candidates @p s into @p list, of
+      /// @p count (without a branch per lane while there is room for all
+      /// four).
       void
       add(unsigned int (&list)[capacity],
-          unsigned int      &count,
-          const unsigned int f)
+          unsigned int             &count,
+          const unsigned int *const s,
+          const unsigned int        mask)
       {
-        if (count < capacity)
-          list[count++] = f;
+        if (count + 4 <= capacity)
+          for (unsigned int l = 0; l < 4; ++l)
+          {
+            list[count] = s[l];
+            count += (mask >> l) & 1;
+          }
         else
-          overflow = true;
-      }
-      /// The lanes @p mask of the candidates @p s into beside.
-      void
-      add_beside(const unsigned int *const s, unsigned int mask)
-      {
-        for (; mask != 0; mask &= mask - 1)
-          add(beside, n_beside, s[__builtin_ctz(mask)]);
+          for (unsigned int l = 0; l < 4; ++l)
+            if ((mask >> l) & 1)
+            {
+              if (count < capacity)
+                list[count++] = s[l];
+              else
+                overflow = true;
+            }
       }
     };
     /// How a slave moved in the last step: its velocity @p vs and the
@@ -271,8 +279,7 @@ namespace hyfrac
     /// in front of any of their planes (the largest double if none), which
     /// outside_of_body() needs to be looked at only if below the depth;
     /// @p behind_list: the candidates it may be behind, and of those the
-    /// ones nearest_beside() may take (neither holds the @p sentinel
-    /// frame).
+    /// ones nearest_beside() may take.
     static bool
     nearest_over(const double *const       p,
                  const double              radius,
@@ -281,7 +288,6 @@ namespace hyfrac
                  const ListedPlane *const  planes,
                  const ListedDual *const   duals,
                  const unsigned int *const frames,
-                 const unsigned int        sentinel,
                  Nearest                  &best,
                  bool                     &any_behind,
                  bool                     &turned,
