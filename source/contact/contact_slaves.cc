@@ -39,6 +39,7 @@ namespace hyfrac
     view.n_particles     = cloud ? cloud->size() : 0;
     view.in_place        = in_place;
     view.recorded        = recorded_surface.data();
+    view.recorded_global = recorded_global.data();
     view.node_x          = step_position;
     view.node_v          = step_velocity;
     view.node_m          = step_mass;
@@ -85,6 +86,9 @@ namespace hyfrac
           && recorded_surface == solid.surface_nodes)
         return;
       recorded_surface = solid.surface_nodes;
+      recorded_global.resize(n_own);
+      for (std::size_t k = 0; k < n_own; ++k)
+        recorded_global[k] = solid.global_node_index(recorded_surface[k]);
       node_records.resize(n_own);
       out = node_records.data();
     }

@@ -522,7 +522,7 @@ namespace hyfrac
       sums.spring_energy += spring * gap;
       springs.push_back(
         {h.key,
-         side.is_node ? in.slaves.records[h.slave].global : ~std::uint64_t(0),
+         side.is_node ? in.slaves.global(h.slave) : ~std::uint64_t(0),
          spring * gap});
       sums.max_penetration = std::max(sums.max_penetration, -gap);
       sums.normal_force += side.is_node ? block.fn[l] : 0.0; // nodes only

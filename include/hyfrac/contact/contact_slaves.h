@@ -89,16 +89,17 @@ namespace hyfrac
     /// compiler cannot tell apart from it).
     struct View
     {
-      const NodeSlave    *records;
-      std::size_t         n_nodes;
-      std::size_t         n_particles;
-      bool                in_place;
-      const unsigned int *recorded;
-      const double       *node_x, *node_v, *node_m; ///< in place
-      const ContactState *states;                   ///< in place
-      std::uint64_t       step;                     ///< steps ended
-      unsigned int        rank;
-      const double       *particle_x, *particle_v, *particle_m, *particle_r;
+      const NodeSlave     *records;
+      std::size_t          n_nodes;
+      std::size_t          n_particles;
+      bool                 in_place;
+      const unsigned int  *recorded;
+      const std::uint64_t *recorded_global;          ///< in place
+      const double        *node_x, *node_v, *node_m; ///< in place
+      const ContactState  *states;                   ///< in place
+      std::uint64_t        step;                     ///< steps ended
+      unsigned int         rank;
+      const double        *particle_x, *particle_v, *particle_m, *particle_r;
       /// max_touches per particle
       const std::uint64_t *particle_key;
       const double        *particle_offset, *particle_gap;
@@ -139,6 +140,14 @@ namespace hyfrac
       {
         AssertIndexRange(i, n_nodes + n_particles);
         return is_node(i) ? 0.0 : particle_r[i - n_nodes];
+      }
+      /// Slave node i's global index (from a compact array on one rank:
+      /// its record would be a cache line of its own).
+      std::uint64_t
+      global(const std::size_t i) const
+      {
+        Assert(is_node(i), dealii::ExcInternalError());
+        return in_place ? recorded_global[i] : records[i].global;
       }
       /// Slave node i's local index if this rank owns it, else
       /// numbers::invalid_unsigned_int.
@@ -322,11 +331,12 @@ namespace hyfrac
     /// On one rank: the records hold only who the slaves are (slave i is
     /// local node recorded_surface[i]); their positions, velocities and
     /// masses are read from these arrays of the solid.
-    bool                      in_place      = false;
-    const double             *step_position = nullptr;
-    const double             *step_velocity = nullptr;
-    const double             *step_mass     = nullptr;
-    std::vector<unsigned int> recorded_surface;
+    bool                       in_place      = false;
+    const double              *step_position = nullptr;
+    const double              *step_velocity = nullptr;
+    const double              *step_mass     = nullptr;
+    std::vector<unsigned int>  recorded_surface;
+    std::vector<std::uint64_t> recorded_global; ///< of recorded_surface
     /// Under MPI: the surface nodes of each rank at the last full gather
     /// and where each rank's begin in the records; the own slaves (indices
     /// into solid.surface_nodes) sent to each rank between builds, and the
