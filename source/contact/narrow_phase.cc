@@ -929,9 +929,7 @@ namespace hyfrac
     // wedge or corner it pressed at the last step (@p wedge) touches while
     // it is behind its plane, however far beside.
     // The pair test takes each touch's own normal (a sphere's at an edge:
-    // from the edge to its centre), as the merge of the ranks' hits does;
-    // for a node, whose touches have their planes' normals, it comes first
-    // (it is the cheaper test).
+    // from the edge to its centre), as the merge of the ranks' hits does.
     double        normals[K][3], centroids[K][3], q[3];
     unsigned int  n_taken = 1;
     const double *first_normal
@@ -953,19 +951,22 @@ namespace hyfrac
     {
       const unsigned int j = found[f].at;
       const ListedPlane &g = listed_planes[j];
-      double             c[3];
-      centroid(j, c);
-      if (radius == 0 && !pairs_with_all(g.normal, c))
-        continue;
-      const bool held
+      const bool         held
         = wedge && std::find(wedge, wedge + K, g.key) != wedge + K;
+      // Where it touches first (most candidates of a slave at a convex edge
+      // of its own body fail there), then whether the pair is concave
+      // (which reads the segment's nodes): both tests only read.
       Nearest &touch = more[n_taken - 1];
       if (!touch_at(x, p, radius, p, j, held ? any_lateral : 0.0, touch)
           && !(from_surface && touch_at(x, p, radius, q, j, 0.0, touch))
           && !crossed(motion, p, radius, j, touch))
         continue;
+      double c[3];
+      centroid(j, c);
+      // A node's touch has its plane's normal; a sphere's at an edge its
+      // own.
       const double *const normal = touch.edge ? touch.normal : g.normal;
-      if (radius > 0 && !pairs_with_all(normal, c))
+      if (!pairs_with_all(normal, c))
         continue;
       std::copy_n(normal, 3, normals[n_taken]);
       std::copy_n(c, 3, centroids[n_taken]);
