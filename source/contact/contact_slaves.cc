@@ -20,6 +20,7 @@ namespace hyfrac
     static_assert(max_touches == ParticleCloud::surface_touches,
                   "a particle keeps as many touches as a node");
     node_state.assign(solid.n_owned_nodes(), ContactState{});
+    node_pressed_at.assign(solid.n_owned_nodes(), 0);
     steps = 0;
   }
 
@@ -44,6 +45,7 @@ namespace hyfrac
     view.node_v          = step_velocity;
     view.node_m          = step_mass;
     view.states          = node_state.data();
+    view.pressed_at      = node_pressed_at.data();
     view.step            = steps;
     view.rank            = rank;
     view.particle_x      = cloud ? cloud->position.data() : nullptr;
@@ -326,6 +328,8 @@ namespace hyfrac
                            "match"));
     steps = 0;
     node_state.resize(key.size() / K);
+    // Every node may have been pressed (the states say).
+    node_pressed_at.assign(node_state.size(), steps);
     for (std::size_t n = 0; n < node_state.size(); ++n)
     {
       ContactState &state = node_state[n];

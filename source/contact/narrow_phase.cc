@@ -1223,7 +1223,7 @@ namespace hyfrac
             = {no_segment, no_segment, no_segment};
           unsigned int           n_held = 0;
           ContactSlaves::Touches last;
-          if (!inside || turned)
+          if ((!inside || turned) && slaves.may_have_pressed(i))
           {
             last = slaves.last_state(i);
             for (unsigned int c = 0; c < ContactSlaves::max_touches; ++c)
@@ -1285,7 +1285,9 @@ namespace hyfrac
               && outside_of_body(
                 p, starts[i], starts[i + 1], best.at, -(best.gap + radius)))
           {
-            const ContactSlaves::Touches before    = slaves.last_state(i);
+            const ContactSlaves::Touches before    = slaves.may_have_pressed(i)
+                                                       ? slaves.last_state(i)
+                                                       : ContactSlaves::Touches{};
             const double *const          n         = planes[best.at].normal;
             bool                         held_here = false;
             for (unsigned int c = 0; c < ContactSlaves::max_touches; ++c)

@@ -298,6 +298,7 @@ namespace hyfrac
       double         kappa, root_kappa, inverse_dt, inverse_step;
       ContactLaw     node_law, particle_law;
       ContactState  *states;
+      std::uint64_t *pressed_at;
       std::uint64_t *particle_key;
       double        *particle_offset, *particle_gap, *particle_force;
       float         *particle_normal;
@@ -361,6 +362,8 @@ namespace hyfrac
               for (unsigned int c = t + 1; c < ContactSlaves::max_touches; ++c)
                 state.key[c] = no_segment;
             state.step = written;
+            if (gap < 0)
+              in.pressed_at[side.local] = written;
           }
         }
         else
@@ -711,6 +714,7 @@ namespace hyfrac
       body_law,
       debris_law,
       contact_slaves.states(),
+      contact_slaves.pressed_stamps(),
       particle_key.data(),
       particle_offset.data(),
       particle_gap.data(),

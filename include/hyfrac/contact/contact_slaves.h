@@ -97,7 +97,11 @@ namespace hyfrac
       const std::uint64_t *recorded_global;          ///< in place
       const double        *node_x, *node_v, *node_m; ///< in place
       const ContactState  *states;                   ///< in place
-      std::uint64_t        step;                     ///< steps ended
+      /// Per owned node: the step after which it may have been pressed
+      /// into a segment (a touch with a gap below 0), a hint the states
+      /// confirm.
+      const std::uint64_t *pressed_at; ///< in place
+      std::uint64_t        step;       ///< steps ended
       unsigned int         rank;
       const double        *particle_x, *particle_v, *particle_m, *particle_r;
       /// max_touches per particle
@@ -196,6 +200,14 @@ namespace hyfrac
           __builtin_prefetch(s);
           __builtin_prefetch(s + sizeof(ContactState) - 1);
         }
+      }
+      /// Whether slave i may have ended the last step pressed into some
+      /// segment: if not, no touch of its last_state() has a gap below 0
+      /// (an owned node's compact stamp is read, not its state).
+      bool
+      may_have_pressed(const std::size_t i) const
+      {
+        return !is_node(i) || !in_place || pressed_at[recorded[i]] == step;
       }
       /// Of the owned node @p n: its touches, if the last step wrote them.
       Touches
@@ -310,6 +322,13 @@ namespace hyfrac
     {
       return node_state.data();
     }
+    /// The owned nodes' stamps of View::pressed_at, which the contact law
+    /// sets to steps_ended() + 1 where it writes a pressed touch.
+    std::uint64_t *
+    pressed_stamps()
+    {
+      return node_pressed_at.data();
+    }
     /// Ends the step: the states written are the last step's now.
     void
     end_step()
@@ -358,7 +377,8 @@ namespace hyfrac
     bool                           gathered = false;
 
     /// One per owned node.
-    UninitializedVector<ContactState> node_state;
+    UninitializedVector<ContactState>  node_state;
+    UninitializedVector<std::uint64_t> node_pressed_at; ///< View::pressed_at
     /// The contact steps ended (since the start or the restart).
     std::uint64_t steps = 0;
   };
