@@ -23,7 +23,12 @@
 #    the default penalty factor. The tolerance is the issue's 0.1 % and a
 #    tenth of that error; the share leaves the change of the forces in a
 #    step (measured 6e-7 of the first impact);
-#  - and in all three, the same books for the elastic bounce.
+#  - and in all three, the same books for the elastic bounce, and the
+#    relative balance error within 1e-3 between contacts, at the top of a
+#    bounce too: it is measured against the largest energy of the run so
+#    far (against the frame's own, at the elastic bounce's top, where the
+#    particle has almost no energy and gravity's work is back near 0, it
+#    was 0.9 %: a fraction of almost nothing).
 # usage: contact_bounce.sh HYFRAC [MPIRUN -np N]
 set -u
 hyfrac="$1"
@@ -74,7 +79,8 @@ scene() {
 }
 # Runs scene $1 ($2 floor, $3 restitution) and prints: the largest
 # |balance error| in J of the frames between contacts, the largest
-# gravity work and the least gravity work after it.
+# gravity work and the least gravity work after it, and the largest
+# |relative balance error| of those frames.
 run() {
   scene "$@" > "$1.prm"
   "${launcher[@]}" "$hyfrac" "$1.prm" < /dev/null > "$1.log" 2>&1 \
@@ -85,24 +91,33 @@ run() {
   k=$(statistics_column "$1" "kinetic energy (J)")
   s=$(statistics_column "$1" "strain energy (J)")
   c=$(statistics_column "$1" "contact energy (J)")
-  # The balance's scale: the largest of the energy now and the work done.
+  # The balance's scale: the largest of the energy and the work done at
+  # this frame or any before (the initial energy is 0).
   awk -v e="$e" -v w="$w" -v k="$k" -v s="$s" -v c="$c" '!/^#/ {
-      scale = $k + $s; if ($w > scale) scale = $w;
-      a = $e * scale; if (a < 0) a = -a; if ($c == 0 && a > big) big = a;
+      if ($k + $s > scale) scale = $k + $s; if ($w > scale) scale = $w;
+      r = $e < 0 ? -$e : $e; if ($c == 0 && r > worst) worst = r;
+      a = r * scale; if ($c == 0 && a > big) big = a;
       if ($w > most) { most = $w; least = $w }
       if ($w < least) least = $w }
-    END { printf "%.6g %.10g %.6g\n", big, most, least }' "$1/statistics.txt"
+    END { printf "%.6g %.10g %.6g %.6g\n", big, most, least, worst }' \
+    "$1/statistics.txt"
 }
 # m g times the drop of the sphere's bottom: from 4 mm - r to 0.
 drop=$(awk 'BEGIN { printf "%.10g", 2.82667e-5 * 9.81 * (0.004 - 0.00090716898) }')
 checks=0
 while read -r name floor restitution; do
   result="$(run "$name" "$floor" "$restitution")" || { echo "$result"; exit 1; }
-  read -r big most least <<< "$result"
+  read -r big most least worst <<< "$result"
   echo "$name: books within $big J between contacts of a drop of $drop J;" \
-    "gravity's work at most $most J, then down to $least J"
+    "gravity's work at most $most J, then down to $least J;" \
+    "relative balance error at most $worst"
   awk -v b="$big" -v d="$drop" 'BEGIN { exit !(b <= 1e-3 * d) }' \
     || fail "$name: books open by $big J, more than 1e-3 of $drop J"
+  # The relative column too, at the top of a bounce: the error is
+  # measured against the largest energy of the run so far (a drop from
+  # rest has almost none at the top), so it stays within the same 1e-3.
+  awk -v r="$worst" 'BEGIN { exit !(r <= 1e-3) }' \
+    || fail "$name: relative balance error $worst between contacts, above 1e-3"
   awk -v m="$most" -v d="$drop" 'BEGIN { exit !(m >= 0.99 * d && m <= 1.01 * d) }' \
     || fail "$name: it did not fall onto the floor: gravity's work at most $most J of $drop J"
   if [ "$restitution" = 1 ]; then

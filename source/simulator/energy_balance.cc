@@ -2,6 +2,7 @@
 // mesh, the particles and the contacts, summed over the ranks, and the
 // relative balance error (doc/verification.md).
 
+#include <algorithm>
 #include <deal.II/base/mpi.h>
 #include <hyfrac/base/leapfrog.h>
 #include <hyfrac/contact/boundary_surface.h>
@@ -12,6 +13,31 @@
 namespace hyfrac
 {
   using namespace dealii;
+
+  namespace
+  {
+    /// The largest energy the books held at any frame of @p stats so far:
+    /// of the kinetic plus strain energy and of the external work (0
+    /// before the first row).
+    double
+    largest_energy_so_far(const Statistics &stats)
+    {
+      const std::vector<std::string> &names = stats.columns();
+      const char *const               needed[3]
+        = {"kinetic energy (J)", "strain energy (J)", "external work (J)"};
+      for (const char *const name : needed)
+        if (std::find(names.begin(), names.end(), name) == names.end())
+          return 0;
+      const std::vector<double> kinetic = stats.column(needed[0]),
+                                strain  = stats.column(needed[1]),
+                                work    = stats.column(needed[2]);
+      double largest                    = 0;
+      for (std::size_t i = 0; i < kinetic.size(); ++i)
+        largest = std::max(
+          {largest, std::abs(kinetic[i] + strain[i]), std::abs(work[i])});
+      return largest;
+    }
+  } // namespace
 
   Simulator::Balance
   Simulator::balance() const
@@ -93,9 +119,14 @@ namespace hyfrac
     const double error  = total + b.contact_energy - initial_energy
                          - b.external_work - b.friction_work + debris
                          + b.conversion_loss;
+    // Measured against the largest energy of the run so far, not of this
+    // frame only: a body dropped from rest has almost none at the top of
+    // its bounce, where the books' error of the fall would be a large
+    // fraction of nothing.
     const double scale = std::max({std::abs(initial_energy),
                                    std::abs(total),
                                    std::abs(b.external_work),
+                                   largest_energy_so_far(stats),
                                    1e-300});
     b.relative_error   = error / scale;
     return b;
