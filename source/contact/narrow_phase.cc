@@ -28,6 +28,8 @@ namespace hyfrac
     /// evicts them between steps). Eight is the best of 1, 2, 4, 8 and 16
     /// on the contact benchmark (doc/performance.md).
     constexpr unsigned int slaves_ahead = 8;
+    /// And the last state of the slave this many on, if the stamps say it
+    /// may have been pressed (only then is it read).
     constexpr unsigned int states_ahead = 32;
     constexpr unsigned int blocks_ahead = 8;
 
@@ -1166,7 +1168,8 @@ namespace hyfrac
             }
           }
           if (i + states_ahead < end
-              && starts[i + states_ahead] != starts[i + states_ahead + 1])
+              && starts[i + states_ahead] != starts[i + states_ahead + 1]
+              && slaves.may_have_pressed(i + states_ahead))
             slaves.prefetch_last_state(i + states_ahead);
           if (starts[i] == starts[i + 1])
             continue;
